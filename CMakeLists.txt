@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(actseq VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ACTSEQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ACTSEQ_WITH_TORCH "Build the LibTorch predictor" ON)
+option(ACTSEQ_WITH_SUMO "Build the libsumo simulation harness" ON)
+option(ACTSEQ_BUILD_TESTS "Build the test suite" ON)
+option(ACTSEQ_BUILD_BENCH "Build the benchmarks" ON)
+option(ACTSEQ_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ActseqHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(pugixml REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+if(ACTSEQ_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+# Modules, in dependency order (DESIGN.md): core <- map <- data <- {labeler, eval, sim, predictor} <- pipeline <- apps
+foreach(module core map data labeler eval sim predictor pipeline)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+add_subdirectory(apps)
+
+if(ACTSEQ_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(ACTSEQ_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(ACTSEQ_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,4 @@
+actseq_module(data
+  SOURCES src/track.cpp
+  PUBLIC_DEPS actseq::core actseq::map
+  PRIVATE_DEPS fmt::fmt)

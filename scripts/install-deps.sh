@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs every Debian package actseq needs. Idempotent and non-interactive.
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build pkg-config clang clang-format clang-tidy libclang-rt-14-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libeigen3-dev libopencv-dev libpugixml-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  libtbb-dev libnanoflann-dev
+  libtorch-dev python3-torch libopenblas0-pthread
+  sumo sumo-tools
+  python3-matplotlib python3-sklearn python3-numpy gnuplot-nox
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

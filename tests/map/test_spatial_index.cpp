@@ -1,0 +1,47 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "actseq/test/map_builders.hpp"
+
+namespace actseq::map {
+
+namespace {
+std::vector<LaneIndex> brute_force(const LaneGraph& graph, const geometry::Point& p, double r) {
+  std::vector<LaneIndex> out;
+  for (const Lane& lane : graph.lanes()) {
+    for (std::size_t s = 0; s + 1 < lane.centerline.size(); ++s) {
+      if (geometry::squared_distance_to_segment(p, lane.centerline[s], lane.centerline[s + 1]) <= r * r) {
+        out.push_back(lane.index);
+        break;
+      }
+    }
+  }
+  return out;
+}
+}  // namespace
+
+TEST(LaneSpatialIndex, MatchesBruteForceOnRotatedIntersection) {
+  const LaneGraph graph = test::four_way_intersection(true, 0.3);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coord(-120, 120);
+  std::vector<LaneIndex> found;
+  for (int i = 0; i < 5000; ++i) {
+    const geometry::Point p(coord(rng), coord(rng));
+    for (double r : {0.5, 5.0, 12.0}) {
+      graph.lanes_within(p, r, found);
+      ASSERT_EQ(found, brute_force(graph, p, r)) << "at " << p.transpose() << " r=" << r;
+    }
+  }
+}
+
+TEST(LaneSpatialIndex, CorridorLanesWithinFiveMetres) {
+  const LaneGraph graph = test::three_lane_corridor();
+  const auto lanes = graph.lanes_within({50, 0.5}, 5.0);
+  ASSERT_EQ(lanes.size(), 2u);  // a0 and a1; a2 is 6.5 m away
+  EXPECT_EQ(graph.lane(lanes[0]).external_id, "a0");
+  EXPECT_EQ(graph.lane(lanes[1]).external_id, "a1");
+  EXPECT_TRUE(graph.lanes_within({500, 500}, 5.0).empty());
+}
+
+}  // namespace actseq::map
