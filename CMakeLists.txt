@@ -27,8 +27,9 @@ if(ACTSEQ_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
-# Modules, in dependency order (DESIGN.md): core <- map <- data <- {labeler, eval, sim, predictor} <- pipeline <- apps
-foreach(module core map data labeler eval sim predictor pipeline)
+# Modules, in dependency order (DESIGN.md): core <- map <- data <- render <- {labeler, eval, sim, predictor} <- pipeline <- apps
+# (core: errors and small utilities every module shares; render: OpenCV drawing of maps and tracks.)
+foreach(module core map data render labeler eval sim predictor pipeline)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,13 @@
+// Registration of the actseq subcommands: one function per command group, each in its own cmd_*.cpp.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace actseq::cli {
+
+void register_map_commands(CLI::App& app);     // cmd_map.cpp: map info, map render
+void register_tracks_commands(CLI::App& app);  // cmd_tracks.cpp: tracks info
+void register_label_command(CLI::App& app);    // cmd_label.cpp: label
+void register_sim_commands(CLI::App& app);     // cmd_sim.cpp: sim run, sim check-labeler, ...
+
+}  // namespace actseq::cli
