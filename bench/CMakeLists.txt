@@ -1,1 +1,8 @@
 find_package(benchmark REQUIRED)
+
+add_library(actseq_bench_support STATIC synthetic_av2_map.cpp)
+target_include_directories(actseq_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(actseq_bench_support PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE actseq_build_options)
+
+add_executable(bench_map bench_map.cpp)
+target_link_libraries(bench_map PRIVATE actseq::map actseq_bench_support benchmark::benchmark actseq_build_options)

@@ -6,6 +6,9 @@ if(ACTSEQ_SANITIZE)
                                                         -fno-sanitize-recover=undefined)
   target_link_options(actseq_build_options INTERFACE -fsanitize=address,undefined)
 endif()
+if(ACTSEQ_FUZZ)  # coverage feedback for libFuzzer in every library the fuzzers link
+  target_compile_options(actseq_build_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
 
 # actseq_module(NAME SOURCES... DEPS ...) : one library per module, alias actseq::NAME.
 function(actseq_module name)

@@ -1,0 +1,10 @@
+# libFuzzer targets for the readers: each parses arbitrary bytes and must either succeed or throw actseq::Error.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "ACTSEQ_FUZZ needs clang (use the 'fuzz' preset)")
+endif()
+foreach(target fuzz_sumo_net fuzz_argoverse1_xml fuzz_argoverse2_json fuzz_argoverse_csv)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE actseq::map actseq::data actseq_build_options)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()
