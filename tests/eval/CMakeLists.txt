@@ -1,0 +1,8 @@
+# Debian's python3 (with python3-sklearn), not a pyenv/venv one that may lack the packages.
+if(EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+actseq_test(test_eval_metrics SOURCES test_metrics.cpp DEPS actseq::eval)
+# average precision is cross-checked against scikit-learn (Debian's python3-sklearn)
+target_compile_definitions(test_eval_metrics PRIVATE PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
