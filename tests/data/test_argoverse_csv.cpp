@@ -1,0 +1,197 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/data/argoverse_csv.hpp"
+
+namespace actseq::data {
+
+namespace fs = std::filesystem;
+
+// Three tracks over three 10 Hz steps, rows grouped by timestamp as in the Argoverse release.
+constexpr std::string_view kSmallScene =
+    "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME\n"
+    "315969629.019691,00000000-0000-0000-0000-000000000000,AV,2548.293921,1249.042785,PIT\n"
+    "315969629.019691,00000000-0000-0000-0000-000000031007,AGENT,2545.600000,1240.100000,PIT\n"
+    "315969629.119691,00000000-0000-0000-0000-000000000000,AV,2548.893921,1249.542785,PIT\n"
+    "315969629.119691,00000000-0000-0000-0000-000000031007,AGENT,2545.900000,1241.000000,PIT\n"
+    "315969629.119691,00000000-0000-0000-0000-000000031008,OTHERS,2530.000000,1230.000000,PIT\n"
+    "315969629.219691,00000000-0000-0000-0000-000000031007,AGENT,2546.200000,1241.900000,PIT\n";
+
+std::string message_of(std::string_view text) {
+  try {
+    parse_argoverse_csv(text, "scene.csv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ArgoverseCsv, ReadsTracksInFirstAppearanceOrder) {
+  const Scene scene = parse_argoverse_csv(kSmallScene, "scene.csv");
+  EXPECT_EQ(scene.source, "scene.csv");
+  EXPECT_EQ(scene.city, "PIT");
+  ASSERT_EQ(scene.tracks.size(), 3u);
+  EXPECT_EQ(scene.tracks[0].type, ObjectType::av);
+  EXPECT_EQ(scene.tracks[1].id, "00000000-0000-0000-0000-000000031007");
+  EXPECT_EQ(scene.tracks[1].type, ObjectType::agent);
+  EXPECT_EQ(scene.tracks[2].type, ObjectType::others);
+  ASSERT_EQ(scene.tracks[1].samples.size(), 3u);
+  EXPECT_EQ(scene.tracks[1].samples[2].t_s, 315969629.219691);
+  EXPECT_EQ(scene.tracks[1].samples[2].x_m, 2546.2);
+  EXPECT_EQ(scene.tracks[1].samples[2].y_m, 1241.9);
+  EXPECT_NEAR(scene.tracks[1].duration_s(), 0.2, 1e-6);
+  EXPECT_EQ(scene.focal(), TrackIndex(1));
+}
+
+TEST(ArgoverseCsv, ColumnsInAnyOrderAndExtraColumnsIgnored) {
+  const Scene scene = parse_argoverse_csv(
+      "CITY_NAME,X,Y,SPEED,TRACK_ID,OBJECT_TYPE,TIMESTAMP\r\n"
+      "MIA,1.5,-2.5,9.9,a,AGENT,10.0\r\n"
+      "MIA,1.6,-2.4,9.9,a,AGENT,10.1\r\n"
+      "\r\n",
+      "reordered.csv");
+  EXPECT_EQ(scene.city, "MIA");
+  ASSERT_EQ(scene.tracks.size(), 1u);
+  ASSERT_EQ(scene.tracks[0].samples.size(), 2u);
+  EXPECT_EQ(scene.tracks[0].samples[0].t_s, 10.0);
+  EXPECT_EQ(scene.tracks[0].samples[0].x_m, 1.5);
+  EXPECT_EQ(scene.tracks[0].samples[0].y_m, -2.5);
+}
+
+TEST(ArgoverseCsv, LastLineWithoutNewlineIsRead) {
+  const Scene scene = parse_argoverse_csv("TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME\n1,a,AV,0,0,PIT", "x.csv");
+  ASSERT_EQ(scene.tracks.size(), 1u);
+  EXPECT_EQ(scene.tracks[0].samples.size(), 1u);
+}
+
+struct BrokenCase {
+  std::string name;
+  std::string text;
+  std::string expected;  // substring of the message, starting with "scene.csv:<line>:" where a line is known
+  friend void PrintTo(const BrokenCase& c, std::ostream* os) { *os << c.name; }
+};
+
+class BrokenCsv : public ::testing::TestWithParam<BrokenCase> {};
+
+TEST_P(BrokenCsv, IsInputErrorNamingFileAndLine) {
+  const std::string message = message_of(GetParam().text);
+  EXPECT_NE(message.find(GetParam().expected), std::string::npos) << message;
+}
+
+const std::string kHeader = "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME\n";
+
+INSTANTIATE_TEST_SUITE_P(
+    ArgoverseCsv, BrokenCsv,
+    ::testing::Values(
+        BrokenCase{"Empty", "", "scene.csv: empty file"},
+        BrokenCase{"OnlyWhitespace", " \n\n", "scene.csv: empty file"},
+        BrokenCase{"HeaderOnly", kHeader, "scene.csv:1: no data rows"},
+        BrokenCase{"MissingColumn", "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,CITY_NAME\n1,a,AV,0,PIT\n",
+                   "scene.csv:1: wrong header: missing column Y"},
+        BrokenCase{"DataRowAsHeader", "1,a,AV,0,0,PIT\n", "scene.csv:1: wrong header: missing columns TIMESTAMP"},
+        BrokenCase{"DuplicatedColumn", "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,X,CITY_NAME\n",
+                   "scene.csv:1: wrong header: column X appears twice"},
+        BrokenCase{"TooFewFields", kHeader + "1,a,AV,0,0,PIT\n1.1,a,AV,0,0\n",
+                   "scene.csv:3: wrong field count: 5 fields, the header has 6"},
+        BrokenCase{"TooManyFields", kHeader + "1,a,AV,0,0,PIT,extra\n", "scene.csv:2: wrong field count: 7"},
+        BrokenCase{"BadNumber", kHeader + "1,a,AV,12..5,0,PIT\n", "scene.csv:2: bad X value '12..5'"},
+        BrokenCase{"EmptyNumber", kHeader + "1,a,AV,0,,PIT\n", "scene.csv:2: bad Y value ''"},
+        BrokenCase{"NaN", kHeader + "1,a,AV,nan,0,PIT\n", "scene.csv:2: bad X value 'nan'"},
+        BrokenCase{"Infinity", kHeader + "inf,a,AV,0,0,PIT\n", "scene.csv:2: bad TIMESTAMP value 'inf'"},
+        BrokenCase{"Overflow", kHeader + "1,a,AV,0,1e999,PIT\n", "scene.csv:2: bad Y value '1e999'"},
+        BrokenCase{"UnknownObjectType", kHeader + "1,a,CAR,0,0,PIT\n", "scene.csv:2: unknown OBJECT_TYPE 'CAR'"},
+        BrokenCase{"EmptyTrackId", kHeader + "1,,AV,0,0,PIT\n", "scene.csv:2: empty TRACK_ID"},
+        BrokenCase{"EmptyCity", kHeader + "1,a,AV,0,0,\n", "scene.csv:2: empty CITY_NAME"},
+        BrokenCase{"DuplicatedRow", kHeader + "1,a,AV,0,0,PIT\n1,b,OTHERS,0,0,PIT\n1,a,AV,5,5,PIT\n",
+                   "scene.csv:4: duplicated row for TRACK_ID a at TIMESTAMP 1"},
+        BrokenCase{"DuplicateNotAdjacent", kHeader + "1,a,AV,0,0,PIT\n2,a,AV,0,0,PIT\n1,a,AV,0,0,PIT\n",
+                   "scene.csv:4: duplicated row for TRACK_ID a at TIMESTAMP 1"},
+        BrokenCase{"TimeGoesBack", kHeader + "1,a,AV,0,0,PIT\n2,a,AV,0,0,PIT\n1.5,a,AV,0,0,PIT\n",
+                   "scene.csv:4: non-increasing TIMESTAMP 1.5 for TRACK_ID a"},
+        BrokenCase{"TypeChanges", kHeader + "1,a,AV,0,0,PIT\n2,a,OTHERS,0,0,PIT\n",
+                   "scene.csv:3: track a changes OBJECT_TYPE from AV to OTHERS"},
+        BrokenCase{"MixedCity", kHeader + "1,a,AV,0,0,PIT\n1,b,AV,0,0,MIA\n",
+                   "scene.csv:3: mixed CITY_NAME: 'MIA' here, 'PIT' on line 2"},
+        BrokenCase{"InnerBlankLine", kHeader + "1,a,AV,0,0,PIT\n\n2,a,AV,0,0,PIT\n",
+                   "scene.csv:3: empty line inside the data"}),
+    [](const ::testing::TestParamInfo<BrokenCase>& info) { return info.param.name; });
+
+TEST(ArgoverseCsv, MissingFileIsIoError) {
+  EXPECT_THROW(read_argoverse_csv("/nonexistent/actseq/scene.csv"), IoError);
+}
+
+Scene scene_with_unsorted_rows() {
+  Scene scene;
+  scene.source = "built in test";
+  scene.city = "MIA";
+  // Track b starts before track a, but a is first in the track order.
+  scene.tracks.push_back({"a", ObjectType::agent, {{315969629.119691, 1.0, 2.0}, {315969629.219691, 1.25, 2.5}}});
+  scene.tracks.push_back({"b", ObjectType::others, {{315969629.019691, -3.0, 4.0}, {315969629.119691, -3.5, 4.5}}});
+  return scene;
+}
+
+TEST(ArgoverseCsv, WriterSortsByTimestampThenTrackOrder) {
+  EXPECT_EQ(format_argoverse_csv(scene_with_unsorted_rows()),
+            "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME\n"
+            "315969629.019691,b,OTHERS,-3.000000,4.000000,MIA\n"
+            "315969629.119691,a,AGENT,1.000000,2.000000,MIA\n"
+            "315969629.119691,b,OTHERS,-3.500000,4.500000,MIA\n"
+            "315969629.219691,a,AGENT,1.250000,2.500000,MIA\n");
+}
+
+TEST(ArgoverseCsv, RoundTripKeepsMicrosecondTimestampsExactly) {
+  const Scene original = parse_argoverse_csv(kSmallScene, "scene.csv");
+  const std::string written = format_argoverse_csv(original);
+  EXPECT_EQ(written, kSmallScene);  // the input already is in writer layout
+  const Scene again = parse_argoverse_csv(written, "again.csv");
+  ASSERT_EQ(again.tracks.size(), original.tracks.size());
+  for (std::size_t i = 0; i < original.tracks.size(); ++i) {
+    EXPECT_EQ(again.tracks[i].id, original.tracks[i].id);
+    EXPECT_EQ(again.tracks[i].type, original.tracks[i].type);
+    ASSERT_EQ(again.tracks[i].samples.size(), original.tracks[i].samples.size());
+    for (std::size_t k = 0; k < original.tracks[i].samples.size(); ++k) {
+      EXPECT_EQ(again.tracks[i].samples[k].t_s, original.tracks[i].samples[k].t_s);  // bit-exact
+      EXPECT_NEAR(again.tracks[i].samples[k].x_m, original.tracks[i].samples[k].x_m, 5e-7);
+      EXPECT_NEAR(again.tracks[i].samples[k].y_m, original.tracks[i].samples[k].y_m, 5e-7);
+    }
+  }
+}
+
+TEST(ArgoverseCsv, WriteToFileIsAtomicAndReadsBack) {
+  const fs::path dir = fs::temp_directory_path() / ("actseq_csv_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path path = dir / "out.csv";
+  write_argoverse_csv(scene_with_unsorted_rows(), path);
+  const Scene back = read_argoverse_csv(path);
+  EXPECT_EQ(back.source, path.string());
+  ASSERT_EQ(back.tracks.size(), 2u);
+  EXPECT_EQ(back.tracks[0].id, "b");  // first to appear in the time-sorted file
+  EXPECT_EQ(back.tracks[1].samples[1].t_s, 315969629.219691);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);  // no temp file left
+  fs::remove_all(dir);
+}
+
+TEST(ArgoverseCsv, WriterRefusesScenesItCannotRepresent) {
+  Scene comma_id = scene_with_unsorted_rows();
+  comma_id.tracks[0].id = "a,b";
+  EXPECT_THROW(format_argoverse_csv(comma_id), InputError);
+  Scene no_city = scene_with_unsorted_rows();
+  no_city.city.clear();
+  EXPECT_THROW(format_argoverse_csv(no_city), InputError);
+  Scene empty_track = scene_with_unsorted_rows();
+  empty_track.tracks[1].samples.clear();
+  EXPECT_THROW(format_argoverse_csv(empty_track), InputError);
+  Scene same_ids = scene_with_unsorted_rows();
+  same_ids.tracks[1].id = "a";
+  EXPECT_THROW(format_argoverse_csv(same_ids), InputError);
+  Scene backwards = scene_with_unsorted_rows();
+  std::swap(backwards.tracks[0].samples[0], backwards.tracks[0].samples[1]);
+  EXPECT_THROW(format_argoverse_csv(backwards), InputError);
+}
+
+}  // namespace actseq::data
