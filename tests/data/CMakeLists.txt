@@ -1,2 +1,2 @@
 actseq_test(test_data_csv SOURCES test_argoverse_csv.cpp DEPS actseq::data)
-actseq_test(test_data_dataset SOURCES test_dataset_window.cpp test_dataset_shard.cpp test_dataset_folder.cpp test_dataset_stats.cpp DEPS actseq::data)
+actseq_test(test_data_dataset SOURCES test_dataset_window.cpp test_dataset_shard.cpp test_dataset_folder.cpp test_dataset_stats.cpp test_dataset_scale.cpp DEPS actseq::data)
