@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 # The CLI is thin: one cmd_*.cpp per command group; groups appear as their modules are built.
-set(actseq_cli_sources main.cpp cmd_map.cpp cmd_tracks.cpp)
+set(actseq_cli_sources main.cpp cmd_map.cpp cmd_tracks.cpp cmd_dataset.cpp)
 set(actseq_cli_deps actseq::core actseq::map actseq::data CLI11::CLI11 fmt::fmt)
 set(actseq_cli_defs "")
 if(TARGET actseq::labeler)

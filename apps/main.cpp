@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "actseq 0.1.0");
   actseq::cli::register_map_commands(app);
   actseq::cli::register_tracks_commands(app);
+  actseq::cli::register_dataset_commands(app);
 #ifdef ACTSEQ_HAVE_LABELER
   actseq::cli::register_label_command(app);
 #endif

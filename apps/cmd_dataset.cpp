@@ -1,0 +1,95 @@
+// actseq dataset stats | dataset check: the label table of a dataset folder, and its golden regression check.
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/data/dataset.hpp"
+#include "actseq/data/dataset_stats.hpp"
+#include "commands.hpp"
+
+namespace actseq::cli {
+
+namespace {
+
+struct StatsOptions {
+  std::string dataset;
+  std::string out_dir;  // default: <dataset>/stats
+};
+
+struct CheckOptions {
+  std::string dataset;
+  std::string golden;
+  bool write = false;
+};
+
+void run_stats(const StatsOptions& options) {
+  const data::DatasetReader reader(options.dataset);
+  const data::DatasetStats stats = data::compute_stats(reader);
+  const std::filesystem::path out = options.out_dir.empty() ? std::filesystem::path(options.dataset) / "stats"
+                                                            : std::filesystem::path(options.out_dir);
+  data::write_stats(stats, out);
+  fmt::print("{}\nwrote {}, {} and {}\n", data::format_stats_markdown(stats), (out / "label_distribution.md").string(),
+             (out / "label_distribution.csv").string(), (out / "windows.csv").string());
+}
+
+void run_check(const CheckOptions& options) {
+  const data::DatasetReader reader(options.dataset);
+  reader.verify();  // every shard and map against its checksum, before counting anything
+  const data::DatasetStats actual = data::compute_stats(reader);
+  if (options.write) {
+    write_file_atomically(options.golden, data::format_golden(actual));
+    fmt::print("wrote {} (content hash {})\n", options.golden, data::to_hex(actual.content_hash));
+    return;
+  }
+  const std::vector<std::string> differences = data::golden_differences(data::read_golden(options.golden), actual);
+  if (differences.empty()) {
+    fmt::print("{} matches {} (content hash {})\n", options.dataset, options.golden, data::to_hex(actual.content_hash));
+    return;
+  }
+  for (const std::string& line : differences) fmt::print("{}\n", line);
+  std::fflush(stdout);  // the lines before main's one-line error
+  throw Error(fmt::format("{} differs from {}: {} difference{} (listed above)", options.dataset, options.golden,
+                          differences.size(), differences.size() == 1 ? "" : "s"));
+}
+
+}  // namespace
+
+void register_dataset_commands(CLI::App& app) {
+  CLI::App* group = app.add_subcommand("dataset",
+                                       "Inspect a dataset folder (samples of 5 s windows in shards, with "
+                                       "maps, manifest and index)");
+  group->require_subcommand(1);
+
+  auto stats = std::make_shared<StatsOptions>();
+  CLI::App* stats_cmd = group->add_subcommand(
+      "stats",
+      "Print the paper's Table I for a dataset: per split, the sample count and the share of future steps "
+      "per action (c, tl, tr, ll, lr); then the labelable fraction of candidate windows and why the rest "
+      "were excluded. Writes label_distribution.md, label_distribution.csv and windows.csv.");
+  stats_cmd->add_option("OUT", stats->dataset, "Dataset folder (with manifest.json)")->required();
+  stats_cmd->add_option("--out", stats->out_dir, "Folder for the tables (default: OUT/stats)");
+  stats_cmd->footer("Example:\n  actseq dataset stats datasets/argoverse-train-val");
+  stats_cmd->callback([stats] { run_stats(*stats); });
+
+  auto check = std::make_shared<CheckOptions>();
+  CLI::App* check_cmd = group->add_subcommand(
+      "check",
+      "Verify every shard's checksum and compare the dataset's statistics and content hash with a golden "
+      "file. Exit 0 when equal; otherwise one line per difference (split, action share, exclusion reason, "
+      "hash: expected vs actual) and exit 1.");
+  check_cmd->add_option("OUT", check->dataset, "Dataset folder (with manifest.json)")->required();
+  check_cmd->add_option("--golden", check->golden, "Golden JSON file")->required();
+  check_cmd->add_flag("--write", check->write, "Create or update the golden file from the dataset instead");
+  check_cmd->footer(
+      "Examples:\n  actseq dataset check out/sumo-small --golden tests/golden/sumo-small.json\n"
+      "  actseq dataset check out/sumo-small --golden tests/golden/sumo-small.json --write");
+  check_cmd->callback([check] { run_check(*check); });
+}
+
+}  // namespace actseq::cli
