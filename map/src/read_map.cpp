@@ -1,0 +1,143 @@
+// Map format detection by content, the dispatching read_map, and the reader options' validation.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/map/readers.hpp"
+
+namespace actseq::map {
+
+std::string_view to_string(MapFormat format) {
+  switch (format) {
+    case MapFormat::sumo_net:
+      return "sumo";
+    case MapFormat::argoverse1:
+      return "argoverse1";
+    case MapFormat::argoverse2:
+      return "argoverse2";
+  }
+  return "?";
+}
+
+void MapReadOptions::validate() const {
+  if (!(av2_turn_threshold_deg > 0 && av2_turn_threshold_deg < av2_uturn_threshold_deg &&
+        av2_uturn_threshold_deg <= 180))
+    throw ConfigError(fmt::format("Argoverse 2 turn thresholds must satisfy 0 < turn ({}) < u-turn ({}) <= 180 degrees",
+                                  av2_turn_threshold_deg, av2_uturn_threshold_deg));
+  if (av2_centerline_points < 2)
+    throw ConfigError(fmt::format("Argoverse 2 centerline points must be at least 2, not {}", av2_centerline_points));
+  if (!(std::isfinite(default_width_m) && default_width_m > 0))
+    throw ConfigError(fmt::format("default lane width must be a positive number of metres, not {}", default_width_m));
+  if (!(build.index_cell_m > 0 && std::isfinite(build.index_cell_m)))
+    throw ConfigError(fmt::format("spatial index cell size must be positive, not {}", build.index_cell_m));
+}
+
+namespace {
+
+// Name of the first element of an XML text, skipping the declaration, comments, doctype and processing
+// instructions; empty if the text does not start like XML.
+std::string_view xml_root_name(std::string_view text) {
+  std::size_t i = 0;
+  while (true) {
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    if (i >= text.size() || text[i] != '<') return {};
+    const std::string_view rest = text.substr(i);
+    std::string_view terminator;
+    if (rest.starts_with("<?"))
+      terminator = "?>";
+    else if (rest.starts_with("<!--"))
+      terminator = "-->";
+    else if (rest.starts_with("<!"))
+      terminator = ">";
+    else
+      break;
+    const std::size_t end = rest.find(terminator);
+    if (end == std::string_view::npos) return {};
+    i += end + terminator.size();
+  }
+  const std::size_t start = i + 1;
+  std::size_t stop = start;
+  while (stop < text.size() && !std::isspace(static_cast<unsigned char>(text[stop])) && text[stop] != '>' &&
+         text[stop] != '/')
+    ++stop;
+  return text.substr(start, stop - start);
+}
+
+// True if the JSON text is an object with a top-level key "lane_segments"; stops reading once it is found.
+bool json_has_lane_segments(std::string_view text) {
+  struct TopLevelKeys : nlohmann::json_sax<nlohmann::json> {
+    int depth = 0;
+    bool found = false;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return ++depth, true; }
+    bool key(string_t& name) override {
+      if (depth == 1 && name == "lane_segments") found = true;
+      return !found;  // stop early: the rest of the file is the reader's business
+    }
+    bool end_object() override { return --depth, true; }
+    bool start_array(std::size_t) override { return ++depth, true; }
+    bool end_array() override { return --depth, true; }
+    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+  } sax;
+  nlohmann::json::sax_parse(text.begin(), text.end(), &sax);
+  return sax.found;
+}
+
+MapFormat detect_format(std::string_view text, const std::string& source) {
+  std::size_t first = 0;
+  if (text.starts_with("\xEF\xBB\xBF")) first = 3;  // UTF-8 byte order mark
+  while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
+  if (first == text.size()) throw InputError(source, std::nullopt, "empty file: not a map");
+  text.remove_prefix(first);
+  if (text.front() == '<') {
+    const std::string_view root = xml_root_name(text);
+    if (root == "net") return MapFormat::sumo_net;
+    if (root == "ArgoverseVectorMap") return MapFormat::argoverse1;
+    throw InputError(
+        source, std::nullopt,
+        fmt::format("XML root element <{}> is neither <net> (SUMO) nor <ArgoverseVectorMap> (Argoverse 1)", root));
+  }
+  if (text.front() == '{' && json_has_lane_segments(text)) return MapFormat::argoverse2;
+  throw InputError(source, std::nullopt,
+                   "unknown map format: neither SUMO/Argoverse 1 XML nor Argoverse 2 JSON with \"lane_segments\"");
+}
+
+}  // namespace
+
+std::string argoverse_city_from_filename(const std::filesystem::path& path) {
+  static const std::regex argoverse1(R"(pruned_argoverse_([A-Za-z]+)_\d+_vector_map\.xml)");
+  static const std::regex argoverse2(R"(log_map_archive_.*____([A-Za-z]+)_city_\d+\.json)");
+  const std::string name = path.filename().string();
+  std::smatch match;
+  if (std::regex_match(name, match, argoverse1) || std::regex_match(name, match, argoverse2)) return match[1].str();
+  return {};
+}
+
+MapFormat detect_map_format(const std::filesystem::path& path) { return detect_format(read_file(path), path.string()); }
+
+LoadedMap read_map(const std::filesystem::path& path, const MapReadOptions& options) {
+  const std::string text = read_file(path);
+  const std::string source = path.string();
+  const MapFormat format = detect_format(text, source);
+  switch (format) {
+    case MapFormat::sumo_net:
+      return {format, "", parse_sumo_net(text, source, options)};
+    case MapFormat::argoverse1:
+      return {format, argoverse_city_from_filename(path), parse_argoverse1_xml(text, source, options)};
+    case MapFormat::argoverse2:
+      return {format, argoverse_city_from_filename(path), parse_argoverse2_json(text, source, options)};
+  }
+  throw InputError(source, std::nullopt, "unknown map format");
+}
+
+}  // namespace actseq::map
