@@ -1,0 +1,115 @@
+// Lane assignment: an HMM whose hidden states are the lanes near each smoothed position, solved by Viterbi.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "actseq/labeler/params.hpp"
+#include "actseq/labeler/smoother.hpp"
+#include "actseq/map/lane_graph.hpp"
+
+namespace actseq::labeler {
+
+// How the lane of one step follows from the lane of the step before.
+enum class TransitionKind : unsigned char {
+  stay,
+  successor,
+  predecessor,
+  left_neighbour,
+  right_neighbour,
+  successor_of_successor,       // two links: a short lane skipped
+  left_neighbour_of_successor,  // two links: a lane change into the neighbour of the successor
+  right_neighbour_of_successor,
+  successor_of_left_neighbour,  // two links: a lane change whose new lane begins right there
+  successor_of_right_neighbour,
+  unconnected,  // the paper's alpha: no such edge in the graph
+};
+std::string_view to_string(TransitionKind kind);
+// +1 for a change to the left, -1 to the right, 0 for no lane change.
+int lane_change_side(TransitionKind kind);
+
+// One way of getting from lane a to lane b in one step.
+struct TransitionOption {
+  TransitionKind kind = TransitionKind::unconnected;
+  double log_weight = 0;
+  double skipped_length_m = 0;  // length of the lane jumped over (two links), else 0
+};
+
+// The direct relation (possibly `unconnected`) and, when the direct one is unconnected, the best two-link path.
+struct TransitionOptions {
+  TransitionOption direct;
+  std::optional<TransitionOption> two_hops;
+};
+
+// Transition weights from the lane graph (paper sec. III-B): swappable.
+class TransitionModel {
+ public:
+  virtual ~TransitionModel() = default;
+  virtual TransitionOptions options(const map::LaneGraph& graph, map::LaneIndex from, map::LaneIndex to) const = 0;
+};
+
+// Emission log-probability of a smoothed state on a lane, given the state's projection onto it: swappable.
+class EmissionModel {
+ public:
+  virtual ~EmissionModel() = default;
+  virtual double log_probability(const geometry::Projection& on_lane, const KinematicState& state) const = 0;
+};
+
+// The paper's weights: stay, successor, predecessor, neighbour, alpha; two-link paths at the product.
+class GraphTransitionModel final : public TransitionModel {
+ public:
+  explicit GraphTransitionModel(const LaneAssignmentParams& params);
+  TransitionOptions options(const map::LaneGraph& graph, map::LaneIndex from, map::LaneIndex to) const override;
+
+ private:
+  double log_stay_, log_successor_, log_predecessor_, log_neighbour_, log_unconnected_;
+  bool allow_two_hops_;
+};
+
+// Gaussian on the distance to the centerline (beyond-end distance included) plus, optionally, heading agreement
+// kappa * (cos(dheading) - 1) weighted by a speed ramp: -0.5 (d / sigma)^2 + w(v) kappa (cos - 1).
+class LateralHeadingEmission final : public EmissionModel {
+ public:
+  explicit LateralHeadingEmission(const LaneAssignmentParams& params);
+  double log_probability(const geometry::Projection& on_lane, const KinematicState& state) const override;
+
+ private:
+  double inverse_variance_;
+  bool use_heading_;
+  double kappa_, min_speed_, full_speed_;
+};
+
+// The lane of every step and why the path is what it is.
+struct LanePath {
+  std::vector<map::LaneIndex> lanes;                // one per step
+  std::vector<TransitionKind> transitions;          // into each step (step 0: stay)
+  std::vector<double> confidence;                   // see assign_lanes
+  std::vector<unsigned> candidates;                 // hidden states per step (after off-map bridging)
+  std::vector<bool> off_map;                        // step had no lane within the radius (bridged)
+};
+
+// Why a track could not get a lane path.
+struct AssignmentFailure {
+  std::string reason;
+};
+
+// Viterbi over the lanes within params.candidate_radius_m of each smoothed position (log domain), plus a scaled
+// forward-backward pass whose posterior gives the confidence of a step: the posterior probability of the chosen
+// lane together with its direct successors and predecessors (at a lane joint both cover the same place, so the
+// split between them is no doubt about where the vehicle is). Steps with no lane nearby: runs of at most
+// params.max_off_map_steps copy the candidate set of the step before (after, at the start) with stay-only
+// transitions and no evidence; a longer run returns a failure. An unconnected transition in the best path is
+// returned as a path (the caller decides; see label_track).
+std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
+                                                       std::span<const KinematicState> states,
+                                                       const LaneAssignmentParams& params,
+                                                       const EmissionModel& emission,
+                                                       const TransitionModel& transitions);
+std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
+                                                       std::span<const KinematicState> states,
+                                                       const LaneAssignmentParams& params);
+
+}  // namespace actseq::labeler

@@ -1,0 +1,111 @@
+// Every parameter of the labeler in one struct, with the paper's defaults, validation and JSON round trip.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace actseq::labeler {
+
+// Shape of the lateral motion a lane change is fitted with (ActionParams::lane_change_profile).
+enum class LateralProfile {
+  constant_rate,  // straight ramp between the two lane centres (SUMO's continuous lane change moves like this)
+  cosine,         // smooth S-curve (zero lateral speed at both ends), closer to many human lane changes
+};
+std::string_view to_string(LateralProfile profile);
+
+// Trajectory smoothing: Kalman filter + RTS smoother, constant acceleration, white-noise jerk (paper sec. III-A).
+struct SmootherParams {
+  // Position measurement noise (1 sigma, each axis). 0.3 m is the detector-like noise the SUMO recordings carry.
+  double measurement_sigma_m = 0.3;
+  // Power spectral density of the white-noise jerk (m^2/s^5, per axis). 3 lets the smoothed velocity follow a
+  // SUMO lane change's lateral speed onset (a step of ~1 m/s) within ~0.3 s while 0.3 m noise averages out.
+  double jerk_psd_m2ps5 = 3.0;
+  // Prior of the first sample: speed and acceleration unknown (urban traffic: |v| < 20 m/s, |a| < 4 m/s^2).
+  double initial_velocity_sigma_mps = 15.0;
+  double initial_acceleration_sigma_mps2 = 3.0;
+
+  void validate() const;
+};
+
+// Lane assignment: HMM over the lanes near the trajectory, Viterbi (paper sec. III-B).
+struct LaneAssignmentParams {
+  double candidate_radius_m = 5.0;  // paper: lanes closer than 5 m are hidden states
+  // Transition weights (not normalised; the paper's "negative transition costs").
+  double stay_weight = 1.0;
+  double successor_weight = 1.0;
+  double predecessor_weight = 0.5;
+  double neighbour_weight = 0.3;
+  double unconnected_weight = 0.001;  // the paper's alpha: a path that needs it is not labelable
+  // Two links in one step (a lane shorter than the step's travel is skipped, e.g. short SUMO internal lanes or
+  // a gap in the samples): successor-of-successor, neighbour-of-successor, successor-of-neighbour, weight =
+  // product of the two links. Allowed when the skipped lane is shorter than speed * dt + two_hop_slack_m.
+  bool allow_two_hops = true;
+  double two_hop_slack_m = 1.0;
+  // Emission: Gaussian in the distance to the centerline (the distance beyond a lane end counts).
+  double lateral_sigma_m = 1.0;
+  // Emission, beyond the paper: heading agreement kappa * (cos(velocity heading - lane heading) - 1), faded in
+  // linearly between the two speeds (the heading of a slow vehicle is noise). false = the paper's model.
+  bool use_heading = true;
+  double heading_kappa = 4.0;
+  double heading_min_speed_mps = 1.0;
+  double heading_full_speed_mps = 3.0;
+  // Steps with no lane within candidate_radius_m: runs up to this long keep the lane of the steps around them
+  // (a detector glitch); a longer run makes the track not labelable (off the map).
+  int max_off_map_steps = 2;
+
+  void validate() const;
+};
+
+// Action extraction from the lane path (paper sec. III-C).
+struct ActionParams {
+  LateralProfile lane_change_profile = LateralProfile::constant_rate;
+  // A lane change is fitted as a lateral move between the two lane centres taking this long at most / at least.
+  double lane_change_min_duration_s = 0.8;
+  double lane_change_max_duration_s = 10.0;
+  // Prior on the vehicle's offset from a lane centre while it keeps its lane (drivers, map error).
+  double lane_level_sigma_m = 0.4;
+  // Grid of the extent fit: coarse step, then a refinement around the best coarse pair at fit_fine_step_s.
+  double fit_coarse_step_s = 0.1;
+  double fit_fine_step_s = 0.02;
+  // A lane change cut by the start or end of the track (no lane switch in it, the vehicle arrives from or heads
+  // to a neighbour lane) is labelled when the lateral fit beats "keeps its lane" by this many nats (log-likelihood
+  // ratio), moves at least min_lateral_speed_mps, and starts from an offset of at least partial_min_offset_m.
+  double partial_min_gain_nats = 12.0;
+  double min_lateral_speed_mps = 0.35;
+  double partial_min_offset_m = 0.25;
+
+  void validate() const;
+};
+
+// What makes a track labelable at all, before any model runs.
+struct TrackParams {
+  int min_samples = 2;
+  double min_duration_s = 1.0;
+  // A vehicle slower than this on average is stationary: it cruises on its lane (or is off the map if none).
+  double stationary_speed_mps = 0.5;
+
+  void validate() const;
+};
+
+struct LabelerParams {
+  SmootherParams smoother;
+  LaneAssignmentParams lanes;
+  ActionParams actions;
+  TrackParams track;
+
+  // Throws ConfigError naming the first bad parameter by its JSON key ("lanes.neighbour_weight ...").
+  void validate() const;
+};
+
+// JSON layout: {"smoother": {...}, "lanes": {...}, "actions": {...}, "track": {...}}; keys as the field names.
+nlohmann::json to_json(const LabelerParams& params);
+// Missing keys keep their defaults; unknown keys and wrong types are ConfigErrors naming the key. Validates.
+LabelerParams labeler_params_from_json(const nlohmann::json& json, const std::string& source = "labeler config");
+LabelerParams load_labeler_params(const std::filesystem::path& path);
+// One "section.key=value" override (value parsed as JSON, bare words as strings): --set lanes.use_heading=false.
+void apply_param_override(LabelerParams& params, std::string_view assignment);
+
+}  // namespace actseq::labeler

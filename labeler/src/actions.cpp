@@ -1,0 +1,197 @@
+#include "actseq/labeler/actions.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "actseq/labeler/lateral_fit.hpp"
+
+namespace actseq::labeler {
+
+namespace {
+
+data::Action change_action(int side) { return side > 0 ? data::Action::change_left : data::Action::change_right; }
+
+// Everything the lane-change rules look at, per step.
+struct Lateral {
+  std::vector<double> t;            // sample time
+  std::vector<double> midpoint;     // middle of the interval from the previous sample (labels are per interval)
+  std::vector<double> raw_offset;   // raw position's signed offset from the step's lane
+  std::vector<double> smooth_offset;
+};
+
+Lateral lateral_offsets(const map::LaneGraph& graph, std::span<const data::TrackSample> samples,
+                        std::span<const KinematicState> states, const LanePath& path) {
+  const std::size_t n = states.size();
+  Lateral l;
+  l.t.resize(n);
+  l.midpoint.resize(n);
+  l.raw_offset.resize(n);
+  l.smooth_offset.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    l.t[k] = states[k].t_s;
+    const double dt = k > 0 ? states[k].t_s - states[k - 1].t_s : (n > 1 ? states[1].t_s - states[0].t_s : 0.0);
+    l.midpoint[k] = states[k].t_s - 0.5 * dt;
+    l.raw_offset[k] = graph.project(path.lanes[k], geometry::Point(samples[k].x_m, samples[k].y_m)).d_m;
+    l.smooth_offset[k] = graph.project(path.lanes[k], states[k].position).d_m;
+  }
+  return l;
+}
+
+// Lateral position of lane `other`'s centre in the frame of `own` at p (positive: to the left).
+double level_of(const map::LaneGraph& graph, map::LaneIndex own, map::LaneIndex other, const geometry::Point& p,
+                int side) {
+  const double level = graph.project(own, p).d_m - graph.project(other, p).d_m;
+  if (side * level > 0.5) return level;
+  // Degenerate geometry (lanes that overlap here): half the two widths, on the named side.
+  return side * 0.5 * (graph.lane(own).width_m + graph.lane(other).width_m);
+}
+
+// Indices [lo, hi) of the steps within `margin_s` of [t0, t1].
+std::pair<std::size_t, std::size_t> steps_near(const std::vector<double>& t, std::size_t lo, std::size_t hi, double t0,
+                                               double t1, double margin_s) {
+  while (lo < hi && t[lo] < t0 - margin_s) ++lo;
+  while (hi > lo && t[hi - 1] > t1 + margin_s) --hi;
+  return {lo, hi};
+}
+
+// A lane change cut by the start (arrival) or the end (departure) of the steps [lo, hi).
+std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::span<const KinematicState> states,
+                                              const LanePath& path, const Lateral& l, std::size_t lo, std::size_t hi,
+                                              bool arrival, const LabelerParams& params) {
+  if (hi - lo < 3) return std::nullopt;
+  const ActionParams& a = params.actions;
+  const std::size_t edge = arrival ? lo : hi - 1;
+  const map::Lane& lane = graph.lane(path.lanes[edge]);
+  std::optional<LaneChange> best;
+  for (int side : {1, -1}) {
+    const std::optional<map::LaneIndex> neighbour = side > 0 ? lane.left_neighbour : lane.right_neighbour;
+    if (!neighbour || side * l.smooth_offset[edge] < a.partial_min_offset_m) continue;
+    const double level = level_of(graph, lane.index, *neighbour, states[edge].position, side);
+    const std::span<const double> t(l.t.data() + lo, hi - lo), d(l.raw_offset.data() + lo, hi - lo);
+    LateralFitProblem problem{t, d, 0.0, 0.0};
+    const double t_first = l.t[lo], t_last = l.t[hi - 1];
+    if (arrival) {
+      problem.from_level_m = level;
+      problem.start_min_s = t_first - a.lane_change_max_duration_s;
+      problem.start_max_s = t_first;
+      problem.end_min_s = t_first;
+      problem.end_max_s = t_last;
+    } else {
+      problem.to_level_m = level;
+      problem.start_min_s = t_first;
+      problem.start_max_s = t_last;
+      problem.end_min_s = t_last;
+      problem.end_max_s = t_last + a.lane_change_max_duration_s;
+    }
+    const std::optional<LateralFit> fit = fit_lateral_move(problem, a, params.smoother.measurement_sigma_m);
+    if (!fit) continue;
+    const double gain = keep_lane_cost(d, 0.0, a, params.smoother.measurement_sigma_m) - fit->cost_nats;
+    const double lateral_speed = std::abs(fit->to_m - fit->from_m) / (fit->end_s - fit->start_s);
+    if (gain < a.partial_min_gain_nats || lateral_speed < a.min_lateral_speed_mps) continue;
+    // Arriving from the neighbour on one side is a move towards the other side.
+    const int direction = arrival ? -side : side;
+    if (!best || gain > best->gain_nats) best = LaneChange{direction, std::nullopt, fit->start_s, fit->end_s, gain};
+  }
+  return best;
+}
+
+void label_extent(const Lateral& l, const LaneChange& change, std::size_t lo, std::size_t hi,
+                  std::vector<data::Action>& actions) {
+  for (std::size_t k = lo; k < hi; ++k)
+    if (l.midpoint[k] > change.start_s && l.midpoint[k] < change.end_s) actions[k] = change_action(change.side);
+}
+
+}  // namespace
+
+std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGraph& graph,
+                                                             std::span<const data::TrackSample> samples,
+                                                             std::span<const KinematicState> states,
+                                                             const LanePath& path, const LabelerParams& params) {
+  const std::size_t n = states.size();
+  for (std::size_t k = 1; k < n; ++k)
+    if (path.transitions[k] == TransitionKind::unconnected)
+      return NotLabelable{fmt::format("unconnected transition from lane {} to lane {} at t={:.2f} s (no edge in the "
+                                      "lane graph: the paper's alpha)",
+                                      graph.lane(path.lanes[k - 1]).external_id, graph.lane(path.lanes[k]).external_id,
+                                      states[k].t_s)};
+  for (std::size_t k = 0; k < n; ++k)
+    if (graph.lane(path.lanes[k]).turn == map::TurnDirection::uturn)
+      return NotLabelable{
+          fmt::format("u-turn: lane {} at t={:.2f} s", graph.lane(path.lanes[k]).external_id, states[k].t_s)};
+
+  ExtractedActions out;
+  out.actions.assign(n, data::Action::cruise);
+  double mean_speed = 0;
+  for (const auto& s : states) mean_speed += s.speed_mps() / static_cast<double>(n);
+
+  if (mean_speed >= params.track.stationary_speed_mps && n >= 2) {
+    const ActionParams& a = params.actions;
+    const Lateral l = lateral_offsets(graph, samples, states, path);
+    std::vector<std::size_t> switches;
+    for (std::size_t k = 1; k < n; ++k)
+      if (lane_change_side(path.transitions[k]) != 0) switches.push_back(k);
+
+    // Lane changes with a switch: each fitted on the steps halfway to its neighbouring switches.
+    for (std::size_t e = 0; e < switches.size(); ++e) {
+      const std::size_t k = switches[e];
+      const int side = lane_change_side(path.transitions[k]);
+      const std::size_t segment_lo = e == 0 ? 0 : (switches[e - 1] + k) / 2;
+      const std::size_t segment_hi = e + 1 == switches.size() ? n : (k + switches[e + 1]) / 2;
+      const auto [lo, hi] = steps_near(l.t, segment_lo, segment_hi, l.t[k] - a.lane_change_max_duration_s,
+                                       l.t[k - 1] + a.lane_change_max_duration_s, 0.0);
+      const double level = level_of(graph, path.lanes[k - 1], path.lanes[k], states[k].position, side);
+      std::vector<double> offset(l.raw_offset.begin() + static_cast<std::ptrdiff_t>(lo),
+                                 l.raw_offset.begin() + static_cast<std::ptrdiff_t>(hi));
+      for (std::size_t i = std::max(lo, k); i < hi; ++i) offset[i - lo] += level;  // into the old lane's frame
+      LateralFitProblem problem{std::span<const double>(l.t.data() + lo, hi - lo), offset, 0.0, level};
+      problem.start_min_s = l.t[k] - a.lane_change_max_duration_s;
+      problem.start_max_s = l.t[k];
+      problem.end_min_s = l.t[k - 1];
+      problem.end_max_s = l.t[k - 1] + a.lane_change_max_duration_s;
+      LaneChange change{side, k, l.t[k - 1], l.t[k], 0.0};
+      if (const auto fit = fit_lateral_move(problem, a, params.smoother.measurement_sigma_m)) {
+        change.start_s = fit->start_s;
+        change.end_s = fit->end_s;
+      }
+      label_extent(l, change, segment_lo, segment_hi, out.actions);
+      out.lane_changes.push_back(change);
+    }
+
+    // Lane changes cut by the track's start or end, on the steps no switch's lane change covers.
+    std::size_t lead_end = n, trail_begin = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (out.actions[k] != data::Action::cruise) {
+        lead_end = std::min(lead_end, k);
+        trail_begin = k + 1;
+      }
+    if (switches.empty()) lead_end = n, trail_begin = 0;
+    auto arrival = partial_lane_change(graph, states, path, l, 0, lead_end, true, params);
+    auto departure = partial_lane_change(graph, states, path, l, trail_begin, n, false, params);
+    if (arrival && departure && switches.empty() && departure->start_s < arrival->end_s) {
+      if (arrival->gain_nats >= departure->gain_nats)
+        departure.reset();
+      else
+        arrival.reset();
+    }
+    if (arrival) {
+      label_extent(l, *arrival, 0, lead_end, out.actions);
+      out.lane_changes.insert(out.lane_changes.begin(), *arrival);
+    }
+    if (departure) {
+      label_extent(l, *departure, trail_begin, n, out.actions);
+      out.lane_changes.push_back(*departure);
+    }
+  }
+
+  // Turns from the lanes' turn annotation; a turn lane wins over a lane change.
+  for (std::size_t k = 0; k < n; ++k) {
+    const map::TurnDirection turn = graph.lane(path.lanes[k]).turn;
+    if (turn == map::TurnDirection::left) out.actions[k] = data::Action::turn_left;
+    if (turn == map::TurnDirection::right) out.actions[k] = data::Action::turn_right;
+  }
+  return out;
+}
+
+}  // namespace actseq::labeler

@@ -1,0 +1,340 @@
+#include "actseq/labeler/lane_assignment.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace actseq::labeler {
+
+std::string_view to_string(TransitionKind kind) {
+  switch (kind) {
+    case TransitionKind::stay: return "stay";
+    case TransitionKind::successor: return "successor";
+    case TransitionKind::predecessor: return "predecessor";
+    case TransitionKind::left_neighbour: return "left_neighbour";
+    case TransitionKind::right_neighbour: return "right_neighbour";
+    case TransitionKind::successor_of_successor: return "successor_of_successor";
+    case TransitionKind::left_neighbour_of_successor: return "left_neighbour_of_successor";
+    case TransitionKind::right_neighbour_of_successor: return "right_neighbour_of_successor";
+    case TransitionKind::successor_of_left_neighbour: return "successor_of_left_neighbour";
+    case TransitionKind::successor_of_right_neighbour: return "successor_of_right_neighbour";
+    case TransitionKind::unconnected: return "unconnected";
+  }
+  return "?";
+}
+
+int lane_change_side(TransitionKind kind) {
+  switch (kind) {
+    case TransitionKind::left_neighbour:
+    case TransitionKind::left_neighbour_of_successor:
+    case TransitionKind::successor_of_left_neighbour: return 1;
+    case TransitionKind::right_neighbour:
+    case TransitionKind::right_neighbour_of_successor:
+    case TransitionKind::successor_of_right_neighbour: return -1;
+    default: return 0;
+  }
+}
+
+GraphTransitionModel::GraphTransitionModel(const LaneAssignmentParams& params)
+    : log_stay_(std::log(params.stay_weight)),
+      log_successor_(std::log(params.successor_weight)),
+      log_predecessor_(std::log(params.predecessor_weight)),
+      log_neighbour_(std::log(params.neighbour_weight)),
+      log_unconnected_(std::log(params.unconnected_weight)),
+      allow_two_hops_(params.allow_two_hops) {}
+
+TransitionOptions GraphTransitionModel::options(const map::LaneGraph& graph, map::LaneIndex from,
+                                                map::LaneIndex to) const {
+  TransitionOptions out;
+  switch (graph.relation(from, to)) {
+    case map::Relation::same: out.direct = {TransitionKind::stay, log_stay_, 0}; return out;
+    case map::Relation::successor: out.direct = {TransitionKind::successor, log_successor_, 0}; return out;
+    case map::Relation::predecessor: out.direct = {TransitionKind::predecessor, log_predecessor_, 0}; return out;
+    case map::Relation::left_neighbour: out.direct = {TransitionKind::left_neighbour, log_neighbour_, 0}; return out;
+    case map::Relation::right_neighbour: out.direct = {TransitionKind::right_neighbour, log_neighbour_, 0}; return out;
+    case map::Relation::none: break;
+  }
+  out.direct = {TransitionKind::unconnected, log_unconnected_, 0};
+  if (!allow_two_hops_) return out;
+  // Two links; of several, the heaviest, then the shortest skipped lane.
+  const auto consider = [&](TransitionKind kind, double log_weight, double skipped_m) {
+    if (!out.two_hops || log_weight > out.two_hops->log_weight ||
+        (log_weight == out.two_hops->log_weight && skipped_m < out.two_hops->skipped_length_m))
+      out.two_hops = TransitionOption{kind, log_weight, skipped_m};
+  };
+  const map::Lane& a = graph.lane(from);
+  for (map::LaneIndex s : a.successors) {
+    const map::Lane& middle = graph.lane(s);
+    if (std::find(middle.successors.begin(), middle.successors.end(), to) != middle.successors.end())
+      consider(TransitionKind::successor_of_successor, 2 * log_successor_, middle.length_m());
+    // A neighbour of the successor: the vehicle crossed the lane joint and the lane line in the same step; the
+    // successor itself is not skipped (the vehicle passes only its beginning).
+    if (middle.left_neighbour == to) consider(TransitionKind::left_neighbour_of_successor, log_successor_ + log_neighbour_, 0);
+    if (middle.right_neighbour == to)
+      consider(TransitionKind::right_neighbour_of_successor, log_successor_ + log_neighbour_, 0);
+  }
+  const auto via_neighbour = [&](const std::optional<map::LaneIndex>& n, TransitionKind kind) {
+    if (!n) return;
+    const map::Lane& middle = graph.lane(*n);
+    if (std::find(middle.successors.begin(), middle.successors.end(), to) != middle.successors.end())
+      consider(kind, log_neighbour_ + log_successor_, 0);
+  };
+  via_neighbour(a.left_neighbour, TransitionKind::successor_of_left_neighbour);
+  via_neighbour(a.right_neighbour, TransitionKind::successor_of_right_neighbour);
+  return out;
+}
+
+LateralHeadingEmission::LateralHeadingEmission(const LaneAssignmentParams& params)
+    : inverse_variance_(1.0 / (params.lateral_sigma_m * params.lateral_sigma_m)),
+      use_heading_(params.use_heading),
+      kappa_(params.heading_kappa),
+      min_speed_(params.heading_min_speed_mps),
+      full_speed_(params.heading_full_speed_mps) {}
+
+double LateralHeadingEmission::log_probability(const geometry::Projection& on_lane,
+                                               const KinematicState& state) const {
+  double log_p = -0.5 * on_lane.distance_m * on_lane.distance_m * inverse_variance_;
+  if (!use_heading_) return log_p;
+  const double speed = state.speed_mps();
+  if (speed <= min_speed_) return log_p;
+  const double weight = std::min(1.0, (speed - min_speed_) / (full_speed_ - min_speed_));
+  const double cos_difference =
+      (state.velocity.x() * std::cos(on_lane.heading_rad) + state.velocity.y() * std::sin(on_lane.heading_rad)) / speed;
+  return log_p + weight * kappa_ * (cos_difference - 1.0);
+}
+
+namespace {
+
+constexpr double kMinusInfinity = -std::numeric_limits<double>::infinity();
+
+// Candidate lanes of every step, stored flat: step k owns [begin[k], begin[k+1]).
+struct Candidates {
+  std::vector<std::uint32_t> begin;
+  std::vector<map::LaneIndex> lanes;
+  std::vector<double> log_emission;
+
+  std::size_t count(std::size_t k) const { return begin[k + 1] - begin[k]; }
+  std::span<const map::LaneIndex> of(std::size_t k) const { return {lanes.data() + begin[k], count(k)}; }
+};
+
+// Transition options between two candidate sets, with the linear weights precomputed (the forward-backward pass
+// works in the linear domain with per-step scaling).
+struct Block {
+  std::vector<map::LaneIndex> from, to;
+  std::vector<TransitionOptions> options;
+  std::vector<double> direct_weight, two_hop_weight;
+};
+
+bool same_lanes(std::span<const map::LaneIndex> a, const std::vector<map::LaneIndex>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
+}
+
+// The option a step takes between two lanes: direct if connected, else two links if the skipped lane fits in
+// the step's reach, else unconnected.
+const TransitionOption& choose(const TransitionOptions& o, double reach_m) {
+  if (o.direct.kind != TransitionKind::unconnected) return o.direct;
+  if (o.two_hops && o.two_hops->skipped_length_m <= reach_m) return *o.two_hops;
+  return o.direct;
+}
+
+}  // namespace
+
+std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
+                                                       std::span<const KinematicState> states,
+                                                       const LaneAssignmentParams& params) {
+  return assign_lanes(graph, states, params, LateralHeadingEmission(params), GraphTransitionModel(params));
+}
+
+std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
+                                                       std::span<const KinematicState> states,
+                                                       const LaneAssignmentParams& params,
+                                                       const EmissionModel& emission,
+                                                       const TransitionModel& transitions) {
+  const std::size_t n = states.size();
+  if (n == 0) return AssignmentFailure{"no samples"};
+
+  // 1. Lanes near each step; off-map runs checked and bridged.
+  std::vector<std::vector<map::LaneIndex>> near(n);
+  std::vector<bool> off_map(n, false);
+  for (std::size_t k = 0; k < n; ++k) {
+    graph.lanes_within(states[k].position, params.candidate_radius_m, near[k]);
+    off_map[k] = near[k].empty();
+  }
+  std::optional<std::size_t> first_on_map;
+  for (std::size_t k = 0; k < n;) {
+    if (!off_map[k]) {
+      if (!first_on_map) first_on_map = k;
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    while (end < n && off_map[end]) ++end;
+    const std::size_t run = end - k;
+    if (run == n)
+      return AssignmentFailure{fmt::format("off the map: no lane within {:g} m of any sample", params.candidate_radius_m)};
+    if (run > static_cast<std::size_t>(params.max_off_map_steps))
+      return AssignmentFailure{fmt::format("off the map: no lane within {:g} m for {} steps from t={:.2f} s",
+                                           params.candidate_radius_m, run, states[k].t_s)};
+    k = end;
+  }
+  for (std::size_t k = 0; k < n; ++k)  // leading run: the set of the first on-map step; else the step before
+    if (off_map[k]) near[k] = k < *first_on_map ? near[*first_on_map] : near[k - 1];
+
+  Candidates c;
+  c.begin.reserve(n + 1);
+  c.begin.push_back(0);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (map::LaneIndex lane : near[k]) {
+      c.lanes.push_back(lane);
+      c.log_emission.push_back(off_map[k] ? 0.0 : emission.log_probability(graph.project(lane, states[k].position), states[k]));
+    }
+    c.begin.push_back(static_cast<std::uint32_t>(c.lanes.size()));
+  }
+
+  // 2. Effective transition weights of every step (log and linear), reusing the options while sets repeat.
+  // Transitions into a bridged step (and out of a leading bridged run) are stay-only: no evidence, no change.
+  std::vector<std::uint32_t> weight_begin(n + 1, 0);
+  for (std::size_t k = 1; k < n; ++k) weight_begin[k + 1] = weight_begin[k] + static_cast<std::uint32_t>(c.count(k - 1) * c.count(k));
+  std::vector<double> log_w(weight_begin[n]), lin_w(weight_begin[n]);
+  std::vector<double> reach(n, 0.0);
+  Block block;
+  std::size_t last_on_map = *first_on_map;
+  for (std::size_t k = 1; k < n; ++k) {
+    const auto from = c.of(k - 1);
+    const auto to = c.of(k);
+    double* lw = log_w.data() + weight_begin[k];
+    double* w = lin_w.data() + weight_begin[k];
+    const bool identity = off_map[k] || (off_map[k - 1] && k - 1 < *first_on_map);
+    if (identity) {
+      for (std::size_t i = 0; i < from.size(); ++i)
+        for (std::size_t j = 0; j < to.size(); ++j) {
+          const bool same = from[i] == to[j];
+          lw[i * to.size() + j] = same ? 0.0 : kMinusInfinity;
+          w[i * to.size() + j] = same ? 1.0 : 0.0;
+        }
+      continue;
+    }
+    // Reach: the distance the vehicle covers since the last step with evidence, plus slack.
+    const double dt = states[k].t_s - states[last_on_map].t_s;
+    reach[k] = 0.5 * (states[last_on_map].speed_mps() + states[k].speed_mps()) * dt + params.two_hop_slack_m;
+    last_on_map = k;
+    if (!same_lanes(from, block.from) || !same_lanes(to, block.to)) {
+      block.from.assign(from.begin(), from.end());
+      block.to.assign(to.begin(), to.end());
+      block.options.resize(from.size() * to.size());
+      block.direct_weight.resize(block.options.size());
+      block.two_hop_weight.resize(block.options.size());
+      for (std::size_t i = 0; i < from.size(); ++i)
+        for (std::size_t j = 0; j < to.size(); ++j) {
+          const std::size_t e = i * to.size() + j;
+          block.options[e] = transitions.options(graph, from[i], to[j]);
+          block.direct_weight[e] = std::exp(block.options[e].direct.log_weight);
+          block.two_hop_weight[e] = block.options[e].two_hops ? std::exp(block.options[e].two_hops->log_weight) : 0.0;
+        }
+    }
+    for (std::size_t e = 0; e < block.options.size(); ++e) {
+      const TransitionOptions& o = block.options[e];
+      const bool use_two_hops =
+          o.direct.kind == TransitionKind::unconnected && o.two_hops && o.two_hops->skipped_length_m <= reach[k];
+      lw[e] = use_two_hops ? o.two_hops->log_weight : o.direct.log_weight;
+      w[e] = use_two_hops ? block.two_hop_weight[e] : block.direct_weight[e];
+    }
+  }
+
+  // 3. Viterbi in the log domain (paper sec. III-B).
+  std::vector<std::uint32_t> back(c.lanes.size(), 0);
+  std::vector<double> delta(c.log_emission.begin(), c.log_emission.begin() + c.count(0));
+  std::vector<double> next;
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::size_t m = c.count(k), p = c.count(k - 1);
+    const double* lw = log_w.data() + weight_begin[k];
+    next.assign(m, kMinusInfinity);
+    for (std::size_t j = 0; j < m; ++j) {
+      double best = kMinusInfinity;
+      std::uint32_t arg = 0;
+      for (std::size_t i = 0; i < p; ++i) {
+        const double v = delta[i] + lw[i * m + j];
+        if (v > best) {
+          best = v;
+          arg = static_cast<std::uint32_t>(i);
+        }
+      }
+      next[j] = best + c.log_emission[c.begin[k] + j];
+      back[c.begin[k] + j] = arg;
+    }
+    delta.swap(next);
+  }
+  std::vector<std::uint32_t> chosen(n, 0);
+  chosen[n - 1] = static_cast<std::uint32_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
+  for (std::size_t k = n - 1; k > 0; --k) chosen[k - 1] = back[c.begin[k] + chosen[k]];
+
+  // 4. Scaled forward-backward for the posterior of each step's candidates.
+  std::vector<double> likelihood(c.lanes.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto first = c.log_emission.begin() + c.begin[k];
+    const double top = *std::max_element(first, first + static_cast<std::ptrdiff_t>(c.count(k)));
+    for (std::size_t j = 0; j < c.count(k); ++j) likelihood[c.begin[k] + j] = std::exp(c.log_emission[c.begin[k] + j] - top);
+  }
+  const auto normalise = [](double* v, std::size_t size) {
+    double sum = 0;
+    for (std::size_t j = 0; j < size; ++j) sum += v[j];
+    for (std::size_t j = 0; j < size; ++j) v[j] = sum > 0 ? v[j] / sum : 1.0 / static_cast<double>(size);
+  };
+  std::vector<double> forward(c.lanes.size()), backward(c.lanes.size());
+  for (std::size_t j = 0; j < c.count(0); ++j) forward[j] = likelihood[j];
+  normalise(forward.data(), c.count(0));
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::size_t m = c.count(k), p = c.count(k - 1);
+    const double* w = lin_w.data() + weight_begin[k];
+    double* f = forward.data() + c.begin[k];
+    const double* prev = forward.data() + c.begin[k - 1];
+    for (std::size_t j = 0; j < m; ++j) {
+      double sum = 0;
+      for (std::size_t i = 0; i < p; ++i) sum += prev[i] * w[i * m + j];
+      f[j] = sum * likelihood[c.begin[k] + j];
+    }
+    normalise(f, m);
+  }
+  for (std::size_t j = 0; j < c.count(n - 1); ++j) backward[c.begin[n - 1] + j] = 1.0;
+  for (std::size_t k = n - 1; k > 0; --k) {
+    const std::size_t m = c.count(k), p = c.count(k - 1);
+    const double* w = lin_w.data() + weight_begin[k];
+    const double* b = backward.data() + c.begin[k];
+    double* out = backward.data() + c.begin[k - 1];
+    for (std::size_t i = 0; i < p; ++i) {
+      double sum = 0;
+      for (std::size_t j = 0; j < m; ++j) sum += w[i * m + j] * likelihood[c.begin[k] + j] * b[j];
+      out[i] = sum;
+    }
+    normalise(out, p);
+  }
+
+  LanePath path;
+  path.lanes.resize(n);
+  path.transitions.assign(n, TransitionKind::stay);
+  path.confidence.resize(n);
+  path.candidates.resize(n);
+  path.off_map = off_map;
+  for (std::size_t k = 0; k < n; ++k) {
+    path.lanes[k] = c.lanes[c.begin[k] + chosen[k]];
+    path.candidates[k] = static_cast<unsigned>(c.count(k));
+    double total = 0, same_place = 0;
+    for (std::size_t j = 0; j < c.count(k); ++j) {
+      const double posterior = forward[c.begin[k] + j] * backward[c.begin[k] + j];
+      total += posterior;
+      const map::Relation r = graph.relation(path.lanes[k], c.lanes[c.begin[k] + j]);
+      if (r == map::Relation::same || r == map::Relation::successor || r == map::Relation::predecessor)
+        same_place += posterior;
+    }
+    path.confidence[k] = total > 0 ? std::clamp(same_place / total, 0.0, 1.0) : 0.0;
+  }
+  for (std::size_t k = 1; k < n; ++k) {
+    if (path.lanes[k] == path.lanes[k - 1]) continue;  // stay (bridged steps always stay)
+    path.transitions[k] = choose(transitions.options(graph, path.lanes[k - 1], path.lanes[k]), reach[k]).kind;
+  }
+  return path;
+}
+
+}  // namespace actseq::labeler

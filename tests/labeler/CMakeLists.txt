@@ -1,0 +1,10 @@
+add_library(actseq_labeler_fixtures STATIC labeler_fixtures.cpp)
+target_link_libraries(actseq_labeler_fixtures PUBLIC actseq::map actseq::data PRIVATE actseq::core actseq_build_options)
+target_include_directories(actseq_labeler_fixtures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+actseq_test(test_labeler_units
+  SOURCES test_params.cpp test_smoother.cpp test_lateral_fit.cpp test_lane_assignment.cpp
+  DEPS actseq::labeler actseq_labeler_fixtures)
+actseq_test(test_labeler_scenarios
+  SOURCES test_labeler_scenarios.cpp
+  DEPS actseq::labeler actseq_labeler_fixtures)
