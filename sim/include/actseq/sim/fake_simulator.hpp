@@ -1,0 +1,52 @@
+// A scripted Simulator for tests and benchmarks: vehicles replay given per-step states, no SUMO involved.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "actseq/sim/simulator.hpp"
+
+namespace actseq::sim {
+
+struct FakeVehicle {
+  std::string id;
+  VehicleInfo info;
+  std::size_t first_step = 1;          // on the road after this many step() calls (states[0] is shown then)
+  std::vector<VehicleState> states;    // one per step while on the road
+  std::set<std::size_t> missing_steps; // offsets into `states` at which the vehicle is off the road (teleporting)
+  std::set<std::size_t> teleport_steps;  // offsets at which it starts a teleport (reported by teleported_ids)
+};
+
+class FakeSimulator final : public Simulator {
+ public:
+  explicit FakeSimulator(std::vector<FakeVehicle> vehicles);
+
+  void start(const SimulatorConfig& config) override;  // only takes the step length; files are not read
+  void step() override;
+  void close() override { running_ = false; }
+
+  double time_s() const override;
+  std::vector<std::string> vehicle_ids() const override;
+  VehicleInfo vehicle_info(const std::string& id) const override;
+  VehicleState vehicle_state(const std::string& id) const override;
+  std::vector<std::string> teleported_ids() const override;
+  std::vector<std::string> arrived_ids() const override;
+  std::size_t expected_vehicle_count() const override;
+  std::string engine_version() const override { return "fake"; }
+
+ private:
+  const FakeVehicle& vehicle(const std::string& id) const;  // throws MissingIdError
+  // Offset into the vehicle's states at the current step, if its script covers it.
+  std::optional<std::size_t> offset(const FakeVehicle& v) const;
+
+  std::vector<FakeVehicle> vehicles_;
+  std::map<std::string, std::size_t, std::less<>> by_id_;
+  std::size_t steps_done_ = 0;
+  double step_length_s_ = 0.1;
+  bool running_ = false;
+};
+
+}  // namespace actseq::sim

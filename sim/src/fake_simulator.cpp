@@ -1,0 +1,92 @@
+// FakeSimulator: replays scripted vehicle states step by step.
+#include "actseq/sim/fake_simulator.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "actseq/core/error.hpp"
+
+namespace actseq::sim {
+
+FakeSimulator::FakeSimulator(std::vector<FakeVehicle> vehicles) : vehicles_(std::move(vehicles)) {
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    if (!by_id_.emplace(vehicles_[i].id, i).second)
+      throw ConfigError(fmt::format("FakeSimulator: vehicle id {} is scripted twice", vehicles_[i].id));
+    if (vehicles_[i].first_step == 0)
+      throw ConfigError(fmt::format("FakeSimulator: vehicle {} must appear after the first step", vehicles_[i].id));
+  }
+}
+
+void FakeSimulator::start(const SimulatorConfig& config) {
+  if (!(config.step_length_s > 0)) throw ConfigError("FakeSimulator: step length must be > 0");
+  step_length_s_ = config.step_length_s;
+  steps_done_ = 0;
+  running_ = true;
+}
+
+void FakeSimulator::step() {
+  if (!running_) throw ConfigError("FakeSimulator::step: not started");
+  ++steps_done_;
+}
+
+double FakeSimulator::time_s() const {
+  return std::round(static_cast<double>(steps_done_) * step_length_s_ * 1000.0) / 1000.0;
+}
+
+std::optional<std::size_t> FakeSimulator::offset(const FakeVehicle& v) const {
+  if (steps_done_ < v.first_step) return std::nullopt;
+  const std::size_t k = steps_done_ - v.first_step;
+  if (k >= v.states.size()) return std::nullopt;
+  return k;
+}
+
+std::vector<std::string> FakeSimulator::vehicle_ids() const {
+  std::vector<std::string> ids;
+  for (const FakeVehicle& v : vehicles_) {
+    const auto k = offset(v);
+    if (k && !v.missing_steps.contains(*k)) ids.push_back(v.id);
+  }
+  return ids;
+}
+
+const FakeVehicle& FakeSimulator::vehicle(const std::string& id) const {
+  const auto it = by_id_.find(id);
+  if (it == by_id_.end()) throw MissingIdError(fmt::format("FakeSimulator: no vehicle {}", id));
+  return vehicles_[it->second];
+}
+
+VehicleInfo FakeSimulator::vehicle_info(const std::string& id) const { return vehicle(id).info; }
+
+VehicleState FakeSimulator::vehicle_state(const std::string& id) const {
+  const FakeVehicle& v = vehicle(id);
+  const auto k = offset(v);
+  if (!k || v.missing_steps.contains(*k))
+    throw MissingIdError(fmt::format("FakeSimulator: vehicle {} is not on the road at t={}", id, time_s()));
+  return v.states[*k];
+}
+
+std::vector<std::string> FakeSimulator::teleported_ids() const {
+  std::vector<std::string> ids;
+  for (const FakeVehicle& v : vehicles_) {
+    const auto k = offset(v);
+    if (k && v.teleport_steps.contains(*k)) ids.push_back(v.id);
+  }
+  return ids;
+}
+
+std::vector<std::string> FakeSimulator::arrived_ids() const {
+  std::vector<std::string> ids;
+  for (const FakeVehicle& v : vehicles_)
+    if (steps_done_ == v.first_step + v.states.size()) ids.push_back(v.id);  // the step after its last state
+  return ids;
+}
+
+std::size_t FakeSimulator::expected_vehicle_count() const {
+  std::size_t count = 0;
+  for (const FakeVehicle& v : vehicles_)
+    if (steps_done_ < v.first_step + v.states.size()) ++count;
+  return count;
+}
+
+}  // namespace actseq::sim

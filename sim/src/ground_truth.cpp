@@ -1,0 +1,131 @@
+// Ground-truth recorder: SUMO states -> vehicle centres, math headings and true actions.
+#include "actseq/sim/ground_truth.hpp"
+
+#include <cmath>
+
+namespace actseq::sim {
+
+std::string_view to_string(NotLabelableReason reason) {
+  switch (reason) {
+    case NotLabelableReason::uturn: return "uturn";
+    case NotLabelableReason::teleport: return "teleport";
+    case NotLabelableReason::unknown_lane: return "unknown_lane";
+  }
+  return "?";
+}
+
+std::vector<data::Action> VehicleTruth::actions() const {
+  std::vector<data::Action> out;
+  out.reserve(samples.size());
+  for (const TruthSample& s : samples) out.push_back(s.action.value_or(data::Action::cruise));
+  return out;
+}
+
+std::optional<std::size_t> GroundTruth::find(std::string_view vehicle_id) const {
+  for (std::size_t i = 0; i < vehicles.size(); ++i)
+    if (vehicles[i].id == vehicle_id) return i;
+  return std::nullopt;
+}
+
+std::size_t GroundTruth::sample_count() const {
+  std::size_t n = 0;
+  for (const VehicleTruth& v : vehicles) n += v.samples.size();
+  return n;
+}
+
+std::array<std::size_t, not_labelable_reason_count> GroundTruth::not_labelable_counts() const {
+  std::array<std::size_t, not_labelable_reason_count> counts{};
+  for (const VehicleTruth& v : vehicles)
+    if (v.not_labelable) ++counts[static_cast<std::size_t>(*v.not_labelable)];
+  return counts;
+}
+
+std::array<std::size_t, data::action_count> GroundTruth::action_step_counts() const {
+  std::array<std::size_t, data::action_count> counts{};
+  for (const VehicleTruth& v : vehicles) {
+    if (!v.labelable()) continue;
+    for (const TruthSample& s : v.samples)
+      if (s.action) ++counts[static_cast<std::size_t>(*s.action)];
+  }
+  return counts;
+}
+
+data::Scene GroundTruth::as_scene(const std::string& city) const {
+  data::Scene scene;
+  scene.city = city;
+  scene.tracks.reserve(vehicles.size());
+  for (const VehicleTruth& v : vehicles) {
+    data::Track track;
+    track.id = v.id;
+    track.type = data::ObjectType::others;
+    track.samples.reserve(v.samples.size());
+    for (const TruthSample& s : v.samples) track.samples.push_back({s.t_s, s.centre_m.x(), s.centre_m.y()});
+    scene.tracks.push_back(std::move(track));
+  }
+  return scene;
+}
+
+std::optional<data::Action> true_action(double lateral_speed_mps, map::TurnDirection lane_turn) {
+  if (lane_turn == map::TurnDirection::uturn) return std::nullopt;
+  if (lateral_speed_mps > lane_change_speed_threshold_mps) return data::Action::change_left;
+  if (lateral_speed_mps < -lane_change_speed_threshold_mps) return data::Action::change_right;
+  if (lane_turn == map::TurnDirection::left) return data::Action::turn_left;
+  if (lane_turn == map::TurnDirection::right) return data::Action::turn_right;
+  return data::Action::cruise;
+}
+
+GroundTruthRecorder::GroundTruthRecorder(const map::LaneGraph& graph, double step_length_s) {
+  lane_turns_.reserve(graph.size());
+  for (const map::Lane& lane : graph.lanes()) lane_turns_.emplace(lane.external_id, lane.turn);
+  truth_.step_length_s = step_length_s;
+}
+
+VehicleTruth& GroundTruthRecorder::vehicle(const Simulator& simulator, const std::string& id) {
+  const auto [it, inserted] = vehicle_index_.try_emplace(id, truth_.vehicles.size());
+  if (inserted) {
+    VehicleTruth v;
+    v.id = id;
+    v.info = simulator.vehicle_info(id);
+    truth_.vehicles.push_back(std::move(v));
+  }
+  return truth_.vehicles[it->second];
+}
+
+void GroundTruthRecorder::observe(const Simulator& simulator) {
+  ++truth_.steps;
+  for (const std::string& id : simulator.teleported_ids()) {
+    // A teleport is a jump through the network: nothing a detector would track, so the vehicle is not labelable.
+    const auto it = vehicle_index_.find(id);
+    if (it == vehicle_index_.end()) continue;  // teleported before we ever saw it on the road
+    VehicleTruth& v = truth_.vehicles[it->second];
+    if (!v.not_labelable) v.not_labelable = NotLabelableReason::teleport;
+  }
+
+  const double t_s = simulator.time_s();
+  for (const std::string& id : simulator.vehicle_ids()) {
+    VehicleTruth& v = vehicle(simulator, id);
+    const VehicleState state = simulator.vehicle_state(id);
+
+    TruthSample sample;
+    sample.t_s = t_s;
+    sample.heading_rad = heading_from_sumo_angle(state.angle_deg);
+    sample.centre_m = vehicle_centre(state.front_m, sample.heading_rad, v.info.length_m);
+    sample.speed_mps = state.speed_mps;
+    sample.lateral_speed_mps = state.lateral_speed_mps;
+
+    const auto lane = lane_turns_.find(state.lane_id);
+    if (lane == lane_turns_.end()) {
+      if (!v.not_labelable) v.not_labelable = NotLabelableReason::unknown_lane;
+    } else {
+      sample.action = true_action(state.lateral_speed_mps, lane->second);
+      if (lane->second == map::TurnDirection::uturn && !v.not_labelable)
+        v.not_labelable = NotLabelableReason::uturn;
+    }
+    sample.lane_id = state.lane_id;
+    v.samples.push_back(std::move(sample));
+  }
+}
+
+GroundTruth GroundTruthRecorder::finish() && { return std::move(truth_); }
+
+}  // namespace actseq::sim

@@ -1,0 +1,67 @@
+// Scenario run: the simulation loop around the recorder, and the composition of build, simulate, noise.
+#include "actseq/sim/run.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "actseq/core/error.hpp"
+
+namespace actseq::sim {
+
+void RunOptions::validate() const {
+  if (duration_s && !(*duration_s > 0 && *duration_s <= 86400))
+    throw ConfigError(fmt::format("duration must be in (0, 86400] s, got {}", *duration_s));
+  if (work_dir.empty()) throw ConfigError("run options: work_dir (where SUMO inputs are generated) is required");
+  noise.validate();
+}
+
+GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph, double duration_s, double step_s,
+                              const ProgressCallback& progress, std::size_t* teleports, std::size_t* arrivals) {
+  GroundTruthRecorder recorder(graph, step_s);
+  const auto steps = static_cast<std::size_t>(std::llround(duration_s / step_s));
+  const auto steps_per_report = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(1.0 / step_s)));
+  std::size_t teleport_count = 0;
+  std::size_t arrival_count = 0;
+  for (std::size_t k = 1; k <= steps; ++k) {
+    simulator.step();
+    recorder.observe(simulator);
+    teleport_count += simulator.teleported_ids().size();
+    arrival_count += simulator.arrived_ids().size();
+    if (progress && (k % steps_per_report == 0 || k == steps))
+      progress(RunProgress{simulator.time_s(), duration_s, k, simulator.vehicle_ids().size(), recorder.vehicles_seen()});
+  }
+  if (teleports) *teleports = teleport_count;
+  if (arrivals) *arrivals = arrival_count;
+  return std::move(recorder).finish();
+}
+
+SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, Simulator& simulator,
+                           const ProgressCallback& progress) {
+  options.validate();
+  SimulationRun run;
+  run.scenario_name = scenario.name;
+  run.scenario_file = scenario.file;
+  run.duration_s = options.duration_s.value_or(scenario.duration_s);
+  run.noise = options.noise;
+
+  PreparedScenario prepared =
+      prepare_scenario(scenario, options.seed.value_or(scenario.seed), run.duration_s, options.work_dir);
+  prepared.config.show_sumo_warnings = options.show_sumo_warnings;
+  run.draws = prepared.draws;
+  run.net_file = prepared.net_file;
+
+  simulator.start(prepared.config);
+  run.engine_version = simulator.engine_version();
+  run.truth = record_simulation(simulator, prepared.graph, run.duration_s, scenario.step_s, progress, &run.teleports,
+                                &run.arrivals);
+  simulator.close();
+  run.graph = std::move(prepared.graph);
+
+  data::Scene clean = run.truth.as_scene(scenario.name);
+  clean.source = scenario.name;
+  run.recording = apply_noise(clean, options.noise, run.draws.noise_seed, &run.noise_report);
+  return run;
+}
+
+}  // namespace actseq::sim

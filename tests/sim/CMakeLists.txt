@@ -1,0 +1,14 @@
+# sim tests. Unit tests need no SUMO; the `sumo`-labelled ones start libsumo, a process-wide singleton:
+# gtest_discover_tests registers every TEST as its own ctest entry, i.e. its own process.
+# Filter them with `ctest -L sumo` / `ctest -LE sumo`.
+if(NOT TARGET actseq::sim)
+  return()
+endif()
+actseq_test(test_sim_unit SOURCES test_ground_truth.cpp test_noise.cpp test_scenario.cpp DEPS actseq::sim fmt::fmt)
+actseq_test(test_sim_sumo SOURCES test_libsumo.cpp test_run.cpp DEPS actseq::sim fmt::fmt nlohmann_json::nlohmann_json
+            LABELS sumo)
+foreach(t test_sim_unit test_sim_sumo)
+  target_compile_definitions(${t} PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+endforeach()
+# The CLI tests run the actseq binary: build it with the tests.
+add_dependencies(test_sim_sumo actseq)
