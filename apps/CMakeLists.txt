@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 # The CLI is thin: one cmd_*.cpp per command group; groups appear as their modules are built.
 set(actseq_cli_sources main.cpp cmd_map.cpp cmd_tracks.cpp cmd_dataset.cpp)
-set(actseq_cli_deps actseq::core actseq::map actseq::data CLI11::CLI11 fmt::fmt)
+set(actseq_cli_deps actseq::core actseq::map actseq::data CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 set(actseq_cli_defs "")
 if(TARGET actseq::labeler)
   list(APPEND actseq_cli_sources cmd_label.cpp)

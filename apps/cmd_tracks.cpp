@@ -1,8 +1,195 @@
-// actseq tracks ... commands (in progress).
+// actseq tracks info: what an Argoverse forecasting CSV holds (tracks, durations, sampling rate, gaps, city).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "actseq/data/argoverse_csv.hpp"
 #include "commands.hpp"
 
 namespace actseq::cli {
 
-void register_tracks_commands(CLI::App& app) { (void)app; }
+namespace {
+
+// A step longer than this many median steps counts as a gap (a dropped sample at 10 Hz gives 2x).
+constexpr double kGapFactor = 1.5;
+
+// Argoverse timestamps have microsecond resolution; differences of 3e8-second doubles carry ~1e-8 s of noise.
+double microseconds(double seconds) { return std::round(seconds * 1e6) / 1e6; }
+
+struct Gap {
+  double dt_s = 0;
+  std::string track_id;
+  double after_t_s = 0;  // timestamp of the sample before the gap
+};
+
+struct TracksSummary {
+  std::string city;
+  std::size_t tracks = 0;
+  std::size_t samples = 0;
+  std::array<std::size_t, 3> per_type{};  // indexed by ObjectType
+  double duration_min_s = 0;
+  double duration_mean_s = 0;
+  double duration_max_s = 0;
+  double first_t_s = 0;
+  double last_t_s = 0;
+  std::optional<double> median_dt_s;  // none when no track has two samples
+  std::size_t gap_count = 0;
+  std::optional<Gap> largest_gap;
+  std::optional<std::string> focal_id;
+  double focal_duration_s = 0;
+  std::size_t focal_samples = 0;
+};
+
+TracksSummary summarize(const data::Scene& scene) {
+  TracksSummary s;
+  s.city = scene.city;
+  s.tracks = scene.tracks.size();
+  s.first_t_s = std::numeric_limits<double>::infinity();
+  s.last_t_s = -std::numeric_limits<double>::infinity();
+  s.duration_min_s = std::numeric_limits<double>::infinity();
+  std::vector<double> steps;
+  for (const data::Track& track : scene.tracks) {
+    s.samples += track.samples.size();
+    ++s.per_type[static_cast<std::size_t>(track.type)];
+    const double duration = track.duration_s();
+    s.duration_min_s = std::min(s.duration_min_s, duration);
+    s.duration_max_s = std::max(s.duration_max_s, duration);
+    s.duration_mean_s += duration / static_cast<double>(scene.tracks.size());
+    s.first_t_s = std::min(s.first_t_s, track.samples.front().t_s);
+    s.last_t_s = std::max(s.last_t_s, track.samples.back().t_s);
+    for (std::size_t i = 1; i < track.samples.size(); ++i)
+      steps.push_back(track.samples[i].t_s - track.samples[i - 1].t_s);
+  }
+  if (const std::optional<data::TrackIndex> focal = scene.focal()) {
+    const data::Track& track = scene.track(*focal);
+    s.focal_id = track.id;
+    s.focal_duration_s = track.duration_s();
+    s.focal_samples = track.samples.size();
+  }
+  if (steps.empty()) return s;
+  std::vector<double> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  s.median_dt_s = sorted[sorted.size() / 2];
+  const double gap_threshold = kGapFactor * *s.median_dt_s;
+  for (const data::Track& track : scene.tracks) {
+    for (std::size_t i = 1; i < track.samples.size(); ++i) {
+      const double dt = track.samples[i].t_s - track.samples[i - 1].t_s;
+      if (dt <= gap_threshold) continue;
+      ++s.gap_count;
+      if (!s.largest_gap || dt > s.largest_gap->dt_s) s.largest_gap = Gap{dt, track.id, track.samples[i - 1].t_s};
+    }
+  }
+  return s;
+}
+
+void print_text(const data::Scene& scene, const TracksSummary& s) {
+  using data::ObjectType;
+  const auto count = [&](ObjectType type) { return s.per_type[static_cast<std::size_t>(type)]; };
+  fmt::print("file:          {}\n", scene.source);
+  fmt::print("city:          {}\n", s.city);
+  fmt::print("tracks:        {} (AGENT {}, AV {}, OTHERS {})\n", s.tracks, count(ObjectType::agent),
+             count(ObjectType::av), count(ObjectType::others));
+  fmt::print("samples:       {}\n", s.samples);
+  fmt::print("scene span:    {:.3f} s ({:.6f} .. {:.6f})\n", s.last_t_s - s.first_t_s, s.first_t_s, s.last_t_s);
+  fmt::print("durations:     min {:.2f} s, mean {:.2f} s, max {:.2f} s\n", s.duration_min_s, s.duration_mean_s,
+             s.duration_max_s);
+  if (s.focal_id)
+    fmt::print("focal (AGENT): {}, {} samples, {:.2f} s\n", *s.focal_id, s.focal_samples, s.focal_duration_s);
+  else
+    fmt::print("focal (AGENT): none\n");
+  if (!s.median_dt_s) {
+    fmt::print("sampling:      n/a (no track has two samples)\n");
+    return;
+  }
+  fmt::print("sampling:      median step {:.3f} s ({:.1f} Hz)\n", *s.median_dt_s, 1.0 / *s.median_dt_s);
+  if (s.largest_gap) {
+    fmt::print("gaps:          {} step{} over {:.3f} s; largest {:.3f} s on track {} after t = {:.6f}\n", s.gap_count,
+               s.gap_count == 1 ? "" : "s", kGapFactor * *s.median_dt_s, s.largest_gap->dt_s, s.largest_gap->track_id,
+               s.largest_gap->after_t_s);
+  } else {
+    fmt::print("gaps:          none (no step over {:.3f} s)\n", kGapFactor * *s.median_dt_s);
+  }
+}
+
+nlohmann::json to_json(const data::Scene& scene, const TracksSummary& s) {
+  using data::ObjectType;
+  const auto count = [&](ObjectType type) { return s.per_type[static_cast<std::size_t>(type)]; };
+  const auto optional_number = [](const std::optional<double>& value, double (*transform)(double)) {
+    return value ? nlohmann::json(transform(*value)) : nlohmann::json();
+  };
+  nlohmann::json out = {
+      {"file", scene.source},
+      {"city", s.city},
+      {"tracks", s.tracks},
+      {"samples", s.samples},
+      {"object_types",
+       {{"AGENT", count(ObjectType::agent)}, {"AV", count(ObjectType::av)}, {"OTHERS", count(ObjectType::others)}}},
+      {"duration_s",
+       {{"min", microseconds(s.duration_min_s)},
+        {"mean", microseconds(s.duration_mean_s)},
+        {"max", microseconds(s.duration_max_s)}}},
+      {"scene_span_s", microseconds(s.last_t_s - s.first_t_s)},
+      {"first_timestamp", s.first_t_s},
+      {"last_timestamp", s.last_t_s},
+      {"focal_track", s.focal_id ? nlohmann::json(*s.focal_id) : nlohmann::json()},
+      {"median_dt_s", optional_number(s.median_dt_s, microseconds)},
+      {"sampling_hz",
+       optional_number(s.median_dt_s, [](double dt) { return std::round(1e3 / microseconds(dt)) / 1e3; })},
+  };
+  nlohmann::json gaps = {{"count", s.gap_count}};
+  if (s.median_dt_s) gaps["threshold_s"] = microseconds(kGapFactor * *s.median_dt_s);
+  if (s.largest_gap) {
+    gaps["largest_s"] = microseconds(s.largest_gap->dt_s);
+    gaps["largest_track"] = s.largest_gap->track_id;
+    gaps["largest_after_timestamp"] = s.largest_gap->after_t_s;
+  }
+  out["gaps"] = gaps;
+  return out;
+}
+
+struct InfoOptions {
+  std::string csv_path;
+  bool json = false;
+};
+
+void run_info(const InfoOptions& options) {
+  const data::Scene scene = data::read_argoverse_csv(options.csv_path);
+  const TracksSummary summary = summarize(scene);
+  if (options.json)
+    std::cout << to_json(scene, summary).dump(2) << "\n";
+  else
+    print_text(scene, summary);
+}
+
+}  // namespace
+
+void register_tracks_commands(CLI::App& app) {
+  CLI::App* group = app.add_subcommand("tracks", "Inspect trajectory files (Argoverse 1 forecasting CSV)");
+  group->require_subcommand(1);
+
+  auto info = std::make_shared<InfoOptions>();
+  CLI::App* info_cmd = group->add_subcommand(
+      "info",
+      "Summarise an Argoverse forecasting CSV: tracks per object type, track durations and scene\n"
+      "span, sampling rate (median step), gaps (steps over 1.5x the median) and city.\n"
+      "The file is read strictly: any malformed row is an error naming its line.");
+  info_cmd
+      ->add_option("CSV", info->csv_path,
+                   "Argoverse 1 forecasting CSV (TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,"
+                   "CITY_NAME)")
+      ->required();
+  info_cmd->add_flag("--json", info->json, "Print one JSON object instead of text");
+  info_cmd->footer("Example:\n  actseq tracks info forecasting/train/data/1234.csv --json");
+  info_cmd->callback([info] { run_info(*info); });
+}
 
 }  // namespace actseq::cli

@@ -131,9 +131,9 @@ Scene parse_argoverse_csv(std::string_view text, const std::string& source) {
     }
     split_fields(line, fields);
     if (fields.size() != header.field_count) {
-      throw InputError(source, line_number,
-                       fmt::format("wrong field count: {} fields, the header has {}", fields.size(),
-                                   header.field_count));
+      throw InputError(
+          source, line_number,
+          fmt::format("wrong field count: {} fields, the header has {}", fields.size(), header.field_count));
     }
     const auto field = [&](Column c) { return trim(fields[header.position[c]]); };
 
@@ -168,13 +168,13 @@ Scene parse_argoverse_csv(std::string_view text, const std::string& source) {
     Track& track = scene.tracks[it->second];
     if (track.type != *type) {
       throw InputError(source, line_number,
-                       fmt::format("track {} changes OBJECT_TYPE from {} to {}", id, to_string(track.type),
-                                   type_text));
+                       fmt::format("track {} changes OBJECT_TYPE from {} to {}", id, to_string(track.type), type_text));
     }
     if (!track.samples.empty() && t_s <= track.samples.back().t_s) {
       // Samples so far are strictly increasing, so a binary search tells a duplicate from an out-of-order row.
-      const bool duplicate = std::binary_search(track.samples.begin(), track.samples.end(), TrackSample{t_s, 0, 0},
-                                                [](const TrackSample& a, const TrackSample& b) { return a.t_s < b.t_s; });
+      const bool duplicate =
+          std::binary_search(track.samples.begin(), track.samples.end(), TrackSample{t_s, 0, 0},
+                             [](const TrackSample& a, const TrackSample& b) { return a.t_s < b.t_s; });
       if (duplicate) {
         throw InputError(source, line_number,
                          fmt::format("duplicated row for TRACK_ID {} at TIMESTAMP {}", id, field(timestamp)));
@@ -197,8 +197,8 @@ Scene read_argoverse_csv(const std::filesystem::path& path) {
 
 std::string format_argoverse_csv(const Scene& scene) {
   const auto reject = [&](const std::string& what) {
-    throw InputError(fmt::format("cannot write Argoverse CSV for {}: {}", scene.source.empty() ? "scene" : scene.source,
-                                 what));
+    throw InputError(
+        fmt::format("cannot write Argoverse CSV for {}: {}", scene.source.empty() ? "scene" : scene.source, what));
   };
   const auto is_plain_field = [](std::string_view text) {
     return !text.empty() && text.find_first_of(",\r\n") == std::string_view::npos && trim(text) == text;

@@ -121,9 +121,7 @@ INSTANTIATE_TEST_SUITE_P(
                    "scene.csv:3: empty line inside the data"}),
     [](const ::testing::TestParamInfo<BrokenCase>& info) { return info.param.name; });
 
-TEST(ArgoverseCsv, MissingFileIsIoError) {
-  EXPECT_THROW(read_argoverse_csv("/nonexistent/actseq/scene.csv"), IoError);
-}
+TEST(ArgoverseCsv, MissingFileIsIoError) { EXPECT_THROW(read_argoverse_csv("/nonexistent/actseq/scene.csv"), IoError); }
 
 Scene scene_with_unsorted_rows() {
   Scene scene;

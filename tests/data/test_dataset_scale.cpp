@@ -86,6 +86,9 @@ TEST(DatasetScale, BuildAndStatsStayWithinMemoryBoundedByTheIndex) {
               static_cast<double>(bytes) / 1e6, std::chrono::duration<double>(built - start).count(),
               std::chrono::duration<double>(counted - built).count(), growth_mb);
   EXPECT_EQ(stats.splits[0].samples + stats.splits[1].samples, total);
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer quarantines freed memory: RSS says nothing about the code here";
+#endif
   // Index entries, sample ids and scene names: well under 1 KB a sample, plus buffers. Holding the samples
   // themselves (~10 KB each in memory) would break this.
   EXPECT_LT(growth_mb, 64.0 + 1.5e-3 * static_cast<double>(total));

@@ -1,0 +1,105 @@
+#include "actseq/render/canvas.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+
+namespace actseq::render {
+
+void CanvasOptions::validate() const {
+  if (margin_px < 0) throw ConfigError(fmt::format("canvas margin must be >= 0 px, got {}", margin_px));
+  if (max_side_px < 1) throw ConfigError(fmt::format("canvas max side must be >= 1 px, got {}", max_side_px));
+}
+
+Canvas::Canvas(cv::Mat image, geometry::Point world_top_left, double pixels_per_metre, Colour background)
+    : image_(std::move(image)),
+      world_top_left_(std::move(world_top_left)),
+      pixels_per_metre_(pixels_per_metre),
+      background_(background) {}
+
+Canvas Canvas::at_resolution(const geometry::BoundingBox& world, double pixels_per_metre,
+                             const CanvasOptions& options) {
+  options.validate();
+  if (world.empty() || !world.min.allFinite() || !world.max.allFinite())
+    throw ConfigError("cannot make a canvas for an empty or non-finite world box");
+  if (!std::isfinite(pixels_per_metre) || pixels_per_metre <= 0)
+    throw ConfigError(fmt::format("pixels per metre must be a positive number, got {}", pixels_per_metre));
+  const geometry::Point extent_m = world.max - world.min;
+  const double width = std::ceil(extent_m.x() * pixels_per_metre) + 2.0 * options.margin_px;
+  const double height = std::ceil(extent_m.y() * pixels_per_metre) + 2.0 * options.margin_px;
+  if (width > options.max_side_px || height > options.max_side_px) {
+    throw ConfigError(
+        fmt::format("image would be {:.0f} x {:.0f} px, more than the limit of {} px per side: "
+                    "use a smaller area or resolution",
+                    width, height, options.max_side_px));
+  }
+  const int columns = std::max(1, static_cast<int>(width));
+  const int rows = std::max(1, static_cast<int>(height));
+  const double margin_m = options.margin_px / pixels_per_metre;
+  const geometry::Point top_left(world.min.x() - margin_m, world.max.y() + margin_m);
+  return Canvas(cv::Mat(rows, columns, CV_8UC3, options.background.bgr()), top_left, pixels_per_metre,
+                options.background);
+}
+
+Canvas Canvas::fitting(const geometry::BoundingBox& world, int longest_side_px, const CanvasOptions& options) {
+  options.validate();
+  if (world.empty() || !world.min.allFinite() || !world.max.allFinite())
+    throw ConfigError("cannot make a canvas for an empty or non-finite world box");
+  const int drawable_px = longest_side_px - 2 * options.margin_px;
+  if (drawable_px < 1) {
+    throw ConfigError(
+        fmt::format("image side of {} px leaves no room inside the {} px margins", longest_side_px, options.margin_px));
+  }
+  // A single point or a straight axis-aligned lane has a zero extent: give it a metre so the scale is finite.
+  const double longest_extent_m = std::max({world.max.x() - world.min.x(), world.max.y() - world.min.y(), 1.0});
+  // The 1e-9 keeps ceil() in at_resolution from rounding the longest side one pixel over.
+  const double pixels_per_metre = drawable_px / longest_extent_m * (1.0 - 1e-9);
+  CanvasOptions fitted = options;
+  fitted.max_side_px = std::max(options.max_side_px, longest_side_px);
+  return at_resolution(world, pixels_per_metre, fitted);
+}
+
+Canvas Canvas::clone() const { return Canvas(image_.clone(), world_top_left_, pixels_per_metre_, background_); }
+
+cv::Point2d Canvas::to_pixel(const geometry::Point& world) const {
+  return {(world.x() - world_top_left_.x()) * pixels_per_metre_, (world_top_left_.y() - world.y()) * pixels_per_metre_};
+}
+
+geometry::Point Canvas::to_world(const cv::Point2d& pixel) const {
+  return {world_top_left_.x() + pixel.x / pixels_per_metre_, world_top_left_.y() - pixel.y / pixels_per_metre_};
+}
+
+geometry::BoundingBox Canvas::visible_world() const {
+  geometry::BoundingBox box;
+  box.extend(to_world({0.0, 0.0}));
+  box.extend(to_world({static_cast<double>(width_px()), static_cast<double>(height_px())}));
+  return box;
+}
+
+Colour Canvas::pixel(int column, int row) const {
+  const cv::Vec3b& bgr = image_.at<cv::Vec3b>(row, column);
+  return {bgr[2], bgr[1], bgr[0]};
+}
+
+std::vector<std::uint8_t> encode_png(const Canvas& canvas) {
+  std::vector<std::uint8_t> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", canvas.image(), bytes);
+  } catch (const cv::Exception& e) {
+    throw IoError(std::string("PNG encoding failed: ") + e.what());
+  }
+  if (!ok) throw IoError("PNG encoding failed");
+  return bytes;
+}
+
+void save_png(const Canvas& canvas, const std::filesystem::path& path) {
+  const std::vector<std::uint8_t> bytes = encode_png(canvas);
+  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace actseq::render
