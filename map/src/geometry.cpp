@@ -18,13 +18,6 @@ double polyline_length(std::span<const Point> line) {
   return length;
 }
 
-double squared_distance_to_segment(const Point& p, const Point& a, const Point& b) {
-  const Point ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).squaredNorm();
-}
-
 double heading(const Point& a, const Point& b) { return std::atan2(b.y() - a.y(), b.x() - a.x()); }
 
 Projection project_onto_polyline(std::span<const Point> line, std::span<const double> arc_length, const Point& p) {

@@ -148,7 +148,7 @@ geometry::Projection LaneGraph::project(LaneIndex i, const geometry::Point& p) c
 }
 
 void LaneGraph::lanes_within(const geometry::Point& p, double radius_m, std::vector<LaneIndex>& out) const {
-  index_.lanes_within(lanes_, p, radius_m, out);
+  index_.lanes_within(p, radius_m, out);
 }
 
 std::vector<LaneIndex> LaneGraph::lanes_within(const geometry::Point& p, double radius_m) const {

@@ -42,6 +42,62 @@ std::ptrdiff_t error_position(std::string_view text) {
   return static_cast<std::ptrdiff_t>(sax.position) - 1;
 }
 
+// nlohmann's DOM builder, forwarded call by call, noting a repeated key directly under "lane_segments".
+class DuplicateKeyWatchingDomParser {
+ public:
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using string_t = json::string_t;
+  using binary_t = json::binary_t;
+
+  explicit DuplicateKeyWatchingDomParser(json& result) : dom_(result, true) {}
+
+  bool null() { return dom_.null(); }
+  bool boolean(bool v) { return dom_.boolean(v); }
+  bool number_integer(number_integer_t v) { return dom_.number_integer(v); }
+  bool number_unsigned(number_unsigned_t v) { return dom_.number_unsigned(v); }
+  bool number_float(number_float_t v, const string_t& s) { return dom_.number_float(v, s); }
+  bool string(string_t& v) { return dom_.string(v); }
+  bool binary(binary_t& v) { return dom_.binary(v); }
+  bool start_object(std::size_t n) {
+    ++depth_;
+    return dom_.start_object(n);
+  }
+  bool key(string_t& k) {
+    if (depth_ == 1) {
+      in_segments_ = k == "lane_segments";
+    } else if (depth_ == 2 && in_segments_ && !segment_keys_.insert(k).second && duplicate_segment_key.empty()) {
+      duplicate_segment_key = k;
+    }
+    return dom_.key(k);
+  }
+  bool end_object() {
+    --depth_;
+    return dom_.end_object();
+  }
+  bool start_array(std::size_t n) {
+    ++depth_;
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    --depth_;
+    return dom_.end_array();
+  }
+  template <class Exception>
+  bool parse_error(std::size_t position, const std::string& token, const Exception& ex) {
+    return dom_.parse_error(position, token, ex);
+  }
+
+  std::string duplicate_segment_key;
+
+ private:
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  int depth_ = 0;
+  bool in_segments_ = false;
+  std::unordered_set<std::string> segment_keys_;
+};
+
 class Argoverse2Reader {
  public:
   Argoverse2Reader(std::string_view text, std::string source) : source_(std::move(source)) { parse(text); }
@@ -81,19 +137,11 @@ class Argoverse2Reader {
 
  private:
   void parse(std::string_view text) {
-    // Duplicate keys in lane_segments would silently overwrite each other: catch them while parsing.
-    std::string top_level_key;
-    std::vector<std::string> duplicates;
-    std::unordered_set<std::string> segment_keys;
-    const json::parser_callback_t watch_keys = [&](int depth, json::parse_event_t event, json& parsed) {
-      if (event != json::parse_event_t::key) return true;
-      if (depth == 1) top_level_key = parsed.get<std::string>();
-      if (depth == 2 && top_level_key == "lane_segments" && !segment_keys.insert(parsed.get<std::string>()).second)
-        duplicates.push_back(parsed.get<std::string>());
-      return true;
-    };
+    // Duplicate keys in lane_segments would silently overwrite each other: the DOM builder is wrapped to see keys.
+    // (nlohmann's parser_callback_t does the same but is ~40x slower on a 38 MB map.)
+    DuplicateKeyWatchingDomParser sax(document_);
     try {
-      document_ = json::parse(text.begin(), text.end(), watch_keys);
+      json::sax_parse(text.begin(), text.end(), &sax);
     } catch (const json::parse_error& e) {
       throw InputError(source_, detail::LineIndex(text).line_of(static_cast<std::ptrdiff_t>(e.byte) - 1),
                        std::string("invalid JSON: ") + e.what());
@@ -102,7 +150,8 @@ class Argoverse2Reader {
                        std::string("invalid JSON: ") + e.what());
     }
     if (!document_.is_object()) fail("top level is not a JSON object");
-    if (!duplicates.empty()) fail(fmt::format("lane_segments: duplicate lane id {}", duplicates.front()));
+    if (!sax.duplicate_segment_key.empty())
+      fail(fmt::format("lane_segments: duplicate lane id {}", sax.duplicate_segment_key));
   }
 
   [[noreturn]] void fail(const std::string& what) const { throw InputError(source_, std::nullopt, what); }

@@ -25,6 +25,7 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
   }
 
   // Pass 1: (cell, piece) pairs; consecutive segments of a lane in the same cell share one piece.
+  // While collecting, a piece's first_point/point_count name segments of its lane; pass 2 copies the vertices.
   std::vector<std::pair<std::int64_t, Piece>> entries;
   const double half_diagonal = cell_m_ * std::sqrt(0.5);
   for (std::uint32_t li = 0; li < lanes.size(); ++li) {
@@ -52,12 +53,12 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
           const auto found = std::find(last_cells.begin(), last_cells.end(), key);
           if (found != last_cells.end()) {
             const std::size_t e = last_entries[static_cast<std::size_t>(found - last_cells.begin())];
-            entries[e].second.last_segment = s + 1;
+            entries[e].second.point_count = s + 2 - entries[e].second.first_point;
             entries[e].second.bounds.extend(clipped);
             cells.push_back(key);
             cell_entries.push_back(e);
           } else {
-            entries.push_back({key, Piece{clipped, li, s, s + 1}});
+            entries.push_back({key, Piece{clipped, li, s, 2}});
             cells.push_back(key);
             cell_entries.push_back(entries.size() - 1);
           }
@@ -72,11 +73,17 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
   for (const auto& e : entries) ++cell_begin_[static_cast<std::size_t>(e.first) + 1];
   for (std::size_t k = 1; k < cell_begin_.size(); ++k) cell_begin_[k] += cell_begin_[k - 1];
   pieces_.reserve(entries.size());
-  for (auto& e : entries) pieces_.push_back(e.second);
+  for (auto& e : entries) {
+    Piece piece = e.second;
+    const auto& line = lanes[piece.lane].centerline;
+    const auto first_vertex = piece.first_point;
+    piece.first_point = static_cast<std::uint32_t>(points_.size());
+    points_.insert(points_.end(), line.begin() + first_vertex, line.begin() + first_vertex + piece.point_count);
+    pieces_.push_back(piece);
+  }
 }
 
-void LaneSpatialIndex::lanes_within(const std::vector<Lane>& lanes, const geometry::Point& p, double radius_m,
-                                    std::vector<LaneIndex>& out) const {
+void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, std::vector<LaneIndex>& out) const {
   out.clear();
   if (cell_begin_.empty() || !p.allFinite() || !(radius_m >= 0)) return;
   const double r2 = radius_m * radius_m;
@@ -92,8 +99,8 @@ void LaneSpatialIndex::lanes_within(const std::vector<Lane>& lanes, const geomet
         if (piece.bounds.squared_distance(p) > r2) continue;
         const LaneIndex lane(piece.lane);
         if (std::find(out.begin(), out.end(), lane) != out.end()) continue;
-        const auto& line = lanes[piece.lane].centerline;
-        for (std::uint32_t s = piece.first_segment; s < piece.last_segment; ++s) {
+        const geometry::Point* line = points_.data() + piece.first_point;
+        for (std::uint32_t s = 0; s + 1 < piece.point_count; ++s) {
           if (geometry::squared_distance_to_segment(p, line[s], line[s + 1]) <= r2) {
             out.push_back(lane);
             break;

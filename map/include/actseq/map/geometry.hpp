@@ -2,6 +2,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <limits>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -24,7 +26,11 @@ struct BoundingBox {
   bool empty() const { return !(min.x() <= max.x()); }
   bool contains(const Point& p) const { return (p.array() >= min.array()).all() && (p.array() <= max.array()).all(); }
   // Squared distance from p to the box (0 inside).
-  double squared_distance(const Point& p) const { return (min - p).cwiseMax(p - max).cwiseMax(0.0).squaredNorm(); }
+  double squared_distance(const Point& p) const {
+    const double dx = std::max({min.x() - p.x(), p.x() - max.x(), 0.0});
+    const double dy = std::max({min.y() - p.y(), p.y() - max.y(), 0.0});
+    return dx * dx + dy * dy;
+  }
 };
 
 // Where a point falls on a polyline.
@@ -47,8 +53,16 @@ Point point_at(std::span<const Point> line, std::span<const double> arc_length, 
 double heading_at(std::span<const Point> line, std::span<const double> arc_length, double s_m);
 // `count` points equally spaced by arc length, both ends included (count >= 2).
 std::vector<Point> resample(std::span<const Point> line, std::size_t count);
-// Squared distance from p to segment [a, b].
-double squared_distance_to_segment(const Point& p, const Point& a, const Point& b);
+// Squared distance from p to segment [a, b]. Inline: it is the inner loop of every spatial query.
+inline double squared_distance_to_segment(const Point& p, const Point& a, const Point& b) {
+  const double abx = b.x() - a.x(), aby = b.y() - a.y();
+  const double apx = p.x() - a.x(), apy = p.y() - a.y();
+  const double len2 = abx * abx + aby * aby;
+  double t = len2 > 0 ? (apx * abx + apy * aby) / len2 : 0.0;
+  t = t < 0 ? 0 : (t > 1 ? 1 : t);
+  const double dx = apx - t * abx, dy = apy - t * aby;
+  return dx * dx + dy * dy;
+}
 // Angle wrapped to (-pi, pi].
 double wrap_angle(double angle_rad);
 // Signed heading change from the first to the last segment, wrapped (positive = left / CCW).

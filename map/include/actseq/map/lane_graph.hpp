@@ -84,15 +84,16 @@ class LaneSpatialIndex {
   LaneSpatialIndex() = default;
   LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m);
   // Appends to `out` (cleared first) every lane whose centerline passes within `radius_m` of p, ascending order.
-  void lanes_within(const std::vector<Lane>& lanes, const geometry::Point& p, double radius_m,
-                    std::vector<LaneIndex>& out) const;
+  void lanes_within(const geometry::Point& p, double radius_m, std::vector<LaneIndex>& out) const;
 
  private:
-  struct Piece {  // consecutive segments [first, last) of one lane falling in a cell
+  // Consecutive segments of one lane falling in a cell. Its vertices are copied into points_ so a query
+  // reads only the index's own contiguous memory (the lanes themselves are scattered on the heap).
+  struct Piece {
     geometry::BoundingBox bounds;
     std::uint32_t lane;
-    std::uint32_t first_segment;
-    std::uint32_t last_segment;
+    std::uint32_t first_point;  // into points_
+    std::uint32_t point_count;  // >= 2
   };
   std::int64_t cell_key(std::int64_t cx, std::int64_t cy) const { return cy * columns_ + cx; }
 
@@ -102,6 +103,7 @@ class LaneSpatialIndex {
   std::int64_t rows_ = 0;
   std::vector<std::uint32_t> cell_begin_;  // CSR layout: pieces of cell k are [cell_begin_[k], cell_begin_[k+1])
   std::vector<Piece> pieces_;
+  std::vector<geometry::Point> points_;
 };
 
 class LaneGraph {
@@ -122,8 +124,9 @@ class LaneGraph {
   void lanes_within(const geometry::Point& p, double radius_m, std::vector<LaneIndex>& out) const;
   std::vector<LaneIndex> lanes_within(const geometry::Point& p, double radius_m) const;
 
-  // Non-fatal problems of the built graph: asymmetric neighbours, neighbours that are also successors,
-  // isolated lanes, and the references dropped during the build. One line each, naming lane ids.
+  // Non-fatal problems of the built graph: asymmetric or opposite-direction neighbours, neighbours that are also
+  // successors, self loops, successors that start far (> 3 m) from the lane's end, and the references dropped
+  // during the build. One line each, naming lane ids. (Lanes without successors are normal at a map's edge.)
   std::vector<std::string> validate() const;
   const std::vector<std::string>& build_warnings() const { return build_warnings_; }
 
