@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
 #ifdef ACTSEQ_HAVE_SIM
   actseq::cli::register_sim_commands(app);
 #endif
+#ifdef ACTSEQ_HAVE_PIPELINE
+  actseq::cli::register_check_labeler_command(app);
+#endif
   try {
     app.parse(argc, argv);  // subcommand callbacks run inside parse
   } catch (const CLI::ParseError& e) {

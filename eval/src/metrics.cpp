@@ -107,7 +107,14 @@ std::vector<ActionRun> runs(std::span<const Action> per_step) {
 }
 
 void add_boundary_errors(std::span<const Action> truth, std::span<const Action> predicted, Action action,
-                         BoundaryErrors& out) {
+                         BoundaryErrors& out, std::span<const double> times_s) {
+  if (truth.size() != predicted.size() || (!times_s.empty() && times_s.size() != truth.size()))
+    throw ConfigError("add_boundary_errors: sequences differ in length");
+  const auto at = [&](std::size_t step) {
+    if (!times_s.empty()) return times_s[std::min(step, times_s.size() - 1)];
+    return static_cast<double>(step);
+  };
+  // An end boundary sits between the run's last step and the next one: measured at the next step's time.
   const auto predicted_runs = runs(predicted);
   for (const ActionRun& t : runs(truth)) {
     if (t.action != action) continue;
@@ -125,8 +132,10 @@ void add_boundary_errors(std::span<const Action> truth, std::span<const Action> 
       ++out.missed;
       continue;
     }
-    out.start_steps.push_back(static_cast<double>(best->begin) - static_cast<double>(t.begin));
-    out.end_steps.push_back(static_cast<double>(best->end) - static_cast<double>(t.end));
+    ++out.matched;
+    const std::size_t n = truth.size();
+    if (t.begin > 0 && best->begin > 0) out.start.push_back(at(best->begin) - at(t.begin));
+    if (t.end < n && best->end < n) out.end.push_back(at(best->end) - at(t.end));
   }
 }
 

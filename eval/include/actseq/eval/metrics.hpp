@@ -49,14 +49,17 @@ struct ActionRun {
 std::vector<ActionRun> runs(std::span<const Action> per_step);
 
 // For each truth run of `action`, the predicted run of the same action that overlaps it most: start and end
-// differences in steps (predicted - truth). Truth runs with no overlapping prediction are counted as missed.
+// differences (predicted - truth), in steps, or in seconds when `times_s` (one per step) is given. A boundary at
+// the first or last step is where the sequence was cut, not where the maneuver starts or ends: it is not measured.
+// Truth runs with no overlapping prediction are counted as missed.
 struct BoundaryErrors {
-  std::vector<double> start_steps;
-  std::vector<double> end_steps;
+  std::vector<double> start;
+  std::vector<double> end;
+  std::size_t matched = 0;
   std::size_t missed = 0;
 };
 void add_boundary_errors(std::span<const Action> truth, std::span<const Action> predicted, Action action,
-                         BoundaryErrors& out);
+                         BoundaryErrors& out, std::span<const double> times_s = {});
 
 // Quantile (linear interpolation) of a copy of the values; nullopt when empty.
 std::optional<double> quantile(std::vector<double> values, double q);

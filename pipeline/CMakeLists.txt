@@ -1,0 +1,9 @@
+# Where the modules meet: labeler checked against SUMO truth, dataset builds, closed-loop replay.
+if(NOT TARGET actseq::sim)
+  message(STATUS "actseq: pipeline module skipped (needs the SUMO harness, ACTSEQ_WITH_SUMO=ON)")
+  return()
+endif()
+actseq_module(pipeline
+  SOURCES src/sim_batch.cpp src/labeler_check.cpp
+  PUBLIC_DEPS actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
+  PRIVATE_DEPS fmt::fmt Threads::Threads)
