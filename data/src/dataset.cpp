@@ -407,7 +407,8 @@ Manifest DatasetWriter::finalize() {
   std::unordered_map<std::string, std::size_t> split_of_scene;
   std::unordered_set<std::string> ids;
 
-  for (const auto& [unit, path] : shards) {
+  for (const auto& shard_entry : shards) {
+    const auto& path = shard_entry.second;  // a plain reference: clang cannot capture structured bindings
     const std::string split = path.parent_path().filename().string();
     const SplitEntry* known = manifest.find_split(split);
     if (!known) {
