@@ -408,7 +408,8 @@ Manifest DatasetWriter::finalize() {
   std::unordered_set<std::string> ids;
 
   for (const auto& shard_entry : shards) {
-    const auto& path = shard_entry.second;  // a plain reference: clang cannot capture structured bindings
+    const auto unit = shard_entry.first;
+    const auto& path = shard_entry.second;  // plain variables: clang 14 cannot capture structured bindings
     const std::string split = path.parent_path().filename().string();
     const SplitEntry* known = manifest.find_split(split);
     if (!known) {
