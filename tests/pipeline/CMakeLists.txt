@@ -1,0 +1,3 @@
+if(TARGET actseq::pipeline)
+  include(labeler_check.cmake)
+endif()

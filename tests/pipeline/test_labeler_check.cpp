@@ -1,0 +1,96 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/pipeline/labeler_check.hpp"
+#include "actseq/pipeline/sim_batch.hpp"
+
+namespace actseq::pipeline {
+
+namespace fs = std::filesystem;
+using data::Action;
+
+TEST(StepScores, RejectedStepsAreErrors) {
+  StepScores s;
+  s.confusion.add(Action::change_left, Action::change_left, 8);
+  s.rejected[static_cast<std::size_t>(Action::change_left)] = 2;
+  s.confusion.add(Action::cruise, Action::cruise, 90);
+  EXPECT_DOUBLE_EQ(s.accuracy(), 98.0 / 100.0);
+  EXPECT_DOUBLE_EQ(*s.precision(Action::change_left), 1.0);
+  EXPECT_DOUBLE_EQ(*s.recall(Action::change_left), 0.8);
+}
+
+TEST(NoiseLevels, ScaleBiasAndCleanLevelZero) {
+  const sim::NoiseParams reference;  // 0.3 m, bias 0.2 m, 2 % drops
+  const auto clean = noise_at_level(reference, 0.0);
+  EXPECT_EQ(clean.position_sigma_m, 0.0);
+  EXPECT_EQ(clean.bias_sigma_m, 0.0);
+  EXPECT_EQ(clean.drop_probability, 0.0);
+  const auto double_noise = noise_at_level(reference, 0.6);
+  EXPECT_DOUBLE_EQ(double_noise.bias_sigma_m, 2 * reference.bias_sigma_m);
+  EXPECT_EQ(double_noise.drop_probability, reference.drop_probability);
+}
+
+TEST(ReadTruthRun, BrokenFolderNamesTheFile) {
+  const fs::path dir = fs::temp_directory_path() / "actseq_truth_run_broken";
+  fs::create_directories(dir);
+  write_file_atomically(dir / "manifest.json", "{\"scenario\": \"x\"");
+  try {
+    (void)read_truth_run(dir);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+namespace {
+int run(const std::string& command, std::string* output = nullptr) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buffer[4096];
+  std::string text;
+  while (fgets(buffer, sizeof buffer, pipe)) text += buffer;
+  if (output) *output = text;
+  return WEXITSTATUS(pclose(pipe));
+}
+
+std::string check_command(const fs::path& out) {
+  return std::string(ACTSEQ_BINARY) + " sim check-labeler --scenario " + ACTSEQ_SOURCE_DIR +
+         "/scenarios/intersection4.json --duration 60 --seeds 1 --noise 0,0.3 --failure-pictures 2 --out " +
+         out.string();
+}
+}  // namespace
+
+// End to end: a 60 s run of the 4-way intersection, labeled and compared with the truth.
+TEST(CheckLabelerCli, ShortScenarioEndToEnd) {
+  const fs::path out = fs::temp_directory_path() / "actseq_check_labeler_e2e";
+  fs::remove_all(out);
+  std::string log;
+  ASSERT_EQ(run(check_command(out), &log), 0) << log;
+  const auto report = nlohmann::json::parse(read_file(out / "report.json"));
+  ASSERT_EQ(report["levels"].size(), 2u);
+  const auto& clean = report["levels"][0]["windows"];
+  EXPECT_GT(clean["counts"]["truth_labelable"].get<int>(), 50);
+  EXPECT_GT(clean["per_step_accuracy"].get<double>(), 0.9);  // the labeler on clean SUMO tracks
+  for (const char* key : {"c", "tl", "tr", "ll", "lr"}) EXPECT_TRUE(clean["f1"].contains(key)) << key;
+  EXPECT_TRUE(clean["boundary_error_s"]["start"].contains("median"));
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  EXPECT_TRUE(fs::exists(out / "confusion_noise_0.3.png"));
+  // A rerun reuses the simulation and reproduces the report exactly.
+  const std::string first = read_file(out / "report.json");
+  ASSERT_EQ(run(check_command(out)), 0);
+  EXPECT_EQ(read_file(out / "report.json"), first);
+  fs::remove_all(out);
+}
+
+TEST(CheckLabelerCli, MissingScenarioIsAClearError) {
+  std::string log;
+  EXPECT_NE(run(std::string(ACTSEQ_BINARY) + " sim check-labeler --scenario /nonexistent.json --out /tmp/x", &log), 0);
+  EXPECT_NE(log.find("nonexistent.json"), std::string::npos) << log;
+}
+
+}  // namespace actseq::pipeline
