@@ -70,9 +70,20 @@ TEST(BoundaryErrors, MeasuresStartAndEndShift) {
   const std::vector<A> pred = {A::cruise, A::change_left, A::change_left, A::change_left, A::cruise, A::cruise};
   BoundaryErrors e;
   add_boundary_errors(truth, pred, A::change_left, e);
-  ASSERT_EQ(e.start_steps.size(), 1u);
-  EXPECT_EQ(e.start_steps[0], -1);
-  EXPECT_EQ(e.end_steps[0], -1);
+  ASSERT_EQ(e.start.size(), 1u);
+  EXPECT_EQ(e.start[0], -1);
+  EXPECT_EQ(e.end[0], -1);
+  BoundaryErrors timed;
+  const std::vector<double> times = {0.0, 0.1, 0.2, 0.3, 0.5, 0.6};  // a dropped sample at 0.4
+  add_boundary_errors(truth, pred, A::change_left, timed, times);
+  EXPECT_NEAR(timed.start[0], -0.1, 1e-12);
+  EXPECT_NEAR(timed.end[0], -0.1, 1e-12);
+  // A run cut by the end of the sequence has no end boundary to measure.
+  BoundaryErrors cut;
+  const std::vector<A> truth_cut = {A::cruise, A::change_left, A::change_left};
+  add_boundary_errors(truth_cut, truth_cut, A::change_left, cut);
+  EXPECT_EQ(cut.start.size(), 1u);
+  EXPECT_TRUE(cut.end.empty());
   add_boundary_errors(truth, std::vector<A>(6, A::cruise), A::change_left, e);
   EXPECT_EQ(e.missed, 1u);
   EXPECT_DOUBLE_EQ(*quantile({1, 2, 3, 4}, 0.5), 2.5);
