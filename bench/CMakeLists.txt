@@ -6,3 +6,10 @@ target_link_libraries(actseq_bench_support PUBLIC Eigen3::Eigen nlohmann_json::n
 
 add_executable(bench_map bench_map.cpp)
 target_link_libraries(bench_map PRIVATE actseq::map actseq_bench_support benchmark::benchmark actseq_build_options)
+
+# SUMO harness throughput (forks one process per simulation: libsumo is a singleton).
+if(TARGET actseq::sim)
+  add_executable(bench_sim bench_sim.cpp)
+  target_link_libraries(bench_sim PRIVATE actseq::sim fmt::fmt actseq_build_options)
+  target_compile_definitions(bench_sim PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -66,6 +66,11 @@ VehicleState FakeSimulator::vehicle_state(const std::string& id) const {
   return v.states[*k];
 }
 
+VehicleRoad FakeSimulator::vehicle_road(const std::string& id) const {
+  vehicle_state(id);  // same "on the road" check
+  return vehicle(id).road;
+}
+
 std::vector<std::string> FakeSimulator::teleported_ids() const {
   std::vector<std::string> ids;
   for (const FakeVehicle& v : vehicles_) {

@@ -1,6 +1,7 @@
 // Ground-truth recorder: SUMO states -> vehicle centres, math headings and true actions.
 #include "actseq/sim/ground_truth.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace actseq::sim {
@@ -74,26 +75,51 @@ std::optional<data::Action> true_action(double lateral_speed_mps, map::TurnDirec
   return data::Action::cruise;
 }
 
-GroundTruthRecorder::GroundTruthRecorder(const map::LaneGraph& graph, double step_length_s) {
-  lane_turns_.reserve(graph.size());
-  for (const map::Lane& lane : graph.lanes()) lane_turns_.emplace(lane.external_id, lane.turn);
+GroundTruthRecorder::GroundTruthRecorder(const map::LaneGraph& graph, double step_length_s,
+                                         std::size_t expected_steps)
+    : expected_steps_(expected_steps) {
+  lanes_.reserve(graph.size());
+  for (const map::Lane& lane : graph.lanes()) lanes_.emplace(lane.external_id, LaneSlot{lane.turn, true, std::nullopt});
   truth_.step_length_s = step_length_s;
 }
 
-VehicleTruth& GroundTruthRecorder::vehicle(const Simulator& simulator, const std::string& id) {
+GroundTruthRecorder::LaneSlot& GroundTruthRecorder::lane_slot(const std::string& lane_id) {
+  LaneSlot& slot = lanes_[lane_id];  // a lane the map lacks gets a slot with in_map = false
+  if (!slot.index) {
+    slot.index = static_cast<std::uint32_t>(truth_.lane_ids.size());
+    truth_.lane_ids.push_back(lane_id);
+  }
+  return slot;
+}
+
+std::size_t GroundTruthRecorder::vehicle_index(const Simulator& simulator, const std::string& id,
+                                               std::size_t& cursor) {
+  // SUMO lists vehicles in the same order step after step: try where the previous step had them first
+  // (allowing for one vehicle that left), and only then the hash table.
+  for (std::size_t probe = cursor; probe < previous_ids_.size() && probe <= cursor + 1; ++probe) {
+    if (previous_ids_[probe].first == id) {
+      cursor = probe + 1;
+      return previous_ids_[probe].second;
+    }
+  }
   const auto [it, inserted] = vehicle_index_.try_emplace(id, truth_.vehicles.size());
   if (inserted) {
     VehicleTruth v;
     v.id = id;
     v.info = simulator.vehicle_info(id);
+    // Room for the rest of the run (capped): no regrowth copies, and pages never written are never touched.
+    const std::size_t remaining = expected_steps_ > truth_.steps ? expected_steps_ - truth_.steps + 1 : 0;
+    v.samples.reserve(std::min(remaining, max_reserved_samples));
     truth_.vehicles.push_back(std::move(v));
+    last_lane_.emplace_back();
   }
-  return truth_.vehicles[it->second];
+  return it->second;
 }
 
 void GroundTruthRecorder::observe(const Simulator& simulator) {
   ++truth_.steps;
   for (const std::string& id : simulator.teleported_ids()) {
+    ++teleports_;
     // A teleport is a jump through the network: nothing a detector would track, so the vehicle is not labelable.
     const auto it = vehicle_index_.find(id);
     if (it == vehicle_index_.end()) continue;  // teleported before we ever saw it on the road
@@ -102,8 +128,12 @@ void GroundTruthRecorder::observe(const Simulator& simulator) {
   }
 
   const double t_s = simulator.time_s();
-  for (const std::string& id : simulator.vehicle_ids()) {
-    VehicleTruth& v = vehicle(simulator, id);
+  std::vector<std::string> ids = simulator.vehicle_ids();
+  current_ids_.clear();
+  std::size_t cursor = 0;
+  for (std::string& id : ids) {
+    const std::size_t index = vehicle_index(simulator, id, cursor);
+    VehicleTruth& v = truth_.vehicles[index];
     const VehicleState state = simulator.vehicle_state(id);
 
     TruthSample sample;
@@ -113,17 +143,24 @@ void GroundTruthRecorder::observe(const Simulator& simulator) {
     sample.speed_mps = state.speed_mps;
     sample.lateral_speed_mps = state.lateral_speed_mps;
 
-    const auto lane = lane_turns_.find(state.lane_id);
-    if (lane == lane_turns_.end()) {
+    // Most steps a vehicle stays on the lane of its previous step: skip the lane table then.
+    LastLane& last = last_lane_[index];
+    if (last.slot == nullptr || last.lane_id != state.lane_id) {
+      last.slot = &lane_slot(state.lane_id);  // unordered_map nodes never move: the pointer stays valid
+      last.lane_id = state.lane_id;
+    }
+    const LaneSlot& lane = *last.slot;
+    sample.lane = *lane.index;
+    if (!lane.in_map) {
       if (!v.not_labelable) v.not_labelable = NotLabelableReason::unknown_lane;
     } else {
-      sample.action = true_action(state.lateral_speed_mps, lane->second);
-      if (lane->second == map::TurnDirection::uturn && !v.not_labelable)
-        v.not_labelable = NotLabelableReason::uturn;
+      sample.action = true_action(state.lateral_speed_mps, lane.turn);
+      if (lane.turn == map::TurnDirection::uturn && !v.not_labelable) v.not_labelable = NotLabelableReason::uturn;
     }
-    sample.lane_id = state.lane_id;
-    v.samples.push_back(std::move(sample));
+    v.samples.push_back(sample);
+    current_ids_.emplace_back(std::move(id), index);
   }
+  previous_ids_.swap(current_ids_);
 }
 
 GroundTruth GroundTruthRecorder::finish() && { return std::move(truth_); }

@@ -208,9 +208,14 @@ VehicleState LibsumoSimulator::vehicle_state(const std::string& id) const {
     state.speed_mps = libsumo::Vehicle::getSpeed(id);
     state.lateral_speed_mps = libsumo::Vehicle::getLateralSpeed(id);
     state.lane_id = libsumo::Vehicle::getLaneID(id);
-    state.lane_index = libsumo::Vehicle::getLaneIndex(id);
-    state.road_id = libsumo::Vehicle::getRoadID(id);
     return state;
+  });
+}
+
+VehicleRoad LibsumoSimulator::vehicle_road(const std::string& id) const {
+  require_running("vehicle_road");
+  return guarded("vehicle query", config_.error_log, [&] {
+    return VehicleRoad{libsumo::Vehicle::getRoadID(id), libsumo::Vehicle::getLaneIndex(id)};
   });
 }
 

@@ -18,20 +18,18 @@ void RunOptions::validate() const {
 
 GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph, double duration_s, double step_s,
                               const ProgressCallback& progress, std::size_t* teleports, std::size_t* arrivals) {
-  GroundTruthRecorder recorder(graph, step_s);
   const auto steps = static_cast<std::size_t>(std::llround(duration_s / step_s));
+  GroundTruthRecorder recorder(graph, step_s, steps);
   const auto steps_per_report = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(1.0 / step_s)));
-  std::size_t teleport_count = 0;
   std::size_t arrival_count = 0;
   for (std::size_t k = 1; k <= steps; ++k) {
     simulator.step();
     recorder.observe(simulator);
-    teleport_count += simulator.teleported_ids().size();
     arrival_count += simulator.arrived_ids().size();
     if (progress && (k % steps_per_report == 0 || k == steps))
       progress(RunProgress{simulator.time_s(), duration_s, k, simulator.vehicle_ids().size(), recorder.vehicles_seen()});
   }
-  if (teleports) *teleports = teleport_count;
+  if (teleports) *teleports = recorder.teleports_seen();
   if (arrivals) *arrivals = arrival_count;
   return std::move(recorder).finish();
 }

@@ -26,7 +26,7 @@ std::string format_truth_csv(const GroundTruth& truth) {
     for (const TruthSample& s : vehicle.samples) {
       // Timestamps shortest round-trip (as tracks.csv), positions to the millimetre.
       fmt::format_to(std::back_inserter(out), "{},{},{:.3f},{:.3f},{},{}\n", vehicle.id, s.t_s, s.centre_m.x(),
-                     s.centre_m.y(), s.lane_id, action_text(vehicle, s));
+                     s.centre_m.y(), truth.lane_id(s), action_text(vehicle, s));
     }
   }
   return out;
@@ -55,7 +55,7 @@ std::string network_hash(const std::filesystem::path& net_file) {
 }
 
 std::string format_manifest(const SimulationRun& run) {
-  using nlohmann::json;
+  using json = nlohmann::ordered_json;  // keys in the order written below, not alphabetical
   const GroundTruth& truth = run.truth;
   json not_labelable = json::object();
   const auto reasons = truth.not_labelable_counts();

@@ -11,6 +11,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/sim/simulator.hpp"
 
 namespace actseq::sim {
 
@@ -288,9 +289,11 @@ void Scenario::validate() const {
     if (!(random_trips->fringe_factor >= 1)) fail("random_trips.fringe_factor must be >= 1");
     if (!(random_trips->min_distance_m >= 0)) fail("random_trips.min_distance_m must be >= 0");
   }
-  for (const std::string& option : sumo_options)
-    if (option.starts_with("--lateral-resolution"))
-      fail("sumo_options: --lateral-resolution is not allowed (it replaces the continuous lane changes)");
+  try {
+    check_extra_sumo_options(sumo_options);
+  } catch (const ConfigError& e) {
+    fail(std::string("sumo_options: ") + e.what());
+  }
 }
 
 Scenario parse_scenario(std::string_view json_text, const std::string& source, const std::filesystem::path& base_dir) {

@@ -5,10 +5,41 @@
 
 #include <cmath>
 #include <numbers>
+#include <string_view>
+#include <utility>
 
 #include "actseq/core/error.hpp"
 
 namespace actseq::sim {
+
+void check_extra_sumo_options(const std::vector<std::string>& options) {
+  // Options that would break the ground truth, hang (waiting for a TraCI client), or make SUMO print and skip the
+  // simulation; and those actseq sets itself.
+  static const std::vector<std::pair<std::string_view, std::string_view>> refused{
+      {"--lateral-resolution", "it replaces the continuous lane changes (--lanechange.duration) the truth relies on"},
+      {"--remote-port", "SUMO would wait for a TraCI client"},
+      {"--help", "SUMO would print help instead of simulating"},
+      {"-?", "SUMO would print help instead of simulating"},
+      {"--version", "SUMO would print its version instead of simulating"},
+      {"-V", "SUMO would print its version instead of simulating"},
+      {"--print-options", "SUMO would print its options on the console"},
+      {"--save-configuration", "SUMO would write a configuration instead of simulating"},
+      {"-C", "SUMO would write a configuration instead of simulating"},
+      {"--save-template", "SUMO would write a template instead of simulating"},
+      {"--configuration-file", "actseq builds the whole command line"},
+      {"-c", "actseq builds the whole command line"}};
+  static const std::vector<std::string_view> owned{
+      "--net-file", "-n", "--route-files", "-r", "--additional-files", "-a", "--step-length", "--begin", "-b",
+      "--end", "-e", "--seed", "--lanechange.duration", "--error-log", "--log", "-l", "--message-log"};
+  for (const std::string& option : options) {
+    const std::string_view name = std::string_view(option).substr(0, option.find('='));
+    for (const auto& [bad, why] : refused)
+      if (name == bad) throw ConfigError(fmt::format("SUMO option {} is not allowed: {}", name, why));
+    for (const std::string_view mine : owned)
+      if (name == mine)
+        throw ConfigError(fmt::format("SUMO option {} is set by actseq itself; use the scenario fields instead", name));
+  }
+}
 
 void SimulatorConfig::validate() const {
   if (!(step_length_s > 0 && step_length_s <= 1.0))
@@ -26,17 +57,7 @@ void SimulatorConfig::validate() const {
   require_file(net_file, "SUMO network");
   for (const auto& file : route_files) require_file(file, "SUMO route file");
   for (const auto& file : additional_files) require_file(file, "SUMO additional file");
-  for (const std::string& option : extra_options) {
-    // The continuous lane change model and the sublane model do not mix (DESIGN.md).
-    if (option.starts_with("--lateral-resolution"))
-      throw ConfigError("SUMO option --lateral-resolution is not allowed: it replaces the continuous lane changes "
-                        "(--lanechange.duration) the ground truth relies on");
-    for (const char* owned : {"--step-length", "--lanechange.duration", "--seed", "--end", "--net-file",
-                              "--route-files", "--additional-files", "--error-log"}) {
-      if (option == owned)
-        throw ConfigError(fmt::format("SUMO option {} is set by actseq itself; use the scenario fields instead", option));
-    }
-  }
+  check_extra_sumo_options(extra_options);
 }
 
 geometry::Point vehicle_centre(const geometry::Point& front_m, double heading_rad, double length_m) {

@@ -115,6 +115,9 @@ TEST(GroundTruthRecorder, LaneChangeThenLeftTurnGivesExactlyTheScriptedSequence)
   EXPECT_DOUBLE_EQ(v.samples[0].t_s, 0.1);
   EXPECT_DOUBLE_EQ(v.samples[30].t_s, 3.1);
   EXPECT_EQ(truth.action_step_counts()[static_cast<std::size_t>(Action::turn_left)], 8u);
+  EXPECT_EQ(truth.lane_id(v.samples[0]), "W_in");
+  EXPECT_EQ(truth.lane_id(v.samples[20]), "W>N");
+  EXPECT_EQ(truth.lane_ids.size(), 3u);  // only the lanes samples used
 }
 
 TEST(GroundTruthRecorder, RightChangeAndRightTurn) {

@@ -88,8 +88,10 @@ std::vector<Segment> segments(const VehicleTruth& v) {
 }
 
 // Runs until both scripted vehicles arrived; asks each for its lane change 3 s after it appeared.
+// `roads_after_change` gets where each vehicle is 5 s after the request (the change is done by then).
 GroundTruth drive_scripted(LibsumoSimulator& sumo, const Intersection& x,
-                           const std::vector<std::pair<std::string, int>>& lane_requests) {
+                           const std::vector<std::pair<std::string, int>>& lane_requests,
+                           std::vector<VehicleRoad>& roads_after_change) {
   GroundTruthRecorder recorder(x.graph, 0.1);
   std::size_t arrived = 0;
   for (int step = 1; step <= 3000 && arrived < lane_requests.size(); ++step) {
@@ -98,6 +100,8 @@ GroundTruth drive_scripted(LibsumoSimulator& sumo, const Intersection& x,
     arrived += sumo.arrived_ids().size();
     if (step == 30)
       for (const auto& [id, lane] : lane_requests) sumo.change_lane(id, lane, 1000.0);
+    if (step == 80)
+      for (const auto& request : lane_requests) roads_after_change.push_back(sumo.vehicle_road(request.first));
   }
   EXPECT_EQ(arrived, lane_requests.size()) << "scripted vehicles did not reach their destination";
   return std::move(recorder).finish();
@@ -114,8 +118,14 @@ TEST(LibsumoScripted, ForcedLaneChangesAndTurnsGiveExactlyTheExpectedTruth) {
   sumo.add_vehicle({"right", {"S2C", "C2E"}, "DEFAULT_VEHTYPE", 0.0, 1, 10.0, 5.0});
   sumo.set_lane_change_mode("left", 512);  // no lane changes of its own: only the one we request
   sumo.set_lane_change_mode("right", 512);
-  const GroundTruth truth = drive_scripted(sumo, x, {{"left", 2}, {"right", 0}});
+  std::vector<VehicleRoad> roads;
+  const GroundTruth truth = drive_scripted(sumo, x, {{"left", 2}, {"right", 0}}, roads);
   sumo.close();
+  ASSERT_EQ(roads.size(), 2u);
+  EXPECT_EQ(roads[0].road_id, "W2C");
+  EXPECT_EQ(roads[0].lane_index, 2);  // + lateral speed moved it to a higher index: left
+  EXPECT_EQ(roads[1].road_id, "S2C");
+  EXPECT_EQ(roads[1].lane_index, 0);
 
   ASSERT_EQ(truth.vehicles.size(), 2u);
   for (const auto& [id, change, turn] : {std::tuple{"left", Action::change_left, Action::turn_left},
@@ -135,15 +145,15 @@ TEST(LibsumoScripted, ForcedLaneChangesAndTurnsGiveExactlyTheExpectedTruth) {
     // The lane id flips at the midpoint of the maneuver, not at its start.
     std::size_t flip = 0;
     for (std::size_t k = 1; k < v.samples.size(); ++k)
-      if (v.samples[k].lane_id != v.samples[k - 1].lane_id) {
+      if (v.samples[k].lane != v.samples[k - 1].lane) {
         flip = k;
         break;
       }
     EXPECT_NEAR(static_cast<double>(flip), static_cast<double>(seg[0].steps) + 15.0, 2.0);
     // Cruising on the approach: the centre lies on the lane's centreline and heads along it (rotated network).
     const TruthSample& s = v.samples[10];
-    const auto lane = x.graph.find(s.lane_id);
-    ASSERT_TRUE(lane.has_value()) << s.lane_id;
+    const auto lane = x.graph.find(truth.lane_id(s));
+    ASSERT_TRUE(lane.has_value()) << truth.lane_id(s);
     const geometry::Projection p = x.graph.project(*lane, s.centre_m);
     EXPECT_LT(std::abs(p.d_m), 0.05);
     EXPECT_LT(std::abs(geometry::wrap_angle(s.heading_rad - p.heading_rad)), 1e-3);

@@ -76,7 +76,8 @@ TEST(SimRun, ShortIntersectionRunWritesConsistentFiles) {
   // Every lane in the truth is a lane of the map the run ships.
   const map::LaneGraph graph = map::read_sumo_net(dir / "out" / "map.net.xml");
   for (const VehicleTruth& v : run.truth.vehicles)
-    for (const TruthSample& s : v.samples) ASSERT_TRUE(graph.find(s.lane_id).has_value()) << s.lane_id;
+    for (const TruthSample& s : v.samples)
+      ASSERT_TRUE(graph.find(run.truth.lane_id(s)).has_value()) << run.truth.lane_id(s);
 
   // The recording reads back as an Argoverse CSV with one track per vehicle that kept a sample.
   const data::Scene tracks = data::read_argoverse_csv(dir / "out" / "tracks.csv");

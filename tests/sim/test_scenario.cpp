@@ -105,6 +105,10 @@ TEST(Scenario, MissingScenarioFile) {
 TEST(Scenario, RejectsWhatWouldBreakTheGroundTruth) {
   EXPECT_NE(error_of(minimal_scenario(R"("sumo_options": ["--lateral-resolution", "0.8"],)")).find("lateral-resolution"),
             std::string::npos);
+  EXPECT_NE(error_of(minimal_scenario(R"("sumo_options": ["--remote-port", "8813"],)")).find("TraCI client"),
+            std::string::npos);
+  EXPECT_NE(error_of(minimal_scenario(R"("sumo_options": ["--seed=3"],)")).find("--seed is set by actseq"),
+            std::string::npos);
   EXPECT_NE(error_of(minimal_scenario(R"("lane_change_duration_s": 0,)")).find("lane_change_duration_s"),
             std::string::npos);
   const std::string turn_lanes = R"({"name": "g", "duration_s": 10,

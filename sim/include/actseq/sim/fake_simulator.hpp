@@ -16,6 +16,7 @@ struct FakeVehicle {
   VehicleInfo info;
   std::size_t first_step = 1;          // on the road after this many step() calls (states[0] is shown then)
   std::vector<VehicleState> states;    // one per step while on the road
+  VehicleRoad road;                    // what vehicle_road reports (constant)
   std::set<std::size_t> missing_steps; // offsets into `states` at which the vehicle is off the road (teleporting)
   std::set<std::size_t> teleport_steps;  // offsets at which it starts a teleport (reported by teleported_ids)
 };
@@ -32,6 +33,7 @@ class FakeSimulator final : public Simulator {
   std::vector<std::string> vehicle_ids() const override;
   VehicleInfo vehicle_info(const std::string& id) const override;
   VehicleState vehicle_state(const std::string& id) const override;
+  VehicleRoad vehicle_road(const std::string& id) const override;
   std::vector<std::string> teleported_ids() const override;
   std::vector<std::string> arrived_ids() const override;
   std::size_t expected_vehicle_count() const override;

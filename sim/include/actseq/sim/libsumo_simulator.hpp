@@ -39,6 +39,7 @@ class LibsumoSimulator final : public Simulator {
   std::vector<std::string> vehicle_ids() const override;
   VehicleInfo vehicle_info(const std::string& id) const override;
   VehicleState vehicle_state(const std::string& id) const override;
+  VehicleRoad vehicle_road(const std::string& id) const override;
   std::vector<std::string> teleported_ids() const override;
   std::vector<std::string> arrived_ids() const override;
   std::size_t expected_vehicle_count() const override;

@@ -25,9 +25,13 @@ struct SimulatorConfig {
   bool show_sumo_warnings = false;  // SUMO prints warnings (teleports...) on stderr; off keeps progress readable
   std::vector<std::string> extra_options;  // more SUMO options, e.g. {"--time-to-teleport", "120"}
 
-  // Throws ConfigError (bad numbers, --lateral-resolution in extra_options) or InputError (missing file).
+  // Throws ConfigError (bad numbers, refused extra options) or InputError (missing file).
   void validate() const;
 };
+
+// Throws ConfigError for extra SUMO options that would break the truth (--lateral-resolution), hang or skip the
+// simulation (--remote-port, --help...) or that actseq sets itself (--step-length, --seed...).
+void check_extra_sumo_options(const std::vector<std::string>& options);
 
 // Constant for a vehicle's lifetime: queried once, when it first appears.
 struct VehicleInfo {
@@ -43,8 +47,12 @@ struct VehicleState {
   double speed_mps = 0;
   double lateral_speed_mps = 0;  // > 0 while moving to the left lane, < 0 to the right, 0 otherwise
   std::string lane_id;           // ":junction_link_lane" while inside a junction
-  int lane_index = 0;            // 0 = rightmost lane of the edge
-  std::string road_id;           // edge id
+};
+
+// Where on the network a vehicle is, beyond its lane id (not needed for the truth, so not queried every step).
+struct VehicleRoad {
+  std::string road_id;  // edge id
+  int lane_index = 0;   // 0 = rightmost lane of the edge
 };
 
 // The simulator interface: LibsumoSimulator in production, FakeSimulator in tests.
@@ -60,7 +68,9 @@ class Simulator {
   // Vehicles on the road now (a vehicle being teleported is not on the road).
   virtual std::vector<std::string> vehicle_ids() const = 0;
   virtual VehicleInfo vehicle_info(const std::string& id) const = 0;
+  // Everything the recorder needs each step, in one call.
   virtual VehicleState vehicle_state(const std::string& id) const = 0;
+  virtual VehicleRoad vehicle_road(const std::string& id) const = 0;
   // Vehicles that started a teleport / arrived during the last step.
   virtual std::vector<std::string> teleported_ids() const = 0;
   virtual std::vector<std::string> arrived_ids() const = 0;
