@@ -11,5 +11,6 @@ void register_dataset_commands(CLI::App& app);  // cmd_dataset.cpp: dataset stat
 void register_label_command(CLI::App& app);    // cmd_label.cpp: label
 void register_sim_commands(CLI::App& app);     // cmd_sim.cpp: sim run, ...
 void register_check_labeler_command(CLI::App& app);  // cmd_check_labeler.cpp: sim check-labeler (after sim)
+void register_dataset_build_commands(CLI::App& app);  // cmd_dataset_build.cpp: dataset build, sim export-argoverse
 
 }  // namespace actseq::cli

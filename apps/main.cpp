@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
 #endif
 #ifdef ACTSEQ_HAVE_PIPELINE
   actseq::cli::register_check_labeler_command(app);
+  actseq::cli::register_dataset_build_commands(app);  // after dataset and sim: adds to both groups
 #endif
   try {
     app.parse(argc, argv);  // subcommand callbacks run inside parse

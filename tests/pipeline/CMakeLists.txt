@@ -1,3 +1,4 @@
 if(TARGET actseq::pipeline)
   include(labeler_check.cmake)
+  include(dataset_build.cmake)
 endif()

@@ -1,0 +1,228 @@
+// SUMO dataset builds and the Argoverse export, with real simulations (label `sumo`): the intersection scenario
+// for 60 s per run keeps each test within seconds. The simulations run in `actseq sim run` child processes.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+#include <map>
+#include <set>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/data/argoverse_csv.hpp"
+#include "actseq/data/dataset.hpp"
+#include "actseq/map/readers.hpp"
+#include "actseq/pipeline/argoverse_export.hpp"
+#include "actseq/pipeline/dataset_build_argoverse.hpp"
+#include "actseq/pipeline/dataset_build_sumo.hpp"
+#include "cli_runner.hpp"
+#include "dataset_build_fixtures.hpp"
+
+extern char** environ;
+
+namespace actseq::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using data::Action;
+
+const fs::path kScenario = fs::path(ACTSEQ_SCENARIO_DIR) / "intersection4.json";
+
+SumoBuildOptions small_build(const fs::path& out) {
+  SumoBuildOptions o;
+  o.scenarios = {kScenario};
+  o.train_samples = 1;  // one round: one run per split
+  o.split = {1, 1, 1};
+  o.duration_s = 60;
+  o.actseq_binary = ACTSEQ_BINARY;
+  o.out = out;
+  o.quiet = true;
+  return o;
+}
+
+TEST(SumoDatasetBuild, SplitsByRunWithTruthBesideTheLabels) {
+  const fs::path dir = test::fresh_dir("sumo-split");
+  const SumoBuildReport report = build_sumo_dataset(small_build(dir / "out"));
+  EXPECT_EQ(report.units, 3u);
+  const data::DatasetReader dataset(dir / "out");
+  ASSERT_EQ(dataset.splits(), (std::vector<std::string>{"train", "val", "test"}));
+
+  std::map<std::string, std::set<std::string>> scenes;
+  std::uint64_t steps = 0, agree = 0;
+  for (const std::string& split : dataset.splits()) {
+    EXPECT_GT(dataset.size(split), 10u) << split;
+    dataset.for_each(split, [&](const data::Sample& s) {
+      scenes[split].insert(s.scene);
+      ASSERT_TRUE(s.truth_labels);
+      ASSERT_EQ(s.truth_labels->size(), 30u);
+      for (std::size_t k = 0; k < 30; ++k, ++steps) agree += s.future_labels[k] == (*s.truth_labels)[k];
+      EXPECT_NO_THROW(dataset.map_path(s.map_key));
+    });
+  }
+  // Run r of the pattern (1 train, 1 val, 1 test) is seed 1 + r; each run is one scene in one split only.
+  EXPECT_EQ(scenes["train"], (std::set<std::string>{"intersection4/seed-1"}));
+  EXPECT_EQ(scenes["val"], (std::set<std::string>{"intersection4/seed-2"}));
+  EXPECT_EQ(scenes["test"], (std::set<std::string>{"intersection4/seed-3"}));
+  // The labels are the labeler's on noisy tracks, so they are close to SUMO's truth but not copies of it.
+  EXPECT_GT(static_cast<double>(agree) / static_cast<double>(steps), 0.8);
+
+  // The mining report: maneuver windows all kept, a fraction of cruise ones, shares with and without mining.
+  const auto mining = read_mining_json(dir / "out" / "mining.json");
+  const MiningCounts& train = mining.at("train");
+  EXPECT_EQ(train.runs, 1u);
+  EXPECT_EQ(train.labelable, train.kept_maneuver + train.kept_cruise + train.mined_out);
+  EXPECT_EQ(train.kept_maneuver + train.kept_cruise, dataset.size("train"));
+  EXPECT_GT(train.mined_out, 0u);
+  EXPECT_EQ(train.windows, train.labelable + train.excluded);
+  EXPECT_FALSE(fs::exists(dir / "out" / ".work"));  // runs and stage are removed once the dataset is final
+  fs::remove_all(dir);
+}
+
+TEST(SumoDatasetBuild, ResumeAfterAnInterruptionGivesTheSameBytesForAnyJobCount) {
+  const fs::path dir = test::fresh_dir("sumo-resume");
+  SumoBuildOptions clean = small_build(dir / "clean");
+  clean.jobs = 2;
+  clean.threads = 2;
+  build_sumo_dataset(clean);
+
+  SumoBuildOptions resumed = small_build(dir / "resumed");
+  resumed.jobs = 1;
+  resumed.threads = 1;
+  struct Interrupt {};
+  EXPECT_THROW(build_sumo_dataset(resumed,
+                                  [](const BuildProgress& p) {
+                                    if (p.stage == "label") throw Interrupt{};  // after the first labeled run
+                                  }),
+               Interrupt);
+  EXPECT_FALSE(fs::exists(dir / "resumed" / "manifest.json"));
+  const SumoBuildReport report = build_sumo_dataset(resumed);
+  EXPECT_EQ(report.runs_labeled, 2u);  // the first run was staged before the interruption
+  auto a = test::folder_contents(dir / "clean");
+  auto b = test::folder_contents(dir / "resumed");
+  const auto drop_report = [](auto& files) {  // build_report.json holds times: not part of the dataset
+    std::erase_if(files, [](const auto& f) { return f.first == "build_report.json"; });
+  };
+  drop_report(a);
+  drop_report(b);
+  EXPECT_EQ(a, b);
+
+  // Asking for the same build again does nothing; asking with other options is refused before simulating.
+  EXPECT_TRUE(build_sumo_dataset(resumed).already_built);
+  SumoBuildOptions other = resumed;
+  other.mining.cruise_keep_fraction = 0.5;
+  EXPECT_THROW(build_sumo_dataset(other), ConfigError);
+  fs::remove_all(dir);
+}
+
+// A real kill: the build (and its `sim run` children, same process group) gets SIGKILL once the first run is
+// staged; the rerun of the same command finishes the dataset, byte-identical to an uninterrupted build.
+TEST(SumoDatasetBuild, CommandKilledMidwayResumesToTheSameDataset) {
+  const fs::path dir = test::fresh_dir("sumo-kill");
+  const auto command = [&](const fs::path& out, const std::string& jobs) {
+    return std::vector<std::string>{ACTSEQ_BINARY, "dataset", "build", "--sumo", "--scenario", kScenario.string(),
+                                    "--duration", "60", "--split", "1,1,1", "--samples", "1", "--jobs", jobs,
+                                    "--threads", jobs, "--quiet", "--out", out.string()};
+  };
+  std::vector<std::string> args = command(dir / "killed", "1");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);  // its own group: the kill reaches the simulations it spawned
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&files, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &files, &attr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&files);
+  posix_spawnattr_destroy(&attr);
+  const fs::path first_shard = dir / "killed" / ".work" / "stage" / "train" / "shard-000000.bin";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(first_shard) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(-pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the build ended before it could be killed";
+  ASSERT_TRUE(fs::exists(first_shard));
+  EXPECT_FALSE(fs::exists(dir / "killed" / "manifest.json"));
+
+  const auto run = [](std::vector<std::string> a) {
+    std::string line;
+    for (std::size_t i = 1; i < a.size(); ++i) line += "'" + a[i] + "' ";
+    return test::run_actseq(line);
+  };
+  const test::CliResult resumed = run(command(dir / "killed", "1"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  const test::CliResult clean = run(command(dir / "clean", "2"));
+  ASSERT_EQ(clean.exit_code, 0) << clean.err;
+  auto a = test::folder_contents(dir / "killed");
+  auto b = test::folder_contents(dir / "clean");
+  for (auto* files_of : {&a, &b})
+    std::erase_if(*files_of, [](const auto& f) { return f.first == "build_report.json"; });
+  EXPECT_EQ(a.size(), b.size());
+  EXPECT_TRUE(a == b) << "the resumed dataset differs from the clean one";
+  fs::remove_all(dir);
+}
+
+TEST(ArgoverseExport, WritesTheArgoverseLayoutThatTheArgoverseBuildReads) {
+  const fs::path dir = test::fresh_dir("export");
+  ArgoverseExportOptions o;
+  o.scenario = kScenario;
+  o.out = dir / "av1";
+  o.train_seeds = {1};
+  o.val_seeds = {2};
+  o.test_seeds = {3};
+  o.duration_s = 60;
+  o.actseq_binary = ACTSEQ_BINARY;
+  o.quiet = true;
+  const ArgoverseExportReport report = export_argoverse(o);
+  ASSERT_GT(report.files.at("train"), 5u);
+  ASSERT_GT(report.files.at("test_obs"), 5u);
+  EXPECT_EQ(report.map_files, (std::vector<std::string>{"pruned_argoverse_INTERSECTIONB_1_vector_map.xml",
+                                                        "pruned_argoverse_INTERSECTIONC_2_vector_map.xml",
+                                                        "pruned_argoverse_INTERSECTIOND_3_vector_map.xml"}));
+
+  // Every file: one AGENT, 5 s (2 s in test_obs), the city of its run's map.
+  for (const auto& [split, city, max_samples] :
+       {std::tuple{"train", "INTERSECTIONB", 51u}, std::tuple{"test_obs", "INTERSECTIOND", 21u}}) {
+    const auto files = list_argoverse_files(o.out / split / "data");
+    ASSERT_EQ(files.size(), report.files.at(split));
+    const data::Scene scene = data::read_argoverse_csv(files.front());
+    EXPECT_EQ(scene.city, city);
+    ASSERT_TRUE(scene.focal());
+    const data::Track& agent = scene.track(*scene.focal());
+    EXPECT_LE(agent.samples.size(), max_samples);
+    EXPECT_GE(agent.samples.size(), max_samples - 5);  // noise drops a few samples
+    for (const auto& t : scene.tracks) EXPECT_LE(t.duration_s(), (max_samples - 1) * 0.1 + 0.06);
+  }
+  const map::LoadedMap loaded = map::read_map(o.out / "map_files" / report.map_files[0]);
+  EXPECT_EQ(loaded.city, "INTERSECTIONB");
+  EXPECT_GT(loaded.graph.size(), 10u);
+  const std::string truth = read_file(o.out / "train" / "agent_truth.csv");
+  EXPECT_EQ(truth.substr(0, truth.find('\n')), "FILE,TRACK_ID,T0,LABELABLE,ACTIONS");
+  EXPECT_FALSE(fs::exists(o.out / ".runs"));
+
+  ArgoverseBuildOptions build;
+  build.root = o.out;
+  build.maps_dir = o.out / "map_files";
+  build.out = dir / "dataset";
+  const ArgoverseBuildReport built = build_argoverse_dataset(build);
+  EXPECT_EQ(built.test_obs_files, report.files.at("test_obs"));
+  const data::DatasetReader dataset(dir / "dataset");
+  EXPECT_GT(dataset.size("train"), report.files.at("train") / 2);  // most windows are labelable
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace actseq::pipeline
