@@ -14,6 +14,7 @@
 #include "actseq/labeler/labeler.hpp"
 #include "actseq/map/readers.hpp"
 #include "commands.hpp"
+#include "plot_labels.hpp"
 
 namespace actseq::cli {
 
@@ -62,6 +63,8 @@ void run_label(const LabelOptions& options) {
 
   labeler::write_labels_csv(loaded.graph, labels, options.out_path);
   if (!options.summary_path.empty()) labeler::write_summary_jsonl(labels, options.summary_path);
+  std::size_t plots = 0;
+  if (!options.plot_dir.empty()) plots = plot_scene_labels(loaded.graph, scene, labels, options.plot_dir);
 
   std::size_t labelable = 0, steps = 0;
   for (const auto& track : labels) {
@@ -70,6 +73,7 @@ void run_label(const LabelOptions& options) {
   }
   fmt::print("labelled {} of {} track{} ({} steps) -> {}\n", labelable, labels.size(), labels.size() == 1 ? "" : "s",
              steps, options.out_path);
+  if (!options.plot_dir.empty()) fmt::print("{} plot{} -> {}\n", plots, plots == 1 ? "" : "s", options.plot_dir);
   for (const auto& track : labels)
     if (!track.labelable) fmt::print("  not labelable: {}: {}\n", track.track_id, track.reason);
 }

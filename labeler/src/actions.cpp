@@ -19,22 +19,30 @@ struct Lateral {
   std::vector<double> midpoint;     // middle of the interval from the previous sample (labels are per interval)
   std::vector<double> raw_offset;   // raw position's signed offset from the step's lane
   std::vector<double> smooth_offset;
+  std::vector<double> yaw_lever;    // half length / speed (LateralFitProblem), faded out at low speed
 };
 
+// Lane changes are timed at the vehicle's front, as lanes are (lanes.lookahead_m); the centre lags the front's
+// lateral move by the yaw, which the fit models with this lever. At low speed a car's heading says little (and
+// SUMO moves queued cars sideways without turning them), so the lever fades out with direction_weight.
 Lateral lateral_offsets(const map::LaneGraph& graph, std::span<const data::TrackSample> samples,
-                        std::span<const KinematicState> states, const LanePath& path) {
+                        std::span<const KinematicState> states, const LanePath& path,
+                        const LaneAssignmentParams& params) {
   const std::size_t n = states.size();
   Lateral l;
   l.t.resize(n);
   l.midpoint.resize(n);
   l.raw_offset.resize(n);
   l.smooth_offset.resize(n);
+  l.yaw_lever.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     l.t[k] = states[k].t_s;
     const double dt = k > 0 ? states[k].t_s - states[k - 1].t_s : (n > 1 ? states[1].t_s - states[0].t_s : 0.0);
     l.midpoint[k] = states[k].t_s - 0.5 * dt;
     l.raw_offset[k] = graph.project(path.lanes[k], geometry::Point(samples[k].x_m, samples[k].y_m)).d_m;
     l.smooth_offset[k] = graph.project(path.lanes[k], states[k].position).d_m;
+    const double speed = states[k].speed_mps();
+    l.yaw_lever[k] = speed > 0 ? direction_weight(speed, params) * params.lookahead_m / speed : 0.0;
   }
   return l;
 }
@@ -63,14 +71,24 @@ std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::
   if (hi - lo < 3) return std::nullopt;
   const ActionParams& a = params.actions;
   const std::size_t edge = arrival ? lo : hi - 1;
-  const map::Lane& lane = graph.lane(path.lanes[edge]);
   std::optional<LaneChange> best;
   for (int side : {1, -1}) {
-    const std::optional<map::LaneIndex> neighbour = side > 0 ? lane.left_neighbour : lane.right_neighbour;
-    if (!neighbour || side * l.smooth_offset[edge] < a.partial_min_offset_m) continue;
-    const double level = level_of(graph, lane.index, *neighbour, states[edge].position, side);
+    if (side * l.smooth_offset[edge] < a.partial_min_offset_m) continue;
+    // The neighbour on that side of the nearest lane that has one, within the fit's reach of the edge (the edge
+    // lane itself may have none: SUMO cars finish lane changes on internal lanes, which have no neighbours).
+    std::optional<std::size_t> at;
+    for (std::size_t i = 0; i < hi - lo && !at; ++i) {
+      const std::size_t k = arrival ? lo + i : hi - 1 - i;
+      if (std::abs(l.t[k] - l.t[edge]) > a.lane_change_max_duration_s) break;
+      const map::Lane& lane = graph.lane(path.lanes[k]);
+      if (side > 0 ? lane.left_neighbour.has_value() : lane.right_neighbour.has_value()) at = k;
+    }
+    if (!at) continue;
+    const map::Lane& lane = graph.lane(path.lanes[*at]);
+    const map::LaneIndex neighbour = side > 0 ? *lane.left_neighbour : *lane.right_neighbour;
+    const double level = level_of(graph, lane.index, neighbour, states[*at].position, side);
     const std::span<const double> t(l.t.data() + lo, hi - lo), d(l.raw_offset.data() + lo, hi - lo);
-    LateralFitProblem problem{t, d, 0.0, 0.0};
+    LateralFitProblem problem{t, d, std::span<const double>(l.yaw_lever.data() + lo, hi - lo), 0.0, 0.0};
     const double t_first = l.t[lo], t_last = l.t[hi - 1];
     if (arrival) {
       problem.from_level_m = level;
@@ -92,7 +110,8 @@ std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::
     if (gain < a.partial_min_gain_nats || lateral_speed < a.min_lateral_speed_mps) continue;
     // Arriving from the neighbour on one side is a move towards the other side.
     const int direction = arrival ? -side : side;
-    if (!best || gain > best->gain_nats) best = LaneChange{direction, std::nullopt, fit->start_s, fit->end_s, gain};
+    if (!best || gain > best->gain_nats)
+      best = LaneChange{direction, std::nullopt, fit->start_s, fit->end_s, gain};
   }
   return best;
 }
@@ -123,12 +142,9 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
 
   ExtractedActions out;
   out.actions.assign(n, data::Action::cruise);
-  double mean_speed = 0;
-  for (const auto& s : states) mean_speed += s.speed_mps() / static_cast<double>(n);
-
-  if (mean_speed >= params.track.stationary_speed_mps && n >= 2) {
+  if (n >= 2) {
     const ActionParams& a = params.actions;
-    const Lateral l = lateral_offsets(graph, samples, states, path);
+    const Lateral l = lateral_offsets(graph, samples, states, path, params.lanes);
     std::vector<std::size_t> switches;
     for (std::size_t k = 1; k < n; ++k)
       if (lane_change_side(path.transitions[k]) != 0) switches.push_back(k);
@@ -145,7 +161,8 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
       std::vector<double> offset(l.raw_offset.begin() + static_cast<std::ptrdiff_t>(lo),
                                  l.raw_offset.begin() + static_cast<std::ptrdiff_t>(hi));
       for (std::size_t i = std::max(lo, k); i < hi; ++i) offset[i - lo] += level;  // into the old lane's frame
-      LateralFitProblem problem{std::span<const double>(l.t.data() + lo, hi - lo), offset, 0.0, level};
+      LateralFitProblem problem{std::span<const double>(l.t.data() + lo, hi - lo), offset,
+                                std::span<const double>(l.yaw_lever.data() + lo, hi - lo), 0.0, level};
       problem.start_min_s = l.t[k] - a.lane_change_max_duration_s;
       problem.start_max_s = l.t[k];
       problem.end_min_s = l.t[k - 1];
@@ -185,8 +202,9 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
     }
   }
 
-  // Turns from the lanes' turn annotation; a turn lane wins over a lane change.
+  // Turns from the lanes' turn annotation, where no lane change is going on.
   for (std::size_t k = 0; k < n; ++k) {
+    if (out.actions[k] != data::Action::cruise) continue;
     const map::TurnDirection turn = graph.lane(path.lanes[k]).turn;
     if (turn == map::TurnDirection::left) out.actions[k] = data::Action::turn_left;
     if (turn == map::TurnDirection::right) out.actions[k] = data::Action::turn_right;

@@ -87,22 +87,52 @@ TransitionOptions GraphTransitionModel::options(const map::LaneGraph& graph, map
 }
 
 LateralHeadingEmission::LateralHeadingEmission(const LaneAssignmentParams& params)
-    : inverse_variance_(1.0 / (params.lateral_sigma_m * params.lateral_sigma_m)),
-      use_heading_(params.use_heading),
-      kappa_(params.heading_kappa),
-      min_speed_(params.heading_min_speed_mps),
-      full_speed_(params.heading_full_speed_mps) {}
+    : inverse_variance_(1.0 / (params.lateral_sigma_m * params.lateral_sigma_m)), params_(params) {}
+
+double direction_weight(double speed_mps, const LaneAssignmentParams& params) {
+  if (speed_mps <= params.heading_min_speed_mps) return 0.0;
+  return std::min(1.0, (speed_mps - params.heading_min_speed_mps) /
+                           (params.heading_full_speed_mps - params.heading_min_speed_mps));
+}
+
+std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> states,
+                                               const LaneAssignmentParams& params) {
+  const std::size_t n = states.size();
+  std::vector<geometry::Point> out(n);
+  std::vector<double> along(n, 0.0);  // arc length of the smoothed path
+  for (std::size_t k = 1; k < n; ++k) along[k] = along[k - 1] + (states[k].position - states[k - 1].position).norm();
+  std::size_t j = 0;  // first sample at or beyond the target arc length (monotonic in k)
+  for (std::size_t k = 0; k < n; ++k) {
+    const KinematicState& s = states[k];
+    out[k] = s.position;
+    if (params.lookahead_m == 0.0) continue;
+    const double target = along[k] + params.lookahead_m;
+    j = std::max(j, k + 1);
+    while (j < n && along[j] < target) ++j;
+    if (j < n && states[j].t_s - s.t_s <= params.lookahead_max_time_s) {  // along[j - 1] < target <= along[j]
+      const double t = (target - along[j - 1]) / (along[j] - along[j - 1]);
+      out[k] = states[j - 1].position + t * (states[j].position - states[j - 1].position);
+      continue;
+    }
+    // Slow, or no samples ahead: along the velocity, as far as its direction can be trusted. (The path ahead of a
+    // slow car can be mostly sideways: SUMO cars change lanes at walking pace.)
+    const double speed = s.speed_mps();
+    const double weight = direction_weight(speed, params);
+    if (weight > 0) out[k] = s.position + s.velocity * (weight * params.lookahead_m / speed);
+  }
+  return out;
+}
 
 double LateralHeadingEmission::log_probability(const geometry::Projection& on_lane,
                                                const KinematicState& state) const {
-  double log_p = -0.5 * on_lane.distance_m * on_lane.distance_m * inverse_variance_;
-  if (!use_heading_) return log_p;
+  const double log_p = -0.5 * on_lane.distance_m * on_lane.distance_m * inverse_variance_;
+  if (!params_.use_heading) return log_p;
   const double speed = state.speed_mps();
-  if (speed <= min_speed_) return log_p;
-  const double weight = std::min(1.0, (speed - min_speed_) / (full_speed_ - min_speed_));
+  const double weight = direction_weight(speed, params_);
+  if (weight == 0.0) return log_p;
   const double cos_difference =
       (state.velocity.x() * std::cos(on_lane.heading_rad) + state.velocity.y() * std::sin(on_lane.heading_rad)) / speed;
-  return log_p + weight * kappa_ * (cos_difference - 1.0);
+  return log_p + weight * params_.heading_kappa * (cos_difference - 1.0);
 }
 
 namespace {
@@ -158,8 +188,9 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   // 1. Lanes near each step; off-map runs checked and bridged.
   std::vector<std::vector<map::LaneIndex>> near(n);
   std::vector<bool> off_map(n, false);
+  const std::vector<geometry::Point> query = lane_query_points(states, params);
   for (std::size_t k = 0; k < n; ++k) {
-    graph.lanes_within(states[k].position, params.candidate_radius_m, near[k]);
+    graph.lanes_within(query[k], params.candidate_radius_m, near[k]);
     off_map[k] = near[k].empty();
   }
   std::optional<std::size_t> first_on_map;
@@ -188,7 +219,7 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   for (std::size_t k = 0; k < n; ++k) {
     for (map::LaneIndex lane : near[k]) {
       c.lanes.push_back(lane);
-      c.log_emission.push_back(off_map[k] ? 0.0 : emission.log_probability(graph.project(lane, states[k].position), states[k]));
+      c.log_emission.push_back(off_map[k] ? 0.0 : emission.log_probability(graph.project(lane, query[k]), states[k]));
     }
     c.begin.push_back(static_cast<std::uint32_t>(c.lanes.size()));
   }

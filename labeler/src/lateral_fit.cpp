@@ -10,13 +10,14 @@ namespace actseq::labeler {
 
 namespace {
 
-// Sums of the basis a = 1 - g, b = g over the samples, for one (start, end).
+// Sums of the basis a = 1 - g, b = g over the samples, for one (start, end), with y = the offsets moved to the
+// front (y = d + yaw term): a.a, a.b, b.b, a.y, b.y, y.y.
 struct BasisSums {
-  double aa = 0, ab = 0, bb = 0, ad = 0, bd = 0;
+  double aa = 0, ab = 0, bb = 0, ad = 0, bd = 0, dd = 0;
 };
 
 // The 2x2 regularised least squares in (from, to) and its cost, in nats.
-LateralFit solve(const BasisSums& s, double dd, double from_level, double to_level, double inv_r, double inv_prior) {
+LateralFit solve(const BasisSums& s, double from_level, double to_level, double inv_r, double inv_prior) {
   const double m00 = s.aa * inv_r + inv_prior, m01 = s.ab * inv_r, m11 = s.bb * inv_r + inv_prior;
   const double r0 = s.ad * inv_r + inv_prior * from_level, r1 = s.bd * inv_r + inv_prior * to_level;
   const double det = m00 * m11 - m01 * m01;
@@ -24,91 +25,112 @@ LateralFit solve(const BasisSums& s, double dd, double from_level, double to_lev
   fit.from_m = (r0 * m11 - r1 * m01) / det;
   fit.to_m = (m00 * r1 - m01 * r0) / det;
   const double d0 = fit.from_m, d1 = fit.to_m;
-  const double residual = dd - 2 * d0 * s.ad - 2 * d1 * s.bd + d0 * d0 * s.aa + 2 * d0 * d1 * s.ab + d1 * d1 * s.bb;
+  const double residual = s.dd - 2 * d0 * s.ad - 2 * d1 * s.bd + d0 * d0 * s.aa + 2 * d0 * d1 * s.ab + d1 * d1 * s.bb;
   fit.cost_nats = 0.5 * (std::max(residual, 0.0) * inv_r + inv_prior * ((d0 - from_level) * (d0 - from_level) +
                                                                          (d1 - to_level) * (d1 - to_level)));
   return fit;
 }
 
+// Yaw shape over the move, mean 1 (the yaw term is lever * mean lateral speed * shape): a car cannot yaw at once,
+// so for the straight ramp the yaw builds up linearly to twice its mean at mid-move and unwinds (SUMO does exactly
+// this, to 10 degrees); for the S-curve it follows the lateral speed.
+double yaw_shape(LateralProfile profile, double tau) {
+  if (profile == LateralProfile::cosine) return 0.5 * std::numbers::pi * std::sin(std::numbers::pi * tau);
+  return 2.0 * (1.0 - std::abs(2.0 * tau - 1.0));
+}
+
 // Basis sums for any profile, summing over the samples (O(n)).
 class DirectSums {
  public:
-  DirectSums(std::span<const double> t, std::span<const double> d, LateralProfile profile)
-      : t_(t), d_(d), profile_(profile) {}
+  DirectSums(const LateralFitProblem& p, LateralProfile profile)
+      : t_(p.t_s), d_(p.offset_m), lever_(p.yaw_lever_s), move_(p.to_level_m - p.from_level_m), profile_(profile) {}
   BasisSums operator()(double start, double end) const {
     BasisSums s;
     const double length = end - start;
     for (std::size_t i = 0; i < t_.size(); ++i) {
       const double tau = std::clamp((t_[i] - start) / length, 0.0, 1.0);
       const double g = profile_ == LateralProfile::cosine ? 0.5 * (1 - std::cos(std::numbers::pi * tau)) : tau;
+      double y = d_[i];
+      if (!lever_.empty() && tau > 0 && tau < 1) y += lever_[i] * move_ / length * yaw_shape(profile_, tau);
       const double a = 1 - g;
       s.aa += a * a;
       s.ab += a * g;
       s.bb += g * g;
-      s.ad += a * d_[i];
-      s.bd += g * d_[i];
+      s.ad += a * y;
+      s.bd += g * y;
+      s.dd += y * y;
     }
     return s;
   }
 
  private:
-  std::span<const double> t_, d_;
+  std::span<const double> t_, d_, lever_;
+  double move_;
   LateralProfile profile_;
 };
 
-// Basis sums of the constant-rate ramp in O(log n) from prefix sums of 1, t, t^2, d, t d (t shifted to t_ref
-// against cancellation: Argoverse timestamps are ~1e9 s).
+// Basis sums of the constant-rate ramp: the offsets' part in O(log n) from prefix sums of t, t^2, d, t d, d^2 (t
+// shifted to t_ref against cancellation: Argoverse timestamps are ~1e9 s), the yaw term summed over the samples
+// inside the move.
 class RampSums {
  public:
-  RampSums(std::span<const double> t, std::span<const double> d) : t_(t) {
-    const std::size_t n = t.size();
-    ref_ = n ? t[0] : 0.0;
-    s1_.assign(n + 1, 0);
-    s2_.assign(n + 1, 0);
-    sd_.assign(n + 1, 0);
-    s_td_.assign(n + 1, 0);
+  explicit RampSums(const LateralFitProblem& p)
+      : t_(p.t_s), d_(p.offset_m), lever_(p.yaw_lever_s), move_(p.to_level_m - p.from_level_m) {
+    const std::size_t n = t_.size();
+    ref_ = n ? t_[0] : 0.0;
+    for (auto* v : {&s1_, &s2_, &sd_, &s_td_, &sdd_}) v->assign(n + 1, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
-      const double u = t[i] - ref_;
-      s1_[i + 1] = s1_[i] + u;
-      s2_[i + 1] = s2_[i] + u * u;
-      sd_[i + 1] = sd_[i] + d[i];
-      s_td_[i + 1] = s_td_[i] + u * d[i];
+      const double t = t_[i] - ref_, d = d_[i];
+      s1_[i + 1] = s1_[i] + t;
+      s2_[i + 1] = s2_[i] + t * t;
+      sd_[i + 1] = sd_[i] + d;
+      s_td_[i + 1] = s_td_[i] + t * d;
+      sdd_[i + 1] = sdd_[i] + d * d;
     }
   }
   BasisSums operator()(double start, double end) const {
     // Samples with t <= start have g = 0, t >= end have g = 1, the ones between g = (t - start) / length.
-    const auto n = t_.size();
+    const std::size_t n = t_.size();
     const std::size_t lo = static_cast<std::size_t>(std::upper_bound(t_.begin(), t_.end(), start) - t_.begin());
     const std::size_t hi = static_cast<std::size_t>(std::lower_bound(t_.begin(), t_.end(), end) - t_.begin());
+    const auto mid = [&](const std::vector<double>& v) { return v[hi] - v[lo]; };
     const double length = end - start, u0 = start - ref_;
     const double count = static_cast<double>(hi - lo);
-    const double sum_t = s1_[hi] - s1_[lo], sum_tt = s2_[hi] - s2_[lo];
-    const double sum_d = sd_[hi] - sd_[lo], sum_td = s_td_[hi] - s_td_[lo];
-    const double g = (sum_t - count * u0) / length;
-    const double gg = (sum_tt - 2 * u0 * sum_t + count * u0 * u0) / (length * length);
-    const double gd = (sum_td - u0 * sum_d) / length;
+    const double sum_t = mid(s1_), sum_tt = mid(s2_);
+    const double g = (sum_t - count * u0) / length;                                       // sum of g
+    const double gg = (sum_tt - 2 * u0 * sum_t + count * u0 * u0) / (length * length);  // sum of g^2
+    double y = mid(sd_), gy = (mid(s_td_) - u0 * mid(sd_)) / length, yy = sdd_[n];
+    if (!lever_.empty()) {  // y = d + e inside the move
+      const double rate = move_ / length;
+      for (std::size_t i = lo; i < hi; ++i) {
+        const double tau = (t_[i] - start) / length;
+        const double e = lever_[i] * rate * yaw_shape(LateralProfile::constant_rate, tau);
+        y += e;
+        gy += tau * e;
+        yy += e * (2 * d_[i] + e);
+      }
+    }
     BasisSums s;
-    const double after = static_cast<double>(n - hi);
-    const double d_after = sd_[n] - sd_[hi];
     s.aa = static_cast<double>(lo) + count - 2 * g + gg;
     s.ab = g - gg;
-    s.bb = after + gg;
-    s.bd = d_after + gd;
-    s.ad = sd_[n] - s.bd;
+    s.bb = static_cast<double>(n - hi) + gg;
+    const double y_after = sd_[n] - sd_[hi];
+    s.bd = y_after + gy;
+    s.ad = (sd_[lo] + y + y_after) - s.bd;
+    s.dd = yy;
     return s;
   }
 
  private:
-  std::span<const double> t_;
+  std::span<const double> t_, d_, lever_;
+  double move_;
   double ref_ = 0;
-  std::vector<double> s1_, s2_, sd_, s_td_;
+  std::vector<double> s1_, s2_, sd_, s_td_, sdd_;
 };
 
 template <typename Sums>
 std::optional<LateralFit> grid_search(const LateralFitProblem& p, const ActionParams& params, double noise_sigma_m,
                                       const Sums& sums) {
-  double dd = 0;
-  for (double d : p.offset_m) dd += d * d;
   const double inv_r = 1.0 / (noise_sigma_m * noise_sigma_m);
   const double inv_prior = 1.0 / (params.lane_level_sigma_m * params.lane_level_sigma_m);
   const double min_len = params.lane_change_min_duration_s, max_len = params.lane_change_max_duration_s;
@@ -116,7 +138,7 @@ std::optional<LateralFit> grid_search(const LateralFitProblem& p, const ActionPa
   const auto evaluate = [&](double start, double end) {
     const double length = end - start;
     if (!(length >= min_len - 1e-9 && length <= max_len + 1e-9)) return;
-    LateralFit fit = solve(sums(start, end), dd, p.from_level_m, p.to_level_m, inv_r, inv_prior);
+    LateralFit fit = solve(sums(start, end), p.from_level_m, p.to_level_m, inv_r, inv_prior);
     if (!best || fit.cost_nats < best->cost_nats) {
       fit.start_s = start;
       fit.end_s = end;
@@ -149,9 +171,8 @@ std::optional<LateralFit> grid_search(const LateralFitProblem& p, const ActionPa
 std::optional<LateralFit> fit_lateral_move(const LateralFitProblem& problem, const ActionParams& params,
                                            double noise_sigma_m) {
   if (params.lane_change_profile == LateralProfile::constant_rate)
-    return grid_search(problem, params, noise_sigma_m, RampSums(problem.t_s, problem.offset_m));
-  return grid_search(problem, params, noise_sigma_m,
-                     DirectSums(problem.t_s, problem.offset_m, params.lane_change_profile));
+    return grid_search(problem, params, noise_sigma_m, RampSums(problem));
+  return grid_search(problem, params, noise_sigma_m, DirectSums(problem, params.lane_change_profile));
 }
 
 double keep_lane_cost(std::span<const double> offset_m, double level_m, const ActionParams& params,

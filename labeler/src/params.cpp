@@ -40,6 +40,8 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("lanes", "heading_kappa", p.lanes.heading_kappa);
   visit("lanes", "heading_min_speed_mps", p.lanes.heading_min_speed_mps);
   visit("lanes", "heading_full_speed_mps", p.lanes.heading_full_speed_mps);
+  visit("lanes", "lookahead_m", p.lanes.lookahead_m);
+  visit("lanes", "lookahead_max_time_s", p.lanes.lookahead_max_time_s);
   visit("lanes", "max_off_map_steps", p.lanes.max_off_map_steps);
   visit("actions", "lane_change_profile", p.actions.lane_change_profile);
   visit("actions", "lane_change_min_duration_s", p.actions.lane_change_min_duration_s);
@@ -52,7 +54,6 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("actions", "partial_min_offset_m", p.actions.partial_min_offset_m);
   visit("track", "min_samples", p.track.min_samples);
   visit("track", "min_duration_s", p.track.min_duration_s);
-  visit("track", "stationary_speed_mps", p.track.stationary_speed_mps);
 }
 
 void require(bool ok, std::string_view key, const std::string& what) {
@@ -122,6 +123,8 @@ void LaneAssignmentParams::validate() const {
   require_non_negative(heading_min_speed_mps, "lanes.heading_min_speed_mps");
   require(std::isfinite(heading_full_speed_mps) && heading_full_speed_mps > heading_min_speed_mps,
           "lanes.heading_full_speed_mps", "must be greater than lanes.heading_min_speed_mps");
+  require_non_negative(lookahead_m, "lanes.lookahead_m");
+  require_non_negative(lookahead_max_time_s, "lanes.lookahead_max_time_s");
   require(max_off_map_steps >= 0, "lanes.max_off_map_steps", fmt::format("must be >= 0, got {}", max_off_map_steps));
 }
 
@@ -144,7 +147,6 @@ void ActionParams::validate() const {
 void TrackParams::validate() const {
   require(min_samples >= 2, "track.min_samples", fmt::format("must be >= 2, got {}", min_samples));
   require_non_negative(min_duration_s, "track.min_duration_s");
-  require_non_negative(stationary_speed_mps, "track.stationary_speed_mps");
 }
 
 void LabelerParams::validate() const {

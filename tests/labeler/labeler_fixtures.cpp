@@ -72,19 +72,33 @@ map::LaneGraph two_lane_turn_approach() {
   return std::move(builder).build();
 }
 
-LateralMotion keep_lane() {
-  return [](double) { return 0.0; };
+LateralMotion keep_lane() { return fixed_offset(0.0); }
+
+LateralMotion fixed_offset(double offset_m) {
+  return {[=](double) { return offset_m; }, [](double, double) { return 0.0; }};
 }
 
-LateralMotion ramp_lane_change(double t0, double duration, double width) {
-  return [=](double t) { return width * std::clamp((t - t0) / duration, 0.0, 1.0); };
+LateralMotion ramp_lane_change(double t0, double duration, double width, double from) {
+  constexpr double peak_yaw_rad = 10.0 * std::numbers::pi / 180.0;
+  return {[=](double t) { return from + width * std::clamp((t - t0) / duration, 0.0, 1.0); },
+          [=](double t, double) {
+            const double tau = (t - t0) / duration;
+            if (tau <= 0 || tau >= 1) return 0.0;
+            return std::copysign(peak_yaw_rad * (1 - std::abs(2 * tau - 1)), width);
+          }};
 }
 
 LateralMotion cosine_lane_change(double t0, double duration, double width) {
-  return [=](double t) {
-    const double tau = std::clamp((t - t0) / duration, 0.0, 1.0);
-    return width * 0.5 * (1 - std::cos(std::numbers::pi * tau));
-  };
+  return {[=](double t) {
+            const double tau = std::clamp((t - t0) / duration, 0.0, 1.0);
+            return width * 0.5 * (1 - std::cos(std::numbers::pi * tau));
+          },
+          [=](double t, double speed) {
+            const double tau = (t - t0) / duration;
+            if (tau <= 0 || tau >= 1 || speed <= 0) return 0.0;
+            const double lateral_speed = width * 0.5 * std::numbers::pi / duration * std::sin(std::numbers::pi * tau);
+            return std::atan2(lateral_speed, speed);
+          }};
 }
 
 data::Track drive(const map::LaneGraph& graph, const DriveSpec& drive_spec) {
@@ -105,8 +119,10 @@ data::Track drive(const map::LaneGraph& graph, const DriveSpec& drive_spec) {
     const double s = drive_spec.start_s_m + drive_spec.speed_mps * t;
     const double heading = geometry::heading_at(line, arc, s);
     const Point left(-std::sin(heading), std::cos(heading));
-    const Point p = geometry::point_at(line, arc, s) + left * drive_spec.lateral(t);
-    track.samples.push_back({drive_spec.t0_s + t, p.x(), p.y()});
+    const Point front = geometry::point_at(line, arc, s) + left * drive_spec.lateral.offset_m(t);
+    const double yaw = heading + drive_spec.lateral.yaw_rad(t, drive_spec.speed_mps);
+    const Point centre = front - drive_spec.half_length_m * Point(std::cos(yaw), std::sin(yaw));
+    track.samples.push_back({drive_spec.t0_s + t, centre.x(), centre.y()});
   }
   return track;
 }

@@ -32,22 +32,31 @@ map::LaneGraph curved_road();
 //          x=0        x=50   x=100
 map::LaneGraph two_lane_turn_approach();
 
-// A lateral offset over time: 0 while on the first lane, `width` once on the neighbour, the move between.
-using LateralMotion = std::function<double(double t_s)>;
+// The front bumper's signed lateral offset from the driven lanes over time (positive to the left) and the yaw of
+// the car against the lane direction (positive = turned left) at a given speed.
+struct LateralMotion {
+  std::function<double(double t_s)> offset_m;
+  std::function<double(double t_s, double speed_mps)> yaw_rad;
+};
 LateralMotion keep_lane();
-// Constant lateral speed from t0 to t0 + duration (SUMO's continuous lane change).
-LateralMotion ramp_lane_change(double t0_s, double duration_s, double width_m);
-// Cosine S-curve (zero lateral speed at both ends).
+LateralMotion fixed_offset(double offset_m);
+// SUMO's continuous lane change: the front moves from `from` by `width` at constant lateral speed from t0 to
+// t0 + duration while the yaw rises linearly to 10 degrees at mid-move and back.
+LateralMotion ramp_lane_change(double t0_s, double duration_s, double width_m, double from_m = 0.0);
+// Cosine S-curve (zero lateral speed at both ends), yawed by atan(lateral speed / speed).
 LateralMotion cosine_lane_change(double t0_s, double duration_s, double width_m);
 
+// The front bumper drives along the lanes (as SUMO reports vehicles); the samples are of the vehicle's centre,
+// half_length_m behind it along its heading (lane direction + yaw), as the recordings hold.
 struct DriveSpec {
   std::vector<std::string> lanes;  // lane ids followed in order (successors); the centerlines are joined
-  double start_s_m = 0;            // arc length along the joined centerline at t = 0
+  double start_s_m = 0;            // the front's arc length along the joined centerline at t = 0
   double speed_mps = 10;
   double duration_s = 5;
   double rate_hz = 10;
   double t0_s = 1000.0;            // timestamp of the first sample
-  LateralMotion lateral = keep_lane();  // signed offset, positive to the left
+  LateralMotion lateral = keep_lane();
+  double half_length_m = 2.5;      // a 5 m car, SUMO's default
 };
 
 // Samples of a vehicle driving `spec` (noise-free), id "car", type AGENT.

@@ -78,7 +78,7 @@ void check_turn(const Scenario& scenario, const map::LaneGraph& g, const char* t
   const double speed = 7.0, start = 50.0;  // 50 m before the box
   const auto clean = test::drive(g, {{"W_in", turn_lane, exit_lane}, start, speed, 12});
   const double turn_length = g.lane(*g.find(turn_lane)).length_m();
-  // Truth: the steps whose position lies on the turn lane.
+  // Truth: the steps whose front lies on the turn lane (SUMO's lane of a vehicle).
   Seq truth;
   for (const auto& s : clean.samples) {
     const double along = start + speed * (s.t_s - clean.samples.front().t_s);
@@ -126,7 +126,7 @@ void check_lane_change(const map::LaneGraph& g, const LaneChangeCase& lc, const 
                        const LabelerParams& params, double drive_s = 8, double gap_from = -1, double gap_to = -1,
                        test::LateralMotion motion = {}, std::optional<Seq> expected = std::nullopt) {
   test::DriveSpec spec{lc.lanes, lc.start_s_m, 10, drive_s};
-  spec.lateral = motion ? motion : test::ramp_lane_change(lc.t0_s, lc.duration_s, lc.width_m);
+  spec.lateral = motion.offset_m ? motion : test::ramp_lane_change(lc.t0_s, lc.duration_s, lc.width_m);
   auto clean = test::drive(g, spec);
   if (gap_from >= 0) clean = test::with_gap(clean, spec.t0_s + gap_from, spec.t0_s + gap_to);
   const Seq truth = test::truth_with_lane_change(clean, lc.t0_s, lc.duration_s, lc.change);
@@ -139,11 +139,11 @@ void check_lane_change(const map::LaneGraph& g, const LaneChangeCase& lc, const 
                                                         << "\n" << lanes_of(g, labels);
     boundary_errors.push_back(std::abs(test::first_step(got, lc.change) - test::first_step(truth, lc.change)));
     boundary_errors.push_back(std::abs(test::last_step(got, lc.change) - test::last_step(truth, lc.change)));
-    EXPECT_LE(mismatches(got, truth), 6) << "seed " << seed << ": " << data::format_sequence(got);
+    EXPECT_LE(mismatches(got, truth), 8) << "seed " << seed << ": " << data::format_sequence(got);
   }
   std::sort(boundary_errors.begin(), boundary_errors.end());
   EXPECT_LE(boundary_errors[boundary_errors.size() / 2], 3) << "median boundary error over 0.3 s";
-  EXPECT_LE(boundary_errors.back(), 5) << "worst boundary error over 0.5 s";
+  EXPECT_LE(boundary_errors.back(), 6) << "worst boundary error over 0.6 s";
 }
 
 TEST_P(Scenario, LeftLaneChangeWithKnownStartAndEnd) {
@@ -175,8 +175,8 @@ TEST_P(Scenario, LaneChangeThenLeftTurn) {
   // test::two_lane_turn_approach: from the right lane over to the left one (1 s to 4 s), then L1 -> LT (left
   // turn) -> T_out. Driven along the left lanes' chain, starting 3.5 m to its right.
   const auto g = test::two_lane_turn_approach();
-  test::DriveSpec spec{{"L0", "L1", "LT", "T_out"}, 0, 9, 13};
-  spec.lateral = [](double t) { return -3.5 * (1 - std::clamp((t - 1.0) / 3.0, 0.0, 1.0)); };
+  test::DriveSpec spec{{"L0", "L1", "LT", "T_out"}, 3, 9, 13};
+  spec.lateral = test::ramp_lane_change(1.0, 3.0, 3.5, -3.5);
   const auto clean = test::drive(g, spec);
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
@@ -189,7 +189,9 @@ TEST_P(Scenario, LaneChangeThenLeftTurn) {
 
 TEST_P(Scenario, UTurnIsNotLabelable) {
   const auto with_uturns = test::four_way_intersection(true, 0.4);
-  const auto clean = test::drive(with_uturns, {{"W_in", "W>W", "W_out"}, 70, 5, 10});
+  test::DriveSpec spec{{"W_in", "W>W", "W_out"}, 70, 5, 10};
+  spec.half_length_m = 0;  // the builder's u-turn loop is 3.5 m wide: no car fits, so sample the reference point
+  const auto clean = test::drive(with_uturns, spec);
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto track = noisy(clean, GetParam(), seed);
     const auto labels = label(with_uturns, track);

@@ -25,7 +25,7 @@ Series ramp(double start, double end, double width, double noise, unsigned seed,
 }
 
 LateralFitProblem problem(const Series& s, double width, double t0 = 0) {
-  LateralFitProblem p{s.t, s.d, 0.0, width};
+  LateralFitProblem p{s.t, s.d, {}, 0.0, width};
   p.start_min_s = t0 - 5;
   p.start_max_s = t0 + 8;
   p.end_min_s = t0;
@@ -40,6 +40,33 @@ TEST(LateralFit, FindsTheStartAndEndOfANoiseFreeRamp) {
   EXPECT_NEAR(fit->start_s, 2.03, 0.03);
   EXPECT_NEAR(fit->end_s, 5.41, 0.03);
   EXPECT_NEAR(fit->to_m - fit->from_m, 3.5, 0.05);
+}
+
+TEST(LateralFit, TimesTheFrontWhenTheCentreLagsByTheYaw) {
+  // SUMO's kinematics: the front moves at constant lateral speed from 2.0 s to 5.0 s while the yaw rises linearly
+  // to its peak at mid-move and back; the centre, 2.5 m behind, is off by 2.5 m * sin(yaw) (lever 0.25 s at 10 m/s:
+  // mean yaw = lateral speed / speed).
+  const double width = 3.2, rate = width / 3.0, lever = 0.25;
+  Series s = ramp(2.0, 5.0, width, 0, 1);
+  for (std::size_t k = 0; k < s.t.size(); ++k) {
+    const double tau = (s.t[k] - 2.0) / 3.0;
+    if (tau > 0 && tau < 1) s.d[k] -= lever * rate * 2 * (1 - std::abs(2 * tau - 1));
+  }
+  LateralFitProblem p = problem(s, width);
+  const std::vector<double> levers(s.t.size(), lever);
+  p.yaw_lever_s = levers;
+  const auto fit = fit_lateral_move(p, ActionParams{}, 0.3);
+  ASSERT_TRUE(fit);
+  EXPECT_NEAR(fit->start_s, 2.0, 0.03);
+  EXPECT_NEAR(fit->end_s, 5.0, 0.03);
+  // Without the yaw term the centre's move looks late at the start.
+  p.yaw_lever_s = {};
+  EXPECT_GT(fit_lateral_move(p, ActionParams{}, 0.3)->start_s, 2.1);
+  // The cosine profile's generic sums agree on a cosine move with yaw (checked against the ramp's fast sums below).
+  ActionParams direct;
+  direct.lane_change_profile = LateralProfile::cosine;
+  p.yaw_lever_s = levers;
+  EXPECT_TRUE(fit_lateral_move(p, direct, 0.3).has_value());
 }
 
 TEST(LateralFit, GivesTheSameAnswerOnArgoverseSizedTimestampsAndCopesWithNoise) {

@@ -35,17 +35,20 @@ struct NotLabelable {
 
 // The rules:
 // - A path with an unconnected transition (the paper's alpha) or on a u-turn lane is not labelable.
-// - Turns: every step whose lane has TurnDirection left / right is tl / tr (a turn wins over a lane change).
+// - Turns: every step whose lane has TurnDirection left / right is tl / tr, unless it is part of a lane change
+//   (lateral motion wins, as in the SUMO truth of DESIGN.md).
 // - Lane changes: every transition with a neighbour link (direct or two links) is one. Its extent is the fitted
 //   lateral move (fit_lateral_move) between the old lane's level and the new one's, over the raw positions'
-//   offsets, with the move straddling the switch and the data limited to halfway to the next switch. A step is
-//   labelled when the middle of the interval from the sample before lies inside the fitted move, which is how a
-//   per-step truth of "lateral speed != 0" reads.
+//   offsets, with the move straddling the switch and the data limited to halfway to the next switch. The move is
+//   the front's (lanes are the front's, lanes.lookahead_m); the centre's lag by the yaw is part of the fit's model.
+//   A step is labelled when the middle of the interval from the sample before lies inside the move, which is how
+//   a per-step truth of "lateral speed != 0" reads.
 // - A lane change cut by the track's start (the vehicle arrives from a neighbour lane) or end (it heads for one)
 //   has no switch; it is labelled where the track starts or ends off its lane's centre (partial_min_offset_m,
 //   smoothed) towards an existing neighbour and the fit of the move beats "keeps its lane" by
 //   partial_min_gain_nats at a lateral speed of at least min_lateral_speed_mps.
-// - A stationary track (mean speed below track.stationary_speed_mps) gets no lane changes.
+// - A vehicle that barely moves needs no rule of its own: it keeps its lane (cruise), unless it moves sideways
+//   into the next lane (SUMO lets queued cars change lanes at walking pace), which is a lane change.
 std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGraph& graph,
                                                              std::span<const data::TrackSample> samples,
                                                              std::span<const KinematicState> states,

@@ -78,9 +78,18 @@ class LateralHeadingEmission final : public EmissionModel {
 
  private:
   double inverse_variance_;
-  bool use_heading_;
-  double kappa_, min_speed_, full_speed_;
+  LaneAssignmentParams params_;
 };
+
+// 0 below heading_min_speed_mps, 1 above heading_full_speed_mps, linear between: how far a smoothed velocity's
+// direction can be trusted.
+double direction_weight(double speed_mps, const LaneAssignmentParams& params);
+// Where the lane of each step is looked up: lookahead_m further along the smoothed path (the vehicle's front,
+// which follows the path ahead of the centre, in curves too) if the vehicle gets there within
+// lookahead_max_time_s; else (slow, or at the end of the track) lookahead_m along the velocity, scaled by
+// direction_weight.
+std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> states,
+                                               const LaneAssignmentParams& params);
 
 // The lane of every step and why the path is what it is.
 struct LanePath {
@@ -96,7 +105,7 @@ struct AssignmentFailure {
   std::string reason;
 };
 
-// Viterbi over the lanes within params.candidate_radius_m of each smoothed position (log domain), plus a scaled
+// Viterbi over the lanes within params.candidate_radius_m of each step's lane_query_point (log domain), plus a scaled
 // forward-backward pass whose posterior gives the confidence of a step: the posterior probability of the chosen
 // lane together with its direct successors and predecessors (at a lane joint both cover the same place, so the
 // split between them is no doubt about where the vehicle is). Steps with no lane nearby: runs of at most

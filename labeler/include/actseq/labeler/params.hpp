@@ -52,6 +52,11 @@ struct LaneAssignmentParams {
   double heading_kappa = 4.0;
   double heading_min_speed_mps = 1.0;
   double heading_full_speed_mps = 3.0;
+  // The lane of a step is the lane under the vehicle's front: the point this far further along the smoothed path.
+  // 2.5 m is half a car: SUMO's convention (a vehicle is on the lane its front bumper is on), and where a driver
+  // starts a turn. 0 = the lane under the centre.
+  double lookahead_m = 2.5;
+  double lookahead_max_time_s = 1.0;
   // Steps with no lane within candidate_radius_m: runs up to this long keep the lane of the steps around them
   // (a detector glitch); a longer run makes the track not labelable (off the map).
   int max_off_map_steps = 2;
@@ -84,8 +89,6 @@ struct ActionParams {
 struct TrackParams {
   int min_samples = 2;
   double min_duration_s = 1.0;
-  // A vehicle slower than this on average is stationary: it cruises on its lane (or is off the map if none).
-  double stationary_speed_mps = 0.5;
 
   void validate() const;
 };
