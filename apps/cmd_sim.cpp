@@ -87,9 +87,9 @@ void register_sim_commands(CLI::App& app) {
   sim->require_subcommand(1);
 
   auto args = std::make_shared<SimRunArgs>();
-  CLI::App* run = sim->add_subcommand(
-      "run",
-      "Run a scenario in SUMO (libsumo) and write, into --out:\n"
+  CLI::App* run = sim->add_subcommand("run", "Run a scenario in SUMO (libsumo): noisy recording + ground truth");
+  run->footer(
+      "Writes, into --out:\n"
       "  tracks.csv    noisy vehicle-centre tracks, Argoverse 1 forecasting CSV layout (what a labeler sees)\n"
       "  truth.csv     TRACK_ID,TIMESTAMP,X,Y,LANE_ID,ACTION noise-free, ACTION in c/tl/tr/ll/lr\n"
       "                (empty for vehicles that are not labelable: u-turn, teleport)\n"

@@ -1,7 +1,7 @@
 // SUMO harness throughput: recording (truth per vehicle per step) vs bare stepping of the same scenario, and two
 // runs in parallel processes vs one. libsumo is a process-wide singleton, so every measurement is a forked child.
 //
-//   bench_sim [--scenario scenarios/arterial.json] [--duration 240] [--repeats 3] [--work DIR]
+//   bench_sim [--scenario scenarios/arterial.json] [--duration 240] [--repeats 5] [--work DIR]
 //
 // Prints a Markdown table (results/bench_sim.md holds one, with the command that produced it).
 #include <fmt/format.h>
@@ -119,15 +119,14 @@ std::pair<std::vector<ChildResult>, double> run_children(const sim::PreparedScen
   return {results, std::chrono::duration<double>(Clock::now() - start).count()};
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+// Best of the repeats: on a shared machine other load only ever adds time, so the minimum is the closest to the
+// cost of the code itself.
+double best(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
 int run(int argc, char** argv) {
   std::filesystem::path scenario_file = std::filesystem::path(ACTSEQ_SOURCE_DIR) / "scenarios" / "arterial.json";
   std::optional<double> duration_s;
-  int repeats = 3;
+  int repeats = 5;
   std::filesystem::path work = std::filesystem::temp_directory_path() / fmt::format("actseq_bench_sim_{}", ::getpid());
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
@@ -167,14 +166,14 @@ int run(int argc, char** argv) {
   std::filesystem::remove_all(work);
 
   const double steps = static_cast<double>(recording.steps);
-  const double bare = median(bare_s), bare_cpu = median(bare_cpu_s);
-  const double queries = median(query_s), queries_cpu = median(query_cpu_s);
-  const double record = median(record_s), record_cpu = median(record_cpu_s);
-  const double one = median(one_s);
-  const double two = median(two_s);
+  const double bare = best(bare_s), bare_cpu = best(bare_cpu_s);
+  const double queries = best(query_s), queries_cpu = best(query_cpu_s);
+  const double record = best(record_s), record_cpu = best(record_cpu_s);
+  const double one = best(one_s);
+  const double two = best(two_s);
   double load[3] = {0, 0, 0};
   ::getloadavg(load, 3);
-  std::printf("scenario %s, %.0f simulated s (%zu steps), %zu vehicle-steps recorded, median of %d runs, %ld cores, "
+  std::printf("scenario %s, %.0f simulated s (%zu steps), %zu vehicle-steps recorded, best of %d runs, %ld cores, "
               "load average %.1f\n\n",
               scenario.name.c_str(), prepared.duration_s, recording.steps, recording.vehicle_steps, repeats,
               ::sysconf(_SC_NPROCESSORS_ONLN), load[0]);

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -238,6 +239,23 @@ TEST(SimCli, SumoErrorIsOneLineExternalError) {
   EXPECT_EQ(lines(r.output), 1u) << r.output;
   EXPECT_NE(r.output.find("SUMO failed to start"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no-such-sumo-option"), std::string::npos) << r.output;
+}
+
+TEST(SimCli, TwoRunsInParallelProcessesMatchARunAlone) {
+  // libsumo is a singleton per process, so parallel simulations are parallel processes: they must not interfere.
+  const ScratchDir dir("cli_parallel");
+  const std::string run = std::string(ACTSEQ_BINARY) + " sim run --quiet --duration 10 --seed 5 --scenario " +
+                          (scenario_dir / "intersection4.json").string() + " --out ";
+  const std::string both = run + (dir / "a").string() + " & " + run + (dir / "b").string() + " & wait";
+  ASSERT_EQ(std::system(both.c_str()), 0);
+  const CliResult alone = actseq_cli("sim run --quiet --duration 10 --seed 5 --scenario " +
+                                     (scenario_dir / "intersection4.json").string() + " --out " + (dir / "c").string());
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  const std::string truth = read_file(dir / "c" / "truth.csv");
+  EXPECT_GT(lines(truth), 10u);
+  EXPECT_EQ(read_file(dir / "a" / "truth.csv"), truth);
+  EXPECT_EQ(read_file(dir / "b" / "truth.csv"), truth);
+  EXPECT_EQ(read_file(dir / "a" / "tracks.csv"), read_file(dir / "c" / "tracks.csv"));
 }
 
 TEST(SimCli, HelpListsTheOutputs) {
