@@ -13,3 +13,10 @@ if(TARGET actseq::sim)
   target_link_libraries(bench_sim PRIVATE actseq::sim fmt::fmt actseq_build_options)
   target_compile_definitions(bench_sim PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# Labeler throughput end to end on SUMO windows (bench/make_labeler_bench_data.sh makes the input).
+if(TARGET actseq::labeler)
+  find_package(TBB REQUIRED)
+  add_executable(bench_labeler bench_labeler.cpp)
+  target_link_libraries(bench_labeler PRIVATE actseq::labeler fmt::fmt TBB::tbb actseq_build_options)
+endif()

@@ -19,6 +19,7 @@ struct Lateral {
   std::vector<double> midpoint;     // middle of the interval from the previous sample (labels are per interval)
   std::vector<double> raw_offset;   // raw position's signed offset from the step's lane
   std::vector<double> smooth_offset;
+  std::vector<double> smooth_lateral_speed;  // smoothed velocity across the step's lane, positive to the left
   std::vector<double> yaw_lever;    // half length / speed (LateralFitProblem), faded out at low speed
 };
 
@@ -34,13 +35,17 @@ Lateral lateral_offsets(const map::LaneGraph& graph, std::span<const data::Track
   l.midpoint.resize(n);
   l.raw_offset.resize(n);
   l.smooth_offset.resize(n);
+  l.smooth_lateral_speed.resize(n);
   l.yaw_lever.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     l.t[k] = states[k].t_s;
     const double dt = k > 0 ? states[k].t_s - states[k - 1].t_s : (n > 1 ? states[1].t_s - states[0].t_s : 0.0);
     l.midpoint[k] = states[k].t_s - 0.5 * dt;
     l.raw_offset[k] = graph.project(path.lanes[k], geometry::Point(samples[k].x_m, samples[k].y_m)).d_m;
-    l.smooth_offset[k] = graph.project(path.lanes[k], states[k].position).d_m;
+    const geometry::Projection smooth = graph.project(path.lanes[k], states[k].position);
+    l.smooth_offset[k] = smooth.d_m;
+    l.smooth_lateral_speed[k] = -states[k].velocity.x() * std::sin(smooth.heading_rad) +
+                                states[k].velocity.y() * std::cos(smooth.heading_rad);
     const double speed = states[k].speed_mps();
     l.yaw_lever[k] = speed > 0 ? direction_weight(speed, params) * params.lookahead_m / speed : 0.0;
   }
@@ -54,6 +59,12 @@ double level_of(const map::LaneGraph& graph, map::LaneIndex own, map::LaneIndex 
   if (side * level > 0.5) return level;
   // Degenerate geometry (lanes that overlap here): half the two widths, on the named side.
   return side * 0.5 * (graph.lane(own).width_m + graph.lane(other).width_m);
+}
+
+double mean_of(const std::vector<double>& v, std::size_t lo, std::size_t hi) {
+  double sum = 0;
+  for (std::size_t k = lo; k < hi; ++k) sum += v[k];
+  return hi > lo ? sum / static_cast<double>(hi - lo) : 0.0;
 }
 
 // Indices [lo, hi) of the steps within `margin_s` of [t0, t1].
@@ -73,7 +84,10 @@ std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::
   const std::size_t edge = arrival ? lo : hi - 1;
   std::optional<LaneChange> best;
   for (int side : {1, -1}) {
+    // Off the centre towards the neighbour, and moving away from it (arrival) or towards it (departure).
     if (side * l.smooth_offset[edge] < a.partial_min_offset_m) continue;
+    const double towards_neighbour = side * l.smooth_lateral_speed[edge];
+    if ((arrival ? -towards_neighbour : towards_neighbour) <= 0) continue;
     // The neighbour on that side of the nearest lane that has one, within the fit's reach of the edge (the edge
     // lane itself may have none: SUMO cars finish lane changes on internal lanes, which have no neighbours).
     std::optional<std::size_t> at;
@@ -88,7 +102,7 @@ std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::
     const map::LaneIndex neighbour = side > 0 ? *lane.left_neighbour : *lane.right_neighbour;
     const double level = level_of(graph, lane.index, neighbour, states[*at].position, side);
     const std::span<const double> t(l.t.data() + lo, hi - lo), d(l.raw_offset.data() + lo, hi - lo);
-    LateralFitProblem problem{t, d, std::span<const double>(l.yaw_lever.data() + lo, hi - lo), 0.0, 0.0};
+    LateralFitProblem problem{t, d, mean_of(l.yaw_lever, lo, hi), 0.0, 0.0};
     const double t_first = l.t[lo], t_last = l.t[hi - 1];
     if (arrival) {
       problem.from_level_m = level;
@@ -162,7 +176,7 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
                                  l.raw_offset.begin() + static_cast<std::ptrdiff_t>(hi));
       for (std::size_t i = std::max(lo, k); i < hi; ++i) offset[i - lo] += level;  // into the old lane's frame
       LateralFitProblem problem{std::span<const double>(l.t.data() + lo, hi - lo), offset,
-                                std::span<const double>(l.yaw_lever.data() + lo, hi - lo), 0.0, level};
+                                mean_of(l.yaw_lever, lo, hi), 0.0, level};
       problem.start_min_s = l.t[k] - a.lane_change_max_duration_s;
       problem.start_max_s = l.t[k];
       problem.end_min_s = l.t[k - 1];

@@ -2,28 +2,65 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "actseq/core/atomic_file.hpp"
 
 namespace actseq::labeler {
 
+namespace {
+
+// Fixed point with 3 decimals, as fmt's {:.3f} but several times faster (the hot part of writing labels): the
+// value rounded to thousandths (half away from zero), printed as an integer with a point; -0.000 prints 0.000.
+void append_fixed3(fmt::memory_buffer& out, double value) {
+  if (!std::isfinite(value) || std::abs(value) > 1e15) {
+    fmt::format_to(std::back_inserter(out), "{:.3f}", value);
+    return;
+  }
+  long long thousandths = std::llround(value * 1000.0);
+  if (thousandths < 0) {
+    out.push_back('-');
+    thousandths = -thousandths;
+  }
+  const fmt::format_int whole(thousandths / 1000);
+  out.append(whole.data(), whole.data() + whole.size());
+  const auto fraction = static_cast<int>(thousandths % 1000);
+  const char digits[4] = {'.', static_cast<char>('0' + fraction / 100), static_cast<char>('0' + fraction / 10 % 10),
+                          static_cast<char>('0' + fraction % 10)};
+  out.append(digits, digits + 4);
+}
+
+void append(fmt::memory_buffer& out, std::string_view text) { out.append(text.data(), text.data() + text.size()); }
+
+}  // namespace
+
 std::string format_labels_csv(const map::LaneGraph& graph, std::span<const TrackLabels> labels) {
-  std::string out = "TRACK_ID,TIMESTAMP,X,Y,VX,VY,LANE_ID,ACTION,CONFIDENCE\n";
+  fmt::memory_buffer out;
+  append(out, "TRACK_ID,TIMESTAMP,X,Y,VX,VY,LANE_ID,ACTION,CONFIDENCE\n");
   std::size_t rows = 0;
   for (const auto& track : labels) rows += track.steps.size();
   out.reserve(out.size() + rows * 96);
-  auto sink = std::back_inserter(out);
   for (const auto& track : labels) {
     for (const LabeledStep& step : track.steps) {
       const KinematicState& s = step.state;
-      fmt::format_to(sink, "{},{},{:.3f},{:.3f},{:.3f},{:.3f},{},{},{:.3f}\n", track.track_id, s.t_s, s.position.x(),
-                     s.position.y(), s.velocity.x(), s.velocity.y(),
-                     step.lane ? std::string_view(graph.lane(*step.lane).external_id) : std::string_view(),
-                     step.action ? data::to_code(*step.action) : std::string_view(), step.confidence);
+      append(out, track.track_id);
+      out.push_back(',');
+      fmt::format_to(std::back_inserter(out), "{}", s.t_s);  // shortest form that reads back exactly
+      for (double v : {s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y()}) {
+        out.push_back(',');
+        append_fixed3(out, v);
+      }
+      out.push_back(',');
+      if (step.lane) append(out, graph.lane(*step.lane).external_id);
+      out.push_back(',');
+      if (step.action) append(out, data::to_code(*step.action));
+      out.push_back(',');
+      append_fixed3(out, step.confidence);
+      out.push_back('\n');
     }
   }
-  return out;
+  return fmt::to_string(out);
 }
 
 void write_labels_csv(const map::LaneGraph& graph, std::span<const TrackLabels> labels,

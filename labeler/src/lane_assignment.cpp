@@ -185,12 +185,28 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   const std::size_t n = states.size();
   if (n == 0) return AssignmentFailure{"no samples"};
 
-  // 1. Lanes near each step; off-map runs checked and bridged.
+  // 1. Lanes near each step with their emissions; off-map runs checked and bridged. The spatial index is asked
+  // for the lanes within radius + margin of an anchor, and while the query point stays within the margin of it the
+  // candidates are the ones of that superset within the radius (the projection needed for the emission gives the
+  // distance): one index query every few steps.
   std::vector<std::vector<map::LaneIndex>> near(n);
+  std::vector<std::vector<double>> near_emission(n);
   std::vector<bool> off_map(n, false);
   const std::vector<geometry::Point> query = lane_query_points(states, params);
+  constexpr double superset_margin_m = 2.0;
+  std::vector<map::LaneIndex> superset;
+  std::optional<geometry::Point> anchor;
   for (std::size_t k = 0; k < n; ++k) {
-    graph.lanes_within(query[k], params.candidate_radius_m, near[k]);
+    if (!anchor || (query[k] - *anchor).squaredNorm() > superset_margin_m * superset_margin_m) {
+      graph.lanes_within(query[k], params.candidate_radius_m + superset_margin_m, superset);
+      anchor = query[k];
+    }
+    for (map::LaneIndex lane : superset) {
+      const geometry::Projection on_lane = graph.project(lane, query[k]);
+      if (on_lane.distance_m > params.candidate_radius_m) continue;
+      near[k].push_back(lane);
+      near_emission[k].push_back(emission.log_probability(on_lane, states[k]));
+    }
     off_map[k] = near[k].empty();
   }
   std::optional<std::size_t> first_on_map;
@@ -210,17 +226,18 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
                                            params.candidate_radius_m, run, states[k].t_s)};
     k = end;
   }
-  for (std::size_t k = 0; k < n; ++k)  // leading run: the set of the first on-map step; else the step before
-    if (off_map[k]) near[k] = k < *first_on_map ? near[*first_on_map] : near[k - 1];
+  for (std::size_t k = 0; k < n; ++k) {  // leading run: the set of the first on-map step; else the step before
+    if (!off_map[k]) continue;
+    near[k] = k < *first_on_map ? near[*first_on_map] : near[k - 1];
+    near_emission[k].assign(near[k].size(), 0.0);  // no evidence
+  }
 
   Candidates c;
   c.begin.reserve(n + 1);
   c.begin.push_back(0);
   for (std::size_t k = 0; k < n; ++k) {
-    for (map::LaneIndex lane : near[k]) {
-      c.lanes.push_back(lane);
-      c.log_emission.push_back(off_map[k] ? 0.0 : emission.log_probability(graph.project(lane, query[k]), states[k]));
-    }
+    c.lanes.insert(c.lanes.end(), near[k].begin(), near[k].end());
+    c.log_emission.insert(c.log_emission.end(), near_emission[k].begin(), near_emission[k].end());
     c.begin.push_back(static_cast<std::uint32_t>(c.lanes.size()));
   }
 

@@ -51,7 +51,7 @@ class DirectSums {
       const double tau = std::clamp((t_[i] - start) / length, 0.0, 1.0);
       const double g = profile_ == LateralProfile::cosine ? 0.5 * (1 - std::cos(std::numbers::pi * tau)) : tau;
       double y = d_[i];
-      if (!lever_.empty() && tau > 0 && tau < 1) y += lever_[i] * move_ / length * yaw_shape(profile_, tau);
+      if (tau > 0 && tau < 1) y += lever_ * move_ / length * yaw_shape(profile_, tau);
       const double a = 1 - g;
       s.aa += a * a;
       s.ab += a * g;
@@ -64,23 +64,24 @@ class DirectSums {
   }
 
  private:
-  std::span<const double> t_, d_, lever_;
-  double move_;
+  std::span<const double> t_, d_;
+  double lever_, move_;
   LateralProfile profile_;
 };
 
-// Basis sums of the constant-rate ramp: the offsets' part in O(log n) from prefix sums of t, t^2, d, t d, d^2 (t
-// shifted to t_ref against cancellation: Argoverse timestamps are ~1e9 s), the yaw term summed over the samples
-// inside the move.
+// Basis sums of the constant-rate ramp in O(log n) from prefix sums of t, t^2, d, t d, d^2 (t shifted to t_ref
+// against cancellation: Argoverse timestamps are ~1e9 s). Inside the move g = tau and y = d + e with the yaw term
+// e = k * 4 tau on the first half and k * 4 (1 - tau) on the second (k = lever * lateral speed), so every sum is
+// a polynomial in tau over a range of samples.
 class RampSums {
  public:
   explicit RampSums(const LateralFitProblem& p)
-      : t_(p.t_s), d_(p.offset_m), lever_(p.yaw_lever_s), move_(p.to_level_m - p.from_level_m) {
+      : t_(p.t_s), lever_(p.yaw_lever_s), move_(p.to_level_m - p.from_level_m) {
     const std::size_t n = t_.size();
     ref_ = n ? t_[0] : 0.0;
     for (auto* v : {&s1_, &s2_, &sd_, &s_td_, &sdd_}) v->assign(n + 1, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
-      const double t = t_[i] - ref_, d = d_[i];
+      const double t = t_[i] - ref_, d = p.offset_m[i];
       s1_[i + 1] = s1_[i] + t;
       s2_[i + 1] = s2_[i] + t * t;
       sd_[i + 1] = sd_[i] + d;
@@ -89,31 +90,28 @@ class RampSums {
     }
   }
   BasisSums operator()(double start, double end) const {
-    // Samples with t <= start have g = 0, t >= end have g = 1, the ones between g = (t - start) / length.
+    // Samples with t <= start have g = 0, t >= end have g = 1, the ones between g = tau = (t - start) / length.
     const std::size_t n = t_.size();
-    const std::size_t lo = static_cast<std::size_t>(std::upper_bound(t_.begin(), t_.end(), start) - t_.begin());
-    const std::size_t hi = static_cast<std::size_t>(std::lower_bound(t_.begin(), t_.end(), end) - t_.begin());
-    const auto mid = [&](const std::vector<double>& v) { return v[hi] - v[lo]; };
+    const std::size_t lo = index_after(start), hi = index_at_or_after(end);
     const double length = end - start, u0 = start - ref_;
-    const double count = static_cast<double>(hi - lo);
-    const double sum_t = mid(s1_), sum_tt = mid(s2_);
-    const double g = (sum_t - count * u0) / length;                                       // sum of g
-    const double gg = (sum_tt - 2 * u0 * sum_t + count * u0 * u0) / (length * length);  // sum of g^2
-    double y = mid(sd_), gy = (mid(s_td_) - u0 * mid(sd_)) / length, yy = sdd_[n];
-    if (!lever_.empty()) {  // y = d + e inside the move
-      const double rate = move_ / length;
-      for (std::size_t i = lo; i < hi; ++i) {
-        const double tau = (t_[i] - start) / length;
-        const double e = lever_[i] * rate * yaw_shape(LateralProfile::constant_rate, tau);
-        y += e;
-        gy += tau * e;
-        yy += e * (2 * d_[i] + e);
-      }
-    }
+    const Range inside = range(lo, hi, u0, length);
     BasisSums s;
-    s.aa = static_cast<double>(lo) + count - 2 * g + gg;
-    s.ab = g - gg;
-    s.bb = static_cast<double>(n - hi) + gg;
+    s.aa = static_cast<double>(lo) + inside.n - 2 * inside.tau + inside.tau2;
+    s.ab = inside.tau - inside.tau2;
+    s.bb = static_cast<double>(n - hi) + inside.tau2;
+    double y = inside.d, gy = inside.tau_d, yy = sdd_[n];
+    if (lever_ != 0) {
+      const double k = lever_ * move_ / length;
+      const std::size_t half = std::clamp(index_at_or_after(0.5 * (start + end)), lo, hi);
+      const Range rise = range(lo, half, u0, length), fall = range(half, hi, u0, length);
+      const double e = 4 * k * (rise.tau + fall.n - fall.tau);
+      const double tau_e = 4 * k * (rise.tau2 + fall.tau - fall.tau2);
+      const double e_d = 4 * k * (rise.tau_d + fall.d - fall.tau_d);
+      const double e_e = 16 * k * k * (rise.tau2 + fall.n - 2 * fall.tau + fall.tau2);
+      y += e;
+      gy += tau_e;
+      yy += 2 * e_d + e_e;
+    }
     const double y_after = sd_[n] - sd_[hi];
     s.bd = y_after + gy;
     s.ad = (sd_[lo] + y + y_after) - s.bd;
@@ -122,8 +120,30 @@ class RampSums {
   }
 
  private:
-  std::span<const double> t_, d_, lever_;
-  double move_;
+  // Over samples [lo, hi): count, sums of tau, tau^2, d, tau d.
+  struct Range {
+    double n = 0, tau = 0, tau2 = 0, d = 0, tau_d = 0;
+  };
+  Range range(std::size_t lo, std::size_t hi, double u0, double length) const {
+    const auto sum = [&](const std::vector<double>& v) { return v[hi] - v[lo]; };
+    Range r;
+    r.n = static_cast<double>(hi - lo);
+    const double t1 = sum(s1_), t2 = sum(s2_);
+    r.d = sum(sd_);
+    r.tau = (t1 - r.n * u0) / length;
+    r.tau2 = (t2 - 2 * u0 * t1 + r.n * u0 * u0) / (length * length);
+    r.tau_d = (sum(s_td_) - u0 * r.d) / length;
+    return r;
+  }
+  std::size_t index_after(double t) const {
+    return static_cast<std::size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin());
+  }
+  std::size_t index_at_or_after(double t) const {
+    return static_cast<std::size_t>(std::lower_bound(t_.begin(), t_.end(), t) - t_.begin());
+  }
+
+  std::span<const double> t_;
+  double lever_, move_;
   double ref_ = 0;
   std::vector<double> s1_, s2_, sd_, s_td_, sdd_;
 };
@@ -159,10 +179,14 @@ std::optional<LateralFit> grid_search(const LateralFitProblem& p, const ActionPa
   if (p.t_s.empty() || p.start_max_s < p.start_min_s || p.end_max_s < p.end_min_s) return std::nullopt;
   scan(p.start_min_s, p.start_max_s, p.end_min_s, p.end_max_s, params.fit_coarse_step_s);
   if (!best) return std::nullopt;
-  const double c = params.fit_coarse_step_s;
-  const LateralFit coarse = *best;
-  scan(std::max(p.start_min_s, coarse.start_s - c), std::min(p.start_max_s, coarse.start_s + c),
-       std::max(p.end_min_s, coarse.end_s - c), std::min(p.end_max_s, coarse.end_s + c), params.fit_fine_step_s);
+  // Refine around the best pair, the step shrinking by up to 5x a round, down to the fine step.
+  for (double step = params.fit_coarse_step_s; step > params.fit_fine_step_s * (1 + 1e-9);) {
+    const double finer = std::max(params.fit_fine_step_s, step / 5);
+    const LateralFit around = *best;
+    scan(std::max(p.start_min_s, around.start_s - step), std::min(p.start_max_s, around.start_s + step),
+         std::max(p.end_min_s, around.end_s - step), std::min(p.end_max_s, around.end_s + step), finer);
+    step = finer;
+  }
   return best;
 }
 

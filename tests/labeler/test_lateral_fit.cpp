@@ -25,7 +25,7 @@ Series ramp(double start, double end, double width, double noise, unsigned seed,
 }
 
 LateralFitProblem problem(const Series& s, double width, double t0 = 0) {
-  LateralFitProblem p{s.t, s.d, {}, 0.0, width};
+  LateralFitProblem p{s.t, s.d, 0.0, 0.0, width};
   p.start_min_s = t0 - 5;
   p.start_max_s = t0 + 8;
   p.end_min_s = t0;
@@ -53,20 +53,14 @@ TEST(LateralFit, TimesTheFrontWhenTheCentreLagsByTheYaw) {
     if (tau > 0 && tau < 1) s.d[k] -= lever * rate * 2 * (1 - std::abs(2 * tau - 1));
   }
   LateralFitProblem p = problem(s, width);
-  const std::vector<double> levers(s.t.size(), lever);
-  p.yaw_lever_s = levers;
+  p.yaw_lever_s = lever;
   const auto fit = fit_lateral_move(p, ActionParams{}, 0.3);
   ASSERT_TRUE(fit);
   EXPECT_NEAR(fit->start_s, 2.0, 0.03);
   EXPECT_NEAR(fit->end_s, 5.0, 0.03);
   // Without the yaw term the centre's move looks late at the start.
-  p.yaw_lever_s = {};
+  p.yaw_lever_s = 0;
   EXPECT_GT(fit_lateral_move(p, ActionParams{}, 0.3)->start_s, 2.1);
-  // The cosine profile's generic sums agree on a cosine move with yaw (checked against the ramp's fast sums below).
-  ActionParams direct;
-  direct.lane_change_profile = LateralProfile::cosine;
-  p.yaw_lever_s = levers;
-  EXPECT_TRUE(fit_lateral_move(p, direct, 0.3).has_value());
 }
 
 TEST(LateralFit, GivesTheSameAnswerOnArgoverseSizedTimestampsAndCopesWithNoise) {

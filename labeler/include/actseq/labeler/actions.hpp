@@ -45,7 +45,8 @@ struct NotLabelable {
 //   a per-step truth of "lateral speed != 0" reads.
 // - A lane change cut by the track's start (the vehicle arrives from a neighbour lane) or end (it heads for one)
 //   has no switch; it is labelled where the track starts or ends off its lane's centre (partial_min_offset_m,
-//   smoothed) towards an existing neighbour and the fit of the move beats "keeps its lane" by
+//   smoothed) towards an existing neighbour, moving sideways the right way (smoothed), and the fit of the move
+//   beats "keeps its lane" by
 //   partial_min_gain_nats at a lateral speed of at least min_lateral_speed_mps.
 // - A vehicle that barely moves needs no rule of its own: it keeps its lane (cruise), unless it moves sideways
 //   into the next lane (SUMO lets queued cars change lanes at walking pace), which is a lane change.

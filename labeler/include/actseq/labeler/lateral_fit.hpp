@@ -10,16 +10,16 @@ namespace actseq::labeler {
 
 // The model: the vehicle's front moves as front(t) = from + (to - from) * g((t - start) / (end - start)), g = 0
 // before the start and 1 after the end (g is the LateralProfile); the offsets are of its centre, which lags by the
-// yaw: centre(t) = front(t) - yaw_lever(t) * mean lateral speed * shape(t), where yaw_lever = (half length) /
-// speed (the yaw of a car moving sideways at v_lat is about v_lat / v) and the shape (mean 1) rises and falls
-// over the move (a car cannot yaw at once); plus white measurement noise. `from` and `to` are
+// yaw: centre(t) = front(t) - yaw_lever * mean lateral speed * shape(t), where yaw_lever = (half length) / speed
+// (the yaw of a car moving sideways at v_lat is about v_lat / v; one value per fit) and the shape (mean 1) rises
+// and falls over the move (a car cannot yaw at once); plus white measurement noise. `from` and `to` are
 // free around the two lane levels (Gaussian prior, lane_level_sigma_m: drivers keep a lane off its centre; the
 // lateral speed in the yaw term uses the levels); start and end come from a coarse grid over the bounds, then a
 // finer one around the best pair.
 struct LateralFitProblem {
   std::span<const double> t_s;       // sample times, increasing
   std::span<const double> offset_m;  // lateral offset of each sample in one lane's frame
-  std::span<const double> yaw_lever_s;  // per sample (s), empty: no yaw (offsets of the front itself)
+  double yaw_lever_s = 0;            // 0: no yaw (the offsets are of the front itself)
   double from_level_m = 0;
   double to_level_m = 0;
   double start_min_s = 0, start_max_s = 0;  // bounds of the start time

@@ -72,8 +72,9 @@ struct ActionParams {
   double lane_change_max_duration_s = 10.0;
   // Prior on the vehicle's offset from a lane centre while it keeps its lane (drivers, map error).
   double lane_level_sigma_m = 0.4;
-  // Grid of the extent fit: coarse step, then a refinement around the best coarse pair at fit_fine_step_s.
-  double fit_coarse_step_s = 0.1;
+  // Grid of the extent fit: coarse step, then refinements around the best pair (each up to 5x finer) down to
+  // fit_fine_step_s. The cost is smooth on the scale of a lane change's corners (~0.3 s at 0.3 m noise).
+  double fit_coarse_step_s = 0.25;
   double fit_fine_step_s = 0.02;
   // A lane change cut by the start or end of the track (no lane switch in it, the vehicle arrives from or heads
   // to a neighbour lane) is labelled when the lateral fit beats "keeps its lane" by this many nats (log-likelihood
