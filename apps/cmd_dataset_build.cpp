@@ -65,7 +65,8 @@ class ProgressLine {
     if (quiet_) return;
     const auto now = Clock::now();
     if (printed_ && now - last_ < std::chrono::seconds(1) && p.stage == stage_) return;
-    if (!first_done_) first_done_ = std::pair{now, p.done};
+    // The rate counts from the first report of this session; a count that went back (a new stage) restarts it.
+    if (!first_done_ || p.done < first_done_->second) first_done_ = std::pair{now, p.done};
     last_ = now;
     stage_ = p.stage;
     const double elapsed_s = std::chrono::duration<double>(now - first_done_->first).count();

@@ -14,6 +14,12 @@ if(TARGET actseq::sim)
   target_compile_definitions(bench_sim PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
+# Dataset build throughput (Argoverse layout end to end; the SUMO build is timed by bench_dataset.sh).
+if(TARGET actseq::pipeline)
+  add_executable(bench_dataset bench_dataset.cpp)
+  target_link_libraries(bench_dataset PRIVATE actseq::pipeline fmt::fmt actseq_build_options)
+endif()
+
 # Labeler throughput end to end on SUMO windows (bench/make_labeler_bench_data.sh makes the input).
 if(TARGET actseq::labeler)
   find_package(TBB REQUIRED)

@@ -254,7 +254,7 @@ ArgoverseBuildReport build_argoverse_dataset(const ArgoverseBuildOptions& option
   if (error) std::rethrow_exception(error);
   std::sort(report.file_errors.begin(), report.file_errors.end());
 
-  if (progress) progress({"finalize", 0, 1, samples_done.load()});
+  if (progress) progress({"finalize", files_done.load(), total_files, samples_done.load()});
   report.manifest = writer.finalize();
   report.files_read = files_done;
   report.samples_written = samples_done;

@@ -22,7 +22,9 @@ TEST(CliDatasetBuild, SumoExportInArgoverseLayoutMatchesItsGoldenFile) {
   EXPECT_NE(build.out.find("| train |"), std::string::npos) << build.out;  // Table I is printed
   EXPECT_NE(build.err.find("test_obs files not used"), std::string::npos) << build.err;
   const CliResult check = run_actseq("dataset check '" + out + "' --golden '" + kFixture + "/golden.json'");
-  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err
+                                << "\nIf the labeler or the sample format changed on purpose, regenerate golden.json "
+                                   "as tests/fixtures/dataset_sumo_argoverse/README.md says, and review its diff.";
   EXPECT_NE(check.out.find("matches"), std::string::npos) << check.out;
 }
 
