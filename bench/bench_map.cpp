@@ -1,9 +1,14 @@
-// Map benchmarks: load time of a SUMO 10x10 grid and of a >= 20,000-segment AV2-style city; lanes-within-5 m rate.
+// Map benchmarks: load time of a SUMO 10x10 grid and of a >= 20,000-segment AV2-style city; lanes-within-5 m rate
+// for a few spatial index layouts and two query patterns.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <random>
+#include <vector>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/map/readers.hpp"
@@ -69,20 +74,47 @@ void BM_LoadAv2City(benchmark::State& state) {
 }
 BENCHMARK(BM_LoadAv2City)->Unit(benchmark::kMillisecond);
 
+// The AV2 city with a given spatial index layout (cell and pad in decimetres), parsed once per layout.
+const LaneGraph& city_graph(std::int64_t cell_dm, std::int64_t pad_dm) {
+  static std::mutex mutex;
+  static std::map<std::pair<std::int64_t, std::int64_t>, std::unique_ptr<LaneGraph>> graphs;
+  const std::lock_guard lock(mutex);
+  auto& graph = graphs[{cell_dm, pad_dm}];
+  if (!graph) {
+    actseq::map::MapReadOptions options;
+    options.build.index_cell_m = static_cast<double>(cell_dm) / 10;
+    options.build.index_pad_m = static_cast<double>(pad_dm) / 10;
+    graph = std::make_unique<LaneGraph>(actseq::map::read_argoverse2_json(av2_city(), options));
+  }
+  return *graph;
+}
+
 // Query points where vehicles are: on or near lanes (random lane, random arc length, up to 3 m off).
-void BM_LanesWithin5m(benchmark::State& state) {
-  static const LaneGraph graph = actseq::map::read_argoverse2_json(av2_city());
-  std::mt19937 rng(42 + state.thread_index());
+// random: every query somewhere else in the city (cache-cold, the worst case);
+// along tracks: 50-point walks of 1 m steps along a lane, the labeler's pattern (a 10 Hz track at 10 m/s).
+std::vector<actseq::geometry::Point> query_points(const LaneGraph& graph, int seed, bool along_tracks) {
+  std::mt19937 rng(seed);
   std::vector<actseq::geometry::Point> points;
   std::uniform_int_distribution<std::size_t> pick(0, graph.size() - 1);
   std::uniform_real_distribution<double> unit(0, 1), off(-3, 3);
-  for (int i = 0; i < 65536; ++i) {
+  while (points.size() < 65536) {
     const auto& lane = graph.lanes()[pick(rng)];
-    const double s = unit(rng) * lane.length_m();
-    const auto p = actseq::geometry::point_at(lane.centerline, lane.arc_length_m, s);
-    const double h = actseq::geometry::heading_at(lane.centerline, lane.arc_length_m, s);
-    points.push_back(p + off(rng) * actseq::geometry::Point(-std::sin(h), std::cos(h)));
+    const double offset = off(rng);
+    double s = unit(rng) * lane.length_m();
+    for (int k = 0; k < (along_tracks ? 50 : 1); ++k, s += 1.0) {
+      const auto p = actseq::geometry::point_at(lane.centerline, lane.arc_length_m, s);
+      const double h = actseq::geometry::heading_at(lane.centerline, lane.arc_length_m, s);
+      points.push_back(p + (along_tracks ? offset : off(rng)) * actseq::geometry::Point(-std::sin(h), std::cos(h)));
+    }
   }
+  points.resize(65536);
+  return points;
+}
+
+// Args: index cell (dm), index pad (dm; 0 = unpadded, a 5 m query reads a 3x3 block), 1 = queries along tracks.
+void BM_LanesWithin5m(benchmark::State& state) {
+  const LaneGraph& graph = city_graph(state.range(0), state.range(1));
+  const auto points = query_points(graph, 42 + state.thread_index(), state.range(2) == 1);
   std::vector<actseq::map::LaneIndex> found;
   std::size_t i = 0, total = 0;
   for (auto _ : state) {
@@ -91,9 +123,19 @@ void BM_LanesWithin5m(benchmark::State& state) {
     benchmark::DoNotOptimize(found.data());
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["lanes_per_query"] = static_cast<double>(total) / static_cast<double>(state.iterations());
+  state.counters["lanes_per_query"] = benchmark::Counter(static_cast<double>(total) / static_cast<double>(state.iterations()),
+                                                         benchmark::Counter::kAvgThreads);
 }
-BENCHMARK(BM_LanesWithin5m)->Threads(1)->Threads(2)->UseRealTime();
+BENCHMARK(BM_LanesWithin5m)
+    ->ArgNames({"cell_dm", "pad_dm", "tracks"})
+    ->Args({50, 70, 0})  // the default layout
+    ->Args({50, 70, 1})
+    ->Args({50, 0, 0})   // unpadded, as before the padded layout
+    ->Args({30, 70, 0})
+    ->Args({50, 50, 0})
+    ->Threads(1)
+    ->Threads(2)
+    ->UseRealTime();
 
 }  // namespace
 

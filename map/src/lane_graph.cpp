@@ -53,6 +53,7 @@ void append_unique(std::vector<LaneIndex>& v, LaneIndex i) {
 
 LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string& source) && {
   if (!(options.index_cell_m > 0)) throw ConfigError("index cell size must be positive");
+  if (!(options.index_pad_m >= 0 && options.index_pad_m < 1000)) throw ConfigError("index pad must be in [0, 1000) m");
   LaneGraph graph;
   std::vector<std::string> problems;
   graph.lanes_.reserve(specs_.size());
@@ -120,7 +121,7 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
     for (LaneIndex p : lane.predecessors) append_unique(graph.lanes_[p.value()].successors, lane.index);
   }
   for (const auto& lane : graph.lanes_) graph.bounds_.extend(lane.bounds);
-  graph.index_ = LaneSpatialIndex(graph.lanes_, options.index_cell_m);
+  graph.index_ = LaneSpatialIndex(graph.lanes_, options.index_cell_m, options.index_pad_m);
   specs_.clear();
   return graph;
 }

@@ -7,16 +7,26 @@ namespace actseq::map {
 
 namespace {
 constexpr std::int64_t max_cells = 1 << 24;  // bounds memory for sparse, huge maps: cells grow instead
-}
 
-LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m) : cell_m_(cell_m) {
+// floor(v / cell) clamped to [0, count - 1] in double first, so a far-away (finite) point cannot overflow the cast.
+std::int64_t clamped_cell(double v, double cell_m, std::int64_t count) {
+  const double c = std::floor(v / cell_m);
+  if (!(c >= 0)) return c < 0 ? -1 : 0;
+  return c >= static_cast<double>(count) ? count : static_cast<std::int64_t>(c);
+}
+}  // namespace
+
+LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m, double pad_m)
+    : cell_m_(cell_m), pad_m_(pad_m) {
   geometry::BoundingBox all;
   for (const auto& l : lanes) all.extend(l.bounds);
   if (all.empty()) return;
-  origin_ = all.min;
+  // The grid reaches pad_m beyond every lane, so the cell of any point within pad_m of a lane exists.
+  origin_ = all.min - geometry::Point(pad_m_, pad_m_);
+  const geometry::Point far_corner = all.max + geometry::Point(pad_m_, pad_m_);
   const auto grid = [&] {
-    columns_ = static_cast<std::int64_t>(std::floor((all.max.x() - origin_.x()) / cell_m_)) + 1;
-    rows_ = static_cast<std::int64_t>(std::floor((all.max.y() - origin_.y()) / cell_m_)) + 1;
+    columns_ = static_cast<std::int64_t>(std::floor((far_corner.x() - origin_.x()) / cell_m_)) + 1;
+    rows_ = static_cast<std::int64_t>(std::floor((far_corner.y() - origin_.y()) / cell_m_)) + 1;
   };
   grid();
   while (columns_ * rows_ > max_cells) {
@@ -24,10 +34,12 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
     grid();
   }
 
-  // Pass 1: (cell, piece) pairs; consecutive segments of a lane in the same cell share one piece.
+  // Pass 1: (cell, piece) pairs. A cell holds every segment that comes within pad_m of it (a conservative test:
+  // distance to the cell centre <= half diagonal + pad); consecutive segments of a lane in one cell share a piece.
   // While collecting, a piece's first_point/point_count name segments of its lane; pass 2 copies the vertices.
   std::vector<std::pair<std::int64_t, Piece>> entries;
-  const double half_diagonal = cell_m_ * std::sqrt(0.5);
+  const double reach = cell_m_ * std::sqrt(0.5) + pad_m_;
+  const geometry::Point pad(pad_m_, pad_m_);
   for (std::uint32_t li = 0; li < lanes.size(); ++li) {
     const auto& line = lanes[li].centerline;
     std::vector<std::int64_t> last_cells;  // cells the previous segment touched, with their entry index
@@ -35,20 +47,21 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
     for (std::uint32_t s = 0; s + 1 < line.size(); ++s) {
       const geometry::Point& a = line[s];
       const geometry::Point& b = line[s + 1];
-      const auto cx0 = static_cast<std::int64_t>(std::floor((std::min(a.x(), b.x()) - origin_.x()) / cell_m_));
-      const auto cx1 = static_cast<std::int64_t>(std::floor((std::max(a.x(), b.x()) - origin_.x()) / cell_m_));
-      const auto cy0 = static_cast<std::int64_t>(std::floor((std::min(a.y(), b.y()) - origin_.y()) / cell_m_));
-      const auto cy1 = static_cast<std::int64_t>(std::floor((std::max(a.y(), b.y()) - origin_.y()) / cell_m_));
+      const geometry::Point lo = a.cwiseMin(b) - pad - origin_;
+      const geometry::Point hi = a.cwiseMax(b) + pad - origin_;
       std::vector<std::int64_t> cells;
       std::vector<std::size_t> cell_entries;
-      for (auto cy = std::max<std::int64_t>(cy0, 0); cy <= std::min(cy1, rows_ - 1); ++cy)
-        for (auto cx = std::max<std::int64_t>(cx0, 0); cx <= std::min(cx1, columns_ - 1); ++cx) {
+      const auto cy1 = std::min(clamped_cell(hi.y(), cell_m_, rows_), rows_ - 1);
+      const auto cx1 = std::min(clamped_cell(hi.x(), cell_m_, columns_), columns_ - 1);
+      for (auto cy = std::max<std::int64_t>(clamped_cell(lo.y(), cell_m_, rows_), 0); cy <= cy1; ++cy)
+        for (auto cx = std::max<std::int64_t>(clamped_cell(lo.x(), cell_m_, columns_), 0); cx <= cx1; ++cx) {
           const geometry::Point cell_min = origin_ + geometry::Point(cx * cell_m_, cy * cell_m_);
           const geometry::Point centre = cell_min + geometry::Point(cell_m_ / 2, cell_m_ / 2);
-          if (geometry::squared_distance_to_segment(centre, a, b) > half_diagonal * half_diagonal * 1.0001) continue;
-          geometry::BoundingBox clipped;  // segment box clipped to the cell: a tighter filter
-          clipped.min = a.cwiseMin(b).cwiseMax(cell_min);
-          clipped.max = a.cwiseMax(b).cwiseMin(cell_min + geometry::Point(cell_m_, cell_m_));
+          if (geometry::squared_distance_to_segment(centre, a, b) > reach * reach * 1.0001) continue;
+          // The segment's box clipped to the padded cell: a query from this cell reaches no further.
+          geometry::BoundingBox clipped;
+          clipped.min = a.cwiseMin(b).cwiseMax(cell_min - pad);
+          clipped.max = a.cwiseMax(b).cwiseMin(cell_min + geometry::Point(cell_m_, cell_m_) + pad);
           const std::int64_t key = cell_key(cx, cy);
           const auto found = std::find(last_cells.begin(), last_cells.end(), key);
           if (found != last_cells.end()) {
@@ -67,7 +80,7 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
       last_entries = std::move(cell_entries);
     }
   }
-  // Pass 2: CSR by cell.
+  // Pass 2: CSR by cell; vertices copied in cell order, so one cell's pieces and points are contiguous.
   std::stable_sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   cell_begin_.assign(static_cast<std::size_t>(columns_ * rows_) + 1, 0);
   for (const auto& e : entries) ++cell_begin_[static_cast<std::size_t>(e.first) + 1];
@@ -87,10 +100,16 @@ void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, s
   out.clear();
   if (cell_begin_.empty() || !p.allFinite() || !(radius_m >= 0)) return;
   const double r2 = radius_m * radius_m;
-  const auto cx0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((p.x() - radius_m - origin_.x()) / cell_m_)));
-  const auto cx1 = std::min<std::int64_t>(columns_ - 1, static_cast<std::int64_t>(std::floor((p.x() + radius_m - origin_.x()) / cell_m_)));
-  const auto cy0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((p.y() - radius_m - origin_.y()) / cell_m_)));
-  const auto cy1 = std::min<std::int64_t>(rows_ - 1, static_cast<std::int64_t>(std::floor((p.y() + radius_m - origin_.y()) / cell_m_)));
+  // Every lane point x within the radius is within pad_m of the cell of some point within (radius - pad) of p:
+  // a query up to pad_m reads the one cell under p.
+  const double extra = std::max(0.0, radius_m - pad_m_);
+  const geometry::Point lo = p - origin_ - geometry::Point(extra, extra);
+  const geometry::Point hi = p - origin_ + geometry::Point(extra, extra);
+  const auto cx0 = std::max<std::int64_t>(0, clamped_cell(lo.x(), cell_m_, columns_));
+  const auto cx1 = std::min<std::int64_t>(columns_ - 1, clamped_cell(hi.x(), cell_m_, columns_));
+  const auto cy0 = std::max<std::int64_t>(0, clamped_cell(lo.y(), cell_m_, rows_));
+  const auto cy1 = std::min<std::int64_t>(rows_ - 1, clamped_cell(hi.y(), cell_m_, rows_));
+  const bool one_cell = cx0 == cx1 && cy0 == cy1;
   for (auto cy = cy0; cy <= cy1; ++cy) {
     for (auto cx = cx0; cx <= cx1; ++cx) {
       const auto key = static_cast<std::size_t>(cell_key(cx, cy));
@@ -98,7 +117,9 @@ void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, s
         const Piece& piece = pieces_[k];
         if (piece.bounds.squared_distance(p) > r2) continue;
         const LaneIndex lane(piece.lane);
-        if (std::find(out.begin(), out.end(), lane) != out.end()) continue;
+        // In one cell a lane's pieces are adjacent, so the last entry is the only possible duplicate.
+        if (one_cell ? (!out.empty() && out.back() == lane) : std::find(out.begin(), out.end(), lane) != out.end())
+          continue;
         const geometry::Point* line = points_.data() + piece.first_point;
         for (std::uint32_t s = 0; s + 1 < piece.point_count; ++s) {
           if (geometry::squared_distance_to_segment(p, line[s], line[s + 1]) <= r2) {
@@ -109,7 +130,7 @@ void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, s
       }
     }
   }
-  std::sort(out.begin(), out.end());
+  if (!one_cell) std::sort(out.begin(), out.end());
 }
 
 }  // namespace actseq::map

@@ -61,7 +61,10 @@ enum class UnknownReferences {
 
 struct BuildOptions {
   UnknownReferences unknown_references = UnknownReferences::error;
-  double index_cell_m = 5.0;  // spatial index cell size; the paper's 5 m query radius fits one 3x3 block
+  double index_cell_m = 5.0;  // spatial index cell size
+  // Each cell also lists the lanes within this distance of it, so a query up to this radius reads one cell. 7 m is the
+  // labeler's query (the paper's 5 m candidate radius + a 2 m margin for reuse across steps).
+  double index_pad_m = 7.0;
 };
 
 class LaneGraph;
@@ -78,11 +81,12 @@ class LaneGraphBuilder {
   std::vector<LaneSpec> specs_;
 };
 
-// Grid of lane pieces for radius queries (built once with the graph).
+// Grid of lane pieces for radius queries (built once with the graph). Cells are padded: each lists every piece
+// within pad_m of it, so the common query (radius <= pad) reads one contiguous cell instead of a 3x3 block.
 class LaneSpatialIndex {
  public:
   LaneSpatialIndex() = default;
-  LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m);
+  LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m, double pad_m);
   // Appends to `out` (cleared first) every lane whose centerline passes within `radius_m` of p, ascending order.
   void lanes_within(const geometry::Point& p, double radius_m, std::vector<LaneIndex>& out) const;
 
@@ -98,6 +102,7 @@ class LaneSpatialIndex {
   std::int64_t cell_key(std::int64_t cx, std::int64_t cy) const { return cy * columns_ + cx; }
 
   double cell_m_ = 5.0;
+  double pad_m_ = 0.0;
   geometry::Point origin_ = geometry::Point::Zero();
   std::int64_t columns_ = 0;
   std::int64_t rows_ = 0;
