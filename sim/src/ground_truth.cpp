@@ -112,6 +112,7 @@ std::size_t GroundTruthRecorder::vehicle_index(const Simulator& simulator, const
     v.samples.reserve(std::min(remaining, max_reserved_samples));
     truth_.vehicles.push_back(std::move(v));
     last_lane_.emplace_back();
+    trails_.emplace_back();
   }
   return it->second;
 }
@@ -150,17 +151,44 @@ void GroundTruthRecorder::observe(const Simulator& simulator) {
       last.lane_id = state.lane_id;
     }
     const LaneSlot& lane = *last.slot;
-    sample.lane = *lane.index;
-    if (!lane.in_map) {
+    const FrontTruth& centre =
+        centre_truth(trails_[index], {0.0, *lane.index, lane.turn, lane.in_map}, state.front_m, v.info.length_m);
+    sample.lane = centre.lane;
+    if (!centre.in_map) {
       if (!v.not_labelable) v.not_labelable = NotLabelableReason::unknown_lane;
     } else {
-      sample.action = true_action(state.lateral_speed_mps, lane.turn);
-      if (lane.turn == map::TurnDirection::uturn && !v.not_labelable) v.not_labelable = NotLabelableReason::uturn;
+      // The lateral speed of this very step: SUMO moves the whole body sideways while the front does (see the class).
+      sample.action = true_action(state.lateral_speed_mps, centre.turn);
+      if (centre.turn == map::TurnDirection::uturn && !v.not_labelable) v.not_labelable = NotLabelableReason::uturn;
     }
     v.samples.push_back(sample);
     current_ids_.emplace_back(std::move(id), index);
   }
   previous_ids_.swap(current_ids_);
+}
+
+const GroundTruthRecorder::FrontTruth& GroundTruthRecorder::centre_truth(FrontTrail& trail, const FrontTruth& front,
+                                                                         const geometry::Point& front_m,
+                                                                         double length_m) {
+  std::vector<FrontTruth>& steps = trail.steps;
+  const bool continues = !steps.empty() && trail.last_step + 1 == truth_.steps;
+  if (!continues) steps.clear();  // inserted now, or back from a teleport: the path before the jump is not the centre's
+  FrontTruth now = front;
+  now.odometer_m = continues ? steps.back().odometer_m + (front_m - trail.last_front_m).norm() : 0.0;
+  trail.last_front_m = front_m;
+  trail.last_step = truth_.steps;
+  // No travel since the previous step: the latest of equal odometers is the one ever picked, so replace it (but keep
+  // the first recorded step, the answer until the vehicle has moved half its length).
+  if (steps.size() >= 2 && steps.back().odometer_m == now.odometer_m)
+    steps.back() = now;
+  else
+    steps.push_back(now);
+  // The centre is at the front's odometer minus half the length: drop the steps it has passed but the latest.
+  const double centre_odometer_m = now.odometer_m - 0.5 * length_m;
+  std::size_t passed = 0;
+  while (passed + 1 < steps.size() && steps[passed + 1].odometer_m <= centre_odometer_m) ++passed;
+  steps.erase(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(passed));
+  return steps.front();
 }
 
 GroundTruth GroundTruthRecorder::finish() && { return std::move(truth_); }

@@ -88,7 +88,7 @@ GroundTruth record(const map::LaneGraph& graph, std::vector<FakeVehicle> vehicle
 //                  |   ^
 //                  v   |
 //                S_out | S_in
-TEST(GroundTruthRecorder, LaneChangeThenLeftTurnGivesExactlyTheScriptedSequence) {
+TEST(GroundTruthRecorder, LaneChangeThenLeftTurnGivesTheScriptedSequenceWithTheTurnTimedAtTheCentre) {
   const map::LaneGraph graph = test::four_way_intersection();
   FakeVehicle car = vehicle("car");
   drive(car, "W_in", 10);
@@ -102,11 +102,13 @@ TEST(GroundTruthRecorder, LaneChangeThenLeftTurnGivesExactlyTheScriptedSequence)
   const VehicleTruth& v = truth.vehicles[0];
   EXPECT_TRUE(v.labelable());
   ASSERT_EQ(v.samples.size(), 31u);  // appears after step 1, 31 scripted states
+  // The front drives 1 m a step: the centre, 2 m behind, reaches the turn two steps after it. The lane change is
+  // not delayed (SUMO moves the whole body sideways while the lateral speed is not 0).
   std::vector<Action> expected(10, Action::cruise);
   expected.insert(expected.end(), 5, Action::change_left);
-  expected.insert(expected.end(), 3, Action::cruise);
-  expected.insert(expected.end(), 8, Action::turn_left);
   expected.insert(expected.end(), 5, Action::cruise);
+  expected.insert(expected.end(), 8, Action::turn_left);
+  expected.insert(expected.end(), 3, Action::cruise);
   EXPECT_EQ(v.actions(), expected);
   EXPECT_EQ(data::format_sequence(data::ordered_sequence(v.actions())), "c,ll,c,tl,c");
   // Centre half a length (2 m) behind the front, timestamps on the step grid.
@@ -116,8 +118,79 @@ TEST(GroundTruthRecorder, LaneChangeThenLeftTurnGivesExactlyTheScriptedSequence)
   EXPECT_DOUBLE_EQ(v.samples[30].t_s, 3.1);
   EXPECT_EQ(truth.action_step_counts()[static_cast<std::size_t>(Action::turn_left)], 8u);
   EXPECT_EQ(truth.lane_id(v.samples[0]), "W_in");
+  EXPECT_EQ(truth.lane_id(v.samples[19]), "W_in");  // the front is on W>N since sample 18
   EXPECT_EQ(truth.lane_id(v.samples[20]), "W>N");
-  EXPECT_EQ(truth.lane_ids.size(), 3u);  // only the lanes samples used
+  EXPECT_EQ(truth.lane_ids.size(), 3u);
+}
+
+// Lanes and turns are timed at the centre, whatever the length: a 10 m truck whose front enters the right turn W>S
+// at sample 8 turns right once it has travelled 5 m more (sample 13), and its lane is W>S from then on.
+TEST(GroundTruthRecorder, LaneAndTurnAreTheFrontsHalfALengthOfTravelEarlier) {
+  const map::LaneGraph graph = test::four_way_intersection();
+  FakeVehicle truck = vehicle("truck");
+  truck.info = {"truck", "truck", 10.0};
+  drive(truck, "W_in", 8);
+  drive(truck, "W>S", 10);
+  drive(truck, "S_out", 10);
+  FakeVehicle car = vehicle("car");  // same script, half as long: 2 m behind
+  car.info.length_m = 4.0;
+  car.states = truck.states;
+
+  const GroundTruth truth = record(graph, {truck, car}, 40);
+  const VehicleTruth& t = truth.vehicles[*truth.find("truck")];
+  const VehicleTruth& c = truth.vehicles[*truth.find("car")];
+  ASSERT_EQ(t.samples.size(), 28u);
+  std::vector<Action> expected(13, Action::cruise);
+  expected.insert(expected.end(), 10, Action::turn_right);
+  expected.insert(expected.end(), 5, Action::cruise);
+  EXPECT_EQ(t.actions(), expected);
+  EXPECT_EQ(truth.lane_id(t.samples[12]), "W_in");
+  EXPECT_EQ(truth.lane_id(t.samples[13]), "W>S");
+  EXPECT_EQ(truth.lane_id(t.samples[23]), "S_out");
+  // The first 5 m (samples 0-4, odometer < 5 m) take the front's first state.
+  EXPECT_EQ(truth.lane_id(t.samples[0]), "W_in");
+  EXPECT_EQ(c.actions()[9], Action::cruise);
+  EXPECT_EQ(c.actions()[10], Action::turn_right);
+}
+
+// A lane change keeps the steps of the lateral move, whatever the length; the lane id, which SUMO flips mid-move at
+// the front, flips half a length later (test::three_lane_corridor, a 10 m truck from a1 over to a0).
+TEST(GroundTruthRecorder, LaneChangeIsTheLateralSpeedOfTheStepItself) {
+  const map::LaneGraph graph = test::three_lane_corridor();
+  FakeVehicle truck = vehicle("truck");
+  truck.info = {"truck", "truck", 10.0};
+  drive(truck, "a1", 8);
+  drive(truck, "a1", 4, -0.8);
+  drive(truck, "a0", 4, -0.8);
+  drive(truck, "a0", 10);
+  const GroundTruth truth = record(graph, {truck}, 30);
+  const VehicleTruth& t = truth.vehicles[0];
+  ASSERT_EQ(t.samples.size(), 26u);
+  std::vector<Action> expected(8, Action::cruise);
+  expected.insert(expected.end(), 8, Action::change_right);
+  expected.insert(expected.end(), 10, Action::cruise);
+  EXPECT_EQ(t.actions(), expected);
+  EXPECT_EQ(truth.lane_id(t.samples[16]), "a1");
+  EXPECT_EQ(truth.lane_id(t.samples[17]), "a0");  // the front's sample 12, its first on a0
+}
+
+// A vehicle that stands still keeps the truth of the step the centre reached: a queue does not fill the trail.
+TEST(GroundTruthRecorder, StandingStillHoldsTheCentresTruth) {
+  const map::LaneGraph graph = test::four_way_intersection();
+  FakeVehicle car = vehicle("car");
+  drive(car, "W_in", 3);
+  drive(car, "W>S", 1);  // the front enters the turn at sample 3 ...
+  for (int i = 0; i < 50; ++i) car.states.push_back(car.states.back());  // ... and stops there
+  for (int i = 1; i <= 4; ++i) {  // moves on 1 m a step: the centre reaches the turn's start 2 m later
+    car.states.push_back(car.states.back());
+    car.states.back().front_m.x() += 1.0;
+  }
+  const GroundTruth truth = record(graph, {car}, 70);
+  const std::vector<Action> actions = truth.vehicles[0].actions();
+  ASSERT_EQ(actions.size(), 58u);
+  for (std::size_t k = 0; k < 55; ++k) EXPECT_EQ(actions[k], Action::cruise) << k;
+  EXPECT_EQ(actions[55], Action::turn_right);  // odometer 5 m: the front was at 3 m (sample 3) on the turn
+  EXPECT_EQ(actions[56], Action::turn_right);
 }
 
 TEST(GroundTruthRecorder, RightChangeAndRightTurn) {
@@ -144,7 +217,9 @@ TEST(GroundTruthRecorder, UTurnMakesTheVehicleNotLabelableAndTruthCsvLeavesItsAc
   const GroundTruth truth = record(graph, {turner, other}, 20);
   ASSERT_EQ(truth.vehicles.size(), 2u);
   EXPECT_EQ(truth.vehicles[0].not_labelable, NotLabelableReason::uturn);
-  EXPECT_FALSE(truth.vehicles[0].samples[6].action.has_value());  // the step on the u-turn lane itself
+  // The u-turn lane is the front's from sample 5: the centre's from sample 7 (2 m later).
+  EXPECT_TRUE(truth.vehicles[0].samples[6].action.has_value());
+  EXPECT_FALSE(truth.vehicles[0].samples[7].action.has_value());
   EXPECT_TRUE(truth.vehicles[1].labelable());
   EXPECT_EQ(truth.not_labelable_counts()[static_cast<std::size_t>(NotLabelableReason::uturn)], 1u);
 
@@ -169,6 +244,22 @@ TEST(GroundTruthRecorder, TeleportLeavesAGapAndMakesTheVehicleNotLabelable) {
   EXPECT_NEAR(v.samples[4].t_s - v.samples[3].t_s, 0.4, 1e-9);  // the gap where it was off the road
 }
 
+// Back from a teleport, the lane is the front's again (the path before the jump is not the centre's): 4 m further on
+// a 4 m car's centre would otherwise be 2 m "behind" on the lane it left.
+TEST(GroundTruthRecorder, TeleportRestartsTheCentresTrail) {
+  const map::LaneGraph graph = test::four_way_intersection();
+  FakeVehicle car = vehicle("car");
+  drive(car, "W_in", 4);
+  drive(car, "S_out", 8);
+  car.teleport_steps = {4};
+  car.missing_steps = {4, 5, 6};
+  const GroundTruth truth = record(graph, {car}, 15);
+  const VehicleTruth& v = truth.vehicles[0];
+  ASSERT_EQ(v.samples.size(), 9u);
+  EXPECT_EQ(truth.lane_id(v.samples[3]), "W_in");
+  EXPECT_EQ(truth.lane_id(v.samples[4]), "S_out");  // state 7, the first after the jump
+}
+
 TEST(GroundTruthRecorder, LaneMissingFromTheMapIsReportedNotGuessed) {
   const map::LaneGraph graph = test::four_way_intersection();
   FakeVehicle car = vehicle("car");
@@ -176,7 +267,7 @@ TEST(GroundTruthRecorder, LaneMissingFromTheMapIsReportedNotGuessed) {
   drive(car, "nowhere_0", 3);
   const GroundTruth truth = record(graph, {car}, 8);
   EXPECT_EQ(truth.vehicles[0].not_labelable, NotLabelableReason::unknown_lane);
-  EXPECT_FALSE(truth.vehicles[0].samples[4].action.has_value());
+  EXPECT_FALSE(truth.vehicles[0].samples[5].action.has_value());  // the centre reaches the front's sample 3
 }
 
 TEST(GroundTruthRecorder, SceneOfTheTruthKeepsVehicleOrderAndCentres) {

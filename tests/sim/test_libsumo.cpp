@@ -142,14 +142,16 @@ TEST(LibsumoScripted, ForcedLaneChangesAndTurnsGiveExactlyTheExpectedTruth) {
     EXPECT_EQ(seg[4].action, Action::cruise);
     EXPECT_NEAR(static_cast<double>(seg[0].steps), 30, 1);  // until the request
     EXPECT_NEAR(static_cast<double>(seg[1].steps), 30, 1);  // --lanechange.duration 3 s at 10 Hz
-    // The lane id flips at the midpoint of the maneuver, not at its start.
+    // SUMO flips the front's lane id at the midpoint of the maneuver, not at its start; the truth's lane is the
+    // centre's, half the 5 m length of travel later.
     std::size_t flip = 0;
     for (std::size_t k = 1; k < v.samples.size(); ++k)
       if (v.samples[k].lane != v.samples[k - 1].lane) {
         flip = k;
         break;
       }
-    EXPECT_NEAR(static_cast<double>(flip), static_cast<double>(seg[0].steps) + 15.0, 2.0);
+    const double centre_delay_steps = 2.5 / v.samples[flip].speed_mps / 0.1;
+    EXPECT_NEAR(static_cast<double>(flip), static_cast<double>(seg[0].steps) + 15.0 + centre_delay_steps, 1.5);
     // Cruising on the approach: the centre lies on the lane's centreline and heads along it (rotated network).
     const TruthSample& s = v.samples[10];
     const auto lane = x.graph.find(truth.lane_id(s));
