@@ -23,12 +23,12 @@ struct Lateral {
   std::vector<double> yaw_lever;    // half length / speed (LateralFitProblem), faded out at low speed
 };
 
-// Lane changes are timed at the vehicle's front, as lanes are (lanes.lookahead_m); the centre lags the front's
-// lateral move by the yaw, which the fit models with this lever. At low speed a car's heading says little (and
+// A lane change is timed by its lateral move, which the fit models as the front's: the tracked centre lags the
+// front's move by the yaw (actions.yaw_lag_half_length_m, SUMO's kinematics: its centre starts and stops with the
+// front but moves slower in the first half), modelled with this lever. At low speed a car's heading says little (and
 // SUMO moves queued cars sideways without turning them), so the lever fades out with direction_weight.
 Lateral lateral_offsets(const map::LaneGraph& graph, std::span<const data::TrackSample> samples,
-                        std::span<const KinematicState> states, const LanePath& path,
-                        const LaneAssignmentParams& params) {
+                        std::span<const KinematicState> states, const LanePath& path, const LabelerParams& params) {
   const std::size_t n = states.size();
   Lateral l;
   l.t.resize(n);
@@ -47,7 +47,8 @@ Lateral lateral_offsets(const map::LaneGraph& graph, std::span<const data::Track
     l.smooth_lateral_speed[k] = -states[k].velocity.x() * std::sin(smooth.heading_rad) +
                                 states[k].velocity.y() * std::cos(smooth.heading_rad);
     const double speed = states[k].speed_mps();
-    l.yaw_lever[k] = speed > 0 ? direction_weight(speed, params) * params.lookahead_m / speed : 0.0;
+    l.yaw_lever[k] =
+        speed > 0 ? direction_weight(speed, params.lanes) * params.actions.yaw_lag_half_length_m / speed : 0.0;
   }
   return l;
 }
@@ -158,7 +159,7 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
   out.actions.assign(n, data::Action::cruise);
   if (n >= 2) {
     const ActionParams& a = params.actions;
-    const Lateral l = lateral_offsets(graph, samples, states, path, params.lanes);
+    const Lateral l = lateral_offsets(graph, samples, states, path, params);
     std::vector<std::size_t> switches;
     for (std::size_t k = 1; k < n; ++k)
       if (lane_change_side(path.transitions[k]) != 0) switches.push_back(k);

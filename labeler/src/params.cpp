@@ -47,6 +47,7 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("actions", "lane_change_min_duration_s", p.actions.lane_change_min_duration_s);
   visit("actions", "lane_change_max_duration_s", p.actions.lane_change_max_duration_s);
   visit("actions", "lane_level_sigma_m", p.actions.lane_level_sigma_m);
+  visit("actions", "yaw_lag_half_length_m", p.actions.yaw_lag_half_length_m);
   visit("actions", "fit_coarse_step_s", p.actions.fit_coarse_step_s);
   visit("actions", "fit_fine_step_s", p.actions.fit_fine_step_s);
   visit("actions", "partial_min_gain_nats", p.actions.partial_min_gain_nats);
@@ -134,6 +135,7 @@ void ActionParams::validate() const {
           "actions.lane_change_max_duration_s", "must be greater than actions.lane_change_min_duration_s");
   require(lane_change_max_duration_s <= 60, "actions.lane_change_max_duration_s", "must be at most 60 s");
   require_positive(lane_level_sigma_m, "actions.lane_level_sigma_m");
+  require_non_negative(yaw_lag_half_length_m, "actions.yaw_lag_half_length_m");
   require_positive(fit_coarse_step_s, "actions.fit_coarse_step_s");
   require_positive(fit_fine_step_s, "actions.fit_fine_step_s");
   require(fit_fine_step_s <= fit_coarse_step_s, "actions.fit_fine_step_s", "must not exceed actions.fit_coarse_step_s");

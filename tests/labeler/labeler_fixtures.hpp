@@ -67,7 +67,8 @@ data::Track with_noise(data::Track track, double sigma_m, unsigned seed);
 data::Track with_gap(data::Track track, double from_s, double to_s);
 
 // Per-step truth of a lane change over [t0, t0 + duration): the step whose interval from the previous sample
-// has its middle inside the move (the labeler's convention), else `otherwise`.
+// has its middle inside the move (the labeler's convention), else `otherwise`. The move is the front's, not delayed
+// to the centre: as in the SUMO truth (lateral speed != 0), whose centre moves sideways with the front.
 std::vector<data::Action> truth_with_lane_change(const data::Track& track, double t0_s, double duration_s,
                                                  data::Action change, data::Action otherwise = data::Action::cruise);
 

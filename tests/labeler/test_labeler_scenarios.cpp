@@ -78,10 +78,12 @@ void check_turn(const Scenario& scenario, const map::LaneGraph& g, const char* t
   const double speed = 7.0, start = 50.0;  // 50 m before the box
   const auto clean = test::drive(g, {{"W_in", turn_lane, exit_lane}, start, speed, 12});
   const double turn_length = g.lane(*g.find(turn_lane)).length_m();
-  // Truth: the steps whose front lies on the turn lane (SUMO's lane of a vehicle).
+  // Truth as the SUMO recorder times it: the steps whose centre has reached the turn lane, i.e. the front was on it
+  // half a length of travel earlier.
+  const double half_length = test::DriveSpec{}.half_length_m;
   Seq truth;
   for (const auto& s : clean.samples) {
-    const double along = start + speed * (s.t_s - clean.samples.front().t_s);
+    const double along = start + speed * (s.t_s - clean.samples.front().t_s) - half_length;
     truth.push_back(along > 100.0 && along <= 100.0 + turn_length ? turn : c);
   }
   for (unsigned seed = 1; seed <= noise.seeds; ++seed) {

@@ -40,7 +40,7 @@ struct NotLabelable {
 // - Lane changes: every transition with a neighbour link (direct or two links) is one. Its extent is the fitted
 //   lateral move (fit_lateral_move) between the old lane's level and the new one's, over the raw positions'
 //   offsets, with the move straddling the switch and the data limited to halfway to the next switch. The move is
-//   the front's (lanes are the front's, lanes.lookahead_m); the centre's lag by the yaw is part of the fit's model.
+//   the front's: the centre's lag by the yaw (actions.yaw_lag_half_length_m) is part of the fit's model.
 //   A step is labelled when the middle of the interval from the sample before lies inside the move, which is how
 //   a per-step truth of "lateral speed != 0" reads.
 // - A lane change cut by the track's start (the vehicle arrives from a neighbour lane) or end (it heads for one)

@@ -84,8 +84,9 @@ class LateralHeadingEmission final : public EmissionModel {
 // 0 below heading_min_speed_mps, 1 above heading_full_speed_mps, linear between: how far a smoothed velocity's
 // direction can be trusted.
 double direction_weight(double speed_mps, const LaneAssignmentParams& params);
-// Where the lane of each step is looked up: lookahead_m further along the smoothed path (the vehicle's front,
-// which follows the path ahead of the centre, in curves too) if the vehicle gets there within
+// Where the lane of each step is looked up: the smoothed position when lookahead_m = 0 (the default: lanes of the
+// centre); else lookahead_m further along the smoothed path (e.g. the vehicle's front, which follows the path
+// ahead of the centre, in curves too) if the vehicle gets there within
 // lookahead_max_time_s; else (slow, or at the end of the track) lookahead_m along the velocity, scaled by
 // direction_weight.
 std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> states,

@@ -52,10 +52,10 @@ struct LaneAssignmentParams {
   double heading_kappa = 4.0;
   double heading_min_speed_mps = 1.0;
   double heading_full_speed_mps = 3.0;
-  // The lane of a step is the lane under the vehicle's front: the point this far further along the smoothed path.
-  // 2.5 m is half a car: SUMO's convention (a vehicle is on the lane its front bumper is on), and where a driver
-  // starts a turn. 0 = the lane under the centre.
-  double lookahead_m = 2.5;
+  // Where the lane of a step is looked up: this far ahead of the tracked point along the smoothed path. 0 = at the
+  // tracked point, the vehicle centre of Argoverse and of our SUMO truth (sim/ times lanes and turns at the centre).
+  // Half a length (e.g. 2.5 m) suits truth timed at the front bumper, SUMO's own convention.
+  double lookahead_m = 0.0;
   double lookahead_max_time_s = 1.0;
   // Steps with no lane within candidate_radius_m: runs up to this long keep the lane of the steps around them
   // (a detector glitch); a longer run makes the track not labelable (off the map).
@@ -72,6 +72,11 @@ struct ActionParams {
   double lane_change_max_duration_s = 10.0;
   // Prior on the vehicle's offset from a lane centre while it keeps its lane (drivers, map error).
   double lane_level_sigma_m = 0.4;
+  // The fit's yaw term (LateralFitProblem::yaw_lever_s = this / speed): the centre lags the front's lateral move by
+  // the yaw of a car this far from its front (half a 5 m car). SUMO's centre does (it starts and stops moving with
+  // the front, slower in the first half), and the SUMO truth times a lane change by the front's lateral speed.
+  // 0 = the centre's own move is fitted.
+  double yaw_lag_half_length_m = 2.5;
   // Grid of the extent fit: coarse step, then refinements around the best pair (each up to 5x finer) down to
   // fit_fine_step_s. The cost is smooth on the scale of a lane change's corners (~0.3 s at 0.3 m noise).
   double fit_coarse_step_s = 0.25;
