@@ -68,6 +68,16 @@ std::optional<double> StepScores::f1(Action a) const {
   return pv + rv > 0 ? 2 * pv * rv / (pv + rv) : 0.0;
 }
 
+void WindowErrorAnatomy::merge(const WindowErrorAnatomy& o) {
+  lane_change_steps += o.lane_change_steps;
+  missed_in_changes_cut_at_start += o.missed_in_changes_cut_at_start;
+  missed_in_changes_cut_at_end += o.missed_in_changes_cut_at_end;
+  missed_in_complete_changes += o.missed_in_complete_changes;
+  extra_lane_change_steps += o.extra_lane_change_steps;
+  ordered_failures += o.ordered_failures;
+  ordered_failures_with_cut_maneuver += o.ordered_failures_with_cut_maneuver;
+}
+
 void UnitCounts::merge(const UnitCounts& o) {
   candidates += o.candidates;
   skipped += o.skipped;
@@ -88,10 +98,40 @@ std::string reason_category(const std::string& reason) {
   return reason.substr(0, cut);
 }
 
+// Adds one labelable window to the anatomy: every truth run of equal actions is cut when it holds the first or
+// the last step.
+void add_to_anatomy(const std::vector<Action>& truth, const std::vector<Action>& predicted, bool ordered_exact,
+                    WindowErrorAnatomy& a) {
+  const std::size_t n = truth.size();
+  bool cut_maneuver = false;
+  for (std::size_t begin = 0; begin < n;) {
+    std::size_t end = begin;
+    while (end < n && truth[end] == truth[begin]) ++end;
+    const bool cut = begin == 0 || end == n;
+    if (truth[begin] != Action::cruise && cut) cut_maneuver = true;
+    if (truth[begin] == Action::change_left || truth[begin] == Action::change_right) {
+      a.lane_change_steps += end - begin;
+      for (std::size_t i = begin; i < end; ++i)
+        if (predicted[i] != truth[i])
+          ++(begin == 0 ? a.missed_in_changes_cut_at_start
+                        : (end == n ? a.missed_in_changes_cut_at_end : a.missed_in_complete_changes));
+    }
+    begin = end;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if ((predicted[i] == Action::change_left || predicted[i] == Action::change_right) && predicted[i] != truth[i])
+      ++a.extra_lane_change_steps;
+  if (!ordered_exact) {
+    ++a.ordered_failures;
+    if (cut_maneuver) ++a.ordered_failures_with_cut_maneuver;
+  }
+}
+
 struct VehicleResult {
   StepScores window_steps, track_steps;
   UnitCounts windows, tracks;
   eval::BoundaryErrors boundaries;
+  WindowErrorAnatomy anatomy;
   std::vector<FailureExample> failures;
 };
 
@@ -169,7 +209,8 @@ VehicleResult evaluate_vehicle(const TruthRun& run, const VehicleTruthSteps& tru
       ++r.windows.rejected_reasons[reason_category(labels.reason)];
       failure = "rejected";
     } else {
-      if (labels.ordered == data::ordered_sequence(t))
+      const bool exact = labels.ordered == data::ordered_sequence(t);
+      if (exact)
         ++r.windows.ordered_exact;
       else
         failure = "sequence";
@@ -181,6 +222,7 @@ VehicleResult evaluate_vehicle(const TruthRun& run, const VehicleTruthSteps& tru
       }
       eval::add_boundary_errors(t, predicted, Action::change_left, r.boundaries, times);
       eval::add_boundary_errors(t, predicted, Action::change_right, r.boundaries, times);
+      add_to_anatomy(t, predicted, exact, r.anatomy);
     }
     if (!failure.empty() && r.failures.size() < 2)  // a few per vehicle; the report keeps a spread
       r.failures.push_back({failure, run.dir.filename().string(), std::move(window), labels, std::move(t)});
@@ -263,6 +305,7 @@ LabelerCheckReport check_labeler(const std::vector<TruthRun>& runs, const Labele
       b.end.insert(b.end.end(), r.boundaries.end.begin(), r.boundaries.end.end());
       b.matched += r.boundaries.matched;
       b.missed += r.boundaries.missed;
+      level.anatomy.merge(r.anatomy);
     }
     if (progress)
       progress(fmt::format("noise {:.2f} m: {} windows ({} truth-labelable), per-step accuracy {:.4f}", sigma,
@@ -341,6 +384,14 @@ nlohmann::json to_json(const LabelerCheckReport& report, const LabelerCheckOptio
                              {"end", boundary_json(l.lane_change_boundaries_s.end)},
                              {"lane_changes_matched", l.lane_change_boundaries_s.matched},
                              {"lane_changes_missed", l.lane_change_boundaries_s.missed}};
+    const auto& a = l.anatomy;
+    j["error_anatomy"] = {{"lane_change_steps", a.lane_change_steps},
+                          {"missed_in_changes_cut_at_start", a.missed_in_changes_cut_at_start},
+                          {"missed_in_changes_cut_at_end", a.missed_in_changes_cut_at_end},
+                          {"missed_in_complete_changes", a.missed_in_complete_changes},
+                          {"extra_lane_change_steps", a.extra_lane_change_steps},
+                          {"ordered_failures", a.ordered_failures},
+                          {"ordered_failures_with_cut_maneuver", a.ordered_failures_with_cut_maneuver}};
     j["whole_tracks"] = scores_json(l.track_steps, l.tracks);
     levels.push_back({{"sigma_m", l.sigma_m}, {"windows", j}});
   }
@@ -387,6 +438,23 @@ std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOpti
   md += "\n## Whole tracks\n\n";
   md += eval::markdown_table({"noise m", "tracks", "step acc", "F1 tl", "F1 tr", "F1 ll", "F1 lr", "ordered exact",
                               "rejected"},
+                             rows);
+  rows.clear();
+  for (const auto& l : report.levels) {
+    const auto& a = l.anatomy;
+    rows.push_back({fmt::format("{:.1f}", l.sigma_m), std::to_string(a.lane_change_steps),
+                    pct(fraction(a.missed_in_changes_cut_at_start, a.lane_change_steps)),
+                    pct(fraction(a.missed_in_changes_cut_at_end, a.lane_change_steps)),
+                    pct(fraction(a.missed_in_complete_changes, a.lane_change_steps)),
+                    pct(fraction(a.extra_lane_change_steps, a.lane_change_steps)), std::to_string(a.ordered_failures),
+                    pct(fraction(a.ordered_failures_with_cut_maneuver, a.ordered_failures))});
+  }
+  md += "\n## Where the window errors are\n\n";
+  md += "Lane-change steps the labeler missed, in changes already under way at the window's first step, still under "
+        "way at its last step, and in complete changes, and extra lane-change steps (all as % of truth lane-change steps); ordered-sequence failures and "
+        "the share of them with a truth maneuver cut by the window.\n\n";
+  md += eval::markdown_table({"noise m", "LC steps", "missed, cut at start", "missed, cut at end", "missed, complete", "extra", "ordered failures",
+                              "with a cut maneuver"},
                              rows);
   md += "\n## Why windows were rejected or skipped\n\n";
   for (const auto& l : report.levels) {

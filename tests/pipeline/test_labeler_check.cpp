@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "actseq/core/atomic_file.hpp"
@@ -78,6 +79,32 @@ TEST(CheckLabelerCli, ShortScenarioEndToEnd) {
   EXPECT_GT(clean["per_step_accuracy"].get<double>(), 0.9);  // the labeler on clean SUMO tracks
   for (const char* key : {"c", "tl", "tr", "ll", "lr"}) EXPECT_TRUE(clean["f1"].contains(key)) << key;
   EXPECT_TRUE(clean["boundary_error_s"]["start"].contains("median"));
+  // The error anatomy splits exactly the lane-change rows of the confusion matrix (truth ll/lr, labelled otherwise).
+  const auto& anatomy = clean["error_anatomy"];
+  std::istringstream confusion(read_file(out / "confusion_noise_0.0.csv"));
+  std::string line;
+  std::uint64_t lane_change_steps = 0, lane_change_missed = 0;
+  for (int row = -1; std::getline(confusion, line); ++row) {
+    if (row != 3 && row != 4) continue;  // header, then c, tl, tr, ll, lr
+    std::istringstream cells(line);
+    std::string cell;
+    std::getline(cells, cell, ',');  // the row's name
+    for (int col = 0; std::getline(cells, cell, ','); ++col) {
+      lane_change_steps += std::stoull(cell);
+      if (col != row) lane_change_missed += std::stoull(cell);
+    }
+  }
+  EXPECT_GT(lane_change_steps, 0u);
+  EXPECT_EQ(anatomy["lane_change_steps"].get<std::uint64_t>(), lane_change_steps);
+  EXPECT_EQ(anatomy["missed_in_changes_cut_at_start"].get<std::uint64_t>() +
+                anatomy["missed_in_changes_cut_at_end"].get<std::uint64_t>() +
+                anatomy["missed_in_complete_changes"].get<std::uint64_t>(),
+            lane_change_missed);
+  EXPECT_LE(anatomy["ordered_failures_with_cut_maneuver"].get<std::uint64_t>(),
+            anatomy["ordered_failures"].get<std::uint64_t>());
+  EXPECT_EQ(anatomy["ordered_failures"].get<std::uint64_t>(),
+            clean["counts"]["truth_labelable"].get<std::uint64_t>() - clean["counts"]["rejected"].get<std::uint64_t>() -
+                clean["counts"]["ordered_exact"].get<std::uint64_t>());
   EXPECT_TRUE(fs::exists(out / "report.md"));
   EXPECT_TRUE(fs::exists(out / "confusion_noise_0.3.png"));
   // A rerun reuses the simulation and reproduces the report exactly.

@@ -61,6 +61,20 @@ struct UnitCounts {
   void merge(const UnitCounts& other);
 };
 
+// Where the window errors come from: lane changes cut by the window's first or last step (the labeler sees only
+// part of the move, which near the end can be a few centimetres) against complete ones.
+struct WindowErrorAnatomy {
+  std::uint64_t lane_change_steps = 0;         // truth ll/lr steps in measured windows
+  std::uint64_t missed_in_changes_cut_at_start = 0;  // of those, labelled otherwise, in a change under way at step 0
+  std::uint64_t missed_in_changes_cut_at_end = 0;    // ... in a change still under way at the last step
+  std::uint64_t missed_in_complete_changes = 0;
+  std::uint64_t extra_lane_change_steps = 0;   // labelled ll/lr where truth is not that change
+  std::uint64_t ordered_failures = 0;          // labelable windows whose ordered sequence differs from truth's
+  std::uint64_t ordered_failures_with_cut_maneuver = 0;  // ... where a truth maneuver touches a window edge
+
+  void merge(const WindowErrorAnatomy& other);
+};
+
 // A window the labeler got wrong, with what is needed to draw it.
 struct FailureExample {
   std::string kind;  // "rejected" or "sequence"
@@ -78,6 +92,7 @@ struct NoiseLevelReport {
   UnitCounts windows;
   UnitCounts tracks;
   eval::BoundaryErrors lane_change_boundaries_s;  // windows, ll and lr pooled, seconds (labeler - truth)
+  WindowErrorAnatomy anatomy;
   std::vector<FailureExample> failures;
 };
 
