@@ -6,7 +6,22 @@
 namespace actseq::map {
 
 namespace {
-constexpr std::int64_t max_cells = 1 << 24;  // bounds memory for sparse, huge maps: cells grow instead
+// Cells at most 64 per segment (at least 2^16, at most 2^24): a small map with a far outlier vertex (a broken file)
+// gets big cells instead of a huge, empty grid.
+std::int64_t max_cells_for(const std::vector<Lane>& lanes) {
+  std::int64_t segments = 0;
+  for (const auto& l : lanes) segments += static_cast<std::int64_t>(l.centerline.size()) - 1;
+  return std::clamp<std::int64_t>(64 * segments, std::int64_t{1} << 16, std::int64_t{1} << 24);
+}
+
+// The part of segment [a, b] with lo <= y <= hi, as parameters [t0, t1] (empty when t0 > t1).
+std::pair<double, double> clip_to_band(const geometry::Point& a, const geometry::Point& b, double lo, double hi) {
+  const double dy = b.y() - a.y();
+  if (dy == 0) return (a.y() >= lo && a.y() <= hi) ? std::pair{0.0, 1.0} : std::pair{1.0, 0.0};
+  double t0 = (lo - a.y()) / dy, t1 = (hi - a.y()) / dy;
+  if (t0 > t1) std::swap(t0, t1);
+  return {std::max(t0, 0.0), std::min(t1, 1.0)};
+}
 
 // floor(v / cell) clamped to [0, count - 1] in double first, so a far-away (finite) point cannot overflow the cast.
 std::int64_t clamped_cell(double v, double cell_m, std::int64_t count) {
@@ -29,6 +44,7 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
     rows_ = static_cast<std::int64_t>(std::floor((far_corner.y() - origin_.y()) / cell_m_)) + 1;
   };
   grid();
+  const std::int64_t max_cells = max_cells_for(lanes);
   while (columns_ * rows_ > max_cells) {
     cell_m_ *= 2;
     grid();
@@ -52,9 +68,16 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
       std::vector<std::int64_t> cells;
       std::vector<std::size_t> cell_entries;
       const auto cy1 = std::min(clamped_cell(hi.y(), cell_m_, rows_), rows_ - 1);
-      const auto cx1 = std::min(clamped_cell(hi.x(), cell_m_, columns_), columns_ - 1);
-      for (auto cy = std::max<std::int64_t>(clamped_cell(lo.y(), cell_m_, rows_), 0); cy <= cy1; ++cy)
-        for (auto cx = std::max<std::int64_t>(clamped_cell(lo.x(), cell_m_, columns_), 0); cx <= cx1; ++cx) {
+      for (auto cy = std::max<std::int64_t>(clamped_cell(lo.y(), cell_m_, rows_), 0); cy <= cy1; ++cy) {
+        // Per row only the columns near the segment's part in the row's band (a long diagonal segment would
+        // otherwise visit its whole bounding box).
+        const double band_lo = origin_.y() + static_cast<double>(cy) * cell_m_ - reach;
+        const auto [t0, t1] = clip_to_band(a, b, band_lo, band_lo + cell_m_ + 2 * reach);
+        if (t0 > t1) continue;
+        const double x0 = a.x() + t0 * (b.x() - a.x()), x1 = a.x() + t1 * (b.x() - a.x());
+        const auto cx0 = std::max<std::int64_t>(clamped_cell(std::min(x0, x1) - reach - origin_.x(), cell_m_, columns_), 0);
+        const auto cx1 = std::min(clamped_cell(std::max(x0, x1) + reach - origin_.x(), cell_m_, columns_), columns_ - 1);
+        for (auto cx = cx0; cx <= cx1; ++cx) {
           const geometry::Point cell_min = origin_ + geometry::Point(cx * cell_m_, cy * cell_m_);
           const geometry::Point centre = cell_min + geometry::Point(cell_m_ / 2, cell_m_ / 2);
           if (geometry::squared_distance_to_segment(centre, a, b) > reach * reach * 1.0001) continue;
@@ -76,6 +99,7 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
             cell_entries.push_back(entries.size() - 1);
           }
         }
+      }
       last_cells = std::move(cells);
       last_entries = std::move(cell_entries);
     }

@@ -35,6 +35,34 @@ TEST(LaneSpatialIndex, MatchesBruteForceOnRotatedIntersection) {
   }
 }
 
+// A broken file (found by fuzzing): one vertex 3e8 m away made the grid huge and its long diagonal segment visit its
+// whole bounding box (minutes). Cells now grow with the extent and a segment visits only the cells along it.
+TEST(LaneSpatialIndex, FarOutlierVertexBuildsQuicklyAndStaysExact) {
+  LaneGraphBuilder builder;
+  for (int i = 0; i < 20; ++i) {
+    LaneSpec spec;
+    spec.external_id = "l" + std::to_string(i);
+    spec.centerline = {{0.0, 4.0 * i}, {50.0, 4.0 * i + 1}, {100.0, 4.0 * i}};
+    builder.add(std::move(spec));
+  }
+  LaneSpec outlier;
+  outlier.external_id = "far";
+  outlier.centerline = {{10.0, 10.0}, {3e8, 2e8}};
+  builder.add(std::move(outlier));
+  const LaneGraph graph = std::move(builder).build();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> coord(-20, 120);
+  std::vector<LaneIndex> found;
+  for (int i = 0; i < 2000; ++i) {
+    const geometry::Point p(coord(rng), coord(rng));
+    graph.lanes_within(p, 5.0, found);
+    ASSERT_EQ(found, brute_force(graph, p, 5.0)) << "at " << p.transpose();
+  }
+  const geometry::Point on_far_segment(1.5e8, 1e8 + 2.0);
+  graph.lanes_within(on_far_segment, 5.0, found);
+  EXPECT_EQ(found, brute_force(graph, on_far_segment, 5.0));
+}
+
 TEST(LaneSpatialIndex, CorridorLanesWithinFiveMetres) {
   const LaneGraph graph = test::three_lane_corridor();
   const auto lanes = graph.lanes_within({50, 0.5}, 5.0);
