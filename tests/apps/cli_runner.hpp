@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "actseq/test/scratch_dir.hpp"
+
 namespace actseq::test {
 
 struct CliResult {
@@ -26,26 +28,6 @@ struct CliResult {
     for (std::string line; std::getline(in, line);) lines.push_back(line);
     return lines;
   }
-};
-
-// A fresh directory under the system temp dir, removed when the object dies.
-class ScratchDir {
- public:
-  ScratchDir() {
-    static std::atomic<int> counter{0};
-    path_ = std::filesystem::temp_directory_path() /
-            ("actseq_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
 };
 
 inline std::string slurp(const std::filesystem::path& path) {

@@ -16,32 +16,14 @@
 #include "actseq/sim/libsumo_simulator.hpp"
 #include "actseq/sim/scenario.hpp"
 #include "actseq/sim/scenario_build.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::sim {
 namespace {
 
 using data::Action;
 
-// A scratch folder for one test, removed when the test ends.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : path_(std::filesystem::temp_directory_path() / fmt::format("actseq_sim_{}_{}", name, ::getpid())) {
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  operator const std::filesystem::path&() const { return path_; }
-  std::filesystem::path operator/(const std::filesystem::path& p) const { return path_ / p; }
-
- private:
-  std::filesystem::path path_;
-};
+using test::ScratchDir;
 
 // The intersection4 scenario network (scenarios/networks/intersection4.*), rotated by 17 degrees:
 //
