@@ -19,14 +19,7 @@ using test::small_build_options;
 using test::small_units;
 using test::TempDir;
 
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 std::vector<std::uint32_t> numbers(const std::vector<BuildUnit>& units) {
   std::vector<std::uint32_t> out;

@@ -4,37 +4,33 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
 #include "actseq/data/dataset.hpp"
 #include "actseq/data/sample.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::test {
 
 namespace fs = std::filesystem;
 using data::Action;
 
-// A fresh folder under the temp dir, removed when the test ends.
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("actseq_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& child) const { return path_ / child; }
+using TempDir = ScratchDir;
 
- private:
-  fs::path path_;
-};
+// The message of the actseq::Error that `action` throws, or "(no error)".
+inline std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
 
 // `count` steps of cruise, then `action` for `length` steps, then cruise to the end of the 30-step horizon.
 inline std::vector<Action> labels_with(Action action, std::size_t start, std::size_t length) {

@@ -14,14 +14,7 @@ using test::labels_with;
 using test::synthetic_sample;
 using test::TempDir;
 
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 void overwrite_byte(const std::filesystem::path& path, std::uint64_t offset, char value) {
   std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
