@@ -342,6 +342,20 @@ TEST_F(GeneratedGrid, PlainGridMatchesTheFile) {
   EXPECT_EQ(graph.lane(*graph.find(":A0_2_0")).turn, TurnDirection::right);
   EXPECT_FALSE(graph.lane(*graph.find(":A0_0_0")).has_traffic_control);  // priority junctions
   EXPECT_THAT(graph.validate(), ::testing::Each(::testing::Not(HasSubstr("neighbour"))));
+
+  // Lanes of one internal edge (":A1_10_0", ":A1_10_1") are parallel: neighbours, as on normal edges.
+  std::size_t internal_pairs = 0;
+  for (const Lane& l : graph.lanes()) {
+    const auto underscore = l.external_id.rfind('_');
+    if (!l.in_intersection || l.external_id.substr(underscore + 1) == "0") continue;
+    const int index = std::stoi(l.external_id.substr(underscore + 1));
+    const auto right = graph.find(l.external_id.substr(0, underscore + 1) + std::to_string(index - 1));
+    if (!right) continue;
+    ++internal_pairs;
+    EXPECT_EQ(l.right_neighbour, right) << l.external_id;
+    EXPECT_EQ(graph.lane(*right).left_neighbour, l.index) << l.external_id;
+  }
+  EXPECT_GT(internal_pairs, 0u) << "the grid should have internal edges of two lanes";
 }
 
 TEST_F(GeneratedGrid, TrafficLightsAndSidewalks) {
