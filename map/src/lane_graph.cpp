@@ -74,6 +74,14 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
     const bool finite = std::all_of(spec.centerline.begin(), spec.centerline.end(),
                                     [](const geometry::Point& p) { return p.allFinite(); });
     if (!finite) problems.push_back(fmt::format("lane {}: non-finite centerline coordinate", spec.external_id));
+    // Map frames (UTM, city frames) stay within a few thousand km; beyond this a file is broken (found by fuzzing).
+    constexpr double max_coordinate_m = 1e9;
+    const auto far = std::find_if(spec.centerline.begin(), spec.centerline.end(), [](const geometry::Point& p) {
+      return p.allFinite() && p.cwiseAbs().maxCoeff() > max_coordinate_m;
+    });
+    if (far != spec.centerline.end())
+      problems.push_back(fmt::format("lane {}: coordinate ({}, {}) is more than 1e9 m from the origin", spec.external_id,
+                                     far->x(), far->y()));
     lane.centerline = without_repeated_points(spec.centerline);
     if (finite && lane.centerline.size() < 2)
       problems.push_back(fmt::format("lane {}: degenerate centerline ({} distinct point{})", spec.external_id,

@@ -39,16 +39,13 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
   // The grid reaches pad_m beyond every lane, so the cell of any point within pad_m of a lane exists.
   origin_ = all.min - geometry::Point(pad_m_, pad_m_);
   const geometry::Point far_corner = all.max + geometry::Point(pad_m_, pad_m_);
-  const auto grid = [&] {
-    columns_ = static_cast<std::int64_t>(std::floor((far_corner.x() - origin_.x()) / cell_m_)) + 1;
-    rows_ = static_cast<std::int64_t>(std::floor((far_corner.y() - origin_.y()) / cell_m_)) + 1;
-  };
-  grid();
-  const std::int64_t max_cells = max_cells_for(lanes);
-  while (columns_ * rows_ > max_cells) {
-    cell_m_ *= 2;
-    grid();
-  }
+  // Cell counts in double until they fit (the builder caps coordinates at 1e9 m, so this ends and the casts are safe).
+  const geometry::Point extent = far_corner - origin_;
+  const auto max_cells = static_cast<double>(max_cells_for(lanes));
+  const auto count = [&](double length_m) { return std::floor(length_m / cell_m_) + 1; };
+  while (count(extent.x()) * count(extent.y()) > max_cells) cell_m_ *= 2;
+  columns_ = static_cast<std::int64_t>(count(extent.x()));
+  rows_ = static_cast<std::int64_t>(count(extent.y()));
 
   // Pass 1: (cell, piece) pairs. A cell holds every segment that comes within pad_m of it (a conservative test:
   // distance to the cell centre <= half diagonal + pad); consecutive segments of a lane in one cell share a piece.

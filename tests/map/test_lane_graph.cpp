@@ -49,6 +49,7 @@ TEST(LaneGraphBuilder, ReportsEveryProblemAtOnce) {
   builder.add(dup);
   builder.add(degenerate);
   builder.add(nan);
+  builder.add(LaneSpec{.external_id = "far", .centerline = {{0, 0}, {1, 2e90}}});  // a fuzzed file
   try {
     std::move(builder).build({}, "test.xml");
     FAIL() << "expected InputError";
@@ -60,6 +61,7 @@ TEST(LaneGraphBuilder, ReportsEveryProblemAtOnce) {
     EXPECT_NE(what.find("lane d: degenerate centerline"), std::string::npos);
     EXPECT_NE(what.find("lane n: non-finite"), std::string::npos);
     EXPECT_NE(what.find("unknown left neighbour id missing2"), std::string::npos);
+    EXPECT_NE(what.find("lane far: coordinate (1, 2e+90) is more than 1e9 m from the origin"), std::string::npos) << what;
   }
 }
 
