@@ -83,8 +83,10 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
           clipped.min = a.cwiseMin(b).cwiseMax(cell_min - pad);
           clipped.max = a.cwiseMax(b).cwiseMin(cell_min + geometry::Point(cell_m_, cell_m_) + pad);
           const std::int64_t key = cell_key(cx, cy);
-          const auto found = std::find(last_cells.begin(), last_cells.end(), key);
-          if (found != last_cells.end()) {
+          // Cells come row by row, left to right, so last_cells is sorted: a binary search keeps long segments
+          // that touch many cells from costing (cells x cells) (found by fuzzing).
+          const auto found = std::lower_bound(last_cells.begin(), last_cells.end(), key);
+          if (found != last_cells.end() && *found == key) {
             const std::size_t e = last_entries[static_cast<std::size_t>(found - last_cells.begin())];
             entries[e].second.point_count = s + 2 - entries[e].second.first_point;
             entries[e].second.bounds.extend(clipped);
