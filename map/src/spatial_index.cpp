@@ -23,7 +23,8 @@ std::pair<double, double> clip_to_band(const geometry::Point& a, const geometry:
   return {std::max(t0, 0.0), std::min(t1, 1.0)};
 }
 
-// floor(v / cell) clamped to [0, count - 1] in double first, so a far-away (finite) point cannot overflow the cast.
+// floor(v / cell) limited to [-1, count] in double before the cast, so a far-away (finite) point cannot overflow it;
+// callers clamp to the grid, and -1 / count mark "before the first" / "after the last" cell.
 std::int64_t clamped_cell(double v, double cell_m, std::int64_t count) {
   const double c = std::floor(v / cell_m);
   if (!(c >= 0)) return c < 0 ? -1 : 0;
@@ -86,17 +87,16 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
           // Cells come row by row, left to right, so last_cells is sorted: a binary search keeps long segments
           // that touch many cells from costing (cells x cells) (found by fuzzing).
           const auto found = std::lower_bound(last_cells.begin(), last_cells.end(), key);
-          if (found != last_cells.end() && *found == key) {
-            const std::size_t e = last_entries[static_cast<std::size_t>(found - last_cells.begin())];
+          std::size_t e = entries.size();
+          if (found != last_cells.end() && *found == key) {  // the lane's piece in this cell grows by a segment
+            e = last_entries[static_cast<std::size_t>(found - last_cells.begin())];
             entries[e].second.point_count = s + 2 - entries[e].second.first_point;
             entries[e].second.bounds.extend(clipped);
-            cells.push_back(key);
-            cell_entries.push_back(e);
           } else {
             entries.push_back({key, Piece{clipped, li, s, 2}});
-            cells.push_back(key);
-            cell_entries.push_back(entries.size() - 1);
           }
+          cells.push_back(key);
+          cell_entries.push_back(e);
         }
       }
       last_cells = std::move(cells);
