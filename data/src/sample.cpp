@@ -126,7 +126,7 @@ void validate_sample(const Sample& sample, std::size_t observed_steps, std::size
 WeightClass weight_class(const std::vector<Action>& future_labels) {
   WeightClass result = WeightClass::plain;
   for (Action a : future_labels) {
-    if (a == Action::change_left || a == Action::change_right) return WeightClass::lane_change;
+    if (is_lane_change(a)) return WeightClass::lane_change;
     if (a == Action::turn_left || a == Action::turn_right) result = WeightClass::turn;
   }
   return result;

@@ -98,29 +98,23 @@ std::string reason_category(const std::string& reason) {
   return reason.substr(0, cut);
 }
 
-// Adds one labelable window to the anatomy: every truth run of equal actions is cut when it holds the first or
-// the last step.
+// Adds one labelable window to the anatomy: a truth run of one action is cut when it holds the first or the last step.
 void add_to_anatomy(const std::vector<Action>& truth, const std::vector<Action>& predicted, bool ordered_exact,
                     WindowErrorAnatomy& a) {
   const std::size_t n = truth.size();
   bool cut_maneuver = false;
-  for (std::size_t begin = 0; begin < n;) {
-    std::size_t end = begin;
-    while (end < n && truth[end] == truth[begin]) ++end;
-    const bool cut = begin == 0 || end == n;
-    if (truth[begin] != Action::cruise && cut) cut_maneuver = true;
-    if (truth[begin] == Action::change_left || truth[begin] == Action::change_right) {
-      a.lane_change_steps += end - begin;
-      for (std::size_t i = begin; i < end; ++i)
-        if (predicted[i] != truth[i])
-          ++(begin == 0 ? a.missed_in_changes_cut_at_start
-                        : (end == n ? a.missed_in_changes_cut_at_end : a.missed_in_complete_changes));
-    }
-    begin = end;
+  for (const eval::ActionRun& run : eval::runs(truth)) {
+    const bool cut_at_start = run.begin == 0, cut_at_end = run.end == n;
+    if (run.action != Action::cruise && (cut_at_start || cut_at_end)) cut_maneuver = true;
+    if (!data::is_lane_change(run.action)) continue;
+    a.lane_change_steps += run.end - run.begin;
+    for (std::size_t i = run.begin; i < run.end; ++i)
+      if (predicted[i] != truth[i])
+        ++(cut_at_start ? a.missed_in_changes_cut_at_start
+                        : (cut_at_end ? a.missed_in_changes_cut_at_end : a.missed_in_complete_changes));
   }
   for (std::size_t i = 0; i < n; ++i)
-    if ((predicted[i] == Action::change_left || predicted[i] == Action::change_right) && predicted[i] != truth[i])
-      ++a.extra_lane_change_steps;
+    if (data::is_lane_change(predicted[i]) && predicted[i] != truth[i]) ++a.extra_lane_change_steps;
   if (!ordered_exact) {
     ++a.ordered_failures;
     if (cut_maneuver) ++a.ordered_failures_with_cut_maneuver;

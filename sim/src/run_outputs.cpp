@@ -73,7 +73,7 @@ std::string format_manifest(const SimulationRun& run) {
   for (const VehicleTruth& v : truth.vehicles) {
     if (!v.labelable()) continue;
     for (const data::Action a : data::ordered_sequence(v.actions())) {
-      lane_changes += a == data::Action::change_left || a == data::Action::change_right;
+      lane_changes += data::is_lane_change(a);
       turns += a == data::Action::turn_left || a == data::Action::turn_right;
     }
   }
