@@ -256,21 +256,19 @@ class SumoNetReader {
         // "traffic_light", "traffic_light_unregulated", "traffic_light_right_on_red"
         spec.has_traffic_control = junction != junction_types_.end() && junction->second.starts_with("traffic_light");
       }
-      {
-        // Neighbours: the next kept lane by index on the same edge (SUMO lane 0 is the rightmost). The lanes of an
-        // internal edge are the parallel lanes of one link group, and SUMO lets a lane change carry on across them.
-        const auto self = edge.lanes_by_index.find(lane.index);
-        for (auto it = std::next(self); it != edge.lanes_by_index.end(); ++it)
-          if (lanes_[it->second].kept) {
-            spec.left_neighbour = lanes_[it->second].id;
-            break;
-          }
-        for (auto it = std::make_reverse_iterator(self); it != edge.lanes_by_index.rend(); ++it)
-          if (lanes_[it->second].kept) {
-            spec.right_neighbour = lanes_[it->second].id;
-            break;
-          }
-      }
+      // Neighbours: the next kept lane by index on the same edge (SUMO lane 0 is the rightmost). The lanes of an
+      // internal edge are the parallel lanes of one link group, and SUMO lets a lane change carry on across them.
+      const auto self = edge.lanes_by_index.find(lane.index);
+      for (auto it = std::next(self); it != edge.lanes_by_index.end(); ++it)
+        if (lanes_[it->second].kept) {
+          spec.left_neighbour = lanes_[it->second].id;
+          break;
+        }
+      for (auto it = std::make_reverse_iterator(self); it != edge.lanes_by_index.rend(); ++it)
+        if (lanes_[it->second].kept) {
+          spec.right_neighbour = lanes_[it->second].id;
+          break;
+        }
       builder.add(std::move(spec));
     }
     if (builder.size() == 0)

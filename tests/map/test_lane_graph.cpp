@@ -65,6 +65,12 @@ TEST(LaneGraphBuilder, ReportsEveryProblemAtOnce) {
   }
 }
 
+TEST(LaneGraphBuilder, BadIndexPadIsAConfigError) {
+  LaneGraphBuilder builder;
+  builder.add(LaneSpec{.external_id = "a", .centerline = {{0, 0}, {1, 0}}});
+  EXPECT_THROW(std::move(builder).build({.index_pad_m = -1.0}), ConfigError);
+}
+
 TEST(LaneGraphBuilder, DropsUnknownReferencesWhenAsked) {
   LaneGraphBuilder builder;
   builder.add(LaneSpec{.external_id = "a", .centerline = {{0, 0}, {1, 0}}, .successors = {"outside"}});
