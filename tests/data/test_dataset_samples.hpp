@@ -1,8 +1,6 @@
 // Samples and small datasets built in code for the dataset tests (data and CLI), plus folder comparison.
 #pragma once
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <functional>
 #include <map>
