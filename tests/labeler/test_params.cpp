@@ -40,6 +40,9 @@ TEST(LabelerParams, ValidationNamesTheBadKey) {
   p = {};
   p.actions.lane_change_max_duration_s = 0.5;
   EXPECT_NE(config_error([&] { p.validate(); }).find("actions.lane_change_max_duration_s"), std::string::npos);
+  p = {};
+  p.actions.yaw_lag_half_length_m = -0.5;
+  EXPECT_NE(config_error([&] { p.validate(); }).find("actions.yaw_lag_half_length_m"), std::string::npos);
 }
 
 TEST(LabelerParams, JsonRoundTripKeepsEveryValue) {
