@@ -47,7 +47,8 @@ void run_check(const CheckArgs& args) {
   options.window.stride_steps = args.stride_steps;
   options.threads = args.threads;
   options.failure_examples = args.failure_pictures;
-  options.labeler = args.config_path.empty() ? labeler::LabelerParams{} : labeler::load_labeler_params(args.config_path);
+  options.labeler =
+      args.config_path.empty() ? labeler::LabelerParams{} : labeler::load_labeler_params(args.config_path);
   for (const auto& o : args.overrides) labeler::apply_param_override(options.labeler, o);
   options.validate();
 
@@ -64,9 +65,8 @@ void run_check(const CheckArgs& args) {
   std::vector<pipeline::TruthRun> runs;
   for (const auto& d : dirs) runs.push_back(pipeline::read_truth_run(d));
   std::cerr << "check-labeler: labeling tracks and 5 s windows\n";
-  const auto report = pipeline::check_labeler(runs, options, [](const std::string& m) {
-    std::cerr << "check-labeler: " << m << "\n";
-  });
+  const auto report =
+      pipeline::check_labeler(runs, options, [](const std::string& m) { std::cerr << "check-labeler: " << m << "\n"; });
 
   write_file_atomically(out / "report.json", pipeline::to_json(report, options).dump(2) + "\n");
   std::string md = pipeline::to_markdown(report, options);
@@ -89,7 +89,8 @@ void run_check(const CheckArgs& args) {
   md += "\n\nPictures of failing windows: `failures/noise_*/` (file names give truth and labeler sequences).\n";
   write_file_atomically(out / "report.md", md);
   std::cout << pipeline::to_markdown(report, options);
-  std::cerr << fmt::format("check-labeler: wrote {}/report.json, report.md, confusion_*.png, failures/\n", out.string());
+  std::cerr << fmt::format("check-labeler: wrote {}/report.json, report.md, confusion_*.png, failures/\n",
+                           out.string());
 }
 
 }  // namespace
@@ -105,10 +106,13 @@ void register_check_labeler_command(CLI::App& app) {
       "labels whole tracks and every 5 s window on its own (as Argoverse forces) and compares step by step.\n"
       "A truth-labelable window the labeler rejects counts as an error. Simulations are reused on a rerun.\n"
       "Example: actseq sim check-labeler --scenario scenarios/arterial.json --seeds 1,2,3 --out out/check");
-  cmd->add_option("--scenario", args->scenario, "Scenario file (JSON, see scenarios/README.md)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--scenario", args->scenario, "Scenario file (JSON, see scenarios/README.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--seeds", args->seeds, "Simulation seeds, comma separated (default: 1)")->delimiter(',');
   cmd->add_option("--noise", args->noise, "Noise levels: white position sigma in metres, comma separated")
-      ->delimiter(',')->capture_default_str();
+      ->delimiter(',')
+      ->capture_default_str();
   cmd->add_option("--duration", args->duration_s, "Simulated seconds per seed (default: the scenario's)");
   cmd->add_option("--stride", args->stride_steps, "Steps between window starts of one vehicle")->capture_default_str();
   cmd->add_option("--config", args->config_path, "Labeler parameters (JSON; see actseq label --print-config)");

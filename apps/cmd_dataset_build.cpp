@@ -149,13 +149,13 @@ void build_argoverse(const BuildArgs& args) {
   for (const std::string& e : report.file_errors) std::fprintf(stderr, "dataset build: skipped %s\n", e.c_str());
   std::uint64_t files = 0;
   for (const auto& [split, n] : report.files_per_split) files += n;
-  std::fprintf(stderr,
-               "dataset build: %u units (%u built now), %llu files read in %.1f s (%.0f files/s), %llu samples written; "
-               "%llu test_obs files not used (2 s, no future to label)\n",
-               report.units, report.units_built, static_cast<unsigned long long>(report.files_read), report.seconds,
-               report.seconds > 0 ? static_cast<double>(report.files_read) / report.seconds : 0.0,
-               static_cast<unsigned long long>(report.samples_written),
-               static_cast<unsigned long long>(report.test_obs_files));
+  std::fprintf(
+      stderr,
+      "dataset build: %u units (%u built now), %llu files read in %.1f s (%.0f files/s), %llu samples written; "
+      "%llu test_obs files not used (2 s, no future to label)\n",
+      report.units, report.units_built, static_cast<unsigned long long>(report.files_read), report.seconds,
+      report.seconds > 0 ? static_cast<double>(report.files_read) / report.seconds : 0.0,
+      static_cast<unsigned long long>(report.samples_written), static_cast<unsigned long long>(report.test_obs_files));
   write_build_report(args.out,
                      {{"source", "argoverse1"},
                       {"files", files},
@@ -250,9 +250,8 @@ void run_export(ExportArgs& args) {
   for (const auto& [split, files] : report.files)
     std::fprintf(stderr, "export-argoverse: %s: %llu files (%llu with an AGENT SUMO cannot label)\n", split.c_str(),
                  static_cast<unsigned long long>(files),
-                 static_cast<unsigned long long>(report.agent_truth_unlabelable.count(split)
-                                                     ? report.agent_truth_unlabelable.at(split)
-                                                     : 0));
+                 static_cast<unsigned long long>(
+                     report.agent_truth_unlabelable.count(split) ? report.agent_truth_unlabelable.at(split) : 0));
   std::fprintf(stderr, "export-argoverse: %zu maps in %s/map_files, %llu windows skipped for gaps; wrote %s\n",
                report.map_files.size(), args.options.out.c_str(),
                static_cast<unsigned long long>(report.windows_skipped), args.options.out.c_str());
@@ -288,9 +287,12 @@ void register_dataset_build_commands(CLI::App& app) {
       "Windows that are not labelable are counted by reason (`actseq dataset stats`). Deterministic: the same\n"
       "options give the same bytes for any --threads / --jobs; a killed build resumes where it stopped.\n"
       "Writes OUT/stats/ (Table I), OUT/build_report.json (time, peak memory, load) and, for SUMO, OUT/mining.md.");
-  build->add_option("--argoverse", args->argoverse, "Argoverse 1 forecasting root folder")->check(CLI::ExistingDirectory);
+  build->add_option("--argoverse", args->argoverse, "Argoverse 1 forecasting root folder")
+      ->check(CLI::ExistingDirectory);
   build->add_flag("--sumo", args->sumo, "Build from SUMO simulations");
-  build->add_option("--maps", args->maps, "Folder of Argoverse 1 vector maps (pruned_argoverse_<CITY>_<ID>_vector_map.xml)")
+  build
+      ->add_option("--maps", args->maps,
+                   "Folder of Argoverse 1 vector maps (pruned_argoverse_<CITY>_<ID>_vector_map.xml)")
       ->check(CLI::ExistingDirectory);
   build->add_option("--out", args->out, "Dataset folder (created, or resumed with the same options)")->required();
   build->add_option("--agents", args->agents, "Argoverse: label the focal AGENT or every track")
@@ -312,8 +314,10 @@ void register_dataset_build_commands(CLI::App& app) {
   build->add_option("--stride", args->stride_steps, "SUMO: steps between window starts of one vehicle (10 = 1 s)")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000}));
-  build->add_option("--cruise-keep", args->cruise_keep,
-                    "SUMO mining: fraction of pure-cruise windows kept (windows with a turn or lane change are all kept)")
+  build
+      ->add_option(
+          "--cruise-keep", args->cruise_keep,
+          "SUMO mining: fraction of pure-cruise windows kept (windows with a turn or lane change are all kept)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   build->add_flag("--no-mining", args->no_mining, "SUMO: keep every labelable window");
@@ -345,7 +349,9 @@ void register_dataset_build_commands(CLI::App& app) {
       "recordings, one AGENT each, an AV and OTHERS within --radius), ROOT/test_obs/data (2 s files),\n"
       "ROOT/<split>/agent_truth.csv (SUMO's actions of each AGENT), ROOT/map_files/ (each run's network as\n"
       "Argoverse 1 XML; one city per run) and ROOT/export.json. Seeds of different splits are different runs.");
-  export_cmd->add_option("--scenario", exp->options.scenario, "Scenario file (JSON)")->required()->check(CLI::ExistingFile);
+  export_cmd->add_option("--scenario", exp->options.scenario, "Scenario file (JSON)")
+      ->required()
+      ->check(CLI::ExistingFile);
   export_cmd->add_option("--out", exp->options.out, "Root folder of the Argoverse layout")->required();
   export_cmd->add_option("--seeds", exp->seeds, "Seeds of the train runs")->delimiter(',')->capture_default_str();
   export_cmd->add_option("--val-seeds", exp->options.val_seeds, "Seeds of the val runs")->delimiter(',');
@@ -358,7 +364,8 @@ void register_dataset_build_commands(CLI::App& app) {
   export_cmd->add_option("--radius", exp->options.radius_m, "Other vehicles within this distance of the AGENT")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 10000.0));
-  export_cmd->add_option("--max-files-per-run", exp->options.max_files_per_run, "At most this many files per run (0 = all)")
+  export_cmd
+      ->add_option("--max-files-per-run", exp->options.max_files_per_run, "At most this many files per run (0 = all)")
       ->capture_default_str();
   add_noise_options(export_cmd, exp->options.noise);
   export_cmd->add_option("--jobs", exp->options.jobs, "Simulations at once (processes)")->capture_default_str();

@@ -104,11 +104,12 @@ void register_label_command(CLI::App& app) {
   cmd->add_option("--set", options->overrides,
                   "Override one parameter after --config, e.g. --set lanes.use_heading=false --set "
                   "actions.lane_change_profile=cosine (repeatable)");
-  cmd->add_option("--out", options->out_path,
-                  "labels CSV to write: TRACK_ID,TIMESTAMP,X,Y,VX,VY,LANE_ID,ACTION,CONFIDENCE, one row per step; X..VY "
-                  "smoothed; LANE_ID the assigned lane's id (kept on unlabelable tracks as a diagnostic); ACTION empty "
-                  "on unlabelable tracks; CONFIDENCE the posterior probability of the assigned lane (with its "
-                  "direct successors/predecessors)");
+  cmd->add_option(
+      "--out", options->out_path,
+      "labels CSV to write: TRACK_ID,TIMESTAMP,X,Y,VX,VY,LANE_ID,ACTION,CONFIDENCE, one row per step; X..VY "
+      "smoothed; LANE_ID the assigned lane's id (kept on unlabelable tracks as a diagnostic); ACTION empty "
+      "on unlabelable tracks; CONFIDENCE the posterior probability of the assigned lane (with its "
+      "direct successors/predecessors)");
   cmd->add_option("--summary", options->summary_path,
                   "JSON Lines, one per track: {\"track_id\",\"labelable\",\"reason\",\"ordered\":[\"c\",\"ll\",\"c\"],"
                   "\"steps\"}");

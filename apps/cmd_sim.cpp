@@ -101,8 +101,9 @@ void register_sim_commands(CLI::App& app) {
   run->add_option("--scenario", args->scenario, "Scenario file (JSON, see scenarios/README.md)")
       ->required()
       ->check(CLI::ExistingFile);
-  run->add_option("--seed", args->seed, "Run seed (default: the scenario's); drives SUMO, demand, lane change "
-                                        "duration, rotation range and noise");
+  run->add_option("--seed", args->seed,
+                  "Run seed (default: the scenario's); drives SUMO, demand, lane change "
+                  "duration, rotation range and noise");
   run->add_option("--duration", args->duration_s, "Simulated seconds (default: the scenario's)")
       ->check(CLI::Range(0.1, 86400.0));
   run->add_option("--noise", args->noise.position_sigma_m, "White position noise sigma per axis, metres")

@@ -1,15 +1,15 @@
 // The actseq command line: parse, validate, call a module, map errors to exit codes.
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "actseq/core/error.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"actseq: action-sequence labels and predictions for vehicles in urban traffic.\n"
-               "Labels trajectories with cruise (c), turn left/right (tl/tr) and lane change left/right (ll/lr)\n"
-               "from an HD lane graph, and measures the labeler against SUMO ground truth."};
+  CLI::App app{
+      "actseq: action-sequence labels and predictions for vehicles in urban traffic.\n"
+      "Labels trajectories with cruise (c), turn left/right (tl/tr) and lane change left/right (ll/lr)\n"
+      "from an HD lane graph, and measures the labeler against SUMO ground truth."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "actseq 0.1.0");
   actseq::cli::register_map_commands(app);

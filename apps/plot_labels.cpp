@@ -19,16 +19,21 @@ namespace {
 render::Colour action_colour(std::optional<data::Action> action) {
   if (!action) return render::palette::mid_grey;  // unlabelable
   switch (*action) {
-    case data::Action::cruise: return render::palette::bluish_green;
-    case data::Action::turn_left: return render::palette::blue;
-    case data::Action::turn_right: return render::palette::vermillion;
-    case data::Action::change_left: return render::palette::orange;
-    case data::Action::change_right: return render::palette::reddish_purple;
+    case data::Action::cruise:
+      return render::palette::bluish_green;
+    case data::Action::turn_left:
+      return render::palette::blue;
+    case data::Action::turn_right:
+      return render::palette::vermillion;
+    case data::Action::change_left:
+      return render::palette::orange;
+    case data::Action::change_right:
+      return render::palette::reddish_purple;
   }
   return render::palette::black;
 }
 
-constexpr double kMarginM = 15.0;      // map shown around the track
+constexpr double kMarginM = 15.0;  // map shown around the track
 constexpr int kImageSidePx = 1000;
 
 std::string safe_file_name(const std::string& id) {
@@ -94,9 +99,8 @@ void plot_track_labels(const map::LaneGraph& graph, const data::Track& raw, cons
       {"not labelable", action_colour(std::nullopt), render::LegendSymbol::thick_line},
       {"assigned lanes", render::palette::yellow, render::LegendSymbol::patch},
   };
-  const std::string title = labels.labelable
-                                ? fmt::format("{}: {}", raw.id, data::format_sequence(labels.ordered))
-                                : fmt::format("{}: not labelable", raw.id);
+  const std::string title = labels.labelable ? fmt::format("{}: {}", raw.id, data::format_sequence(labels.ordered))
+                                             : fmt::format("{}: not labelable", raw.id);
   const cv::Size size = render::legend_size(canvas, legend, title);
   render::draw_legend(canvas, legend, title, render::emptiest_corner(canvas, size));
   if (!labels.labelable) {

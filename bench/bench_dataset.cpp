@@ -29,7 +29,9 @@ namespace {
 double cpu_seconds() {
   rusage usage{};
   ::getrusage(RUSAGE_SELF, &usage);
-  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  const auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
   return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
@@ -118,7 +120,9 @@ int main(int argc, char** argv) {
     fmt::print("## Argoverse-layout build, end to end\n\nInput: {} ({} train + {} val files)\n\n", root.string(),
                actseq::pipeline::list_argoverse_files(root / "train" / "data").size(),
                actseq::pipeline::list_argoverse_files(root / "val" / "data").size());
-    fmt::print("| threads | files | samples | wall s | files/s (wall) | CPU s | files per CPU s | load avg before | after |\n");
+    fmt::print(
+        "| threads | files | samples | wall s | files/s (wall) | CPU s | files per CPU s | load avg before | after "
+        "|\n");
     fmt::print("|---|---|---|---|---|---|---|---|---|\n");
     for (const unsigned threads : thread_counts) {
       const fs::path out = fs::temp_directory_path() / fmt::format("actseq-bench-dataset-{}", threads);

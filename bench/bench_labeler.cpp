@@ -39,7 +39,9 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 double cpu_seconds() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  const auto s = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
+  const auto s = [](const timeval& tv) {
+    return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
+  };
   return s(usage.ru_utime) + s(usage.ru_stime);
 }
 
@@ -120,7 +122,8 @@ struct Run {
   FileResult total;
 };
 
-Run run_all(const map::LaneGraph& graph, const std::vector<fs::path>& files, const fs::path& out_dir, unsigned threads) {
+Run run_all(const map::LaneGraph& graph, const std::vector<fs::path>& files, const fs::path& out_dir,
+            unsigned threads) {
   std::vector<FileResult> results(files.size());
   const double cpu0 = cpu_seconds();
   const auto start = Clock::now();
@@ -181,11 +184,16 @@ void breakdown(const map::LaneGraph& graph, const std::vector<fs::path>& files, 
     write_s += seconds_since(t);
   }
   const double total = read_s + smooth_s + assign_s + extract_s + write_s;
-  fmt::print("\nOne thread by stage ({} points, {:.2f} s):\n\n| stage | s | us/point | share |\n| --- | --- | --- | --- |\n",
-             points, total);
-  for (const auto& [name, s] : {std::pair{"read CSV", read_s}, {"smooth (RTS)", smooth_s}, {"assign lanes (HMM)", assign_s},
-                                {"extract actions", extract_s}, {"write labels.csv", write_s}})
-    fmt::print("| {} | {:.3f} | {:.2f} | {:.0f} % |\n", name, s, 1e6 * s / static_cast<double>(points), 100 * s / total);
+  fmt::print(
+      "\nOne thread by stage ({} points, {:.2f} s):\n\n| stage | s | us/point | share |\n| --- | --- | --- | --- |\n",
+      points, total);
+  for (const auto& [name, s] : {std::pair{"read CSV", read_s},
+                                {"smooth (RTS)", smooth_s},
+                                {"assign lanes (HMM)", assign_s},
+                                {"extract actions", extract_s},
+                                {"write labels.csv", write_s}})
+    fmt::print("| {} | {:.3f} | {:.2f} | {:.0f} % |\n", name, s, 1e6 * s / static_cast<double>(points),
+               100 * s / total);
 }
 
 }  // namespace
@@ -197,15 +205,17 @@ int main(int argc, char** argv) try {
     if (entry.path().extension() == ".csv") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   if (o.files > 0 && files.size() > o.files) files.resize(o.files);
-  if (files.empty()) throw InputError((o.data / "windows").string() + ": no CSV files (run bench/make_labeler_bench_data.sh)");
+  if (files.empty())
+    throw InputError((o.data / "windows").string() + ": no CSV files (run bench/make_labeler_bench_data.sh)");
   fs::create_directories(o.out);
 
   auto start = Clock::now();
   const map::LoadedMap loaded = map::read_map(o.data / "grid.net.xml");
   fmt::print("map: {} lanes, read in {:.2f} s; {} files\n\n", loaded.graph.size(), seconds_since(start), files.size());
 
-  fmt::print("| threads | points | wall s | points/s (wall) | points per CPU s | speed-up (wall) |\n"
-             "| --- | --- | --- | --- | --- | --- |\n");
+  fmt::print(
+      "| threads | points | wall s | points/s (wall) | points per CPU s | speed-up (wall) |\n"
+      "| --- | --- | --- | --- | --- | --- |\n");
   double one_thread_rate = 0;
   Run last;
   for (unsigned threads : o.threads) {
@@ -221,10 +231,10 @@ int main(int argc, char** argv) try {
                one_thread_rate > 0 ? fmt::format("{:.2f}x", rate / one_thread_rate) : "-");
     last = best;
   }
-  fmt::print("\ntracks: {} ({} labelable, {:.2f} %); HMM states per step: mean {:.2f}, max {}\n", last.total.tracks,
-             last.total.labelable, 100.0 * static_cast<double>(last.total.labelable) / static_cast<double>(last.total.tracks),
-             static_cast<double>(last.total.hmm_states) / static_cast<double>(last.total.points),
-             last.total.max_hmm_states);
+  fmt::print(
+      "\ntracks: {} ({} labelable, {:.2f} %); HMM states per step: mean {:.2f}, max {}\n", last.total.tracks,
+      last.total.labelable, 100.0 * static_cast<double>(last.total.labelable) / static_cast<double>(last.total.tracks),
+      static_cast<double>(last.total.hmm_states) / static_cast<double>(last.total.points), last.total.max_hmm_states);
   breakdown(loaded.graph, files, o.out);
   fmt::print("\npeak RSS: {:.1f} MB\n", peak_rss_mb());
   return 0;

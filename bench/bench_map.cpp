@@ -33,9 +33,11 @@ const fs::path& sumo_grid() {
   static const fs::path path = [] {
     const fs::path p = bench_dir() / "grid10.net.xml";
     if (!fs::exists(p)) {
-      const std::string cmd = "SUMO_HOME=/usr/share/sumo netgenerate --grid --grid.number 10 --grid.length 150 "
-                              "--default.lanenumber 3 --turn-lanes 1 --turn-lanes.length 40 --tls.guess true "
-                              "--seed 1 -o " + p.string() + " > /dev/null 2>&1";
+      const std::string cmd =
+          "SUMO_HOME=/usr/share/sumo netgenerate --grid --grid.number 10 --grid.length 150 "
+          "--default.lanenumber 3 --turn-lanes 1 --turn-lanes.length 40 --tls.guess true "
+          "--seed 1 -o " +
+          p.string() + " > /dev/null 2>&1";
       if (std::system(cmd.c_str()) != 0) throw std::runtime_error("netgenerate failed: " + cmd);
     }
     return p;
@@ -123,14 +125,14 @@ void BM_LanesWithin5m(benchmark::State& state) {
     benchmark::DoNotOptimize(found.data());
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["lanes_per_query"] = benchmark::Counter(static_cast<double>(total) / static_cast<double>(state.iterations()),
-                                                         benchmark::Counter::kAvgThreads);
+  state.counters["lanes_per_query"] = benchmark::Counter(
+      static_cast<double>(total) / static_cast<double>(state.iterations()), benchmark::Counter::kAvgThreads);
 }
 BENCHMARK(BM_LanesWithin5m)
     ->ArgNames({"cell_dm", "pad_dm", "tracks"})
     ->Args({50, 70, 0})  // the default layout
     ->Args({50, 70, 1})
-    ->Args({50, 0, 0})   // unpadded, as before the padded layout
+    ->Args({50, 0, 0})  // unpadded, as before the padded layout
     ->Args({30, 70, 0})
     ->Args({50, 50, 0})
     ->Threads(1)

@@ -42,7 +42,9 @@ struct ChildResult {
 double cpu_seconds() {
   rusage usage{};
   ::getrusage(RUSAGE_SELF, &usage);
-  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  const auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
   return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
@@ -78,8 +80,7 @@ ChildResult simulate(const sim::PreparedScenario& prepared, Mode mode) {
 }
 
 // Forks `count` children that simulate at the same time; returns their results and the wall time of the batch.
-std::pair<std::vector<ChildResult>, double> run_children(const sim::PreparedScenario& prepared, Mode mode,
-                                                         int count) {
+std::pair<std::vector<ChildResult>, double> run_children(const sim::PreparedScenario& prepared, Mode mode, int count) {
   std::vector<pid_t> pids;
   std::vector<int> read_ends;
   const auto start = Clock::now();
@@ -108,8 +109,8 @@ std::pair<std::vector<ChildResult>, double> run_children(const sim::PreparedScen
   }
   std::vector<ChildResult> results(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) {
-    const ssize_t got = ::read(read_ends[static_cast<std::size_t>(i)], &results[static_cast<std::size_t>(i)],
-                               sizeof(ChildResult));
+    const ssize_t got =
+        ::read(read_ends[static_cast<std::size_t>(i)], &results[static_cast<std::size_t>(i)], sizeof(ChildResult));
     ::close(read_ends[static_cast<std::size_t>(i)]);
     int status = 0;
     ::waitpid(pids[static_cast<std::size_t>(i)], &status, 0);
@@ -130,11 +131,16 @@ int run(int argc, char** argv) {
   std::filesystem::path work = std::filesystem::temp_directory_path() / fmt::format("actseq_bench_sim_{}", ::getpid());
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
-    if (key == "--scenario") scenario_file = argv[i + 1];
-    else if (key == "--duration") duration_s = std::atof(argv[i + 1]);
-    else if (key == "--repeats") repeats = std::max(1, std::atoi(argv[i + 1]));
-    else if (key == "--work") work = argv[i + 1];
-    else throw ConfigError(fmt::format("bench_sim: unknown option {}", key));
+    if (key == "--scenario")
+      scenario_file = argv[i + 1];
+    else if (key == "--duration")
+      duration_s = std::atof(argv[i + 1]);
+    else if (key == "--repeats")
+      repeats = std::max(1, std::atoi(argv[i + 1]));
+    else if (key == "--work")
+      work = argv[i + 1];
+    else
+      throw ConfigError(fmt::format("bench_sim: unknown option {}", key));
   }
   const sim::Scenario scenario = sim::read_scenario(scenario_file);
   const sim::PreparedScenario prepared =
@@ -173,19 +179,22 @@ int run(int argc, char** argv) {
   const double two = best(two_s);
   double load[3] = {0, 0, 0};
   ::getloadavg(load, 3);
-  std::printf("scenario %s, %.0f simulated s (%zu steps), %zu vehicle-steps recorded, best of %d runs, %ld cores, "
-              "load average %.1f\n\n",
-              scenario.name.c_str(), prepared.duration_s, recording.steps, recording.vehicle_steps, repeats,
-              ::sysconf(_SC_NPROCESSORS_ONLN), load[0]);
+  std::printf(
+      "scenario %s, %.0f simulated s (%zu steps), %zu vehicle-steps recorded, best of %d runs, %ld cores, "
+      "load average %.1f\n\n",
+      scenario.name.c_str(), prepared.duration_s, recording.steps, recording.vehicle_steps, repeats,
+      ::sysconf(_SC_NPROCESSORS_ONLN), load[0]);
   std::printf("| measurement | wall s | CPU s | steps/s (CPU) | result |\n|---|---|---|---|---|\n");
   std::printf("| bare stepping (no queries) | %.2f | %.2f | %.0f | |\n", bare, bare_cpu, steps / bare_cpu);
-  std::printf("| stepping + libsumo queries only | %.2f | %.2f | %.0f | |\n", queries, queries_cpu, steps / queries_cpu);
-  std::printf("| recording (truth every step) | %.2f | %.2f | %.0f | throughput ratio %.2f by CPU, %.2f by wall "
-              "(target >= 0.75) |\n",
-              record, record_cpu, steps / record_cpu, bare_cpu / record_cpu, bare / record);
+  std::printf("| stepping + libsumo queries only | %.2f | %.2f | %.0f | |\n", queries, queries_cpu,
+              steps / queries_cpu);
+  std::printf(
+      "| recording (truth every step) | %.2f | %.2f | %.0f | throughput ratio %.2f by CPU, %.2f by wall "
+      "(target >= 0.75) |\n",
+      record, record_cpu, steps / record_cpu, bare_cpu / record_cpu, bare / record);
   std::printf("| one recording run | %.2f | | | |\n", one);
-  std::printf("| two recording runs in parallel processes | %.2f | | | speed-up %.2fx by wall (target >= 1.7x) |\n", two,
-              2.0 * one / two);
+  std::printf("| two recording runs in parallel processes | %.2f | | | speed-up %.2fx by wall (target >= 1.7x) |\n",
+              two, 2.0 * one / two);
   return 0;
 }
 

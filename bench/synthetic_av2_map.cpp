@@ -35,12 +35,17 @@ std::string synthetic_av2_city(const SyntheticCityParams& params, std::size_t* l
     std::vector<Point> rotated;
     for (const auto& p : centre) rotated.push_back(rot * p);
     const long id = next_id++;
-    segments[std::to_string(id)] = {
-        {"id", id}, {"is_intersection", intersection}, {"lane_type", "VEHICLE"},
-        {"left_lane_boundary", boundary(rotated, width / 2)}, {"right_lane_boundary", boundary(rotated, -width / 2)},
-        {"left_lane_mark_type", "DASHED_WHITE"}, {"right_lane_mark_type", "SOLID_WHITE"},
-        {"successors", succ}, {"predecessors", nlohmann::json::array()},
-        {"left_neighbor_id", nullptr}, {"right_neighbor_id", nullptr}};
+    segments[std::to_string(id)] = {{"id", id},
+                                    {"is_intersection", intersection},
+                                    {"lane_type", "VEHICLE"},
+                                    {"left_lane_boundary", boundary(rotated, width / 2)},
+                                    {"right_lane_boundary", boundary(rotated, -width / 2)},
+                                    {"left_lane_mark_type", "DASHED_WHITE"},
+                                    {"right_lane_mark_type", "SOLID_WHITE"},
+                                    {"successors", succ},
+                                    {"predecessors", nlohmann::json::array()},
+                                    {"left_neighbor_id", nullptr},
+                                    {"right_neighbor_id", nullptr}};
     return id;
   };
   const auto line = [](Point a, Point b, int n) {
@@ -93,7 +98,8 @@ std::string synthetic_av2_city(const SyntheticCityParams& params, std::size_t* l
     }
   }
   if (lane_segments) *lane_segments = segments.size();
-  nlohmann::json map = {{"lane_segments", segments}, {"pedestrian_crossings", nlohmann::json::object()},
+  nlohmann::json map = {{"lane_segments", segments},
+                        {"pedestrian_crossings", nlohmann::json::object()},
                         {"drivable_areas", nlohmann::json::object()}};
   return map.dump();
 }

@@ -4,11 +4,16 @@ namespace actseq::data {
 
 std::string_view to_code(Action action) {
   switch (action) {
-    case Action::cruise: return "c";
-    case Action::turn_left: return "tl";
-    case Action::turn_right: return "tr";
-    case Action::change_left: return "ll";
-    case Action::change_right: return "lr";
+    case Action::cruise:
+      return "c";
+    case Action::turn_left:
+      return "tl";
+    case Action::turn_right:
+      return "tr";
+    case Action::change_left:
+      return "ll";
+    case Action::change_right:
+      return "lr";
   }
   return "c";
 }

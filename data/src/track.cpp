@@ -4,9 +4,12 @@ namespace actseq::data {
 
 std::string_view to_string(ObjectType type) {
   switch (type) {
-    case ObjectType::agent: return "AGENT";
-    case ObjectType::av: return "AV";
-    case ObjectType::others: return "OTHERS";
+    case ObjectType::agent:
+      return "AGENT";
+    case ObjectType::av:
+      return "AV";
+    case ObjectType::others:
+      return "OTHERS";
   }
   return "OTHERS";
 }

@@ -73,7 +73,8 @@ std::array<std::array<double, action_count>, action_count> ConfusionMatrix::row_
 
 std::optional<double> average_precision(std::span<const double> scores, std::span<const std::uint8_t> positive) {
   if (scores.size() != positive.size()) throw ConfigError("average_precision: scores and labels differ in length");
-  const std::size_t positives = static_cast<std::size_t>(std::count_if(positive.begin(), positive.end(), [](auto v) { return v != 0; }));
+  const std::size_t positives =
+      static_cast<std::size_t>(std::count_if(positive.begin(), positive.end(), [](auto v) { return v != 0; }));
   if (positives == 0) return std::nullopt;
   std::vector<std::size_t> order(scores.size());
   std::iota(order.begin(), order.end(), 0);

@@ -33,8 +33,10 @@ void write_confusion_png(const ConfusionMatrix& matrix, const std::filesystem::p
   cv::putText(image, "predicted", {margin_left + n * cell / 2 - 45, 58}, font, 0.55, {60, 60, 60}, 1, cv::LINE_AA);
   for (int i = 0; i < n; ++i) {
     const auto code = std::string(data::to_code(data::all_actions[static_cast<std::size_t>(i)]));
-    cv::putText(image, code, {margin_left + i * cell + cell / 2 - 10, margin_top - 6}, font, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
-    cv::putText(image, code, {margin_left - 40, margin_top + i * cell + cell / 2 + 6}, font, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(image, code, {margin_left + i * cell + cell / 2 - 10, margin_top - 6}, font, 0.6, {0, 0, 0}, 1,
+                cv::LINE_AA);
+    cv::putText(image, code, {margin_left - 40, margin_top + i * cell + cell / 2 + 6}, font, 0.6, {0, 0, 0}, 1,
+                cv::LINE_AA);
     for (int j = 0; j < n; ++j) {
       const double v = norm[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
       const cv::Rect r(margin_left + j * cell, margin_top + i * cell, cell, cell);
@@ -43,7 +45,8 @@ void write_confusion_png(const ConfusionMatrix& matrix, const std::filesystem::p
       cv::rectangle(image, r, cv::Scalar(180, 180, 180), 1);
       const cv::Scalar ink = v > 0.55 ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0);
       cv::putText(image, fmt::format("{:.1f}%", 100 * v), {r.x + 18, r.y + cell / 2}, font, 0.55, ink, 1, cv::LINE_AA);
-      const auto count = matrix.at(data::all_actions[static_cast<std::size_t>(i)], data::all_actions[static_cast<std::size_t>(j)]);
+      const auto count =
+          matrix.at(data::all_actions[static_cast<std::size_t>(i)], data::all_actions[static_cast<std::size_t>(j)]);
       cv::putText(image, fmt::format("n={}", count), {r.x + 18, r.y + cell / 2 + 22}, font, 0.4, ink, 1, cv::LINE_AA);
     }
   }

@@ -15,12 +15,12 @@ data::Action change_action(int side) { return side > 0 ? data::Action::change_le
 
 // Everything the lane-change rules look at, per step.
 struct Lateral {
-  std::vector<double> t;            // sample time
-  std::vector<double> midpoint;     // middle of the interval from the previous sample (labels are per interval)
-  std::vector<double> raw_offset;   // raw position's signed offset from the step's lane
+  std::vector<double> t;           // sample time
+  std::vector<double> midpoint;    // middle of the interval from the previous sample (labels are per interval)
+  std::vector<double> raw_offset;  // raw position's signed offset from the step's lane
   std::vector<double> smooth_offset;
   std::vector<double> smooth_lateral_speed;  // smoothed velocity across the step's lane, positive to the left
-  std::vector<double> yaw_lever;    // half length / speed (LateralFitProblem), faded out at low speed
+  std::vector<double> yaw_lever;             // half length / speed (LateralFitProblem), faded out at low speed
 };
 
 // A lane change is timed by its lateral move, which the fit models as the front's: the tracked centre lags the
@@ -44,8 +44,8 @@ Lateral lateral_offsets(const map::LaneGraph& graph, std::span<const data::Track
     l.raw_offset[k] = graph.project(path.lanes[k], geometry::Point(samples[k].x_m, samples[k].y_m)).d_m;
     const geometry::Projection smooth = graph.project(path.lanes[k], states[k].position);
     l.smooth_offset[k] = smooth.d_m;
-    l.smooth_lateral_speed[k] = -states[k].velocity.x() * std::sin(smooth.heading_rad) +
-                                states[k].velocity.y() * std::cos(smooth.heading_rad);
+    l.smooth_lateral_speed[k] =
+        -states[k].velocity.x() * std::sin(smooth.heading_rad) + states[k].velocity.y() * std::cos(smooth.heading_rad);
     const double speed = states[k].speed_mps();
     l.yaw_lever[k] =
         speed > 0 ? direction_weight(speed, params.lanes) * params.actions.yaw_lag_half_length_m / speed : 0.0;
@@ -125,8 +125,7 @@ std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::
     if (gain < a.partial_min_gain_nats || lateral_speed < a.min_lateral_speed_mps) continue;
     // Arriving from the neighbour on one side is a move towards the other side.
     const int direction = arrival ? -side : side;
-    if (!best || gain > best->gain_nats)
-      best = LaneChange{direction, std::nullopt, fit->start_s, fit->end_s, gain};
+    if (!best || gain > best->gain_nats) best = LaneChange{direction, std::nullopt, fit->start_s, fit->end_s, gain};
   }
   return best;
 }
@@ -146,10 +145,10 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
   const std::size_t n = states.size();
   for (std::size_t k = 1; k < n; ++k)
     if (path.transitions[k] == TransitionKind::unconnected)
-      return NotLabelable{fmt::format("unconnected transition from lane {} to lane {} at t={:.2f} s (no edge in the "
-                                      "lane graph: the paper's alpha)",
-                                      graph.lane(path.lanes[k - 1]).external_id, graph.lane(path.lanes[k]).external_id,
-                                      states[k].t_s)};
+      return NotLabelable{
+          fmt::format("unconnected transition from lane {} to lane {} at t={:.2f} s (no edge in the "
+                      "lane graph: the paper's alpha)",
+                      graph.lane(path.lanes[k - 1]).external_id, graph.lane(path.lanes[k]).external_id, states[k].t_s)};
   for (std::size_t k = 0; k < n; ++k)
     if (graph.lane(path.lanes[k]).turn == map::TurnDirection::uturn)
       return NotLabelable{
@@ -176,8 +175,8 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
       std::vector<double> offset(l.raw_offset.begin() + static_cast<std::ptrdiff_t>(lo),
                                  l.raw_offset.begin() + static_cast<std::ptrdiff_t>(hi));
       for (std::size_t i = std::max(lo, k); i < hi; ++i) offset[i - lo] += level;  // into the old lane's frame
-      LateralFitProblem problem{std::span<const double>(l.t.data() + lo, hi - lo), offset,
-                                mean_of(l.yaw_lever, lo, hi), 0.0, level};
+      LateralFitProblem problem{std::span<const double>(l.t.data() + lo, hi - lo), offset, mean_of(l.yaw_lever, lo, hi),
+                                0.0, level};
       problem.start_min_s = l.t[k] - a.lane_change_max_duration_s;
       problem.start_max_s = l.t[k];
       problem.end_min_s = l.t[k - 1];

@@ -68,8 +68,8 @@ TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, c
   return out;
 }
 
-std::vector<TrackLabels> label_scene(const map::LaneGraph& graph, const data::Scene& scene,
-                                     const LabelerParams& params, AgentSelection agents, unsigned threads) {
+std::vector<TrackLabels> label_scene(const map::LaneGraph& graph, const data::Scene& scene, const LabelerParams& params,
+                                     AgentSelection agents, unsigned threads) {
   std::vector<const data::Track*> selected;
   if (agents == AgentSelection::focal) {
     const auto focal = scene.focal();

@@ -10,17 +10,28 @@ namespace actseq::labeler {
 
 std::string_view to_string(TransitionKind kind) {
   switch (kind) {
-    case TransitionKind::stay: return "stay";
-    case TransitionKind::successor: return "successor";
-    case TransitionKind::predecessor: return "predecessor";
-    case TransitionKind::left_neighbour: return "left_neighbour";
-    case TransitionKind::right_neighbour: return "right_neighbour";
-    case TransitionKind::successor_of_successor: return "successor_of_successor";
-    case TransitionKind::left_neighbour_of_successor: return "left_neighbour_of_successor";
-    case TransitionKind::right_neighbour_of_successor: return "right_neighbour_of_successor";
-    case TransitionKind::successor_of_left_neighbour: return "successor_of_left_neighbour";
-    case TransitionKind::successor_of_right_neighbour: return "successor_of_right_neighbour";
-    case TransitionKind::unconnected: return "unconnected";
+    case TransitionKind::stay:
+      return "stay";
+    case TransitionKind::successor:
+      return "successor";
+    case TransitionKind::predecessor:
+      return "predecessor";
+    case TransitionKind::left_neighbour:
+      return "left_neighbour";
+    case TransitionKind::right_neighbour:
+      return "right_neighbour";
+    case TransitionKind::successor_of_successor:
+      return "successor_of_successor";
+    case TransitionKind::left_neighbour_of_successor:
+      return "left_neighbour_of_successor";
+    case TransitionKind::right_neighbour_of_successor:
+      return "right_neighbour_of_successor";
+    case TransitionKind::successor_of_left_neighbour:
+      return "successor_of_left_neighbour";
+    case TransitionKind::successor_of_right_neighbour:
+      return "successor_of_right_neighbour";
+    case TransitionKind::unconnected:
+      return "unconnected";
   }
   return "?";
 }
@@ -29,11 +40,14 @@ int lane_change_side(TransitionKind kind) {
   switch (kind) {
     case TransitionKind::left_neighbour:
     case TransitionKind::left_neighbour_of_successor:
-    case TransitionKind::successor_of_left_neighbour: return 1;
+    case TransitionKind::successor_of_left_neighbour:
+      return 1;
     case TransitionKind::right_neighbour:
     case TransitionKind::right_neighbour_of_successor:
-    case TransitionKind::successor_of_right_neighbour: return -1;
-    default: return 0;
+    case TransitionKind::successor_of_right_neighbour:
+      return -1;
+    default:
+      return 0;
   }
 }
 
@@ -49,12 +63,23 @@ TransitionOptions GraphTransitionModel::options(const map::LaneGraph& graph, map
                                                 map::LaneIndex to) const {
   TransitionOptions out;
   switch (graph.relation(from, to)) {
-    case map::Relation::same: out.direct = {TransitionKind::stay, log_stay_, 0}; return out;
-    case map::Relation::successor: out.direct = {TransitionKind::successor, log_successor_, 0}; return out;
-    case map::Relation::predecessor: out.direct = {TransitionKind::predecessor, log_predecessor_, 0}; return out;
-    case map::Relation::left_neighbour: out.direct = {TransitionKind::left_neighbour, log_neighbour_, 0}; return out;
-    case map::Relation::right_neighbour: out.direct = {TransitionKind::right_neighbour, log_neighbour_, 0}; return out;
-    case map::Relation::none: break;
+    case map::Relation::same:
+      out.direct = {TransitionKind::stay, log_stay_, 0};
+      return out;
+    case map::Relation::successor:
+      out.direct = {TransitionKind::successor, log_successor_, 0};
+      return out;
+    case map::Relation::predecessor:
+      out.direct = {TransitionKind::predecessor, log_predecessor_, 0};
+      return out;
+    case map::Relation::left_neighbour:
+      out.direct = {TransitionKind::left_neighbour, log_neighbour_, 0};
+      return out;
+    case map::Relation::right_neighbour:
+      out.direct = {TransitionKind::right_neighbour, log_neighbour_, 0};
+      return out;
+    case map::Relation::none:
+      break;
   }
   out.direct = {TransitionKind::unconnected, log_unconnected_, 0};
   if (!allow_two_hops_) return out;
@@ -71,7 +96,8 @@ TransitionOptions GraphTransitionModel::options(const map::LaneGraph& graph, map
       consider(TransitionKind::successor_of_successor, 2 * log_successor_, middle.length_m());
     // A neighbour of the successor: the vehicle crossed the lane joint and the lane line in the same step; the
     // successor itself is not skipped (the vehicle passes only its beginning).
-    if (middle.left_neighbour == to) consider(TransitionKind::left_neighbour_of_successor, log_successor_ + log_neighbour_, 0);
+    if (middle.left_neighbour == to)
+      consider(TransitionKind::left_neighbour_of_successor, log_successor_ + log_neighbour_, 0);
     if (middle.right_neighbour == to)
       consider(TransitionKind::right_neighbour_of_successor, log_successor_ + log_neighbour_, 0);
   }
@@ -91,8 +117,8 @@ LateralHeadingEmission::LateralHeadingEmission(const LaneAssignmentParams& param
 
 double direction_weight(double speed_mps, const LaneAssignmentParams& params) {
   if (speed_mps <= params.heading_min_speed_mps) return 0.0;
-  return std::min(1.0, (speed_mps - params.heading_min_speed_mps) /
-                           (params.heading_full_speed_mps - params.heading_min_speed_mps));
+  return std::min(
+      1.0, (speed_mps - params.heading_min_speed_mps) / (params.heading_full_speed_mps - params.heading_min_speed_mps));
 }
 
 std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> states,
@@ -123,8 +149,7 @@ std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> s
   return out;
 }
 
-double LateralHeadingEmission::log_probability(const geometry::Projection& on_lane,
-                                               const KinematicState& state) const {
+double LateralHeadingEmission::log_probability(const geometry::Projection& on_lane, const KinematicState& state) const {
   const double log_p = -0.5 * on_lane.distance_m * on_lane.distance_m * inverse_variance_;
   if (!params_.use_heading) return log_p;
   const double speed = state.speed_mps();
@@ -220,7 +245,8 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
     while (end < n && off_map[end]) ++end;
     const std::size_t run = end - k;
     if (run == n)
-      return AssignmentFailure{fmt::format("off the map: no lane within {:g} m of any sample", params.candidate_radius_m)};
+      return AssignmentFailure{
+          fmt::format("off the map: no lane within {:g} m of any sample", params.candidate_radius_m)};
     if (run > static_cast<std::size_t>(params.max_off_map_steps))
       return AssignmentFailure{fmt::format("off the map: no lane within {:g} m for {} steps from t={:.2f} s",
                                            params.candidate_radius_m, run, states[k].t_s)};
@@ -244,7 +270,8 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   // 2. Effective transition weights of every step (log and linear), reusing the options while sets repeat.
   // Transitions into a bridged step (and out of a leading bridged run) are stay-only: no evidence, no change.
   std::vector<std::uint32_t> weight_begin(n + 1, 0);
-  for (std::size_t k = 1; k < n; ++k) weight_begin[k + 1] = weight_begin[k] + static_cast<std::uint32_t>(c.count(k - 1) * c.count(k));
+  for (std::size_t k = 1; k < n; ++k)
+    weight_begin[k + 1] = weight_begin[k] + static_cast<std::uint32_t>(c.count(k - 1) * c.count(k));
   std::vector<double> log_w(weight_begin[n]), lin_w(weight_begin[n]);
   std::vector<double> reach(n, 0.0);
   Block block;
@@ -323,7 +350,8 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   for (std::size_t k = 0; k < n; ++k) {
     const auto first = c.log_emission.begin() + c.begin[k];
     const double top = *std::max_element(first, first + static_cast<std::ptrdiff_t>(c.count(k)));
-    for (std::size_t j = 0; j < c.count(k); ++j) likelihood[c.begin[k] + j] = std::exp(c.log_emission[c.begin[k] + j] - top);
+    for (std::size_t j = 0; j < c.count(k); ++j)
+      likelihood[c.begin[k] + j] = std::exp(c.log_emission[c.begin[k] + j] - top);
   }
   const auto normalise = [](double* v, std::size_t size) {
     double sum = 0;

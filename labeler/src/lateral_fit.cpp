@@ -26,8 +26,8 @@ LateralFit solve(const BasisSums& s, double from_level, double to_level, double 
   fit.to_m = (m00 * r1 - m01 * r0) / det;
   const double d0 = fit.from_m, d1 = fit.to_m;
   const double residual = s.dd - 2 * d0 * s.ad - 2 * d1 * s.bd + d0 * d0 * s.aa + 2 * d0 * d1 * s.ab + d1 * d1 * s.bb;
-  fit.cost_nats = 0.5 * (std::max(residual, 0.0) * inv_r + inv_prior * ((d0 - from_level) * (d0 - from_level) +
-                                                                         (d1 - to_level) * (d1 - to_level)));
+  fit.cost_nats = 0.5 * (std::max(residual, 0.0) * inv_r +
+                         inv_prior * ((d0 - from_level) * (d0 - from_level) + (d1 - to_level) * (d1 - to_level)));
   return fit;
 }
 

@@ -12,8 +12,10 @@ namespace actseq::labeler {
 
 std::string_view to_string(LateralProfile profile) {
   switch (profile) {
-    case LateralProfile::constant_rate: return "constant_rate";
-    case LateralProfile::cosine: return "cosine";
+    case LateralProfile::constant_rate:
+      return "constant_rate";
+    case LateralProfile::cosine:
+      return "cosine";
   }
   return "?";
 }
@@ -73,7 +75,8 @@ void require_weight(double value, std::string_view key) {
 
 // Reads one field from JSON; wrong types are ConfigErrors naming section.key.
 void read_field(const nlohmann::json& value, const std::string& key, double& field) {
-  if (!value.is_number()) throw ConfigError(fmt::format("labeler parameter {}: expected a number, got {}", key, value.dump()));
+  if (!value.is_number())
+    throw ConfigError(fmt::format("labeler parameter {}: expected a number, got {}", key, value.dump()));
   field = value.get<double>();
 }
 void read_field(const nlohmann::json& value, const std::string& key, int& field) {
@@ -160,9 +163,8 @@ void LabelerParams::validate() const {
 
 nlohmann::json to_json(const LabelerParams& params) {
   nlohmann::json out = nlohmann::json::object();
-  visit_fields(params, [&](const char* section, const char* key, const auto& field) {
-    out[section][key] = field_json(field);
-  });
+  visit_fields(params,
+               [&](const char* section, const char* key, const auto& field) { out[section][key] = field_json(field); });
   return out;
 }
 

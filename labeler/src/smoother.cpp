@@ -32,8 +32,8 @@ void check_samples(std::span<const data::TrackSample> samples) {
     if (!std::isfinite(s.t_s) || !std::isfinite(s.x_m) || !std::isfinite(s.y_m))
       throw InputError(fmt::format("track sample {}: non-finite value (t={}, x={}, y={})", i, s.t_s, s.x_m, s.y_m));
     if (i > 0 && !(s.t_s > samples[i - 1].t_s))
-      throw InputError(fmt::format("track sample {}: timestamp {} does not increase (previous {})", i, s.t_s,
-                                   samples[i - 1].t_s));
+      throw InputError(
+          fmt::format("track sample {}: timestamp {} does not increase (previous {})", i, s.t_s, samples[i - 1].t_s));
   }
 }
 
@@ -85,8 +85,7 @@ std::vector<KinematicState> smooth_track(std::span<const data::TrackSample> samp
   if (mode == SmoothingMode::bidirectional) {
     for (std::size_t k = n - 1; k-- > 0;) {
       // C = P_f[k] F^T P_pred[k+1]^-1, computed as a solve (P_pred is symmetric positive definite).
-      const Eigen::Matrix3d c =
-          predicted_p[k + 1].llt().solve(transitions[k + 1] * filtered_p[k]).transpose();
+      const Eigen::Matrix3d c = predicted_p[k + 1].llt().solve(transitions[k + 1] * filtered_p[k]).transpose();
       filtered_x[k] += c * (filtered_x[k + 1] - predicted_x[k + 1]);
       filtered_p[k] += c * (filtered_p[k + 1] - predicted_p[k + 1]) * c.transpose();
       filtered_p[k] = 0.5 * (filtered_p[k] + filtered_p[k].transpose());

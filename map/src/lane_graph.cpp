@@ -12,22 +12,32 @@ namespace actseq::map {
 
 std::string_view to_string(TurnDirection turn) {
   switch (turn) {
-    case TurnDirection::none: return "none";
-    case TurnDirection::left: return "left";
-    case TurnDirection::right: return "right";
-    case TurnDirection::uturn: return "uturn";
+    case TurnDirection::none:
+      return "none";
+    case TurnDirection::left:
+      return "left";
+    case TurnDirection::right:
+      return "right";
+    case TurnDirection::uturn:
+      return "uturn";
   }
   return "?";
 }
 
 std::string_view to_string(Relation relation) {
   switch (relation) {
-    case Relation::none: return "none";
-    case Relation::same: return "same";
-    case Relation::successor: return "successor";
-    case Relation::predecessor: return "predecessor";
-    case Relation::left_neighbour: return "left_neighbour";
-    case Relation::right_neighbour: return "right_neighbour";
+    case Relation::none:
+      return "none";
+    case Relation::same:
+      return "same";
+    case Relation::successor:
+      return "successor";
+    case Relation::predecessor:
+      return "predecessor";
+    case Relation::left_neighbour:
+      return "left_neighbour";
+    case Relation::right_neighbour:
+      return "right_neighbour";
   }
   return "?";
 }
@@ -80,8 +90,8 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
       return p.allFinite() && p.cwiseAbs().maxCoeff() > max_coordinate_m;
     });
     if (far != spec.centerline.end())
-      problems.push_back(fmt::format("lane {}: coordinate ({}, {}) is more than 1e9 m from the origin", spec.external_id,
-                                     far->x(), far->y()));
+      problems.push_back(fmt::format("lane {}: coordinate ({}, {}) is more than 1e9 m from the origin",
+                                     spec.external_id, far->x(), far->y()));
     lane.centerline = without_repeated_points(spec.centerline);
     if (finite && lane.centerline.size() < 2)
       problems.push_back(fmt::format("lane {}: degenerate centerline ({} distinct point{})", spec.external_id,
@@ -98,7 +108,8 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
   }
 
   // Resolve references by external id.
-  const auto resolve = [&](const std::string& from, const std::string& id, const char* what) -> std::optional<LaneIndex> {
+  const auto resolve = [&](const std::string& from, const std::string& id,
+                           const char* what) -> std::optional<LaneIndex> {
     const auto it = graph.by_external_id_.find(id);
     if (it != graph.by_external_id_.end()) return it->second;
     const std::string message = fmt::format("lane {}: unknown {} id {}", from, what, id);
@@ -183,11 +194,11 @@ std::vector<std::string> LaneGraph::validate() const {
         problems.push_back(fmt::format("lane {}: {} neighbour {} does not name it as its {} neighbour", l.external_id,
                                        side, other.external_id, left ? "right" : "left"));
       if (mean_direction(l).dot(mean_direction(other)) < 0)
-        problems.push_back(fmt::format("lane {}: {} neighbour {} runs the opposite way", l.external_id, side,
-                                       other.external_id));
+        problems.push_back(
+            fmt::format("lane {}: {} neighbour {} runs the opposite way", l.external_id, side, other.external_id));
       if (relation(l.index, *n) == Relation::successor || relation(l.index, *n) == Relation::predecessor)
-        problems.push_back(fmt::format("lane {}: {} neighbour {} is also a successor or predecessor",
-                                       l.external_id, side, other.external_id));
+        problems.push_back(fmt::format("lane {}: {} neighbour {} is also a successor or predecessor", l.external_id,
+                                       side, other.external_id));
     };
     check_neighbour(l.left_neighbour, true);
     check_neighbour(l.right_neighbour, false);

@@ -73,8 +73,10 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
         const auto [t0, t1] = clip_to_band(a, b, band_lo, band_lo + cell_m_ + 2 * reach);
         if (t0 > t1) continue;
         const double x0 = a.x() + t0 * (b.x() - a.x()), x1 = a.x() + t1 * (b.x() - a.x());
-        const auto cx0 = std::max<std::int64_t>(clamped_cell(std::min(x0, x1) - reach - origin_.x(), cell_m_, columns_), 0);
-        const auto cx1 = std::min(clamped_cell(std::max(x0, x1) + reach - origin_.x(), cell_m_, columns_), columns_ - 1);
+        const auto cx0 =
+            std::max<std::int64_t>(clamped_cell(std::min(x0, x1) - reach - origin_.x(), cell_m_, columns_), 0);
+        const auto cx1 =
+            std::min(clamped_cell(std::max(x0, x1) + reach - origin_.x(), cell_m_, columns_), columns_ - 1);
         for (auto cx = cx0; cx <= cx1; ++cx) {
           const geometry::Point cell_min = origin_ + geometry::Point(cx * cell_m_, cy * cell_m_);
           const geometry::Point centre = cell_min + geometry::Point(cell_m_ / 2, cell_m_ / 2);

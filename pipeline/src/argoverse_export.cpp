@@ -40,7 +40,8 @@ void ArgoverseExportOptions::validate() const {
 std::string argoverse_city_code(const std::string& scenario_name, std::uint64_t seed) {
   std::string city;
   for (const char c : scenario_name)
-    if (std::isalpha(static_cast<unsigned char>(c))) city += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (std::isalpha(static_cast<unsigned char>(c)))
+      city += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   if (city.empty()) city = "SUMO";
   std::string digits;  // seed in base 26, most significant first
   do {
@@ -90,7 +91,9 @@ data::Scene window_scene(const data::Scene& recording, std::size_t agent, double
     if (track.samples.empty() || track.samples.back().t_s < begin_s || track.samples.front().t_s > end_s) continue;
     std::vector<data::TrackSample> samples = samples_between(track, begin_s, end_s);
     if (samples.empty()) continue;
-    const auto distance = [&](const data::TrackSample& s) { return std::hypot(s.x_m - anchor.x_m, s.y_m - anchor.y_m); };
+    const auto distance = [&](const data::TrackSample& s) {
+      return std::hypot(s.x_m - anchor.x_m, s.y_m - anchor.y_m);
+    };
     if (std::none_of(samples.begin(), samples.end(), [&](const auto& s) { return distance(s) <= options.radius_m; }))
       continue;
     if (!data::check_target_window(track, t0, w)) {
@@ -180,7 +183,11 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
       }
     }
     report.files[split.folder] += files;
-    runs_json.push_back({{"seed", seed}, {"split", split.folder}, {"city", city}, {"map", map_name}, {"files", files},
+    runs_json.push_back({{"seed", seed},
+                         {"split", split.folder},
+                         {"city", city},
+                         {"map", map_name},
+                         {"files", files},
                          {"lane_change_duration_s", run.lane_change_duration_s}});
     if (!options.keep_runs) {
       std::error_code ec;

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <charconv>
+#include <chrono>
 #include <exception>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -70,7 +70,8 @@ class CityMaps {
     if (it == maps_.end()) {
       std::string known;
       for (const auto& [name, slot] : maps_) known += (known.empty() ? "" : ", ") + name;
-      throw ConfigError(fmt::format("{}: CITY_NAME '{}' has no map in the map folder (maps for: {})", file, city, known));
+      throw ConfigError(
+          fmt::format("{}: CITY_NAME '{}' has no map in the map folder (maps for: {})", file, city, known));
     }
     Slot& slot = *it->second;
     std::call_once(slot.once, [&] { slot.graph = map::read_argoverse1_xml(slot.path); });

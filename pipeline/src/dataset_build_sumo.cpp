@@ -163,9 +163,10 @@ class Build {
     while (true) {
       const std::uint32_t first = round * round_units_;
       if (first + round_units_ > max_units_)
-        throw ConfigError(fmt::format("{} train samples after {} runs per scenario, fewer than the {} asked for "
-                                      "(raise --max-runs or lower --samples)",
-                                      train_samples, first / names_.size(), options_.train_samples));
+        throw ConfigError(
+            fmt::format("{} train samples after {} runs per scenario, fewer than the {} asked for "
+                        "(raise --max-runs or lower --samples)",
+                        train_samples, first / names_.size(), options_.train_samples));
       std::vector<RunPlan> pending;
       for (std::uint32_t u = first; u < first + round_units_; ++u) {
         const RunPlan plan = plan_of(data::BuildUnit{u});
@@ -180,9 +181,10 @@ class Build {
       train_samples += round_train;
       if (train_samples >= options_.train_samples) break;
       if (round_train == 0)
-        throw ConfigError(fmt::format("round {} of the scenarios gave no train samples: the build would never reach "
-                                      "{} (check the scenario durations and the mining rule)",
-                                      round, options_.train_samples));
+        throw ConfigError(
+            fmt::format("round {} of the scenarios gave no train samples: the build would never reach "
+                        "{} (check the scenario durations and the mining rule)",
+                        round, options_.train_samples));
       ++round;
     }
     const std::uint32_t unit_count = (round + 1) * round_units_;
@@ -196,7 +198,8 @@ class Build {
       const RunPlan plan = plan_of(data::BuildUnit{u});
       writer.add_map_file(map_key(plan), work_ / "stage" / "maps" / map_key(plan));
       if (writer.has_unit(plan.unit)) continue;
-      link_or_copy(work_ / "stage" / plan.split / shard_name(plan.unit), options_.out / plan.split / shard_name(plan.unit));
+      link_or_copy(work_ / "stage" / plan.split / shard_name(plan.unit),
+                   options_.out / plan.split / shard_name(plan.unit));
     }
     report.manifest = writer.finalize();
     report.units = unit_count;
@@ -222,7 +225,8 @@ class Build {
     std::map<std::string, std::string> p{
         {"source", "sumo"},
         {"first_seed", std::to_string(options_.first_seed)},
-        {"split", fmt::format("train={},val={},test={}", options_.split.train, options_.split.val, options_.split.test)},
+        {"split",
+         fmt::format("train={},val={},test={}", options_.split.train, options_.split.val, options_.split.test)},
         {"duration_s", options_.duration_s ? fmt::format("{}", *options_.duration_s) : "scenario"},
         {"noise", fmt::format("sigma={} bias={} bias_time={} drop={}", options_.noise.position_sigma_m,
                               options_.noise.bias_sigma_m, options_.noise.bias_time_constant_s,
@@ -247,7 +251,8 @@ class Build {
     if (!fs::exists(build_file)) return;
     std::map<std::string, std::string> stored;
     try {
-      stored = json::parse(read_file(build_file)).at("build").at("parameters").get<std::map<std::string, std::string>>();
+      stored =
+          json::parse(read_file(build_file)).at("build").at("parameters").get<std::map<std::string, std::string>>();
     } catch (const json::exception& e) {
       throw InputError(build_file.string(), std::nullopt, e.what());
     }
@@ -255,7 +260,8 @@ class Build {
     std::vector<std::string> differences;
     for (const auto& [key, value] : final_parameters)
       if (!stored.contains(key) || stored.at(key) != value)
-        differences.push_back(fmt::format("{} was {}, now {}", key, stored.contains(key) ? stored.at(key) : "(none)", value));
+        differences.push_back(
+            fmt::format("{} was {}, now {}", key, stored.contains(key) ? stored.at(key) : "(none)", value));
     for (const auto& [key, value] : stored)
       if (!final_parameters.contains(key)) differences.push_back(fmt::format("{} was {}, now (none)", key, value));
     throw ConfigError(fmt::format("{} holds a build with other options; use a new folder or the same options: {}",
@@ -323,8 +329,8 @@ class Build {
         if (plan.scenario == s) batch.seeds.push_back(plan.seed);
       if (batch.seeds.empty()) continue;
       if (progress_)
-        progress_({fmt::format("simulate {} x {}", batch.seeds.size(), names_[s]), train_before,
-                   options_.train_samples, report.samples_written});
+        progress_({fmt::format("simulate {} x {}", batch.seeds.size(), names_[s]), train_before, options_.train_samples,
+                   report.samples_written});
       run_seeds(batch, work_ / "runs" / names_[s]);
     }
     const auto label_start = std::chrono::steady_clock::now();
@@ -408,8 +414,8 @@ class Build {
       }
     }
     info.samples = samples.size();
-    json j = {{"unit", plan.unit.value()},     {"scenario", names_[plan.scenario]}, {"seed", plan.seed},
-              {"split", plan.split},           {"samples", info.samples},          {"mining", to_json(info.mining)}};
+    json j = {{"unit", plan.unit.value()}, {"scenario", names_[plan.scenario]}, {"seed", plan.seed},
+              {"split", plan.split},       {"samples", info.samples},           {"mining", to_json(info.mining)}};
     write_file_atomically(work_ / "stage" / "unit-info" / info_name(plan.unit), j.dump(2) + "\n");
     stage.write_unit(plan.unit, plan.split, samples, excluded);  // last: a staged shard means a complete unit
     if (!options_.keep_work) {

@@ -6,8 +6,8 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
-#include <numeric>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <thread>
 #include <unordered_map>
 
@@ -161,7 +161,8 @@ VehicleResult evaluate_vehicle(const TruthRun& run, const VehicleTruthSteps& tru
     return r;
   }
   std::unordered_map<long long, std::size_t> index_by_ms;
-  for (std::size_t i = 0; i < truth.samples.size(); ++i) index_by_ms.emplace(std::llround(truth.samples[i].t_s * 1000), i);
+  for (std::size_t i = 0; i < truth.samples.size(); ++i)
+    index_by_ms.emplace(std::llround(truth.samples[i].t_s * 1000), i);
 
   // Whole track.
   if (!truth.labelable) {
@@ -253,7 +254,8 @@ LabelerCheckReport check_labeler(const std::vector<TruthRun>& runs, const Labele
     std::vector<std::pair<std::size_t, std::size_t>> items;
     std::vector<std::vector<const data::Track*>> recorded(runs.size());
     for (std::size_t r = 0; r < runs.size(); ++r) {
-      recordings.push_back(sim::apply_noise(runs[r].noise_free_scene(), level.noise, level_seed(runs[r].noise_seed, sigma)));
+      recordings.push_back(
+          sim::apply_noise(runs[r].noise_free_scene(), level.noise, level_seed(runs[r].noise_seed, sigma)));
     }
     for (std::size_t r = 0; r < runs.size(); ++r) {
       std::unordered_map<std::string, const data::Track*> by_id;
@@ -311,7 +313,9 @@ LabelerCheckReport check_labeler(const std::vector<TruthRun>& runs, const Labele
 
 namespace {
 
-nlohmann::json optional_number(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+nlohmann::json optional_number(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
 
 nlohmann::json per_class(const StepScores& s, std::optional<double> (StepScores::*metric)(Action) const) {
   nlohmann::json out = nlohmann::json::object();
@@ -337,12 +341,9 @@ nlohmann::json boundary_json(const std::vector<double>& errors) {
 double fraction(std::uint64_t a, std::uint64_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; }
 
 nlohmann::json units_json(const UnitCounts& u) {
-  return {{"candidates", u.candidates},
-          {"skipped", u.skipped},
-          {"skipped_reasons", u.skipped_reasons},
-          {"truth_unlabelable", u.truth_unlabelable},
-          {"truth_labelable", u.truth_labelable},
-          {"rejected", u.rejected},
+  return {{"candidates", u.candidates},           {"skipped", u.skipped},
+          {"skipped_reasons", u.skipped_reasons}, {"truth_unlabelable", u.truth_unlabelable},
+          {"truth_labelable", u.truth_labelable}, {"rejected", u.rejected},
           {"ordered_exact", u.ordered_exact}};
 }
 
@@ -392,10 +393,11 @@ nlohmann::json to_json(const LabelerCheckReport& report, const LabelerCheckOptio
   return {{"scenario", report.scenario},
           {"seeds", report.seeds},
           {"vehicles", report.vehicles},
-          {"window", {{"observed_steps", options.window.observed_steps},
-                      {"future_steps", options.window.future_steps},
-                      {"stride_steps", options.window.stride_steps},
-                      {"max_gap_s", options.window.max_gap_s}}},
+          {"window",
+           {{"observed_steps", options.window.observed_steps},
+            {"future_steps", options.window.future_steps},
+            {"stride_steps", options.window.stride_steps},
+            {"max_gap_s", options.window.max_gap_s}}},
           {"labeler", labeler::to_json(options.labeler)},
           {"levels", levels}};
 }
@@ -403,9 +405,10 @@ nlohmann::json to_json(const LabelerCheckReport& report, const LabelerCheckOptio
 std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOptions& options) {
   std::string seeds;
   for (auto s : report.seeds) seeds += (seeds.empty() ? "" : ",") + std::to_string(s);
-  std::string md = fmt::format("# Labeler vs SUMO truth: {}\n\nSeeds {}; {} vehicles; 5 s windows every {} steps, each "
-                               "labeled on its own. All scores in %.\n\n",
-                               report.scenario, seeds, report.vehicles, options.window.stride_steps);
+  std::string md = fmt::format(
+      "# Labeler vs SUMO truth: {}\n\nSeeds {}; {} vehicles; 5 s windows every {} steps, each "
+      "labeled on its own. All scores in %.\n\n",
+      report.scenario, seeds, report.vehicles, options.window.stride_steps);
   std::vector<std::vector<std::string>> rows;
   for (const auto& l : report.levels) {
     const auto& s = l.window_steps;
@@ -430,9 +433,8 @@ std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOpti
                     pct(fraction(u.rejected, u.truth_labelable))});
   }
   md += "\n## Whole tracks\n\n";
-  md += eval::markdown_table({"noise m", "tracks", "step acc", "F1 tl", "F1 tr", "F1 ll", "F1 lr", "ordered exact",
-                              "rejected"},
-                             rows);
+  md += eval::markdown_table(
+      {"noise m", "tracks", "step acc", "F1 tl", "F1 tr", "F1 ll", "F1 lr", "ordered exact", "rejected"}, rows);
   rows.clear();
   for (const auto& l : report.levels) {
     const auto& a = l.anatomy;
@@ -444,11 +446,13 @@ std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOpti
                     pct(fraction(a.ordered_failures_with_cut_maneuver, a.ordered_failures))});
   }
   md += "\n## Where the window errors are\n\n";
-  md += "Lane-change steps the labeler missed, in changes already under way at the window's first step, still under "
-        "way at its last step, and in complete changes, and extra lane-change steps (all as % of truth lane-change steps); ordered-sequence failures and "
-        "the share of them with a truth maneuver cut by the window.\n\n";
-  md += eval::markdown_table({"noise m", "LC steps", "missed, cut at start", "missed, cut at end", "missed, complete", "extra", "ordered failures",
-                              "with a cut maneuver"},
+  md +=
+      "Lane-change steps the labeler missed, in changes already under way at the window's first step, still under "
+      "way at its last step, and in complete changes, and extra lane-change steps (all as % of truth lane-change "
+      "steps); ordered-sequence failures and "
+      "the share of them with a truth maneuver cut by the window.\n\n";
+  md += eval::markdown_table({"noise m", "LC steps", "missed, cut at start", "missed, cut at end", "missed, complete",
+                              "extra", "ordered failures", "with a cut maneuver"},
                              rows);
   md += "\n## Why windows were rejected or skipped\n\n";
   for (const auto& l : report.levels) {

@@ -1,7 +1,7 @@
 #include "actseq/pipeline/sim_batch.hpp"
 
-#include <fmt/format.h>
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -94,7 +94,8 @@ std::vector<fs::path> run_seeds(const SimBatchOptions& options, const fs::path& 
     const fs::path dir = work_dir / fmt::format("seed-{}", seed);
     dirs.push_back(dir);
     if (fs::exists(dir / "manifest.json")) {
-      if (!options.quiet) std::cerr << fmt::format("sim: seed {} already simulated in {}, reused\n", seed, dir.string());
+      if (!options.quiet)
+        std::cerr << fmt::format("sim: seed {} already simulated in {}, reused\n", seed, dir.string());
       continue;
     }
     pending.emplace_back(seed, dir);
@@ -115,7 +116,8 @@ std::vector<fs::path> run_seeds(const SimBatchOptions& options, const fs::path& 
       if (it->pid != pid) continue;
       ++done;
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        if (failure.empty()) failure = fmt::format("simulation of seed {} failed: {}", it->seed, last_error_line(it->log));
+        if (failure.empty())
+          failure = fmt::format("simulation of seed {} failed: {}", it->seed, last_error_line(it->log));
       } else if (!options.quiet) {
         std::cerr << fmt::format("sim: seed {} done ({}/{})\n", it->seed, done, pending.size());
       }
@@ -201,22 +203,24 @@ TruthRun read_truth_run(const fs::path& dir) {
                  run.vehicles.push_back(std::move(v));
                });
   const fs::path truth_path = dir / "truth.csv";
-  for_each_row(truth_path, "TRACK_ID,TIMESTAMP,X,Y,LANE_ID,ACTION", [&](const std::vector<std::string_view>& f, long line) {
-    if (f.size() != 6) throw InputError(truth_path.string(), line, "expected 6 fields");
-    const auto it = index.find(f[0]);
-    if (it == index.end()) throw InputError(truth_path.string(), line, "vehicle not in vehicles.csv: " + std::string(f[0]));
-    VehicleTruthSteps& v = run.vehicles[it->second];
-    const auto t = parse_finite_double(f[1]), x = parse_finite_double(f[2]), y = parse_finite_double(f[3]);
-    if (!t || !x || !y) throw InputError(truth_path.string(), line, "bad number");
-    if (!v.samples.empty() && *t <= v.samples.back().t_s)
-      throw InputError(truth_path.string(), line, "non-increasing timestamp for " + v.id);
-    v.samples.push_back({*t, *x, *y});
-    if (v.labelable) {
-      const auto action = data::parse_action(f[5]);
-      if (!action) throw InputError(truth_path.string(), line, "bad ACTION '" + std::string(f[5]) + "'");
-      v.actions.push_back(*action);
-    }
-  });
+  for_each_row(truth_path, "TRACK_ID,TIMESTAMP,X,Y,LANE_ID,ACTION",
+               [&](const std::vector<std::string_view>& f, long line) {
+                 if (f.size() != 6) throw InputError(truth_path.string(), line, "expected 6 fields");
+                 const auto it = index.find(f[0]);
+                 if (it == index.end())
+                   throw InputError(truth_path.string(), line, "vehicle not in vehicles.csv: " + std::string(f[0]));
+                 VehicleTruthSteps& v = run.vehicles[it->second];
+                 const auto t = parse_finite_double(f[1]), x = parse_finite_double(f[2]), y = parse_finite_double(f[3]);
+                 if (!t || !x || !y) throw InputError(truth_path.string(), line, "bad number");
+                 if (!v.samples.empty() && *t <= v.samples.back().t_s)
+                   throw InputError(truth_path.string(), line, "non-increasing timestamp for " + v.id);
+                 v.samples.push_back({*t, *x, *y});
+                 if (v.labelable) {
+                   const auto action = data::parse_action(f[5]);
+                   if (!action) throw InputError(truth_path.string(), line, "bad ACTION '" + std::string(f[5]) + "'");
+                   v.actions.push_back(*action);
+                 }
+               });
   return run;
 }
 

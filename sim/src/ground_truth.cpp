@@ -8,9 +8,12 @@ namespace actseq::sim {
 
 std::string_view to_string(NotLabelableReason reason) {
   switch (reason) {
-    case NotLabelableReason::uturn: return "uturn";
-    case NotLabelableReason::teleport: return "teleport";
-    case NotLabelableReason::unknown_lane: return "unknown_lane";
+    case NotLabelableReason::uturn:
+      return "uturn";
+    case NotLabelableReason::teleport:
+      return "teleport";
+    case NotLabelableReason::unknown_lane:
+      return "unknown_lane";
   }
   return "?";
 }
@@ -75,8 +78,7 @@ std::optional<data::Action> true_action(double lateral_speed_mps, map::TurnDirec
   return data::Action::cruise;
 }
 
-GroundTruthRecorder::GroundTruthRecorder(const map::LaneGraph& graph, double step_length_s,
-                                         std::size_t expected_steps)
+GroundTruthRecorder::GroundTruthRecorder(const map::LaneGraph& graph, double step_length_s, std::size_t expected_steps)
     : expected_steps_(expected_steps) {
   lanes_.reserve(graph.size());
   for (const map::Lane& lane : graph.lanes()) lanes_.emplace(lane.external_id, LaneSlot{lane.turn, true, std::nullopt});
@@ -92,8 +94,7 @@ GroundTruthRecorder::LaneSlot& GroundTruthRecorder::lane_slot(const std::string&
   return slot;
 }
 
-std::size_t GroundTruthRecorder::vehicle_index(const Simulator& simulator, const std::string& id,
-                                               std::size_t& cursor) {
+std::size_t GroundTruthRecorder::vehicle_index(const Simulator& simulator, const std::string& id, std::size_t& cursor) {
   // SUMO lists vehicles in the same order step after step: try where the previous step had them first
   // (allowing for one vehicle that left), and only then the hash table.
   for (std::size_t probe = cursor; probe < previous_ids_.size() && probe <= cursor + 1; ++probe) {

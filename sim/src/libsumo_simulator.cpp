@@ -1,10 +1,9 @@
 // LibsumoSimulator: the only file that includes libsumo. Every libsumo exception becomes an actseq ExternalError.
 #include "actseq/sim/libsumo_simulator.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <libsumo/libsumo.h>
-
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -97,8 +96,9 @@ std::filesystem::path console_log_for(const std::filesystem::path& error_log) {
 
 LibsumoSimulator::LibsumoSimulator() {
   if (adapter_alive.exchange(true))
-    throw ConfigError("libsumo is a process-wide singleton: only one LibsumoSimulator may exist per process "
-                      "(run parallel simulations in separate processes)");
+    throw ConfigError(
+        "libsumo is a process-wide singleton: only one LibsumoSimulator may exist per process "
+        "(run parallel simulations in separate processes)");
 }
 
 LibsumoSimulator::~LibsumoSimulator() {
@@ -117,31 +117,16 @@ void LibsumoSimulator::start(const SimulatorConfig& config) {
   detail::ensure_sumo_home();
   config_ = config;
 
-  std::vector<std::string> args{"sumo",
-                                "--net-file",
-                                config.net_file.string(),
-                                "--step-length",
-                                fmt::format("{}", config.step_length_s),
-                                "--begin",
-                                "0",
-                                "--end",
-                                fmt::format("{}", config.end_s),
-                                "--seed",
+  std::vector<std::string> args{"sumo", "--net-file", config.net_file.string(), "--step-length",
+                                fmt::format("{}", config.step_length_s), "--begin", "0", "--end",
+                                fmt::format("{}", config.end_s), "--seed",
                                 fmt::format("{}", config.seed % 2147483647u),  // SUMO's seed is an int
-                                "--lanechange.duration",
-                                fmt::format("{}", config.lane_change_duration_s),
-                                "--no-step-log",
-                                "true",
-                                "--duration-log.disable",
-                                "true",
-                                "--xml-validation",
-                                "never",
+                                "--lanechange.duration", fmt::format("{}", config.lane_change_duration_s),
+                                "--no-step-log", "true", "--duration-log.disable", "true", "--xml-validation", "never",
                                 // a flow between unconnected edges drops the vehicle with a warning, not the run
-                                "--ignore-route-errors",
-                                "true"};
+                                "--ignore-route-errors", "true"};
   if (!config.route_files.empty()) args.insert(args.end(), {"--route-files", join(config.route_files)});
-  if (!config.additional_files.empty())
-    args.insert(args.end(), {"--additional-files", join(config.additional_files)});
+  if (!config.additional_files.empty()) args.insert(args.end(), {"--additional-files", join(config.additional_files)});
   if (!config.error_log.empty()) {
     std::filesystem::remove(config.error_log);
     args.insert(args.end(), {"--error-log", config.error_log.string()});
@@ -153,7 +138,8 @@ void LibsumoSimulator::start(const SimulatorConfig& config) {
     const std::filesystem::path console = console_log_for(config.error_log);
     if (!console.empty()) std::filesystem::remove(console);
     const ConsoleCapture capture(console);
-    guarded("failed to start", config.error_log, [&] { libsumo::Simulation::start(args); }, console);
+    guarded(
+        "failed to start", config.error_log, [&] { libsumo::Simulation::start(args); }, console);
   }
   running_ = true;
 }

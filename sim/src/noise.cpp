@@ -41,8 +41,7 @@ void NoiseParams::validate() const {
     throw ConfigError(fmt::format("noise drop probability must be in [0, 1), got {}", drop_probability));
 }
 
-data::Scene apply_noise(const data::Scene& truth, const NoiseParams& params, std::uint64_t seed,
-                        NoiseReport* report) {
+data::Scene apply_noise(const data::Scene& truth, const NoiseParams& params, std::uint64_t seed, NoiseReport* report) {
   params.validate();
   NoiseReport counts;
   data::Scene noisy;

@@ -27,7 +27,8 @@ GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph,
     recorder.observe(simulator);
     arrival_count += simulator.arrived_ids().size();
     if (progress && (k % steps_per_report == 0 || k == steps))
-      progress(RunProgress{simulator.time_s(), duration_s, k, simulator.vehicle_ids().size(), recorder.vehicles_seen()});
+      progress(
+          RunProgress{simulator.time_s(), duration_s, k, simulator.vehicle_ids().size(), recorder.vehicles_seen()});
   }
   if (teleports) *teleports = recorder.teleports_seen();
   if (arrivals) *arrivals = arrival_count;

@@ -21,33 +21,72 @@ using nlohmann::json;
 
 // SUMO vType attributes a scenario may set. Anything else is rejected here rather than by SUMO mid-run;
 // laneChangeModel is absent on purpose: the sublane model (SL2015) would need --lateral-resolution.
-const std::set<std::string, std::less<>> allowed_vtype_attributes{
-    "accel",         "decel",        "emergencyDecel", "apparentDecel",  "sigma",         "tau",
-    "length",        "width",        "minGap",         "maxSpeed",       "speedFactor",   "speedDev",
-    "color",         "carFollowModel", "actionStepLength", "lcStrategic", "lcCooperative", "lcSpeedGain",
-    "lcKeepRight",   "lcOvertakeRight", "lcOpposite",   "lcLookaheadLeft", "lcSpeedGainRight", "lcAssertive",
-    "lcImpatience",  "lcTimeToImpatience", "lcAccelLat", "lcSigma",       "jmCrossingGap", "jmIgnoreFoeProb",
-    "jmDriveAfterRedTime", "jmSigmaMinor", "jmTimegapMinor", "impatience"};
-const std::set<std::string, std::less<>> allowed_vclasses{"passenger", "truck", "bus", "delivery", "coach",
-                                                          "trailer", "evehicle", "taxi"};
+const std::set<std::string, std::less<>> allowed_vtype_attributes{"accel",
+                                                                  "decel",
+                                                                  "emergencyDecel",
+                                                                  "apparentDecel",
+                                                                  "sigma",
+                                                                  "tau",
+                                                                  "length",
+                                                                  "width",
+                                                                  "minGap",
+                                                                  "maxSpeed",
+                                                                  "speedFactor",
+                                                                  "speedDev",
+                                                                  "color",
+                                                                  "carFollowModel",
+                                                                  "actionStepLength",
+                                                                  "lcStrategic",
+                                                                  "lcCooperative",
+                                                                  "lcSpeedGain",
+                                                                  "lcKeepRight",
+                                                                  "lcOvertakeRight",
+                                                                  "lcOpposite",
+                                                                  "lcLookaheadLeft",
+                                                                  "lcSpeedGainRight",
+                                                                  "lcAssertive",
+                                                                  "lcImpatience",
+                                                                  "lcTimeToImpatience",
+                                                                  "lcAccelLat",
+                                                                  "lcSigma",
+                                                                  "jmCrossingGap",
+                                                                  "jmIgnoreFoeProb",
+                                                                  "jmDriveAfterRedTime",
+                                                                  "jmSigmaMinor",
+                                                                  "jmTimegapMinor",
+                                                                  "impatience"};
+const std::set<std::string, std::less<>> allowed_vclasses{"passenger", "truck",   "bus",      "delivery",
+                                                          "coach",     "trailer", "evehicle", "taxi"};
 // Options the scenario must not pass to netgenerate / netconvert because actseq sets them.
-const std::set<std::string, std::less<>> owned_tool_options{"-o", "--output-file", "--output", "--seed",
-                                                            "--proj.rotate", "-s", "--sumo-net-file", "-n", "-e",
-                                                            "-x", "--node-files", "--edge-files",
-                                                            "--connection-files", "--type-files"};
+const std::set<std::string, std::less<>> owned_tool_options{"-o",
+                                                            "--output-file",
+                                                            "--output",
+                                                            "--seed",
+                                                            "--proj.rotate",
+                                                            "-s",
+                                                            "--sumo-net-file",
+                                                            "-n",
+                                                            "-e",
+                                                            "-x",
+                                                            "--node-files",
+                                                            "--edge-files",
+                                                            "--connection-files",
+                                                            "--type-files"};
 
 // One JSON object being read: tracks which keys were used so leftovers (typos) can be reported.
 class Fields {
  public:
-  Fields(const json& object, std::string path, const std::string& source) : object_(object), path_(std::move(path)),
-                                                                              source_(source) {
+  Fields(const json& object, std::string path, const std::string& source)
+      : object_(object), path_(std::move(path)), source_(source) {
     if (!object.is_object()) fail(path_, "must be a JSON object");
   }
 
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
     throw InputError(source_, std::nullopt, fmt::format("{}: {}", where.empty() ? "top level" : where, what));
   }
-  std::string at(std::string_view key) const { return path_.empty() ? std::string(key) : path_ + "." + std::string(key); }
+  std::string at(std::string_view key) const {
+    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  }
 
   const json* get(std::string_view key) {
     used_.insert(std::string(key));
@@ -132,7 +171,8 @@ std::filesystem::path existing_file(Fields& f, std::string_view key, const json&
   std::filesystem::path path = f.string(key, value);
   if (path.is_relative()) path = base_dir / path;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) f.fail(f.at(key), fmt::format("network file {} not found", path.string()));
+  if (!std::filesystem::is_regular_file(path, ec))
+    f.fail(f.at(key), fmt::format("network file {} not found", path.string()));
   return std::filesystem::absolute(path).lexically_normal();
 }
 
@@ -227,7 +267,8 @@ RandomTrips parse_random_trips(Fields& parent, const json& value, const std::str
   Fields f(value, parent.at("random_trips"), source);
   RandomTrips trips;
   trips.period_s = f.number("period_s", f.require("period_s"));
-  if (const auto b = f.optional_unsigned("binomial")) trips.binomial = static_cast<int>(std::min<std::uint64_t>(*b, 1000));
+  if (const auto b = f.optional_unsigned("binomial"))
+    trips.binomial = static_cast<int>(std::min<std::uint64_t>(*b, 1000));
   if (const auto x = f.optional_number("fringe_factor")) trips.fringe_factor = *x;
   if (const auto x = f.optional_number("min_distance_m")) trips.min_distance_m = *x;
   if (const json* lane = f.get("depart_lane")) trips.depart_lane = f.attribute_text("depart_lane", *lane);
@@ -253,7 +294,8 @@ void Scenario::validate() const {
     throw ConfigError(fmt::format("scenario {}: {}", name.empty() ? file.string() : name, what));
   };
   if (!plain_identifier(name)) fail("name must be a non-empty identifier (letters, digits, _ - . #)");
-  if (!(duration_s > 0 && duration_s <= 86400)) fail(fmt::format("duration_s must be in (0, 86400], got {}", duration_s));
+  if (!(duration_s > 0 && duration_s <= 86400))
+    fail(fmt::format("duration_s must be in (0, 86400], got {}", duration_s));
   if (!(step_s > 0 && step_s <= 1)) fail(fmt::format("step_s must be in (0, 1], got {}", step_s));
   if (!(lane_change_duration_s.min > 0 && lane_change_duration_s.max <= 30))
     fail("lane_change_duration_s must lie in (0, 30] s: lane changes have to take time (DESIGN.md)");
@@ -281,7 +323,8 @@ void Scenario::validate() const {
       fail(which + fmt::format(": vehicles_per_hour must be in (0, 3600], got {}", flow.vehicles_per_hour));
     if (flow.begin_s && !(*flow.begin_s >= 0)) fail(which + ": begin_s must be >= 0");
     if (flow.begin_s && flow.end_s && !(*flow.end_s > *flow.begin_s)) fail(which + ": end_s must be after begin_s");
-    if (flow.type && !type_ids.contains(*flow.type)) fail(which + fmt::format(": unknown vehicle type '{}'", *flow.type));
+    if (flow.type && !type_ids.contains(*flow.type))
+      fail(which + fmt::format(": unknown vehicle type '{}'", *flow.type));
   }
   if (random_trips) {
     if (!(random_trips->period_s > 0)) fail("random_trips.period_s must be > 0");
@@ -310,7 +353,8 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
   if (const auto seed = f.optional_unsigned("seed")) s.seed = *seed;
   s.duration_s = f.number("duration_s", f.require("duration_s"));
   if (const auto step = f.optional_number("step_s")) s.step_s = *step;
-  if (const json* lcd = f.get("lane_change_duration_s")) s.lane_change_duration_s = f.range("lane_change_duration_s", *lcd);
+  if (const json* lcd = f.get("lane_change_duration_s"))
+    s.lane_change_duration_s = f.range("lane_change_duration_s", *lcd);
   s.network = parse_network(f, f.require("network"), source, base_dir);
 
   const json& types = f.require("vehicle_types");

@@ -36,11 +36,20 @@ std::string xml_escape(std::string_view text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -79,9 +88,9 @@ std::string flows_xml(const Scenario& scenario, double duration_s) {
       for (const std::string& edge : flow.via) via += (via.empty() ? "" : " ") + edge;
       xml += fmt::format(" via=\"{}\"", xml_escape(via));
     }
-    xml += fmt::format(" begin=\"{}\" end=\"{}\" probability=\"{}\" departLane=\"{}\" departSpeed=\"{}\"/>\n", begin,
-                       end, flow.vehicles_per_hour / 3600.0, xml_escape(flow.depart_lane),
-                       xml_escape(flow.depart_speed));
+    xml +=
+        fmt::format(" begin=\"{}\" end=\"{}\" probability=\"{}\" departLane=\"{}\" departSpeed=\"{}\"/>\n", begin, end,
+                    flow.vehicles_per_hour / 3600.0, xml_escape(flow.depart_lane), xml_escape(flow.depart_speed));
   }
   xml += "</routes>\n";
   return xml;
@@ -126,8 +135,8 @@ void run_network_tools(const NetworkRecipe& recipe, const RunDraws& draws, const
     const std::filesystem::path raw = work_dir / "generated.net.xml";
     std::vector<std::string> netgenerate{"netgenerate"};
     netgenerate.insert(netgenerate.end(), generated.options.begin(), generated.options.end());
-    netgenerate.insert(netgenerate.end(), {"--seed", std::to_string(draws.network_seed % 2147483647u),
-                                           "--output-file", raw.string()});
+    netgenerate.insert(netgenerate.end(),
+                       {"--seed", std::to_string(draws.network_seed % 2147483647u), "--output-file", raw.string()});
     detail::run_tool(netgenerate, work_dir / "netgenerate.log");
     netconvert.insert(netconvert.end(), {"--sumo-net-file", raw.string()});
   }
@@ -144,25 +153,25 @@ std::filesystem::path build_random_trips(const Scenario& scenario, const RunDraw
   const std::filesystem::path script = detail::ensure_sumo_home() / "tools" / "randomTrips.py";
   std::error_code ec;
   if (!std::filesystem::is_regular_file(script, ec))
-    throw ExternalError(fmt::format("randomTrips.py not found at {} (Debian package sumo-tools; or set SUMO_HOME)",
-                                    script.string()));
+    throw ExternalError(
+        fmt::format("randomTrips.py not found at {} (Debian package sumo-tools; or set SUMO_HOME)", script.string()));
   const std::filesystem::path routes = work_dir / "trips.rou.xml";
   std::vector<std::string> command{
       "python3", script.string(), "--net-file", net_file.string(),
       // --validate routes every trip with duarouter: unroutable ones are dropped here, not in SUMO
       "--output-trip-file", (work_dir / "trips.xml").string(), "--route-file", routes.string(), "--validate",
       // duarouter would copy the vTypes into the routes; SUMO already has them from vtypes.add.xml
-      "--vtype-output", (work_dir / "trips.vtypes.xml").string(),
-      "--additional-file", vtypes_file.string(), "--seed", std::to_string(draws.trips_seed % 2147483647u), "--begin",
-      "0", "--end", fmt::format("{}", duration_s), "--period", fmt::format("{}", trips.period_s), "--fringe-factor",
-      fmt::format("{}", trips.fringe_factor), "--min-distance", fmt::format("{}", trips.min_distance_m), "--prefix",
-      "rt", "--trip-attributes",
+      "--vtype-output", (work_dir / "trips.vtypes.xml").string(), "--additional-file", vtypes_file.string(), "--seed",
+      std::to_string(draws.trips_seed % 2147483647u), "--begin", "0", "--end", fmt::format("{}", duration_s),
+      "--period", fmt::format("{}", trips.period_s), "--fringe-factor", fmt::format("{}", trips.fringe_factor),
+      "--min-distance", fmt::format("{}", trips.min_distance_m), "--prefix", "rt", "--trip-attributes",
       fmt::format("type=\"mix\" departLane=\"{}\" departSpeed=\"{}\"", xml_escape(trips.depart_lane),
                   xml_escape(trips.depart_speed))};
   if (trips.binomial) command.insert(command.end(), {"--binomial", std::to_string(*trips.binomial)});
   detail::run_tool(command, work_dir / "randomTrips.log");
   if (!std::filesystem::is_regular_file(routes, ec))
-    throw ExternalError(fmt::format("randomTrips.py wrote no routes (see {})", (work_dir / "randomTrips.log").string()));
+    throw ExternalError(
+        fmt::format("randomTrips.py wrote no routes (see {})", (work_dir / "randomTrips.log").string()));
   return routes;
 }
 

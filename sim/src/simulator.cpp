@@ -28,9 +28,23 @@ void check_extra_sumo_options(const std::vector<std::string>& options) {
       {"--save-template", "SUMO would write a template instead of simulating"},
       {"--configuration-file", "actseq builds the whole command line"},
       {"-c", "actseq builds the whole command line"}};
-  static const std::vector<std::string_view> owned{
-      "--net-file", "-n", "--route-files", "-r", "--additional-files", "-a", "--step-length", "--begin", "-b",
-      "--end", "-e", "--seed", "--lanechange.duration", "--error-log", "--log", "-l", "--message-log"};
+  static const std::vector<std::string_view> owned{"--net-file",
+                                                   "-n",
+                                                   "--route-files",
+                                                   "-r",
+                                                   "--additional-files",
+                                                   "-a",
+                                                   "--step-length",
+                                                   "--begin",
+                                                   "-b",
+                                                   "--end",
+                                                   "-e",
+                                                   "--seed",
+                                                   "--lanechange.duration",
+                                                   "--error-log",
+                                                   "--log",
+                                                   "-l",
+                                                   "--message-log"};
   for (const std::string& option : options) {
     const std::string_view name = std::string_view(option).substr(0, option.find('='));
     for (const auto& [bad, why] : refused)

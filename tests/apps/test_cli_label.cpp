@@ -101,8 +101,9 @@ TEST_F(CliLabel, AllAgentsWithSummaryAndPlots) {
   std::istringstream in(slurp(summary));
   for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
   ASSERT_EQ(lines.size(), 3u);  // the 0.5 s blip is not labelled
-  EXPECT_EQ(lines[0], nlohmann::json::parse(
-                          R"({"track_id":"agent","labelable":true,"reason":null,"ordered":["c","ll","c"],"steps":81})"));
+  EXPECT_EQ(lines[0],
+            nlohmann::json::parse(
+                R"({"track_id":"agent","labelable":true,"reason":null,"ordered":["c","ll","c"],"steps":81})"));
   EXPECT_EQ(lines[1].at("track_id"), "other");
   EXPECT_EQ(lines[1].at("ordered"), nlohmann::json::parse(R"(["c"])"));
   EXPECT_EQ(lines[2].at("track_id"), "away");
@@ -129,7 +130,8 @@ TEST_F(CliLabel, AllAgentsWithSummaryAndPlots) {
 TEST_F(CliLabel, ConfigFileAndOverridesAndPrintConfig) {
   const auto config = dir / "labeler.json";
   std::ofstream(config) << R"({"lanes": {"use_heading": false}})";
-  const CliResult r = run_actseq("label --config '" + config.string() + "' --set actions.lane_change_profile=cosine "
+  const CliResult r = run_actseq("label --config '" + config.string() +
+                                 "' --set actions.lane_change_profile=cosine "
                                  "--print-config");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);

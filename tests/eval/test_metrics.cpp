@@ -53,7 +53,9 @@ TEST(AveragePrecision, MatchesSklearn) {
   write_file_atomically(dir / "ap.csv", csv);
   const std::string cmd = std::string(PYTHON3_EXECUTABLE) +
                           " -c \"import numpy as np; from sklearn.metrics import average_precision_score as ap; "
-                          "d=np.loadtxt('" + (dir / "ap.csv").string() + "', delimiter=','); "
+                          "d=np.loadtxt('" +
+                          (dir / "ap.csv").string() +
+                          "', delimiter=','); "
                           "print(repr(ap(d[:,0], d[:,1])))\"";
   FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);

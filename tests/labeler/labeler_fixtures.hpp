@@ -54,9 +54,9 @@ struct DriveSpec {
   double speed_mps = 10;
   double duration_s = 5;
   double rate_hz = 10;
-  double t0_s = 1000.0;            // timestamp of the first sample
+  double t0_s = 1000.0;  // timestamp of the first sample
   LateralMotion lateral = keep_lane();
-  double half_length_m = 2.5;      // a 5 m car, SUMO's default
+  double half_length_m = 2.5;  // a 5 m car, SUMO's default
 };
 
 // Samples of a vehicle driving `spec` (noise-free), id "car", type AGENT.

@@ -137,8 +137,9 @@ void check_lane_change(const map::LaneGraph& g, const LaneChangeCase& lc, const 
     const auto labels = label_track(g, noisy(clean, noise, seed), params);
     ASSERT_TRUE(labels.labelable) << labels.reason;
     const Seq got = actions_of(labels);
-    EXPECT_EQ(labels.ordered, expected.value_or(Seq{c, lc.change, c})) << "seed " << seed << ": " << data::format_sequence(got)
-                                                        << "\n" << lanes_of(g, labels);
+    EXPECT_EQ(labels.ordered, expected.value_or(Seq{c, lc.change, c}))
+        << "seed " << seed << ": " << data::format_sequence(got) << "\n"
+        << lanes_of(g, labels);
     boundary_errors.push_back(std::abs(test::first_step(got, lc.change) - test::first_step(truth, lc.change)));
     boundary_errors.push_back(std::abs(test::last_step(got, lc.change) - test::last_step(truth, lc.change)));
     EXPECT_LE(mismatches(got, truth), 8) << "seed " << seed << ": " << data::format_sequence(got);
@@ -162,8 +163,8 @@ TEST_P(Scenario, LaneChangeStraightIntoTheNeighbourOfTheSuccessor) {
 }
 
 TEST_P(Scenario, LaneChangeAcrossAOneSecondGapInTheSamples) {
-  check_lane_change(test::three_lane_corridor(0.4), {{"a0", "b0"}, 10, 2.0, 3.0, 3.5, ll}, GetParam(), params, 8,
-                    3.0, 4.0);
+  check_lane_change(test::three_lane_corridor(0.4), {{"a0", "b0"}, 10, 2.0, 3.0, 3.5, ll}, GetParam(), params, 8, 3.0,
+                    4.0);
 }
 
 TEST_P(Scenario, CosineLaneChangeWithTheCosineProfile) {
@@ -183,9 +184,9 @@ TEST_P(Scenario, LaneChangeThenLeftTurn) {
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
     ASSERT_TRUE(labels.labelable) << labels.reason;
-    EXPECT_EQ(labels.ordered, (Seq{c, ll, c, tl, c})) << "seed " << seed << ": "
-                                                        << data::format_sequence(actions_of(labels)) << "\n"
-                                                        << lanes_of(g, labels);
+    EXPECT_EQ(labels.ordered, (Seq{c, ll, c, tl, c}))
+        << "seed " << seed << ": " << data::format_sequence(actions_of(labels)) << "\n"
+        << lanes_of(g, labels);
   }
 }
 

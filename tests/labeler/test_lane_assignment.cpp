@@ -83,7 +83,7 @@ TEST(AssignLanes, FollowsTheRoadAcrossALaneJointWithHighConfidence) {
   for (std::size_t k = 0; k < path.lanes.size(); ++k) {
     successors += path.transitions[k] == TransitionKind::successor;
     EXPECT_GT(path.confidence[k], 0.9) << "step " << k;  // the joint is no doubt about where the car is
-    EXPECT_GE(path.candidates[k], 3u);                  // three lanes within 5 m of the middle lane
+    EXPECT_GE(path.candidates[k], 3u);                   // three lanes within 5 m of the middle lane
   }
   EXPECT_EQ(successors, 1);
 }

@@ -85,8 +85,7 @@ TEST(LabelerParams, SetOverridesOneKeyAndValidates) {
             std::string::npos);
   EXPECT_NE(config_error([&] { apply_param_override(p, "lanes.unconnected_weight=0"); }).find("unconnected_weight"),
             std::string::npos);
-  EXPECT_NE(config_error([&] { apply_param_override(p, "use_heading"); }).find("section.key=value"),
-            std::string::npos);
+  EXPECT_NE(config_error([&] { apply_param_override(p, "use_heading"); }).find("section.key=value"), std::string::npos);
   EXPECT_EQ(p.lanes.unconnected_weight, 0.001);  // a rejected override leaves the parameters as they were
 }
 

@@ -61,7 +61,8 @@ TEST(LaneGraphBuilder, ReportsEveryProblemAtOnce) {
     EXPECT_NE(what.find("lane d: degenerate centerline"), std::string::npos);
     EXPECT_NE(what.find("lane n: non-finite"), std::string::npos);
     EXPECT_NE(what.find("unknown left neighbour id missing2"), std::string::npos);
-    EXPECT_NE(what.find("lane far: coordinate (1, 2e+90) is more than 1e9 m from the origin"), std::string::npos) << what;
+    EXPECT_NE(what.find("lane far: coordinate (1, 2e+90) is more than 1e9 m from the origin"), std::string::npos)
+        << what;
   }
 }
 

@@ -15,9 +15,8 @@ const std::string kFixture = std::string(TEST_DATA_DIR) + "/dataset_sumo_argover
 TEST(CliDatasetBuild, SumoExportInArgoverseLayoutMatchesItsGoldenFile) {
   const ScratchDir dir;
   const std::string out = (dir / "dataset").string();
-  const CliResult build =
-      run_actseq("dataset build --argoverse '" + kFixture + "' --maps '" + kFixture + "/map_files' --out '" + out +
-                 "' --chunk 16 --quiet");
+  const CliResult build = run_actseq("dataset build --argoverse '" + kFixture + "' --maps '" + kFixture +
+                                     "/map_files' --out '" + out + "' --chunk 16 --quiet");
   ASSERT_EQ(build.exit_code, 0) << build.err;
   EXPECT_NE(build.out.find("| train |"), std::string::npos) << build.out;  // Table I is printed
   EXPECT_NE(build.err.find("test_obs files not used"), std::string::npos) << build.err;
@@ -33,12 +32,12 @@ TEST(CliDatasetBuild, NeedsExactlyOneSource) {
   const CliResult none = run_actseq("dataset build --out '" + (dir / "x").string() + "'");
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_NE(none.err.find("give exactly one source"), std::string::npos) << none.err;
-  const CliResult no_maps = run_actseq("dataset build --argoverse '" + kFixture + "' --out '" + (dir / "x").string() + "'");
+  const CliResult no_maps =
+      run_actseq("dataset build --argoverse '" + kFixture + "' --out '" + (dir / "x").string() + "'");
   EXPECT_EQ(no_maps.exit_code, 2);
   EXPECT_NE(no_maps.err.find("--maps"), std::string::npos) << no_maps.err;
-  const CliResult no_samples =
-      run_actseq("dataset build --sumo --scenario '" + std::string(ACTSEQ_SCENARIO_DIR) + "/intersection4.json' --out '" +
-                 (dir / "x").string() + "'");
+  const CliResult no_samples = run_actseq("dataset build --sumo --scenario '" + std::string(ACTSEQ_SCENARIO_DIR) +
+                                          "/intersection4.json' --out '" + (dir / "x").string() + "'");
   EXPECT_EQ(no_samples.exit_code, 2);
   EXPECT_NE(no_samples.err.find("--samples"), std::string::npos) << no_samples.err;
 }

@@ -129,8 +129,7 @@ TEST_F(ArgoverseBuildTest, AFolderWithoutArgoverseFilesIsAnError) {
 
 TEST(ArgoverseFileOrder, NumericNamesSortByValue) {
   const fs::path dir = test::fresh_dir("order");
-  for (const char* name : {"10.csv", "2.csv", "1.csv", "b.csv", "a.csv", "notes.txt"})
-    std::ofstream(dir / name) << "x";
+  for (const char* name : {"10.csv", "2.csv", "1.csv", "b.csv", "a.csv", "notes.txt"}) std::ofstream(dir / name) << "x";
   std::vector<std::string> names;
   for (const fs::path& p : list_argoverse_files(dir)) names.push_back(p.filename().string());
   EXPECT_EQ(names, (std::vector<std::string>{"1.csv", "2.csv", "10.csv", "a.csv", "b.csv"}));

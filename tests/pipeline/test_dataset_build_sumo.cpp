@@ -1,18 +1,17 @@
 // SUMO dataset builds and the Argoverse export, with real simulations (label `sumo`): the intersection scenario
 // for 60 s per run keeps each test within seconds. The simulations run in `actseq sim run` child processes.
-#include <gtest/gtest.h>
-
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
 #include <fstream>
-#include <thread>
 #include <map>
 #include <set>
+#include <thread>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
@@ -126,9 +125,10 @@ TEST(SumoDatasetBuild, ResumeAfterAnInterruptionGivesTheSameBytesForAnyJobCount)
 TEST(SumoDatasetBuild, CommandKilledMidwayResumesToTheSameDataset) {
   const fs::path dir = test::fresh_dir("sumo-kill");
   const auto command = [&](const fs::path& out, const std::string& jobs) {
-    return std::vector<std::string>{ACTSEQ_BINARY, "dataset", "build", "--sumo", "--scenario", kScenario.string(),
-                                    "--duration", "60", "--split", "1,1,1", "--samples", "1", "--jobs", jobs,
-                                    "--threads", jobs, "--quiet", "--out", out.string()};
+    return std::vector<std::string>{ACTSEQ_BINARY, "dataset", "build",     "--sumo", "--scenario", kScenario.string(),
+                                    "--duration",  "60",      "--split",   "1,1,1",  "--samples",  "1",
+                                    "--jobs",      jobs,      "--threads", jobs,     "--quiet",    "--out",
+                                    out.string()};
   };
   std::vector<std::string> args = command(dir / "killed", "1");
   std::vector<char*> argv;

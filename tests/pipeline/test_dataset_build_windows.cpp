@@ -20,7 +20,9 @@ class WindowSamplerTest : public ::testing::Test {
   SampleParams params;
 };
 
-bool has(const std::vector<Action>& labels, Action a) { return std::find(labels.begin(), labels.end(), a) != labels.end(); }
+bool has(const std::vector<Action>& labels, Action a) {
+  return std::find(labels.begin(), labels.end(), a) != labels.end();
+}
 
 const data::AgentHistory* agent(const data::Sample& s, const std::string& id) {
   for (const auto& a : s.agents)

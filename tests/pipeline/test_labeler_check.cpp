@@ -2,8 +2,8 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"

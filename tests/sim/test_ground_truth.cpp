@@ -16,11 +16,11 @@ using data::Action;
 constexpr double pi = std::numbers::pi;
 
 TEST(SumoConventions, AngleZeroIsNorthAndClockwise) {
-  EXPECT_NEAR(heading_from_sumo_angle(0), pi / 2, 1e-12);     // north = +y
-  EXPECT_NEAR(heading_from_sumo_angle(90), 0.0, 1e-12);       // east = +x
-  EXPECT_NEAR(heading_from_sumo_angle(180), -pi / 2, 1e-12);  // south
+  EXPECT_NEAR(heading_from_sumo_angle(0), pi / 2, 1e-12);          // north = +y
+  EXPECT_NEAR(heading_from_sumo_angle(90), 0.0, 1e-12);            // east = +x
+  EXPECT_NEAR(heading_from_sumo_angle(180), -pi / 2, 1e-12);       // south
   EXPECT_NEAR(std::abs(heading_from_sumo_angle(270)), pi, 1e-12);  // west
-  EXPECT_NEAR(heading_from_sumo_angle(45), pi / 4, 1e-12);    // north-east
+  EXPECT_NEAR(heading_from_sumo_angle(45), pi / 4, 1e-12);         // north-east
   EXPECT_NEAR(heading_from_sumo_angle(-90), heading_from_sumo_angle(270), 1e-12);
 }
 
@@ -179,7 +179,7 @@ TEST(GroundTruthRecorder, StandingStillHoldsTheCentresTruth) {
   const map::LaneGraph graph = test::four_way_intersection();
   FakeVehicle car = vehicle("car");
   drive(car, "W_in", 3);
-  drive(car, "W>S", 1);  // the front enters the turn at sample 3 ...
+  drive(car, "W>S", 1);                                                  // the front enters the turn at sample 3 ...
   for (int i = 0; i < 50; ++i) car.states.push_back(car.states.back());  // ... and stops there
   for (int i = 1; i <= 4; ++i) {  // moves on 1 m a step: the centre reaches the turn's start 2 m later
     car.states.push_back(car.states.back());

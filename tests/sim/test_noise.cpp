@@ -1,7 +1,6 @@
 // Noise model statistics (seeded, so these numbers are fixed): white noise sigma, bias drift, dropped samples.
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 

@@ -79,8 +79,9 @@ TEST(SimRun, ShortIntersectionRunWritesConsistentFiles) {
   EXPECT_EQ(manifest["truth_samples"], run.truth.sample_count());
   EXPECT_EQ(manifest["network_hash_fnv1a64"], network_hash(dir / "out" / "map.net.xml"));
   EXPECT_DOUBLE_EQ(manifest["lane_change_duration_s"].get<double>(), run.draws.lane_change_duration_s);
-  EXPECT_EQ(manifest["recording"]["samples"].get<std::size_t>() + manifest["recording"]["samples_dropped"].get<std::size_t>(),
-            run.truth.sample_count());
+  EXPECT_EQ(
+      manifest["recording"]["samples"].get<std::size_t>() + manifest["recording"]["samples_dropped"].get<std::size_t>(),
+      run.truth.sample_count());
   EXPECT_EQ(manifest["not_labelable"]["uturn"], 0);  // the network has no turnarounds
 }
 
@@ -160,7 +161,9 @@ CliResult actseq_cli(const std::string& arguments) {
   return result;
 }
 
-std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 TEST(SimCli, RunWritesTheOutputFolderAndReportsProgress) {
   const ScratchDir dir("cli_ok");
@@ -178,8 +181,8 @@ TEST(SimCli, RunWritesTheOutputFolderAndReportsProgress) {
 TEST(SimCli, BrokenScenarioIsOneLineInputError) {
   const ScratchDir dir("cli_broken");
   write_file_atomically(dir / "broken.json", "{\n  \"name\": \"x\",\n  oops\n}\n");
-  const CliResult r = actseq_cli("sim run --scenario " + (dir / "broken.json").string() + " --out " +
-                                 (dir / "out").string());
+  const CliResult r =
+      actseq_cli("sim run --scenario " + (dir / "broken.json").string() + " --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_EQ(lines(r.output), 1u) << r.output;
   EXPECT_TRUE(r.output.starts_with("actseq: error: ")) << r.output;
@@ -202,8 +205,8 @@ TEST(SimCli, MissingNetworkIsOneLineInputError) {
   const std::string edges = (scenario_dir / "networks" / "intersection4.edg.xml").string();
   text.replace(text.find(edges), edges.size(), (dir / "missing.edg.xml").string());
   write_file_atomically(dir / "nonet.json", text);
-  const CliResult r = actseq_cli("sim run --scenario " + (dir / "nonet.json").string() + " --out " +
-                                 (dir / "out").string());
+  const CliResult r =
+      actseq_cli("sim run --scenario " + (dir / "nonet.json").string() + " --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_EQ(lines(r.output), 1u) << r.output;
   EXPECT_NE(r.output.find("missing.edg.xml not found"), std::string::npos) << r.output;

@@ -16,8 +16,10 @@ const std::filesystem::path scenario_dir = ACTSEQ_SCENARIO_DIR;
 // A scenario whose network files are the shipped intersection; `extra` is spliced into the top-level object.
 std::string minimal_scenario(const std::string& extra = "", const std::string& nodes = "intersection4.nod.xml") {
   return R"({
-  "name": "mini", "duration_s": 10,)" + extra + R"(
-  "network": {"plain": {"nodes": ")" + nodes + R"(", "edges": "intersection4.edg.xml"}},
+  "name": "mini", "duration_s": 10,)" +
+         extra + R"(
+  "network": {"plain": {"nodes": ")" +
+         nodes + R"(", "edges": "intersection4.edg.xml"}},
   "vehicle_types": [{"id": "car"}],
   "flows": [{"from": "W2C", "to": "C2E", "vehicles_per_hour": 100}]
 })";
@@ -98,13 +100,12 @@ TEST(Scenario, MissingNetworkFileIsAnInputErrorNamingIt) {
   EXPECT_NE(message.find("no_such.nod.xml not found"), std::string::npos) << message;
 }
 
-TEST(Scenario, MissingScenarioFile) {
-  EXPECT_THROW(read_scenario(scenario_dir / "nope.json"), InputError);
-}
+TEST(Scenario, MissingScenarioFile) { EXPECT_THROW(read_scenario(scenario_dir / "nope.json"), InputError); }
 
 TEST(Scenario, RejectsWhatWouldBreakTheGroundTruth) {
-  EXPECT_NE(error_of(minimal_scenario(R"("sumo_options": ["--lateral-resolution", "0.8"],)")).find("lateral-resolution"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(minimal_scenario(R"("sumo_options": ["--lateral-resolution", "0.8"],)")).find("lateral-resolution"),
+      std::string::npos);
   EXPECT_NE(error_of(minimal_scenario(R"("sumo_options": ["--remote-port", "8813"],)")).find("TraCI client"),
             std::string::npos);
   EXPECT_NE(error_of(minimal_scenario(R"("sumo_options": ["--seed=3"],)")).find("--seed is set by actseq"),

@@ -14,7 +14,8 @@ Point rotate(const Point& p, double rotation_rad) { return Eigen::Rotation2Dd(ro
 
 std::vector<Point> straight(Point a, Point b, double rotation_rad, int points = 11) {
   std::vector<Point> line;
-  for (int i = 0; i < points; ++i) line.push_back(rotate(a + (b - a) * (static_cast<double>(i) / (points - 1)), rotation_rad));
+  for (int i = 0; i < points; ++i)
+    line.push_back(rotate(a + (b - a) * (static_cast<double>(i) / (points - 1)), rotation_rad));
   return line;
 }
 
@@ -107,9 +108,9 @@ map::LaneGraph four_way_intersection(bool with_uturns, double rotation_rad) {
       const Point p0 = entry_point(from);
       const Point p3 = exit_point(to);
       const double reach = turn == map::TurnDirection::uturn ? 6.0 : (p3 - p0).norm() * 0.4;
-      auto spec = lane(from.name + ">" + to.name,
-                       cubic(p0, p0 + heading_in * reach, p3 - heading_out * reach, p3, rotation_rad),
-                       {to.name + "_out"});
+      auto spec =
+          lane(from.name + ">" + to.name,
+               cubic(p0, p0 + heading_in * reach, p3 - heading_out * reach, p3, rotation_rad), {to.name + "_out"});
       spec.predecessors = {from.name + "_in"};
       spec.turn = turn;
       spec.in_intersection = true;

@@ -14,7 +14,7 @@ using TrackIndex = StrongIndex<struct TrackIndexTag>;
 
 // Argoverse 1 has no object classes: AGENT is the focal vehicle, AV the recording car, OTHERS the rest.
 enum class ObjectType { agent, av, others };
-std::string_view to_string(ObjectType type);           // "AGENT", "AV", "OTHERS"
+std::string_view to_string(ObjectType type);  // "AGENT", "AV", "OTHERS"
 std::optional<ObjectType> parse_object_type(std::string_view text);
 
 struct TrackSample {

@@ -24,7 +24,7 @@ class ConfusionMatrix {
   std::uint64_t truth_count(Action a) const;
   std::uint64_t predicted_count(Action a) const;
 
-  double accuracy() const;                       // 0 when empty
+  double accuracy() const;                          // 0 when empty
   std::optional<double> precision(Action a) const;  // nullopt when nothing was predicted as a
   std::optional<double> recall(Action a) const;     // nullopt when a never occurs in truth
   std::optional<double> f1(Action a) const;         // nullopt when both are undefined

@@ -16,12 +16,12 @@ namespace actseq::labeler {
 
 // One lane change found in a track.
 struct LaneChange {
-  int side = 0;                  // +1 left, -1 right
+  int side = 0;                            // +1 left, -1 right
   std::optional<std::size_t> switch_step;  // step whose lane is the new one; nullopt for a change cut by the track's
                                            // start or end that never crosses into the new lane inside it
-  double start_s = 0;            // fitted start and end of the lateral move (may lie outside the track)
+  double start_s = 0;                      // fitted start and end of the lateral move (may lie outside the track)
   double end_s = 0;
-  double gain_nats = 0;          // partial changes: log-likelihood ratio against keeping the lane
+  double gain_nats = 0;  // partial changes: log-likelihood ratio against keeping the lane
 };
 
 struct ExtractedActions {

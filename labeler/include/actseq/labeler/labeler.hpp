@@ -26,12 +26,12 @@ struct TrackLabels {
   std::string track_id;
   data::ObjectType type = data::ObjectType::others;
   bool labelable = false;
-  std::string reason;               // why not labelable (empty when labelable)
-  std::vector<LabeledStep> steps;   // one per sample; empty when the samples could not be smoothed
+  std::string reason;                 // why not labelable (empty when labelable)
+  std::vector<LabeledStep> steps;     // one per sample; empty when the samples could not be smoothed
   std::vector<data::Action> ordered;  // ordered sequence (c, ll, c), empty when not labelable
   std::vector<LaneChange> lane_changes;
-  std::size_t hmm_states = 0;        // candidate lanes summed over the steps (HMM size)
-  std::size_t max_hmm_states = 0;    // largest candidate set of one step
+  std::size_t hmm_states = 0;      // candidate lanes summed over the steps (HMM size)
+  std::size_t max_hmm_states = 0;  // largest candidate set of one step
 };
 
 // Never throws on bad samples: too few samples (< track.min_samples), too short (< track.min_duration_s),
@@ -46,7 +46,7 @@ enum class AgentSelection {
 
 // Labels the selected tracks of a scene in parallel on `threads` threads (0: all cores); the result is in scene
 // order and identical for any thread count.
-std::vector<TrackLabels> label_scene(const map::LaneGraph& graph, const data::Scene& scene,
-                                     const LabelerParams& params, AgentSelection agents, unsigned threads = 0);
+std::vector<TrackLabels> label_scene(const map::LaneGraph& graph, const data::Scene& scene, const LabelerParams& params,
+                                     AgentSelection agents, unsigned threads = 0);
 
 }  // namespace actseq::labeler

@@ -94,11 +94,11 @@ std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> s
 
 // The lane of every step and why the path is what it is.
 struct LanePath {
-  std::vector<map::LaneIndex> lanes;                // one per step
-  std::vector<TransitionKind> transitions;          // into each step (step 0: stay)
-  std::vector<double> confidence;                   // see assign_lanes
-  std::vector<unsigned> candidates;                 // hidden states per step (after off-map bridging)
-  std::vector<bool> off_map;                        // step had no lane within the radius (bridged)
+  std::vector<map::LaneIndex> lanes;        // one per step
+  std::vector<TransitionKind> transitions;  // into each step (step 0: stay)
+  std::vector<double> confidence;           // see assign_lanes
+  std::vector<unsigned> candidates;         // hidden states per step (after off-map bridging)
+  std::vector<bool> off_map;                // step had no lane within the radius (bridged)
 };
 
 // Why a track could not get a lane path.

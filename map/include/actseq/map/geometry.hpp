@@ -3,8 +3,8 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <limits>
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <vector>
 

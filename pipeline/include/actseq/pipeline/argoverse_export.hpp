@@ -57,7 +57,7 @@ struct ArgoverseExportOptions {
 };
 
 struct ArgoverseExportReport {
-  std::map<std::string, std::uint64_t> files;  // per split folder
+  std::map<std::string, std::uint64_t> files;                    // per split folder
   std::map<std::string, std::uint64_t> agent_truth_unlabelable;  // files whose AGENT SUMO cannot label
   std::vector<std::string> map_files;
   std::uint64_t windows_skipped = 0;  // candidate windows with a gap in the noisy AGENT track

@@ -57,7 +57,7 @@ std::string reason_category(const std::string& reason);
 struct LabeledWindow {
   std::size_t target = 0;  // track index in the scene
   double t0_s = 0;
-  std::optional<std::string> excluded;     // skip or not-labelable reason (a category, see reason_category)
+  std::optional<std::string> excluded;      // skip or not-labelable reason (a category, see reason_category)
   std::vector<data::Action> future_labels;  // labeler's labels on the future grid (when not excluded)
   bool has_maneuver = false;                // a turn or lane change anywhere in the window's labels
 };

@@ -39,9 +39,9 @@ struct ArgoverseBuildReport {
   std::map<std::string, std::uint64_t> files_per_split;  // train, val (used)
   std::uint64_t test_obs_files = 0;                      // 2 s files, not used
   std::uint32_t units = 0;
-  std::uint32_t units_built = 0;   // in this session (the rest were already there)
-  std::uint64_t files_read = 0;    // in this session
-  std::uint64_t samples_written = 0;  // in this session
+  std::uint32_t units_built = 0;         // in this session (the rest were already there)
+  std::uint64_t files_read = 0;          // in this session
+  std::uint64_t samples_written = 0;     // in this session
   std::vector<std::string> file_errors;  // unreadable CSV files met in this session (also counted as excluded)
   double seconds = 0;
 };

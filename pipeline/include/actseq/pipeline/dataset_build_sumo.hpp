@@ -65,25 +65,25 @@ struct SumoBuildOptions {
 // The effect of the mining rule on one split.
 struct MiningCounts {
   std::uint64_t runs = 0;
-  std::uint64_t windows = 0;      // candidate windows
-  std::uint64_t excluded = 0;     // skipped, no SUMO truth, or not labelable (the dataset's excluded counts)
-  std::uint64_t labelable = 0;    // windows the labeler labeled
+  std::uint64_t windows = 0;        // candidate windows
+  std::uint64_t excluded = 0;       // skipped, no SUMO truth, or not labelable (the dataset's excluded counts)
+  std::uint64_t labelable = 0;      // windows the labeler labeled
   std::uint64_t kept_maneuver = 0;  // with a turn or lane change: always kept
   std::uint64_t kept_cruise = 0;    // pure cruise, kept by the seeded fraction
   std::uint64_t mined_out = 0;      // pure cruise, not kept
-  ActionCounts labeler_all{};   // future steps of every labelable window: the shares without mining
-  ActionCounts labeler_kept{};  // future steps of the samples: the shares with mining (Table I)
-  ActionCounts truth_kept{};    // SUMO truth of the samples' future steps
+  ActionCounts labeler_all{};       // future steps of every labelable window: the shares without mining
+  ActionCounts labeler_kept{};      // future steps of the samples: the shares with mining (Table I)
+  ActionCounts truth_kept{};        // SUMO truth of the samples' future steps
 
   void merge(const MiningCounts& other);
 };
 
 struct SumoBuildReport {
   data::Manifest manifest;
-  std::uint32_t units = 0;          // runs in the dataset (all scenarios)
-  std::uint32_t runs_labeled = 0;   // in this session
-  std::uint32_t runs_beyond = 0;    // staged runs past the last round (a resumed build with a smaller N)
-  std::uint64_t samples_written = 0;  // in this session
+  std::uint32_t units = 0;                     // runs in the dataset (all scenarios)
+  std::uint32_t runs_labeled = 0;              // in this session
+  std::uint32_t runs_beyond = 0;               // staged runs past the last round (a resumed build with a smaller N)
+  std::uint64_t samples_written = 0;           // in this session
   std::map<std::string, MiningCounts> mining;  // per split
   std::vector<std::string> scenario_names;
   double seconds = 0;

@@ -5,10 +5,9 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "actseq/data/window.hpp"
 #include "actseq/eval/metrics.hpp"
@@ -25,8 +24,8 @@ struct LabelerCheckOptions {
   sim::NoiseParams reference_noise{};  // DESIGN.md's detector model at 0.3 m
   data::WindowSpec window{};           // 5 s windows, stride `window.stride_steps`
   labeler::LabelerParams labeler{};
-  unsigned threads = 0;                // 0 = all cores
-  std::size_t failure_examples = 8;    // kept per noise level, for pictures
+  unsigned threads = 0;              // 0 = all cores
+  std::size_t failure_examples = 8;  // kept per noise level, for pictures
 
   void validate() const;
 };
@@ -53,8 +52,8 @@ struct UnitCounts {
   std::uint64_t skipped = 0;            // windows with a gap > max_gap or not covered (not measured)
   std::uint64_t truth_unlabelable = 0;  // truth has no labels (u-turn, teleport): not measured
   std::uint64_t truth_labelable = 0;
-  std::uint64_t rejected = 0;           // truth-labelable, labeler said not labelable
-  std::uint64_t ordered_exact = 0;      // truth-labelable and labeler's ordered sequence == truth's
+  std::uint64_t rejected = 0;       // truth-labelable, labeler said not labelable
+  std::uint64_t ordered_exact = 0;  // truth-labelable and labeler's ordered sequence == truth's
   std::map<std::string, std::uint64_t> rejected_reasons;
   std::map<std::string, std::uint64_t> skipped_reasons;
 
@@ -64,12 +63,12 @@ struct UnitCounts {
 // Where the window errors come from: lane changes cut by the window's first or last step (the labeler sees only
 // part of the move, which near the end can be a few centimetres) against complete ones.
 struct WindowErrorAnatomy {
-  std::uint64_t lane_change_steps = 0;         // truth ll/lr steps in measured windows
+  std::uint64_t lane_change_steps = 0;               // truth ll/lr steps in measured windows
   std::uint64_t missed_in_changes_cut_at_start = 0;  // of those, labelled otherwise, in a change under way at step 0
   std::uint64_t missed_in_changes_cut_at_end = 0;    // ... in a change still under way at the last step
   std::uint64_t missed_in_complete_changes = 0;
-  std::uint64_t extra_lane_change_steps = 0;   // labelled ll/lr where truth is not that change
-  std::uint64_t ordered_failures = 0;          // labelable windows whose ordered sequence differs from truth's
+  std::uint64_t extra_lane_change_steps = 0;  // labelled ll/lr where truth is not that change
+  std::uint64_t ordered_failures = 0;         // labelable windows whose ordered sequence differs from truth's
   std::uint64_t ordered_failures_with_cut_maneuver = 0;  // ... where a truth maneuver touches a window edge
 
   void merge(const WindowErrorAnatomy& other);
@@ -77,8 +76,8 @@ struct WindowErrorAnatomy {
 
 // A window the labeler got wrong, with what is needed to draw it.
 struct FailureExample {
-  std::string kind;  // "rejected" or "sequence"
-  std::string run;   // run folder name
+  std::string kind;    // "rejected" or "sequence"
+  std::string run;     // run folder name
   data::Track window;  // the noisy samples the labeler saw
   labeler::TrackLabels labels;
   std::vector<data::Action> truth;  // one per window sample

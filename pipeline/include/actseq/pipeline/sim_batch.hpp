@@ -32,7 +32,7 @@ std::vector<std::filesystem::path> run_seeds(const SimBatchOptions& options, con
 struct VehicleTruthSteps {
   std::string id;
   bool labelable = false;
-  std::string reason;             // why not (SUMO truth: uturn, teleport, unknown_lane)
+  std::string reason;                      // why not (SUMO truth: uturn, teleport, unknown_lane)
   std::vector<data::TrackSample> samples;  // vehicle centre, noise-free
   std::vector<data::Action> actions;       // one per sample (empty when not labelable)
 };

@@ -14,10 +14,10 @@ namespace actseq::sim {
 struct FakeVehicle {
   std::string id;
   VehicleInfo info;
-  std::size_t first_step = 1;          // on the road after this many step() calls (states[0] is shown then)
-  std::vector<VehicleState> states;    // one per step while on the road
-  VehicleRoad road;                    // what vehicle_road reports (constant)
-  std::set<std::size_t> missing_steps; // offsets into `states` at which the vehicle is off the road (teleporting)
+  std::size_t first_step = 1;            // on the road after this many step() calls (states[0] is shown then)
+  std::vector<VehicleState> states;      // one per step while on the road
+  VehicleRoad road;                      // what vehicle_road reports (constant)
+  std::set<std::size_t> missing_steps;   // offsets into `states` at which the vehicle is off the road (teleporting)
   std::set<std::size_t> teleport_steps;  // offsets at which it starts a teleport (reported by teleported_ids)
 };
 

@@ -133,8 +133,8 @@ class GroundTruthRecorder {
 
   std::unordered_map<std::string, LaneSlot> lanes_;
   std::size_t expected_steps_ = 0;
-  std::vector<LastLane> last_lane_;  // per vehicle, parallel to truth_.vehicles
-  std::vector<FrontTrail> trails_;   // per vehicle, parallel to truth_.vehicles
+  std::vector<LastLane> last_lane_;                                // per vehicle, parallel to truth_.vehicles
+  std::vector<FrontTrail> trails_;                                 // per vehicle, parallel to truth_.vehicles
   std::vector<std::pair<std::string, std::size_t>> previous_ids_;  // last step's (id, vehicle index), SUMO order
   std::vector<std::pair<std::string, std::size_t>> current_ids_;
   std::unordered_map<std::string, std::size_t> vehicle_index_;

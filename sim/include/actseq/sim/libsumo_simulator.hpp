@@ -14,10 +14,10 @@ struct ScriptedVehicle {
   std::string id;
   std::vector<std::string> route_edges;
   std::string type_id = "DEFAULT_VEHTYPE";
-  double depart_s = 0;             // must not be in the past
-  int depart_lane = 0;             // lane index, 0 = rightmost
+  double depart_s = 0;  // must not be in the past
+  int depart_lane = 0;  // lane index, 0 = rightmost
   double depart_speed_mps = 10.0;
-  double depart_pos_m = 0.0;       // from the start of the first edge
+  double depart_pos_m = 0.0;  // from the start of the first edge
 };
 
 class LibsumoSimulator final : public Simulator {

@@ -21,7 +21,7 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;  // default: the scenario's
   std::optional<double> duration_s;   // default: the scenario's
   NoiseParams noise;
-  std::filesystem::path work_dir;     // generated SUMO inputs and logs (required)
+  std::filesystem::path work_dir;  // generated SUMO inputs and logs (required)
   bool show_sumo_warnings = false;
 
   void validate() const;  // throws ConfigError
@@ -45,9 +45,9 @@ struct SimulationRun {
   double duration_s = 0;
   std::string engine_version;  // "SUMO 1.15.0"
   std::filesystem::path net_file;
-  map::LaneGraph graph;        // the network as actseq reads it
-  GroundTruth truth;           // noise-free
-  data::Scene recording;       // noisy tracks of vehicle centres, Argoverse 1 layout (city = scenario name)
+  map::LaneGraph graph;   // the network as actseq reads it
+  GroundTruth truth;      // noise-free
+  data::Scene recording;  // noisy tracks of vehicle centres, Argoverse 1 layout (city = scenario name)
   NoiseParams noise;
   NoiseReport noise_report;
   std::size_t teleports = 0;

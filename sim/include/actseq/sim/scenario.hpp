@@ -20,7 +20,7 @@ struct Range {
 
 // Network from SUMO plain XML (netconvert -n -e -x): used where turn lanes must be reached by real lane changes.
 struct PlainNetwork {
-  std::filesystem::path nodes;                       // absolute (resolved against the scenario's folder)
+  std::filesystem::path nodes;  // absolute (resolved against the scenario's folder)
   std::filesystem::path edges;
   std::optional<std::filesystem::path> connections;  // explicit lane-to-lane connections
   std::optional<std::filesystem::path> types;
@@ -42,7 +42,8 @@ struct VehicleType {
   std::string id;
   std::string vclass = "passenger";  // passenger, truck, bus, delivery
   double probability = 1.0;          // weight in the type mix (normalised over all types)
-  // SUMO vType attributes (allow-listed: see scenario.cpp), e.g. {"lcSpeedGain", "2.5"}, {"speedFactor", "normc(1,0.1,0.2,2)"}.
+  // SUMO vType attributes (allow-listed: see scenario.cpp), e.g. {"lcSpeedGain", "2.5"}, {"speedFactor",
+  // "normc(1,0.1,0.2,2)"}.
   std::map<std::string, std::string> attributes;
 };
 
@@ -52,8 +53,8 @@ struct Flow {
   std::string to;
   std::vector<std::string> via;
   double vehicles_per_hour = 300;
-  std::optional<double> begin_s;  // default 0
-  std::optional<double> end_s;    // default: the run's duration
+  std::optional<double> begin_s;       // default 0
+  std::optional<double> end_s;         // default: the run's duration
   std::string depart_lane = "random";  // SUMO departLane: random, free, best, allowed, first or a lane index
   std::string depart_speed = "max";    // SUMO departSpeed: max, desired, random, speedLimit or m/s
   std::optional<std::string> type;     // one vehicle type id; default: the type mix
@@ -61,10 +62,10 @@ struct Flow {
 
 // randomTrips.py demand (validated with duarouter so every trip has a route).
 struct RandomTrips {
-  double period_s = 1.0;            // mean time between departures over the whole network
-  std::optional<int> binomial;      // randomTrips --binomial N: random departures per period
-  double fringe_factor = 5.0;       // weight of edges at the network boundary as origins / destinations
-  double min_distance_m = 200.0;    // origin and destination at least this far apart
+  double period_s = 1.0;          // mean time between departures over the whole network
+  std::optional<int> binomial;    // randomTrips --binomial N: random departures per period
+  double fringe_factor = 5.0;     // weight of edges at the network boundary as origins / destinations
+  double min_distance_m = 200.0;  // origin and destination at least this far apart
   std::string depart_lane = "best";
   std::string depart_speed = "max";
 };

@@ -22,7 +22,7 @@ struct SimulatorConfig {
   double lane_change_duration_s = 3.0;
   // Every SUMO warning and error goes here; errors that stop SUMO are read back from it for the message.
   std::filesystem::path error_log;
-  bool show_sumo_warnings = false;  // SUMO prints warnings (teleports...) on stderr; off keeps progress readable
+  bool show_sumo_warnings = false;         // SUMO prints warnings (teleports...) on stderr; off keeps progress readable
   std::vector<std::string> extra_options;  // more SUMO options, e.g. {"--time-to-teleport", "120"}
 
   // Throws ConfigError (bad numbers, refused extra options) or InputError (missing file).
@@ -35,15 +35,15 @@ void check_extra_sumo_options(const std::vector<std::string>& options);
 
 // Constant for a vehicle's lifetime: queried once, when it first appears.
 struct VehicleInfo {
-  std::string type_id;   // SUMO vType id ("car", "truck"...)
-  std::string vclass;    // SUMO vehicle class ("passenger", "truck", "bus"...)
+  std::string type_id;  // SUMO vType id ("car", "truck"...)
+  std::string vclass;   // SUMO vehicle class ("passenger", "truck", "bus"...)
   double length_m = 5.0;
 };
 
 // One vehicle at the current step, in SUMO's conventions (convert with vehicle_centre / heading_from_sumo_angle).
 struct VehicleState {
   geometry::Point front_m = geometry::Point::Zero();  // SUMO position: the centre of the FRONT bumper
-  double angle_deg = 0;          // SUMO angle: 0 = north (+y), clockwise, degrees
+  double angle_deg = 0;                               // SUMO angle: 0 = north (+y), clockwise, degrees
   double speed_mps = 0;
   double lateral_speed_mps = 0;  // > 0 while moving to the left lane, < 0 to the right, 0 otherwise
   std::string lane_id;           // ":junction_link_lane" while inside a junction
