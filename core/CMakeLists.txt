@@ -1,1 +1,2 @@
-actseq_module(core SOURCES src/error.cpp src/atomic_file.cpp src/parse.cpp PUBLIC_DEPS fmt::fmt)
+actseq_module(core SOURCES src/error.cpp src/atomic_file.cpp src/parse.cpp src/message.cpp src/io_paths.cpp
+              src/staged_outputs.cpp src/strict_json.cpp PUBLIC_DEPS fmt::fmt nlohmann_json::nlohmann_json)

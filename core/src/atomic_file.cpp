@@ -1,61 +1,180 @@
 #include "actseq/core/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <mutex>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "actseq/core/error.hpp"
 
 namespace actseq {
 
+namespace fs = std::filesystem;
+
 namespace {
-std::filesystem::path temp_name(const std::filesystem::path& path) {
-  static std::atomic<unsigned> counter{0};
-  return path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+
+constexpr int kMaxSymlinkHops = 40;  // as the kernel's ELOOP limit
+
+// Paths as the rest of actseq prints them; main escapes control bytes in the final line.
+std::string shown(const fs::path& path) { return path.string(); }
+
+std::string reason(int error_number) {
+  return error_number == 0 ? std::string("unknown reason") : std::string(std::strerror(error_number));
 }
+
+// pid of a "<name>.tmp.<pid>.<n>" name; nullopt for any other name.
+std::optional<pid_t> temporary_owner(const std::string& name) {
+  const std::size_t at = name.rfind(".tmp.");
+  if (at == std::string::npos) return std::nullopt;
+  const std::string_view rest = std::string_view(name).substr(at + 5);
+  long pid = 0;
+  const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
+  if (ec != std::errc() || end == rest.data() || end == rest.data() + rest.size() || *end != '.' || pid <= 0)
+    return std::nullopt;
+  const std::string_view counter = rest.substr(static_cast<std::size_t>(end - rest.data()) + 1);
+  if (counter.empty() || counter.find_first_not_of("0123456789") != std::string_view::npos) return std::nullopt;
+  return static_cast<pid_t>(pid);
+}
+
+bool process_is_gone(pid_t pid) { return pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH; }
+
+// Stale temporaries are looked for once per folder and process: a folder of many shards is listed once.
+void clean_folder_once(const fs::path& dir) {
+  static std::mutex mutex;
+  static std::set<fs::path> cleaned;
+  {
+    const std::lock_guard lock(mutex);
+    if (!cleaned.insert(dir.empty() ? fs::path(".") : dir).second) return;
+  }
+  remove_stale_temporaries(dir.empty() ? fs::path(".") : dir);
+}
+
+std::string fmt_cannot_write(const fs::path& path, const std::string& why) {
+  return "cannot write " + shown(path) + ": " + why;
+}
+
 }  // namespace
 
-AtomicFileWriter::AtomicFileWriter(std::filesystem::path path, bool binary)
-    : path_(std::move(path)), temp_path_(temp_name(path_)) {
-  if (path_.has_parent_path()) {
+fs::path resolve_output_path(const fs::path& path) {
+  fs::path current = path;
+  for (int hop = 0; hop < kMaxSymlinkHops; ++hop) {
     std::error_code ec;
-    std::filesystem::create_directories(path_.parent_path(), ec);
+    if (!fs::is_symlink(fs::symlink_status(current, ec))) return current;
+    const fs::path target = fs::read_symlink(current, ec);
+    if (ec) throw IoError(fmt_cannot_write(path, ec.message()));
+    current = target.is_absolute() ? target : current.parent_path() / target;
   }
-  out_.open(temp_path_, binary ? std::ios::out | std::ios::binary | std::ios::trunc : std::ios::out | std::ios::trunc);
-  if (!out_) throw IoError("cannot write " + path_.string());
+  throw IoError("cannot write " + shown(path) + ": too many levels of symbolic links");
+}
+
+OutputKind output_kind(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(resolve_output_path(path), ec);
+  switch (status.type()) {
+    case fs::file_type::not_found:
+    case fs::file_type::regular:
+      return OutputKind::regular_file;
+    case fs::file_type::fifo:
+    case fs::file_type::character:
+      return OutputKind::stream_device;
+    case fs::file_type::directory:
+      throw IoError(fmt_cannot_write(path, "it is a folder, not a file"));
+    default:
+      if (ec) throw IoError(fmt_cannot_write(path, ec.message()));
+      throw IoError(fmt_cannot_write(path, "it is a special file (not regular, a FIFO or a character device)"));
+  }
+}
+
+void remove_stale_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::optional<pid_t> owner = temporary_owner(it->path().filename().string());
+    if (!owner || !process_is_gone(*owner)) continue;
+    std::error_code remove_ec;
+    const fs::file_status status = it->symlink_status(remove_ec);
+    if (fs::is_regular_file(status))
+      fs::remove(it->path(), remove_ec);
+    else if (fs::is_directory(status))
+      fs::remove_all(it->path(), remove_ec);
+  }
+}
+
+fs::path temporary_name_for(const fs::path& path) {
+  static std::atomic<unsigned> counter{0};
+  fs::path base = path;
+  if (!base.has_filename()) base = base.parent_path();  // "dir/" names the folder
+  return base.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+AtomicFileWriter::AtomicFileWriter(fs::path path, bool binary) : path_(std::move(path)) {
+  const OutputKind kind = output_kind(path_);
+  target_ = resolve_output_path(path_);
+  const std::ios::openmode mode =
+      binary ? std::ios::out | std::ios::binary | std::ios::trunc : std::ios::out | std::ios::trunc;
+  if (kind == OutputKind::stream_device) {
+    errno = 0;
+    out_.open(target_, mode);
+    if (!out_) throw IoError(fmt_cannot_write(path_, reason(errno)));
+    return;
+  }
+  if (target_.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(target_.parent_path(), ec);
+    if (ec) throw IoError(fmt_cannot_write(path_, "cannot create its folder: " + ec.message()));
+  }
+  clean_folder_once(target_.parent_path());
+  temp_path_ = temporary_name_for(target_);
+  errno = 0;
+  out_.open(temp_path_, mode);
+  if (!out_) throw IoError(fmt_cannot_write(path_, reason(errno)));
 }
 
 AtomicFileWriter::~AtomicFileWriter() {
-  if (!committed_) {
+  if (!committed_ && !temp_path_.empty()) {
     out_.close();
     std::error_code ec;
-    std::filesystem::remove(temp_path_, ec);
+    fs::remove(temp_path_, ec);
   }
 }
 
 void AtomicFileWriter::commit() {
+  errno = 0;
   out_.flush();
-  if (!out_) throw IoError("write failed for " + path_.string());
+  if (!out_) throw IoError("write failed for " + shown(path_) + ": " + reason(errno));
+  errno = 0;
   out_.close();
-  std::error_code ec;
-  std::filesystem::rename(temp_path_, path_, ec);
-  if (ec) throw IoError("cannot rename " + temp_path_.string() + " to " + path_.string() + ": " + ec.message());
+  if (out_.fail()) throw IoError("write failed for " + shown(path_) + ": " + reason(errno));
+  if (!temp_path_.empty()) {
+    // The target may have changed since the writer opened: never rename over a folder or a device.
+    if (output_kind(target_) != OutputKind::regular_file)
+      throw IoError(fmt_cannot_write(path_, "it became a FIFO or device while being written"));
+    std::error_code ec;
+    fs::rename(temp_path_, target_, ec);
+    if (ec) throw IoError("cannot rename " + shown(temp_path_) + " to " + shown(path_) + ": " + ec.message());
+  }
   committed_ = true;
 }
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
+void write_file_atomically(const fs::path& path, std::string_view contents) {
   AtomicFileWriter writer(path, true);
   writer.stream().write(contents.data(), static_cast<std::streamsize>(contents.size()));
   writer.commit();
 }
 
-std::string read_file(const std::filesystem::path& path) {
+std::string read_file(const fs::path& path) {
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot open " + path.string());
+  if (!in) throw IoError("cannot open " + shown(path));  // the message tests and users know
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  if (in.bad()) throw IoError("read failed for " + path.string());
+  if (in.bad()) throw IoError("read failed for " + shown(path) + ": " + reason(errno));
   return buffer.str();
 }
 

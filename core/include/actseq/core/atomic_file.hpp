@@ -8,7 +8,26 @@
 
 namespace actseq {
 
-// Stream to `<path>.tmp.<pid>`; commit() flushes and renames over `path`. Destroyed without commit: temp removed.
+// How an output path is written: a regular (or new) file atomically, a FIFO or character device (/dev/null, a
+// pipe) directly, since replacing it by rename would destroy it. Anything else (a folder, a block device, a socket)
+// is refused with IoError.
+enum class OutputKind { regular_file, stream_device };
+
+// The file an output path names once symlinks are followed (a dangling link: the file it points to), so that a
+// write replaces the link's target and keeps the link.
+std::filesystem::path resolve_output_path(const std::filesystem::path& path);
+// OutputKind of `path` (after resolve_output_path); IoError naming the path for a folder or a non-stream special file.
+OutputKind output_kind(const std::filesystem::path& path);
+
+// Removes "<name>.tmp.<pid>.<n>" files and folders in `dir` whose writer process is gone (a killed run); those of
+// live processes stay. Called once per folder and process by AtomicFileWriter; never throws.
+void remove_stale_temporaries(const std::filesystem::path& dir);
+
+// A unique "<path>.tmp.<pid>.<n>" beside `path` (the name remove_stale_temporaries recognises).
+std::filesystem::path temporary_name_for(const std::filesystem::path& path);
+
+// Stream to `<target>.tmp.<pid>.<n>`; commit() flushes and renames over the target (`path` with symlinks
+// followed). A FIFO or character device is written directly. Destroyed without commit: temp removed.
 class AtomicFileWriter {
  public:
   explicit AtomicFileWriter(std::filesystem::path path, bool binary = false);
@@ -20,13 +39,14 @@ class AtomicFileWriter {
   void commit();
 
  private:
-  std::filesystem::path path_;
-  std::filesystem::path temp_path_;
+  std::filesystem::path path_;       // as given, for messages
+  std::filesystem::path target_;     // symlinks followed
+  std::filesystem::path temp_path_;  // empty when writing a stream device directly
   std::ofstream out_;
   bool committed_ = false;
 };
 
-// Whole-file helpers built on AtomicFileWriter / ifstream; throw IoError naming the path.
+// Whole-file helpers built on AtomicFileWriter / ifstream; throw IoError naming the path (and the reason).
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents);
 std::string read_file(const std::filesystem::path& path);
 

@@ -1,0 +1,298 @@
+// Core hardening helpers: message quoting, output/input collisions, special-file outputs, staged outputs,
+// stale temporaries, strict JSON.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
+#include "actseq/core/message.hpp"
+#include "actseq/core/staged_outputs.hpp"
+#include "actseq/core/strict_json.hpp"
+#include "actseq/test/scratch_dir.hpp"
+
+namespace actseq {
+namespace {
+
+namespace fs = std::filesystem;
+using test::ScratchDir;
+
+std::string message_of(const auto& call) {
+  try {
+    call();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// --- quote_for_message / one_line -----------------------------------------------------------------------------
+
+TEST(QuoteForMessage, PlainValueIsQuoted) { EXPECT_EQ(quote_for_message("lanes.x"), "'lanes.x'"); }
+
+TEST(QuoteForMessage, TerminalBytesAreEscaped) {
+  EXPECT_EQ(quote_for_message("a\x1b[2Jb\a\r\n\t"), "'a\\x1b[2Jb\\x07\\r\\n\\t'");
+  EXPECT_EQ(quote_for_message(std::string("nul\0x", 5)), "'nul\\x00x'");
+  EXPECT_EQ(quote_for_message("\x7f"), "'\\x7f'");
+}
+
+TEST(QuoteForMessage, Utf8IsKeptButC1ControlsAndBrokenBytesAreEscaped) {
+  EXPECT_EQ(quote_for_message("Zürich"), "'Zürich'");
+  EXPECT_EQ(quote_for_message("\xc2\x9b"
+                              "31m"),
+            "'\\xc2\\x9b31m'");  // U+009B, CSI on some terminals
+  EXPECT_EQ(quote_for_message("\xff\xc3"), "'\\xff\\xc3'");
+}
+
+TEST(QuoteForMessage, LongValueIsCutWithItsSize) {
+  const std::string huge(5'000'000, 'x');
+  const std::string quoted = quote_for_message(huge);
+  EXPECT_EQ(quoted, "'" + std::string(80, 'x') + "'...(5000000 bytes)");
+  EXPECT_EQ(quote_for_message(std::string(80, 'y')), "'" + std::string(80, 'y') + "'");
+}
+
+TEST(OneLine, NewlinesAndEscapesCannotBreakTheLine) {
+  EXPECT_EQ(one_line("bad value 'a\nactseq: error: fake'"), "bad value 'a\\nactseq: error: fake'");
+  const std::string cut = one_line(std::string(10'000, 'm'), 100);
+  EXPECT_EQ(cut, std::string(100, 'm') + "... (message cut, 10000 bytes)");
+}
+
+// --- IoPaths ------------------------------------------------------------------------------------------------
+
+class IoPathsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    fs::create_directories(dir / "in");
+    std::ofstream(dir / "in" / "tracks.csv") << "x\n";
+    std::ofstream(dir / "map.xml") << "<x/>\n";
+  }
+  ScratchDir dir;
+};
+
+TEST_F(IoPathsTest, DistinctPathsPass) {
+  IoPaths paths;
+  paths.input_file("--map", dir / "map.xml").input_folder("--data", dir / "in");
+  paths.output_file("--out", dir / "labels.csv")
+      .output_file("--summary", "")
+      .output_folder("--plot", dir / "plots", FolderWrite::files_into);
+  EXPECT_NO_THROW(paths.check());
+}
+
+TEST_F(IoPathsTest, OutputEqualToAnInputIsRefusedNamingBoth) {
+  IoPaths paths;
+  paths.input_file("--tracks", dir / "in" / "tracks.csv").output_file("--out", dir / "in" / ".." / "in/tracks.csv");
+  const std::string what = message_of([&] { paths.check(); });
+  EXPECT_NE(what.find("--out"), std::string::npos) << what;
+  EXPECT_NE(what.find("--tracks"), std::string::npos) << what;
+  EXPECT_NE(what.find("must not replace an input"), std::string::npos) << what;
+  EXPECT_THROW(paths.check(), ConfigError);
+}
+
+TEST_F(IoPathsTest, SymlinkAndHardLinkToAnInputAreCaught) {
+  fs::create_symlink(dir / "map.xml", dir / "link.xml");
+  fs::create_hard_link(dir / "map.xml", dir / "hard.xml");
+  IoPaths via_symlink;
+  via_symlink.input_file("--map", dir / "map.xml").output_file("--out", dir / "link.xml");
+  EXPECT_THROW(via_symlink.check(), ConfigError);
+  IoPaths via_hard_link;
+  via_hard_link.input_file("--map", dir / "map.xml").output_file("--out", dir / "hard.xml");
+  EXPECT_THROW(via_hard_link.check(), ConfigError);
+}
+
+TEST_F(IoPathsTest, TwoOutputsOnOneFileAreRefused) {
+  IoPaths paths;
+  paths.output_file("--out", dir / "a.csv").output_file("--summary", dir / "./a.csv");
+  const std::string what = message_of([&] { paths.check(); });
+  EXPECT_NE(what.find("--out"), std::string::npos);
+  EXPECT_NE(what.find("--summary"), std::string::npos);
+}
+
+TEST_F(IoPathsTest, OutputInsideAnInputFolderIsRefused) {
+  IoPaths paths;
+  paths.input_folder("DATASET", dir / "in").output_file("--golden", dir / "in" / "sub" / "manifest.json");
+  const std::string what = message_of([&] { paths.check(); });
+  EXPECT_NE(what.find("inside the input folder"), std::string::npos) << what;
+  IoPaths same_folder;
+  same_folder.input_folder("--argoverse", dir / "in").output_folder("--out", dir / "in/", FolderWrite::files_into);
+  EXPECT_THROW(same_folder.check(), ConfigError);
+}
+
+TEST_F(IoPathsTest, InputInsideAReplacedOutputFolderIsRefused) {
+  IoPaths replaced;
+  replaced.input_file("--scenario", dir / "in" / "tracks.csv")
+      .output_folder("--out", dir / "in", FolderWrite::replaced);
+  EXPECT_THROW(replaced.check(), ConfigError);
+  IoPaths written_into;
+  written_into.input_file("--tracks", dir / "in" / "tracks.csv")
+      .output_folder("--plot", dir / "in", FolderWrite::files_into);
+  EXPECT_NO_THROW(written_into.check());
+}
+
+TEST_F(IoPathsTest, OutputOfTheWrongKindIsRefused) {
+  IoPaths folder_as_file;
+  folder_as_file.output_file("--out", dir / "in");
+  EXPECT_NE(message_of([&] { folder_as_file.check(); }).find("is a folder"), std::string::npos);
+  IoPaths file_as_folder;
+  file_as_folder.output_folder("--plot", dir / "map.xml", FolderWrite::files_into);
+  EXPECT_NE(message_of([&] { file_as_folder.check(); }).find("not a folder"), std::string::npos);
+}
+
+// --- special-file outputs -----------------------------------------------------------------------------------
+
+TEST(SpecialOutputs, SymlinkOutputReplacesItsTargetAndStays) {
+  const ScratchDir dir;
+  std::ofstream(dir / "real.txt") << "old";
+  fs::create_symlink("real.txt", dir / "link.txt");
+  write_file_atomically(dir / "link.txt", "new");
+  EXPECT_TRUE(fs::is_symlink(dir / "link.txt"));
+  EXPECT_EQ(read_file(dir / "real.txt"), "new");
+}
+
+TEST(SpecialOutputs, DanglingSymlinkCreatesItsTarget) {
+  const ScratchDir dir;
+  fs::create_symlink(dir / "later.txt", dir / "link.txt");
+  write_file_atomically(dir / "link.txt", "made");
+  EXPECT_TRUE(fs::is_symlink(dir / "link.txt"));
+  EXPECT_EQ(read_file(dir / "later.txt"), "made");
+}
+
+TEST(SpecialOutputs, FifoIsWrittenDirectlyAndStaysAFifo) {
+  const ScratchDir dir;
+  const fs::path fifo = dir / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] { received = read_file(fifo); });
+  write_file_atomically(fifo, "through the pipe");
+  reader.join();
+  EXPECT_EQ(received, "through the pipe");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  for (const auto& entry : fs::directory_iterator(dir.path())) EXPECT_EQ(entry.path(), fifo);  // no temp left
+}
+
+TEST(SpecialOutputs, FolderOutputIsAnIoErrorWithTheReason) {
+  const ScratchDir dir;
+  fs::create_directories(dir / "sub");
+  EXPECT_NE(message_of([&] { write_file_atomically(dir / "sub", "x"); }).find("is a folder"), std::string::npos);
+  EXPECT_TRUE(fs::is_directory(dir / "sub"));
+}
+
+TEST(SpecialOutputs, CannotWriteSaysWhy) {
+  const ScratchDir dir;
+  std::ofstream(dir / "file") << "x";
+  const std::string what = message_of([&] { write_file_atomically(dir / "file" / "below.txt", "x"); });
+  EXPECT_EQ(what.rfind("cannot write " + (dir / "file" / "below.txt").string() + ": ", 0), 0u) << what;
+  EXPECT_NE(what.find("Not a directory"), std::string::npos) << what;
+}
+
+// --- stale temporaries --------------------------------------------------------------------------------------
+
+pid_t dead_pid() {  // a child that has exited and been reaped: its pid names no process (until reused)
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+TEST(StaleTemporaries, KilledWritersTempsGoLiveOnesStay) {
+  const ScratchDir dir;
+  const std::string dead = std::to_string(dead_pid());
+  const std::string live = std::to_string(::getppid());
+  std::ofstream(dir / ("labels.csv.tmp." + dead + ".0")) << "half";
+  fs::create_directories(dir / ("plots.tmp." + dead + ".3"));
+  std::ofstream(dir / ("other.csv.tmp." + live + ".1")) << "in progress";
+  std::ofstream(dir / "notes.tmp.txt") << "a user's file";
+  write_file_atomically(dir / "labels.csv", "whole");
+  EXPECT_FALSE(fs::exists(dir / ("labels.csv.tmp." + dead + ".0")));
+  EXPECT_FALSE(fs::exists(dir / ("plots.tmp." + dead + ".3")));
+  EXPECT_TRUE(fs::exists(dir / ("other.csv.tmp." + live + ".1")));
+  EXPECT_TRUE(fs::exists(dir / "notes.tmp.txt"));
+  EXPECT_EQ(read_file(dir / "labels.csv"), "whole");
+}
+
+// --- StagedOutputs ------------------------------------------------------------------------------------------
+
+TEST(StagedOutputsTest, NothingAppearsUntilCommit) {
+  const ScratchDir dir;
+  std::ofstream(dir / "labels.csv") << "previous";
+  {
+    StagedOutputs outputs;
+    write_file_atomically(outputs.file(dir / "labels.csv"), "new labels");
+    const fs::path plots = outputs.folder(dir / "plots");
+    write_file_atomically(plots / "0.png", "png");
+    // a failure here (the summary, a plot) leaves the old labels and no plots folder
+  }
+  EXPECT_EQ(read_file(dir / "labels.csv"), "previous");
+  EXPECT_FALSE(fs::exists(dir / "plots"));
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1u);
+}
+
+TEST(StagedOutputsTest, CommitMovesFilesAndFolderContents) {
+  const ScratchDir dir;
+  fs::create_directories(dir / "plots");
+  std::ofstream(dir / "plots" / "keep.txt") << "mine";
+  StagedOutputs outputs;
+  write_file_atomically(outputs.file(dir / "labels.csv"), "labels");
+  write_file_atomically(outputs.folder(dir / "plots") / "0.png", "png");
+  write_file_atomically(outputs.folder(dir / "new_plots") / "1.png", "png1");
+  outputs.commit();
+  EXPECT_EQ(read_file(dir / "labels.csv"), "labels");
+  EXPECT_EQ(read_file(dir / "plots" / "0.png"), "png");
+  EXPECT_EQ(read_file(dir / "plots" / "keep.txt"), "mine");
+  EXPECT_EQ(read_file(dir / "new_plots" / "1.png"), "png1");
+}
+
+TEST(StagedOutputsTest, SymlinkTargetIsReplacedLinkKept) {
+  const ScratchDir dir;
+  std::ofstream(dir / "real.csv") << "old";
+  fs::create_symlink(dir / "real.csv", dir / "link.csv");
+  StagedOutputs outputs;
+  write_file_atomically(outputs.file(dir / "link.csv"), "new");
+  outputs.commit();
+  EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
+  EXPECT_EQ(read_file(dir / "real.csv"), "new");
+}
+
+TEST(SwapInFolder, OldFolderIsReplacedWhole) {
+  const ScratchDir dir;
+  fs::create_directories(dir / "run" / "sumo");
+  std::ofstream(dir / "run" / "stale.csv") << "old";
+  fs::create_directories(dir / "stage");
+  std::ofstream(dir / "stage" / "tracks.csv") << "new";
+  swap_in_folder(dir / "stage", dir / "run");
+  EXPECT_EQ(read_file(dir / "run" / "tracks.csv"), "new");
+  EXPECT_FALSE(fs::exists(dir / "run" / "stale.csv"));
+  EXPECT_FALSE(fs::exists(dir / "stage"));
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1u);
+}
+
+// --- strict JSON --------------------------------------------------------------------------------------------
+
+TEST(StrictJson, ParsesLikeNlohmann) {
+  const auto j = parse_json_strict(R"({"a": {"b": 1, "c": [ {"b": 2}, {"b": 3} ]}, "b": 4})", "x.json");
+  EXPECT_EQ(j["a"]["c"][1]["b"], 3);
+  EXPECT_EQ(j["b"], 4);
+  EXPECT_THROW(parse_json_strict("{", "x.json"), nlohmann::json::parse_error);
+}
+
+TEST(StrictJson, DuplicateKeyIsAnInputErrorNamingItAndItsObject) {
+  const std::string nested = message_of([] { parse_json_strict(R"({"lanes": {"x": 1, "x": 2}})", "cfg.json"); });
+  EXPECT_EQ(nested, "cfg.json: duplicate key 'x' in 'lanes' (each key may appear once)");
+  const std::string top = message_of([] { parse_json_strict(R"({"seed": 1, "name": "a", "seed": 2})", "s.json"); });
+  EXPECT_EQ(top, "s.json: duplicate key 'seed' at the top level (each key may appear once)");
+  EXPECT_THROW(parse_json_strict(R"([{"a":1,"a":1}])", "s.json"), InputError);
+}
+
+}  // namespace
+}  // namespace actseq
