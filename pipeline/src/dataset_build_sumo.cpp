@@ -3,16 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <exception>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <thread>
 #include <unordered_map>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/parallel_for.hpp"
 #include "actseq/pipeline/sim_batch.hpp"
 #include "actseq/sim/scenario.hpp"
 
@@ -44,6 +42,7 @@ void SumoBuildOptions::validate() const {
   if (!fs::exists(actseq_binary)) throw ConfigError("actseq binary not found: " + actseq_binary.string());
   if (out.empty()) throw ConfigError("no output folder given");
   if (jobs == 0) throw ConfigError("jobs must be at least 1");
+  validate_thread_count(threads, "--threads");
   if (max_runs == 0) throw ConfigError("max runs must be at least 1");
 }
 
@@ -336,40 +335,24 @@ class Build {
     const auto label_start = std::chrono::steady_clock::now();
     report.simulate_seconds += std::chrono::duration<double>(label_start - sim_start).count();
 
-    std::atomic<std::size_t> next{0};
-    std::mutex mutex;
-    std::exception_ptr error;
+    std::mutex mutex;  // infos, report, progress
     std::uint64_t train_now = train_before;
-    const auto worker = [&] {
-      for (std::size_t i = next++; i < pending.size(); i = next++) {
-        try {
-          const UnitInfo info = build_unit(stage, pending[i]);
-          std::lock_guard lock(mutex);
-          infos[pending[i].unit.value()] = info;
-          ++report.runs_labeled;
-          report.samples_written += info.samples;
-          if (info.split == "train") train_now += info.samples;
-          if (progress_) progress_({"label", train_now, options_.train_samples, report.samples_written});
-        } catch (...) {
-          std::lock_guard lock(mutex);
-          if (!error) error = std::current_exception();
-          next = pending.size();
-        }
-      }
-    };
-    const unsigned threads = options_.threads ? options_.threads : std::max(1u, std::thread::hardware_concurrency());
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < std::min<std::size_t>(threads, pending.size()); ++t) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
+    parallel_for(pending.size(), options_.threads, [&](std::size_t i) {
+      const UnitInfo info = build_unit(stage, pending[i]);
+      std::lock_guard lock(mutex);
+      infos[pending[i].unit.value()] = info;
+      ++report.runs_labeled;
+      report.samples_written += info.samples;
+      if (info.split == "train") train_now += info.samples;
+      if (progress_) progress_({"label", train_now, options_.train_samples, report.samples_written});
+    });
     report.label_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - label_start).count();
   }
 
   UnitInfo build_unit(data::DatasetWriter& stage, const RunPlan& plan) const {
     const fs::path dir = run_dir(plan);
     const TruthRun run = read_truth_run(dir);
-    const data::Scene recording = sim::apply_noise(run.noise_free_scene(), options_.noise, run.noise_seed);
+    const data::Scene recording = run.recording(options_.noise, run.noise_seed);
     const std::string scene_name = fmt::format("{}/seed-{}", names_[plan.scenario], plan.seed);
     stage.add_map(map_key(plan), without_generator_comment(read_file(dir / "map.net.xml")));
 
