@@ -22,6 +22,8 @@ struct SimRunArgs {
   std::optional<std::uint64_t> seed;
   std::optional<double> duration_s;
   sim::NoiseParams noise;
+  std::vector<std::string> driver_overrides;  // key=value, applied over the scenario's driver_behaviour
+  bool no_driver_behaviour = false;
   std::string out;
   bool quiet = false;
   bool sumo_warnings = false;
@@ -57,6 +59,9 @@ void run_command(const SimRunArgs& args) {
   options.seed = args.seed;
   options.duration_s = args.duration_s;
   options.noise = args.noise;
+  options.noise.driver = scenario.driver_behaviour;  // then the command line's changes
+  for (const std::string& o : args.driver_overrides) sim::apply_driver_behaviour_override(options.noise.driver, o);
+  if (args.no_driver_behaviour) options.noise.driver.enabled = false;
   options.work_dir = std::filesystem::path(args.out) / "sumo";
   options.show_sumo_warnings = args.sumo_warnings;
   options.validate();
@@ -118,6 +123,11 @@ void register_sim_commands(CLI::App& app) {
   run->add_option("--drop", args->noise.drop_probability, "Probability that a recorded sample is lost")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));
+  run->add_flag("--no-driver-behaviour", args->no_driver_behaviour,
+                "Record SUMO's path as it is: no in-lane wander, corner cutting or cut tracks");
+  run->add_option("--driver", args->driver_overrides,
+                  "Change one driver-behaviour parameter over the scenario's, e.g. --driver wander_amplitude_max_m=0.4 "
+                  "(scenarios/README.md lists them)");
   run->add_option("--out", args->out, "Output folder (created; files in it are replaced atomically)")->required();
   run->add_flag("--quiet", args->quiet, "No progress output");
   run->add_flag("--sumo-warnings", args->sumo_warnings, "Let SUMO print its warnings (teleports, ...) on stderr");

@@ -5,29 +5,11 @@
 
 #include <cmath>
 #include <random>
-#include <string_view>
 
 #include "actseq/core/error.hpp"
+#include "random_streams.hpp"
 
 namespace actseq::sim {
-
-namespace {
-
-// splitmix64 (Steele, Lea, Flood 2014): mixes seed and id hash into an independent stream seed.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-std::uint64_t fnv1a(std::string_view text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  return h;
-}
-
-}  // namespace
 
 void NoiseParams::validate() const {
   const auto non_negative = [](double v, const char* name) {
@@ -39,6 +21,7 @@ void NoiseParams::validate() const {
     throw ConfigError(fmt::format("noise bias time constant must be > 0 s, got {}", bias_time_constant_s));
   if (!(drop_probability >= 0 && drop_probability < 1))
     throw ConfigError(fmt::format("noise drop probability must be in [0, 1), got {}", drop_probability));
+  driver.validate();
 }
 
 data::Scene apply_noise(const data::Scene& truth, const NoiseParams& params, std::uint64_t seed, NoiseReport* report) {
@@ -52,7 +35,7 @@ data::Scene apply_noise(const data::Scene& truth, const NoiseParams& params, std
   std::normal_distribution<double> standard_normal(0.0, 1.0);
   std::bernoulli_distribution dropped(params.drop_probability);
   for (const data::Track& track : truth.tracks) {
-    std::mt19937_64 rng(mix(seed ^ mix(fnv1a(track.id))));
+    std::mt19937_64 rng(detail::noise_stream_seed(seed, track.id));
     standard_normal.reset();
     data::Track out;
     out.id = track.id;
@@ -88,6 +71,20 @@ data::Scene apply_noise(const data::Scene& truth, const NoiseParams& params, std
   }
   if (report) *report = counts;
   return noisy;
+}
+
+}  // namespace actseq::sim
+
+namespace actseq::sim {
+
+data::Scene make_recording(const data::Scene& clean, const std::vector<TrackLanes>& lanes, const map::LaneGraph& graph,
+                           const NoiseParams& params, std::uint64_t seed, NoiseReport* report) {
+  params.validate();
+  DriverBehaviourReport driven_report;
+  const data::Scene driven = apply_driver_behaviour(clean, lanes, graph, params.driver, seed, &driven_report);
+  data::Scene recording = apply_noise(driven, params, seed, report);
+  if (report) report->driver = driven_report;
+  return recording;
 }
 
 }  // namespace actseq::sim

@@ -1,4 +1,4 @@
-// Scenario run: the simulation loop around the recorder, and the composition of build, simulate, noise.
+// Scenario run: the simulation loop around the recorder, and the composition of build, simulate, record.
 #include "actseq/sim/run.hpp"
 
 #include <fmt/format.h>
@@ -59,7 +59,8 @@ SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, 
 
   data::Scene clean = run.truth.as_scene(scenario.name);
   clean.source = scenario.name;
-  run.recording = apply_noise(clean, options.noise, run.draws.noise_seed, &run.noise_report);
+  run.recording = make_recording(clean, truth_lanes(run.truth, run.graph), run.graph, options.noise,
+                                 run.draws.noise_seed, &run.noise_report);
   return run;
 }
 

@@ -17,6 +17,19 @@ std::string action_text(const VehicleTruth& vehicle, const TruthSample& sample) 
   return std::string(data::to_code(*sample.action));
 }
 
+nlohmann::ordered_json driver_behaviour_json(const DriverBehaviourParams& p) {
+  if (!p.enabled) return {{"enabled", false}};
+  return {{"enabled", true},
+          {"wander_amplitude_m", {p.wander_amplitude_min_m, p.wander_amplitude_max_m}},
+          {"wander_wavelength_m", {p.wander_wavelength_min_m, p.wander_wavelength_max_m}},
+          {"corner_cut_fraction", {p.corner_cut_fraction_min, p.corner_cut_fraction_max}},
+          {"corner_cut_max_m", p.corner_cut_max_m},
+          {"cut_start_probability", p.cut_start_probability},
+          {"cut_end_probability", p.cut_end_probability},
+          {"min_recorded_s", p.min_recorded_s},
+          {"smoothing_s", p.smoothing_s}};
+}
+
 }  // namespace
 
 std::string format_truth_csv(const GroundTruth& truth) {
@@ -108,12 +121,16 @@ std::string format_manifest(const SimulationRun& run) {
        {{"position_sigma_m", run.noise.position_sigma_m},
         {"bias_sigma_m", run.noise.bias_sigma_m},
         {"bias_time_constant_s", run.noise.bias_time_constant_s},
-        {"drop_probability", run.noise.drop_probability}}},
+        {"drop_probability", run.noise.drop_probability},
+        {"driver_behaviour", driver_behaviour_json(run.noise.driver)}}},
       {"recording",
        {{"file", "tracks.csv"},
         {"tracks", run.recording.tracks.size()},
         {"samples", run.noise_report.samples_in - run.noise_report.samples_dropped},
         {"samples_dropped", run.noise_report.samples_dropped},
+        {"samples_cut", run.noise_report.driver.samples_cut},
+        {"tracks_cut_at_start", run.noise_report.driver.tracks_cut_at_start},
+        {"tracks_cut_at_end", run.noise_report.driver.tracks_cut_at_end},
         {"tracks_lost", run.noise_report.tracks_lost}}},
       {"files", {"tracks.csv", "truth.csv", "vehicles.csv", "map.net.xml", "manifest.json"}},
   };

@@ -277,6 +277,24 @@ RandomTrips parse_random_trips(Fields& parent, const json& value, const std::str
   return trips;
 }
 
+DriverBehaviourParams parse_driver_behaviour(Fields& parent, const json& value, const std::string& source) {
+  Fields f(value, parent.at("driver_behaviour"), source);
+  DriverBehaviourParams params;
+  for (const auto& [key, v] : value.items()) {
+    f.get(key);
+    try {
+      if (v.is_boolean())
+        set_driver_behaviour_param(params, key, v.get<bool>());
+      else
+        set_driver_behaviour_param(params, key, f.number(key, v));
+    } catch (const ConfigError& e) {
+      f.fail(f.at(key), e.what());
+    }
+  }
+  f.finish();
+  return params;
+}
+
 long line_of(std::string_view text, std::size_t byte) {
   return 1 + static_cast<long>(std::count(text.begin(), text.begin() + std::min(byte, text.size()), '\n'));
 }
@@ -337,6 +355,11 @@ void Scenario::validate() const {
   } catch (const ConfigError& e) {
     fail(std::string("sumo_options: ") + e.what());
   }
+  try {
+    driver_behaviour.validate();
+  } catch (const ConfigError& e) {
+    fail(e.what());
+  }
 }
 
 Scenario parse_scenario(std::string_view json_text, const std::string& source, const std::filesystem::path& base_dir) {
@@ -368,6 +391,7 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
   }
   if (const json* trips = f.get("random_trips")) s.random_trips = parse_random_trips(f, *trips, source);
   s.sumo_options = f.strings("sumo_options");
+  if (const json* d = f.get("driver_behaviour")) s.driver_behaviour = parse_driver_behaviour(f, *d, source);
   f.finish();
   try {
     s.validate();

@@ -4,10 +4,13 @@
 if(NOT TARGET actseq::sim)
   return()
 endif()
-actseq_test(test_sim_unit SOURCES test_ground_truth.cpp test_noise.cpp test_scenario.cpp DEPS actseq::sim fmt::fmt)
+actseq_test(test_sim_unit SOURCES test_ground_truth.cpp test_noise.cpp test_scenario.cpp test_driver_behaviour.cpp
+            DEPS actseq::sim fmt::fmt)
+# The realistic recording seen through the labeler (no SUMO: recordings built on small maps).
+actseq_test(test_sim_labeler SOURCES test_driver_behaviour_labeler.cpp DEPS actseq::sim actseq::labeler fmt::fmt)
 actseq_test(test_sim_sumo SOURCES test_libsumo.cpp test_run.cpp DEPS actseq::sim fmt::fmt nlohmann_json::nlohmann_json
             LABELS sumo)
-foreach(t test_sim_unit test_sim_sumo)
+foreach(t test_sim_unit test_sim_sumo test_sim_labeler)
   target_compile_definitions(${t} PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 endforeach()
 # The CLI tests run the actseq binary: build it with the tests.

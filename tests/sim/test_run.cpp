@@ -79,9 +79,12 @@ TEST(SimRun, ShortIntersectionRunWritesConsistentFiles) {
   EXPECT_EQ(manifest["truth_samples"], run.truth.sample_count());
   EXPECT_EQ(manifest["network_hash_fnv1a64"], network_hash(dir / "out" / "map.net.xml"));
   EXPECT_DOUBLE_EQ(manifest["lane_change_duration_s"].get<double>(), run.draws.lane_change_duration_s);
-  EXPECT_EQ(
-      manifest["recording"]["samples"].get<std::size_t>() + manifest["recording"]["samples_dropped"].get<std::size_t>(),
-      run.truth.sample_count());
+  // Every truth sample is recorded, dropped by the detector or outside a track's recorded span (driver behaviour).
+  EXPECT_EQ(manifest["recording"]["samples"].get<std::size_t>() +
+                manifest["recording"]["samples_dropped"].get<std::size_t>() +
+                manifest["recording"]["samples_cut"].get<std::size_t>(),
+            run.truth.sample_count());
+  EXPECT_TRUE(manifest["noise"]["driver_behaviour"]["enabled"].get<bool>());
   EXPECT_EQ(manifest["not_labelable"]["uturn"], 0);  // the network has no turnarounds
 }
 

@@ -47,7 +47,7 @@ struct SimulationRun {
   std::filesystem::path net_file;
   map::LaneGraph graph;   // the network as actseq reads it
   GroundTruth truth;      // noise-free
-  data::Scene recording;  // noisy tracks of vehicle centres, Argoverse 1 layout (city = scenario name)
+  data::Scene recording;  // recorded tracks of vehicle centres, Argoverse 1 layout (city = scenario name)
   NoiseParams noise;
   NoiseReport noise_report;
   std::size_t teleports = 0;
@@ -59,7 +59,8 @@ GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph,
                               const ProgressCallback& progress = {}, std::size_t* teleports = nullptr,
                               std::size_t* arrivals = nullptr);
 
-// prepare_scenario + start + record_simulation + close + apply_noise. `simulator` is usually a LibsumoSimulator.
+// prepare_scenario + start + record_simulation + close + make_recording (driver behaviour, then noise).
+// `simulator` is usually a LibsumoSimulator.
 SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, Simulator& simulator,
                            const ProgressCallback& progress = {});
 

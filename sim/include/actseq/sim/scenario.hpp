@@ -10,6 +10,8 @@
 #include <variant>
 #include <vector>
 
+#include "actseq/sim/driver_behaviour.hpp"
+
 namespace actseq::sim {
 
 // A closed range a per-run value is drawn from (min == max: fixed).
@@ -83,6 +85,8 @@ struct Scenario {
   std::vector<Flow> flows;
   std::optional<RandomTrips> random_trips;
   std::vector<std::string> sumo_options;  // extra SUMO options, e.g. {"--time-to-teleport", "120"}
+  // How the recording departs from SUMO's path (the CLI starts RunOptions::noise.driver from it).
+  DriverBehaviourParams driver_behaviour;
 
   void validate() const;  // throws ConfigError naming the scenario and the field
 };
