@@ -1,16 +1,18 @@
 #include "actseq/core/atomic_file.hpp"
 
+#include <fmt/format.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <set>
-#include <sstream>
 
 #include "actseq/core/error.hpp"
 
@@ -168,14 +170,39 @@ void write_file_atomically(const fs::path& path, std::string_view contents) {
   writer.commit();
 }
 
-std::string read_file(const fs::path& path) {
+std::string read_file(const fs::path& path, std::uintmax_t max_bytes) {
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open " + shown(path));  // the message tests and users know
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
+  const auto in_units = [](std::uintmax_t bytes) {
+    const auto value = static_cast<double>(bytes);
+    if (bytes >= (std::uintmax_t{1} << 30)) return fmt::format("{:.1f} GiB", value / (1 << 30));
+    if (bytes >= (std::uintmax_t{1} << 20)) return fmt::format("{:.1f} MiB", value / (1 << 20));
+    return fmt::format("{} bytes", bytes);
+  };
+  const std::string limit = fmt::format("over the {} limit for an input file", in_units(max_bytes));
+  // A regular file is read in one piece of its size (one byte more shows whether it grew); pipes and devices have
+  // no size and are read in growing steps, never more than one byte past the limit.
+  std::error_code ec;
+  const std::uintmax_t size = fs::is_regular_file(path, ec) ? fs::file_size(path, ec) : 0;
+  if (!ec && size > max_bytes)
+    throw IoError(fmt::format("{} is {}{}, {}", shown(path), in_units(size),
+                              size >= (std::uintmax_t{1} << 20) ? fmt::format(" ({} bytes)", size) : "", limit));
+  const std::uintmax_t most_read = max_bytes == std::numeric_limits<std::uintmax_t>::max() ? max_bytes : max_bytes + 1;
+  std::string text(ec ? 0 : static_cast<std::size_t>(size) + 1, '\0');
+  std::size_t used = 0;
+  while (in) {
+    if (used == text.size())
+      text.resize(
+          static_cast<std::size_t>(std::min<std::uintmax_t>(std::max<std::size_t>(2 * used, 1 << 16), most_read)));
+    in.read(text.data() + used, static_cast<std::streamsize>(text.size() - used));
+    used += static_cast<std::size_t>(in.gcount());
+    if (used > max_bytes)
+      throw IoError(fmt::format("{} gave more than {} without ending, {}", shown(path), in_units(max_bytes), limit));
+  }
   if (in.bad()) throw IoError("read failed for " + shown(path) + ": " + reason(errno));
-  return buffer.str();
+  text.resize(used);
+  return text;
 }
 
 }  // namespace actseq

@@ -46,13 +46,14 @@ void LaneGraphBuilder::add(LaneSpec spec) { specs_.push_back(std::move(spec)); }
 
 namespace {
 
-// Drops repeated consecutive vertices; a lane of one distinct point is degenerate.
-std::vector<geometry::Point> without_repeated_points(const std::vector<geometry::Point>& line) {
-  std::vector<geometry::Point> out;
-  out.reserve(line.size());
-  for (const auto& p : line)
-    if (out.empty() || (p - out.back()).squaredNorm() > 1e-12) out.push_back(p);
-  return out;
+// Drops repeated consecutive vertices (each compared with the last one kept), in place; a lane of one distinct point
+// is degenerate.
+std::vector<geometry::Point> without_repeated_points(std::vector<geometry::Point> line) {
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < line.size(); ++i)
+    if (kept == 0 || (line[i] - line[kept - 1]).squaredNorm() > 1e-12) line[kept++] = line[i];
+  line.resize(kept);
+  return line;
 }
 
 void append_unique(std::vector<LaneIndex>& v, LaneIndex i) {
@@ -67,6 +68,7 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
   LaneGraph graph;
   std::vector<std::string> problems;
   graph.lanes_.reserve(specs_.size());
+  graph.by_external_id_.reserve(specs_.size());
 
   for (auto& spec : specs_) {
     if (spec.external_id.empty()) {
@@ -92,7 +94,7 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
     if (far != spec.centerline.end())
       problems.push_back(fmt::format("lane {}: coordinate ({}, {}) is more than 1e9 m from the origin",
                                      spec.external_id, far->x(), far->y()));
-    lane.centerline = without_repeated_points(spec.centerline);
+    lane.centerline = without_repeated_points(std::move(spec.centerline));  // the spec's geometry is not used again
     if (finite && lane.centerline.size() < 2)
       problems.push_back(fmt::format("lane {}: degenerate centerline ({} distinct point{})", spec.external_id,
                                      lane.centerline.size(), lane.centerline.size() == 1 ? "" : "s"));
@@ -133,6 +135,7 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
       lane.right_neighbour = resolve(spec.external_id, *spec.right_neighbour, "right neighbour");
   }
   if (!problems.empty()) throw InputError(source, std::nullopt, "invalid lane graph: " + join_problems(problems));
+  std::vector<LaneSpec>().swap(specs_);  // the specs are spent: free them before the spatial index takes its memory
 
   // Successor and predecessor lists are made symmetric: sources often give only one direction.
   for (auto& lane : graph.lanes_) {
@@ -141,7 +144,6 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
   }
   for (const auto& lane : graph.lanes_) graph.bounds_.extend(lane.bounds);
   graph.index_ = LaneSpatialIndex(graph.lanes_, options.index_cell_m, options.index_pad_m);
-  specs_.clear();
   return graph;
 }
 

@@ -8,6 +8,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/map/readers.hpp"
+#include "reader_common.hpp"
 
 namespace actseq::map {
 
@@ -126,12 +127,12 @@ std::string argoverse_city_from_filename(const std::filesystem::path& path) {
 MapFormat detect_map_format(const std::filesystem::path& path) { return detect_format(read_file(path), path.string()); }
 
 LoadedMap read_map(const std::filesystem::path& path, const MapReadOptions& options) {
-  const std::string text = read_file(path);
+  std::string text = read_file(path);
   const std::string source = path.string();
   const MapFormat format = detect_format(text, source);
   switch (format) {
-    case MapFormat::sumo_net:
-      return {format, "", parse_sumo_net(text, source, options)};
+    case MapFormat::sumo_net:  // the reader takes the text over: parsed in place, freed before the graph is built
+      return {format, "", detail::parse_sumo_net_text(std::move(text), source, options)};
     case MapFormat::argoverse1:
       return {format, argoverse_city_from_filename(path), parse_argoverse1_xml(text, source, options)};
     case MapFormat::argoverse2:

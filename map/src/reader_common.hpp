@@ -11,6 +11,7 @@
 
 #include "actseq/core/error.hpp"
 #include "actseq/core/parse.hpp"
+#include "actseq/map/readers.hpp"
 
 namespace actseq::map::detail {
 
@@ -18,6 +19,7 @@ namespace actseq::map::detail {
 class LineIndex {
  public:
   explicit LineIndex(std::string_view text) {
+    newlines_.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')));
     for (std::size_t i = 0; i < text.size(); ++i)
       if (text[i] == '\n') newlines_.push_back(i);
   }
@@ -35,11 +37,15 @@ class LineIndex {
 class XmlDocument {
  public:
   XmlDocument(std::string_view text, std::string source) : source_(std::move(source)), lines_(text) {
-    const pugi::xml_parse_result result =
-        document_.load_buffer(text.data(), text.size(), pugi::parse_default, pugi::encoding_utf8);
-    if (!result)
-      throw InputError(source_, lines_.line_of(result.offset), std::string("invalid XML: ") + result.description());
+    check(document_.load_buffer(text.data(), text.size(), pugi::parse_default, pugi::encoding_utf8));
   }
+  // Same, parsing the text where it lies instead of copying it (pugixml's in-place mode; the document keeps it).
+  XmlDocument(std::string&& text, std::string source)
+      : source_(std::move(source)), lines_(text), text_(std::move(text)) {
+    check(document_.load_buffer_inplace(text_.data(), text_.size(), pugi::parse_default, pugi::encoding_utf8));
+  }
+  XmlDocument(const XmlDocument&) = delete;  // nodes point into text_
+  XmlDocument& operator=(const XmlDocument&) = delete;
 
   pugi::xml_node root() const { return document_.document_element(); }
   const std::string& source() const { return source_; }
@@ -83,9 +89,19 @@ class XmlDocument {
   }
 
  private:
+  void check(const pugi::xml_parse_result& result) const {
+    if (!result)
+      throw InputError(source_, lines_.line_of(result.offset), std::string("invalid XML: ") + result.description());
+  }
+
   std::string source_;
   LineIndex lines_;
+  std::string text_;  // the parsed text when parsed in place (declared before document_, which points into it)
   pugi::xml_document document_;
 };
+
+// parse_sumo_net on a text the reader may take over (read_map and read_sumo_net hand it their file): parsed in place,
+// and freed with the XML tree before the lane graph is built.
+LaneGraph parse_sumo_net_text(std::string text, const std::string& source, const MapReadOptions& options);
 
 }  // namespace actseq::map::detail

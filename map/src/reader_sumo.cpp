@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <array>
-#include <map>
+#include <span>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -23,7 +23,8 @@ struct SumoLane {
   std::string id;
   std::size_t edge = 0;  // index into the edge list
   std::int64_t index = 0;
-  bool kept = false;  // false: not for passenger cars, or on a crossing / walking area
+  bool kept = false;      // false: not for passenger cars, or on a crossing / walking area
+  bool bypassed = false;  // a kept internal lane without extent (set when building, see SumoNetReader::build)
   std::vector<geometry::Point> shape;
   double width_m = kSumoDefaultLaneWidthM;
   // Filled from the connections:
@@ -33,9 +34,11 @@ struct SumoLane {
 };
 
 struct SumoEdge {
-  std::string id;
   EdgeKind kind = EdgeKind::normal;
-  std::map<std::int64_t, std::size_t> lanes_by_index;  // lane index attribute -> SumoLane
+  bool has_traffic_control = false;  // an internal edge of a signalised junction
+  // The edge's lanes by their index attribute: lanes_by_index_[first_lane, first_lane + lane_count) of the reader.
+  std::size_t first_lane = 0;
+  std::size_t lane_count = 0;
 };
 
 EdgeKind edge_kind(const detail::XmlDocument& xml, const pugi::xml_node& edge, const std::string& id) {
@@ -73,6 +76,7 @@ std::vector<geometry::Point> parse_shape(const detail::XmlDocument& xml, const p
   const std::string context = "lane " + lane_id;
   std::string_view text = xml.required(lane, "shape", context);
   std::vector<geometry::Point> points;
+  points.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), ' ')) + 1);  // points are ' '-separated
   while (true) {
     text = trim(text);
     if (text.empty()) break;
@@ -116,88 +120,116 @@ TurnDirection turn_of_dir(const detail::XmlDocument& xml, const pugi::xml_node& 
 }
 
 // Internal edge ":J_3" belongs to junction "J" (junction ids may contain '_', the link number never does).
-std::string junction_of_internal_edge(std::string_view edge_id) {
+std::string_view junction_of_internal_edge(std::string_view edge_id) {
   if (!edge_id.empty() && edge_id.front() == ':') edge_id.remove_prefix(1);
   const std::size_t last = edge_id.rfind('_');
-  return std::string(last == std::string_view::npos ? edge_id : edge_id.substr(0, last));
+  return last == std::string_view::npos ? edge_id : edge_id.substr(0, last);
 }
 
+// Reads the XML tree into compact per-lane records (ids that only the tree needs stay views into its text), then
+// frees the tree and its text before the lane graph and its spatial index are built: the two never coexist.
 class SumoNetReader {
  public:
-  SumoNetReader(std::string_view text, const std::string& source) : xml_(text, source) {
-    xml_.require_root("net", "SUMO network");
+  SumoNetReader(std::string text, const std::string& source)
+      : source_(source), xml_(std::in_place, std::move(text), source) {
+    xml_->require_root("net", "SUMO network");
   }
 
   LaneGraph read(const MapReadOptions& options) {
     read_junctions();
     read_edges();
     read_connections();
+    release_xml();
     return build(options);
   }
 
  private:
+  const detail::XmlDocument& xml() const { return *xml_; }
+
   void read_junctions() {
-    for (const pugi::xml_node junction : xml_.root().children("junction"))
-      junction_types_[std::string(xml_.required(junction, "id", "junction"))] = junction.attribute("type").value();
+    // "traffic_light", "traffic_light_unregulated", "traffic_light_right_on_red"; a repeated id: the last one counts.
+    for (const pugi::xml_node junction : xml().root().children("junction"))
+      signalised_junctions_[xml().required(junction, "id", "junction")] =
+          std::string_view(junction.attribute("type").value()).starts_with("traffic_light");
   }
 
   void read_edges() {
-    for (const pugi::xml_node edge_node : xml_.root().children("edge")) {
+    for (const pugi::xml_node edge_node : xml().root().children("edge")) {
       SumoEdge edge;
-      edge.id = std::string(xml_.required(edge_node, "id", "edge"));
-      edge.kind = edge_kind(xml_, edge_node, edge.id);
+      const std::string_view edge_id = xml().required(edge_node, "id", "edge");
+      const std::string edge_context = "edge " + std::string(edge_id);
+      edge.kind = edge_kind(xml(), edge_node, std::string(edge_id));
       const std::size_t edge_number = edges_.size();
-      if (!edge_by_id_.emplace(edge.id, edge_number).second)
-        xml_.fail(edge_node, fmt::format("edge {}: duplicate edge id", edge.id));
+      if (!edge_by_id_.emplace(edge_id, edge_number).second)
+        xml().fail(edge_node, fmt::format("edge {}: duplicate edge id", edge_id));
+      if (edge.kind == EdgeKind::internal) {
+        const auto junction = signalised_junctions_.find(junction_of_internal_edge(edge_id));
+        edge.has_traffic_control = junction != signalised_junctions_.end() && junction->second;
+      }
+      edge.first_lane = lanes_by_index_.size();
       for (const pugi::xml_node lane_node : edge_node.children("lane")) {
         SumoLane lane;
-        lane.id = std::string(xml_.required(lane_node, "id", "edge " + edge.id));
+        const std::string_view lane_id = xml().required(lane_node, "id", edge_context);
+        lane.id = std::string(lane_id);
         lane.edge = edge_number;
-        lane.index = xml_.integer(lane_node, "index", "lane " + lane.id);
-        lane.kept = edge.kind != EdgeKind::dropped && passenger_cars_allowed(xml_, lane_node);
+        lane.index = xml().integer(lane_node, "index", "lane " + lane.id);
+        lane.kept = edge.kind != EdgeKind::dropped && passenger_cars_allowed(xml(), lane_node);
         if (lane.kept) {  // geometry of lanes we drop is never used, so it is not checked either
-          lane.shape = parse_shape(xml_, lane_node, lane.id);
+          lane.shape = parse_shape(xml(), lane_node, lane.id);
           if (lane_node.attribute("width")) {
-            lane.width_m = xml_.finite_double(lane_node, "width", "lane " + lane.id);
-            if (!(lane.width_m > 0)) xml_.fail(lane_node, fmt::format("lane {}: width must be positive", lane.id));
+            lane.width_m = xml().finite_double(lane_node, "width", "lane " + lane.id);
+            if (!(lane.width_m > 0)) xml().fail(lane_node, fmt::format("lane {}: width must be positive", lane.id));
           }
           if (edge.kind == EdgeKind::normal && distinct_points(lane.shape) < 2)
-            xml_.fail(lane_node, fmt::format("lane {}: shape needs two distinct points", lane.id));
+            xml().fail(lane_node, fmt::format("lane {}: shape needs two distinct points", lane.id));
         }
         const std::size_t lane_number = lanes_.size();
-        if (!lane_by_id_.emplace(lane.id, lane_number).second)
-          xml_.fail(lane_node, fmt::format("lane {}: duplicate lane id", lane.id));
-        if (!edge.lanes_by_index.emplace(lane.index, lane_number).second)
-          xml_.fail(lane_node,
-                    fmt::format("lane {}: edge {} already has a lane with index {}", lane.id, edge.id, lane.index));
+        if (!lane_by_id_.emplace(lane_id, lane_number).second)
+          xml().fail(lane_node, fmt::format("lane {}: duplicate lane id", lane.id));
+        // Insertion by index attribute (SUMO writes lanes in index order, so this is nearly always an append).
+        const auto edge_lanes = lanes_by_index_.begin() + static_cast<std::ptrdiff_t>(edge.first_lane);
+        const auto at =
+            std::lower_bound(edge_lanes, lanes_by_index_.end(), lane.index,
+                             [&](std::size_t other, std::int64_t index) { return lanes_[other].index < index; });
+        if (at != lanes_by_index_.end() && lanes_[*at].index == lane.index)
+          xml().fail(lane_node,
+                     fmt::format("lane {}: edge {} already has a lane with index {}", lane.id, edge_id, lane.index));
+        lanes_by_index_.insert(at, lane_number);
         lanes_.push_back(std::move(lane));
       }
-      edges_.push_back(std::move(edge));
+      edge.lane_count = lanes_by_index_.size() - edge.first_lane;
+      edges_.push_back(edge);
     }
+  }
+
+  // The lanes of an edge, ascending by their index attribute.
+  std::span<const std::size_t> lanes_of(const SumoEdge& edge) const {
+    return std::span(lanes_by_index_).subspan(edge.first_lane, edge.lane_count);
   }
 
   // The lane `index` of edge `edge_id`; throws if either does not exist.
   std::size_t lane_of_edge(const pugi::xml_node& connection, std::string_view edge_id, std::int64_t index) const {
-    const auto edge_it = edge_by_id_.find(std::string(edge_id));
-    if (edge_it == edge_by_id_.end()) xml_.fail(connection, fmt::format("connection: unknown edge {}", edge_id));
-    const SumoEdge& edge = edges_[edge_it->second];
-    const auto lane_it = edge.lanes_by_index.find(index);
-    if (lane_it == edge.lanes_by_index.end())
-      xml_.fail(connection, fmt::format("connection: edge {} has no lane {}", edge_id, index));
-    return lane_it->second;
+    const auto edge_it = edge_by_id_.find(edge_id);
+    if (edge_it == edge_by_id_.end()) xml().fail(connection, fmt::format("connection: unknown edge {}", edge_id));
+    const auto lanes = lanes_of(edges_[edge_it->second]);
+    const auto lane_it = std::lower_bound(lanes.begin(), lanes.end(), index,
+                                          [&](std::size_t lane, std::int64_t i) { return lanes_[lane].index < i; });
+    if (lane_it == lanes.end() || lanes_[*lane_it].index != index)
+      xml().fail(connection, fmt::format("connection: edge {} has no lane {}", edge_id, index));
+    return *lane_it;
   }
 
   void read_connections() {
-    for (const pugi::xml_node connection : xml_.root().children("connection")) {
-      const std::string_view from_edge = xml_.required(connection, "from", "connection");
-      const std::string_view to_edge = xml_.required(connection, "to", "connection");
-      const std::size_t from = lane_of_edge(connection, from_edge, xml_.integer(connection, "fromLane", "connection"));
-      const std::size_t to = lane_of_edge(connection, to_edge, xml_.integer(connection, "toLane", "connection"));
-      const TurnDirection turn = turn_of_dir(xml_, connection, xml_.required(connection, "dir", "connection"));
+    for (const pugi::xml_node connection : xml().root().children("connection")) {
+      const std::string_view from_edge = xml().required(connection, "from", "connection");
+      const std::string_view to_edge = xml().required(connection, "to", "connection");
+      const std::size_t from = lane_of_edge(connection, from_edge, xml().integer(connection, "fromLane", "connection"));
+      const std::size_t to = lane_of_edge(connection, to_edge, xml().integer(connection, "toLane", "connection"));
+      const TurnDirection turn = turn_of_dir(xml(), connection, xml().required(connection, "dir", "connection"));
       std::optional<std::size_t> via;
-      if (const auto via_id = xml_.optional(connection, "via")) {
-        const auto it = lane_by_id_.find(std::string(*via_id));
-        if (it == lane_by_id_.end()) xml_.fail(connection, fmt::format("connection: unknown via lane {}", *via_id));
+      if (const auto via_id = xml().optional(connection, "via")) {
+        const auto it = lane_by_id_.find(*via_id);
+        if (it == lane_by_id_.end()) xml().fail(connection, fmt::format("connection: unknown via lane {}", *via_id));
         via = it->second;
       }
       // A connection touching a lane cars may not use (sidewalk, crossing, bike lane) is not a car path.
@@ -213,14 +245,17 @@ class SumoNetReader {
     }
   }
 
+  // The views into the XML text die with it.
+  void release_xml() {
+    signalised_junctions_ = {};
+    edge_by_id_ = {};
+    lane_by_id_ = {};
+    xml_.reset();
+  }
+
   void add_successor(std::size_t from, std::size_t to) {
     auto& list = lanes_[from].successors;
     if (std::find(list.begin(), list.end(), to) == list.end()) list.push_back(to);
-  }
-
-  // Zero-length internal lanes (junctions without extent) are bypassed: their predecessors lead straight on.
-  bool bypassed(const SumoLane& lane) const {
-    return lane.kept && edges_[lane.edge].kind == EdgeKind::internal && distinct_points(lane.shape) < 2;
   }
 
   std::vector<std::string> successor_ids(const SumoLane& lane) const {
@@ -230,7 +265,7 @@ class SumoNetReader {
     while (!pending.empty()) {
       const std::size_t next = pending.back();
       pending.pop_back();
-      if (!bypassed(lanes_[next])) {
+      if (!lanes_[next].bypassed) {
         if (std::find(ids.begin(), ids.end(), lanes_[next].id) == ids.end()) ids.push_back(lanes_[next].id);
       } else if (expanded.insert(next).second) {
         pending.insert(pending.end(), lanes_[next].successors.rbegin(), lanes_[next].successors.rend());
@@ -240,59 +275,73 @@ class SumoNetReader {
   }
 
   LaneGraph build(const MapReadOptions& options) {
+    // Zero-length internal lanes (junctions without extent) are bypassed: their predecessors lead straight on.
+    // Settled for every lane first, since the loop below moves each shape into its spec.
+    for (SumoLane& lane : lanes_)
+      lane.bypassed = lane.kept && edges_[lane.edge].kind == EdgeKind::internal && distinct_points(lane.shape) < 2;
     LaneGraphBuilder builder;
-    for (const SumoLane& lane : lanes_) {
-      if (!lane.kept || bypassed(lane)) continue;
+    for (std::size_t i = 0; i < lanes_.size(); ++i) {
+      SumoLane& lane = lanes_[i];
+      if (!lane.kept || lane.bypassed) continue;
       const SumoEdge& edge = edges_[lane.edge];
       LaneSpec spec;
       spec.external_id = lane.id;
-      spec.centerline = lane.shape;
       spec.width_m = lane.width_m;
       spec.successors = successor_ids(lane);
       if (edge.kind == EdgeKind::internal) {
         spec.in_intersection = true;
         spec.turn = lane.turn_through.value_or(lane.turn_from.value_or(TurnDirection::none));
-        const auto junction = junction_types_.find(junction_of_internal_edge(edge.id));
-        // "traffic_light", "traffic_light_unregulated", "traffic_light_right_on_red"
-        spec.has_traffic_control = junction != junction_types_.end() && junction->second.starts_with("traffic_light");
+        spec.has_traffic_control = edge.has_traffic_control;
       }
       // Neighbours: the next kept lane by index on the same edge (SUMO lane 0 is the rightmost). The lanes of an
       // internal edge are the parallel lanes of one link group, and SUMO lets a lane change carry on across them.
-      const auto self = edge.lanes_by_index.find(lane.index);
-      for (auto it = std::next(self); it != edge.lanes_by_index.end(); ++it)
-        if (lanes_[it->second].kept) {
-          spec.left_neighbour = lanes_[it->second].id;
+      const auto by_index = lanes_of(edge);
+      const auto self = std::find(by_index.begin(), by_index.end(), i);
+      for (auto it = std::next(self); it != by_index.end(); ++it)
+        if (lanes_[*it].kept) {
+          spec.left_neighbour = lanes_[*it].id;
           break;
         }
-      for (auto it = std::make_reverse_iterator(self); it != edge.lanes_by_index.rend(); ++it)
-        if (lanes_[it->second].kept) {
-          spec.right_neighbour = lanes_[it->second].id;
+      for (auto it = std::make_reverse_iterator(self); it != by_index.rend(); ++it)
+        if (lanes_[*it].kept) {
+          spec.right_neighbour = lanes_[*it].id;
           break;
         }
+      spec.centerline = std::move(lane.shape);  // no longer read: bypassing was settled above
       builder.add(std::move(spec));
     }
+    const std::size_t lanes_in_file = lanes_.size();
+    lanes_ = {};  // the graph needs only the specs from here on
+    edges_ = {};
+    lanes_by_index_ = {};
     if (builder.size() == 0)
-      throw InputError(xml_.source(), std::nullopt, fmt::format("no lanes for cars among the {} lanes", lanes_.size()));
-    return std::move(builder).build(options.build, xml_.source());
+      throw InputError(source_, std::nullopt, fmt::format("no lanes for cars among the {} lanes", lanes_in_file));
+    return std::move(builder).build(options.build, source_);
   }
 
-  detail::XmlDocument xml_;
-  std::unordered_map<std::string, std::string> junction_types_;
+  std::string source_;
+  std::optional<detail::XmlDocument> xml_;  // only while reading; views below point into its text
+  std::unordered_map<std::string_view, bool> signalised_junctions_;  // junction id -> has a traffic light
+  std::unordered_map<std::string_view, std::size_t> edge_by_id_;
+  std::unordered_map<std::string_view, std::size_t> lane_by_id_;
   std::vector<SumoEdge> edges_;
-  std::unordered_map<std::string, std::size_t> edge_by_id_;
   std::vector<SumoLane> lanes_;
-  std::unordered_map<std::string, std::size_t> lane_by_id_;
+  std::vector<std::size_t> lanes_by_index_;  // per edge, see SumoEdge
 };
 
 }  // namespace
 
-LaneGraph parse_sumo_net(std::string_view text, const std::string& source, const MapReadOptions& options) {
+LaneGraph detail::parse_sumo_net_text(std::string text, const std::string& source, const MapReadOptions& options) {
   options.validate();
-  return SumoNetReader(text, source).read(options);
+  return SumoNetReader(std::move(text), source).read(options);
+}
+
+LaneGraph parse_sumo_net(std::string_view text, const std::string& source, const MapReadOptions& options) {
+  return detail::parse_sumo_net_text(std::string(text), source, options);
 }
 
 LaneGraph read_sumo_net(const std::filesystem::path& path, const MapReadOptions& options) {
-  return parse_sumo_net(read_file(path), path.string(), options);
+  return detail::parse_sumo_net_text(read_file(path), path.string(), options);
 }
 
 }  // namespace actseq::map

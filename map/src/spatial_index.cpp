@@ -1,6 +1,11 @@
+// The padded grid behind LaneGraph::lanes_within: build (two passes over the segments) and query.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
+#include "actseq/core/error.hpp"
 #include "actseq/map/lane_graph.hpp"
 
 namespace actseq::map {
@@ -32,6 +37,32 @@ std::int64_t clamped_cell(double v, double cell_m, std::int64_t count) {
 }
 }  // namespace
 
+template <typename Visit>
+void LaneSpatialIndex::for_each_cell_near(const geometry::Point& a, const geometry::Point& b, Visit&& visit) const {
+  // A cell holds every segment that comes within pad_m of it (a conservative test: distance to the cell centre <=
+  // half diagonal + pad).
+  const double reach = cell_m_ * std::sqrt(0.5) + pad_m_;
+  const geometry::Point pad(pad_m_, pad_m_);
+  const geometry::Point lo = a.cwiseMin(b) - pad - origin_;
+  const geometry::Point hi = a.cwiseMax(b) + pad - origin_;
+  const auto cy1 = std::min(clamped_cell(hi.y(), cell_m_, rows_), rows_ - 1);
+  for (auto cy = std::max<std::int64_t>(clamped_cell(lo.y(), cell_m_, rows_), 0); cy <= cy1; ++cy) {
+    // Per row only the columns near the segment's part in the row's band (a long diagonal segment would otherwise
+    // visit its whole bounding box).
+    const double band_lo = origin_.y() + static_cast<double>(cy) * cell_m_ - reach;
+    const auto [t0, t1] = clip_to_band(a, b, band_lo, band_lo + cell_m_ + 2 * reach);
+    if (t0 > t1) continue;
+    const double x0 = a.x() + t0 * (b.x() - a.x()), x1 = a.x() + t1 * (b.x() - a.x());
+    const auto cx0 = std::max<std::int64_t>(clamped_cell(std::min(x0, x1) - reach - origin_.x(), cell_m_, columns_), 0);
+    const auto cx1 = std::min(clamped_cell(std::max(x0, x1) + reach - origin_.x(), cell_m_, columns_), columns_ - 1);
+    for (auto cx = cx0; cx <= cx1; ++cx) {
+      const geometry::Point centre = origin_ + geometry::Point((cx + 0.5) * cell_m_, (cy + 0.5) * cell_m_);
+      if (geometry::squared_distance_to_segment(centre, a, b) > reach * reach * 1.0001) continue;
+      visit(cell_key(cx, cy));
+    }
+  }
+}
+
 LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m, double pad_m)
     : cell_m_(cell_m), pad_m_(pad_m) {
   geometry::BoundingBox all;
@@ -48,77 +79,40 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
   columns_ = static_cast<std::int64_t>(count(extent.x()));
   rows_ = static_cast<std::int64_t>(count(extent.y()));
 
-  // Pass 1: (cell, piece) pairs. A cell holds every segment that comes within pad_m of it (a conservative test:
-  // distance to the cell centre <= half diagonal + pad); consecutive segments of a lane in one cell share a piece.
-  // While collecting, a piece's first_point/point_count name segments of its lane; pass 2 copies the vertices.
-  std::vector<std::pair<std::int64_t, Piece>> entries;
-  const double reach = cell_m_ * std::sqrt(0.5) + pad_m_;
-  const geometry::Point pad(pad_m_, pad_m_);
-  for (std::uint32_t li = 0; li < lanes.size(); ++li) {
-    const auto& line = lanes[li].centerline;
-    std::vector<std::int64_t> last_cells;  // cells the previous segment touched, with their entry index
-    std::vector<std::size_t> last_entries;
-    for (std::uint32_t s = 0; s + 1 < line.size(); ++s) {
-      const geometry::Point& a = line[s];
-      const geometry::Point& b = line[s + 1];
-      const geometry::Point lo = a.cwiseMin(b) - pad - origin_;
-      const geometry::Point hi = a.cwiseMax(b) + pad - origin_;
-      std::vector<std::int64_t> cells;
-      std::vector<std::size_t> cell_entries;
-      const auto cy1 = std::min(clamped_cell(hi.y(), cell_m_, rows_), rows_ - 1);
-      for (auto cy = std::max<std::int64_t>(clamped_cell(lo.y(), cell_m_, rows_), 0); cy <= cy1; ++cy) {
-        // Per row only the columns near the segment's part in the row's band (a long diagonal segment would
-        // otherwise visit its whole bounding box).
-        const double band_lo = origin_.y() + static_cast<double>(cy) * cell_m_ - reach;
-        const auto [t0, t1] = clip_to_band(a, b, band_lo, band_lo + cell_m_ + 2 * reach);
-        if (t0 > t1) continue;
-        const double x0 = a.x() + t0 * (b.x() - a.x()), x1 = a.x() + t1 * (b.x() - a.x());
-        const auto cx0 =
-            std::max<std::int64_t>(clamped_cell(std::min(x0, x1) - reach - origin_.x(), cell_m_, columns_), 0);
-        const auto cx1 =
-            std::min(clamped_cell(std::max(x0, x1) + reach - origin_.x(), cell_m_, columns_), columns_ - 1);
-        for (auto cx = cx0; cx <= cx1; ++cx) {
-          const geometry::Point cell_min = origin_ + geometry::Point(cx * cell_m_, cy * cell_m_);
-          const geometry::Point centre = cell_min + geometry::Point(cell_m_ / 2, cell_m_ / 2);
-          if (geometry::squared_distance_to_segment(centre, a, b) > reach * reach * 1.0001) continue;
-          // The segment's box clipped to the padded cell: a query from this cell reaches no further.
-          geometry::BoundingBox clipped;
-          clipped.min = a.cwiseMin(b).cwiseMax(cell_min - pad);
-          clipped.max = a.cwiseMax(b).cwiseMin(cell_min + geometry::Point(cell_m_, cell_m_) + pad);
-          const std::int64_t key = cell_key(cx, cy);
-          // Cells come row by row, left to right, so last_cells is sorted: a binary search keeps long segments
-          // that touch many cells from costing (cells x cells) (found by fuzzing).
-          const auto found = std::lower_bound(last_cells.begin(), last_cells.end(), key);
-          std::size_t e = entries.size();
-          if (found != last_cells.end() && *found == key) {  // the lane's piece in this cell grows by a segment
-            e = last_entries[static_cast<std::size_t>(found - last_cells.begin())];
-            entries[e].second.point_count = s + 2 - entries[e].second.first_point;
-            entries[e].second.bounds.extend(clipped);
-          } else {
-            entries.push_back({key, Piece{clipped, li, s, 2}});
-          }
-          cells.push_back(key);
-          cell_entries.push_back(e);
-        }
-      }
-      last_cells = std::move(cells);
-      last_entries = std::move(cell_entries);
-    }
+  std::size_t vertex_count = 0;
+  for (const auto& l : lanes) vertex_count += l.centerline.size();
+  if (vertex_count > std::numeric_limits<std::uint32_t>::max())
+    throw GeometryError(
+        fmt::format("lane graph has {} centerline vertices; the spatial index holds at most 2^32", vertex_count));
+  vertices_.reserve(vertex_count);
+  for (std::uint32_t li = 0; li < lanes.size(); ++li)
+    for (const auto& p : lanes[li].centerline) vertices_.push_back({p.x(), p.y(), li});
+
+  // Pass 1 notes the cells of every segment, in segment order; pass 2 places the segments by cell (a counting sort),
+  // so every cell lists its segments in ascending order and the memory is the final index plus one key per entry.
+  std::vector<std::uint32_t> keys;
+  std::vector<std::uint32_t> keys_per_segment(vertices_.size(), 0);
+  for (std::size_t s = 0; s + 1 < vertices_.size(); ++s) {
+    if (vertices_[s].lane != vertices_[s + 1].lane) continue;
+    const geometry::Point a(vertices_[s].x, vertices_[s].y), b(vertices_[s + 1].x, vertices_[s + 1].y);
+    const std::size_t before = keys.size();
+    for_each_cell_near(a, b, [&](std::int64_t key) { keys.push_back(static_cast<std::uint32_t>(key)); });
+    keys_per_segment[s] = static_cast<std::uint32_t>(keys.size() - before);
   }
-  // Pass 2: CSR by cell; vertices copied in cell order, so one cell's pieces and points are contiguous.
-  std::stable_sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  if (keys.size() >= std::numeric_limits<std::uint32_t>::max())
+    throw GeometryError(fmt::format("spatial index would need {} cell entries (at most 2^32): cell size {} m, pad {} m",
+                                    keys.size(), cell_m_, pad_m_));
   cell_begin_.assign(static_cast<std::size_t>(columns_ * rows_) + 1, 0);
-  for (const auto& e : entries) ++cell_begin_[static_cast<std::size_t>(e.first) + 1];
+  for (const std::uint32_t key : keys) ++cell_begin_[key + 1];
   for (std::size_t k = 1; k < cell_begin_.size(); ++k) cell_begin_[k] += cell_begin_[k - 1];
-  pieces_.reserve(entries.size());
-  for (auto& e : entries) {
-    Piece piece = e.second;
-    const auto& line = lanes[piece.lane].centerline;
-    const auto first_vertex = piece.first_point;
-    piece.first_point = static_cast<std::uint32_t>(points_.size());
-    points_.insert(points_.end(), line.begin() + first_vertex, line.begin() + first_vertex + piece.point_count);
-    pieces_.push_back(piece);
-  }
+  segments_.resize(keys.size());
+  // cell_begin_[key] serves as the cell's write cursor, then every cursor sits at the next cell's start: shift back.
+  std::size_t next_key = 0;
+  for (std::size_t s = 0; s < keys_per_segment.size(); ++s)
+    for (std::uint32_t n = 0; n < keys_per_segment[s]; ++n)
+      segments_[cell_begin_[keys[next_key++]]++] = static_cast<std::uint32_t>(s);
+  for (std::size_t k = cell_begin_.size() - 1; k > 0; --k) cell_begin_[k] = cell_begin_[k - 1];
+  cell_begin_[0] = 0;
 }
 
 void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, std::vector<LaneIndex>& out) const {
@@ -139,19 +133,14 @@ void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, s
     for (auto cx = cx0; cx <= cx1; ++cx) {
       const auto key = static_cast<std::size_t>(cell_key(cx, cy));
       for (std::uint32_t k = cell_begin_[key]; k < cell_begin_[key + 1]; ++k) {
-        const Piece& piece = pieces_[k];
-        if (piece.bounds.squared_distance(p) > r2) continue;
-        const LaneIndex lane(piece.lane);
-        // In one cell a lane's pieces are adjacent, so the last entry is the only possible duplicate.
+        const Vertex& a = vertices_[segments_[k]];
+        const LaneIndex lane(a.lane);
+        // In one cell a lane's segments are adjacent, so the last entry is the only possible duplicate.
         if (one_cell ? (!out.empty() && out.back() == lane) : std::find(out.begin(), out.end(), lane) != out.end())
           continue;
-        const geometry::Point* line = points_.data() + piece.first_point;
-        for (std::uint32_t s = 0; s + 1 < piece.point_count; ++s) {
-          if (geometry::squared_distance_to_segment(p, line[s], line[s + 1]) <= r2) {
-            out.push_back(lane);
-            break;
-          }
-        }
+        const Vertex& b = (&a)[1];
+        if (geometry::squared_distance_to_segment(p, geometry::Point(a.x, a.y), geometry::Point(b.x, b.y)) <= r2)
+          out.push_back(lane);
       }
     }
   }

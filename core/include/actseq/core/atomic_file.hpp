@@ -1,6 +1,7 @@
 // Atomic file writes (temp file + rename): a killed run never leaves a half-written file.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -46,8 +47,16 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
+// Largest file read_file takes unless told otherwise: 2 GiB. Every reader holds its input whole in memory and builds
+// a few times its size in parsed structures (a 36 MB SUMO network of 91k lanes peaks near 200 MB), so a bigger
+// input is a wrong path or an endless device rather than a map or a recording. A caller that knows better passes
+// its own max_bytes.
+inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{2} << 30;
+
 // Whole-file helpers built on AtomicFileWriter / ifstream; throw IoError naming the path (and the reason).
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents);
-std::string read_file(const std::filesystem::path& path);
+// A file over max_bytes (a regular file by its size, a pipe or device once that much is read) is an IoError that
+// names the file, its size and the limit.
+std::string read_file(const std::filesystem::path& path, std::uintmax_t max_bytes = kMaxInputFileBytes);
 
 }  // namespace actseq

@@ -81,8 +81,10 @@ class LaneGraphBuilder {
   std::vector<LaneSpec> specs_;
 };
 
-// Grid of lane pieces for radius queries (built once with the graph). Cells are padded: each lists every piece
-// within pad_m of it, so the common query (radius <= pad) reads one contiguous cell instead of a 3x3 block.
+// Grid of lane segments for radius queries (built once with the graph). Cells are padded: each lists every segment
+// within pad_m of it, so the common query (radius <= pad) reads one contiguous cell instead of a 3x3 block. A cell
+// holds 4-byte segment numbers and every vertex is stored once, so memory grows with the lanes' length, not with
+// their vertices times the cells they cross.
 class LaneSpatialIndex {
  public:
   LaneSpatialIndex() = default;
@@ -91,24 +93,25 @@ class LaneSpatialIndex {
   void lanes_within(const geometry::Point& p, double radius_m, std::vector<LaneIndex>& out) const;
 
  private:
-  // Consecutive segments of one lane falling in a cell. Its vertices are copied into points_ so a query
-  // reads only the index's own contiguous memory (the lanes themselves are scattered on the heap).
-  struct Piece {
-    geometry::BoundingBox bounds;
+  // A centerline vertex; segment s joins vertices_[s] and vertices_[s + 1] (a lane's last vertex starts none).
+  struct Vertex {
+    double x;
+    double y;
     std::uint32_t lane;
-    std::uint32_t first_point;  // into points_
-    std::uint32_t point_count;  // >= 2
   };
   std::int64_t cell_key(std::int64_t cx, std::int64_t cy) const { return cy * columns_ + cx; }
+  // Calls visit(cell key) for every cell within pad_m of segment [a, b] (row by row, left to right).
+  template <typename Visit>
+  void for_each_cell_near(const geometry::Point& a, const geometry::Point& b, Visit&& visit) const;
 
   double cell_m_ = 5.0;
   double pad_m_ = 0.0;
   geometry::Point origin_ = geometry::Point::Zero();
   std::int64_t columns_ = 0;
   std::int64_t rows_ = 0;
-  std::vector<std::uint32_t> cell_begin_;  // CSR layout: pieces of cell k are [cell_begin_[k], cell_begin_[k+1])
-  std::vector<Piece> pieces_;
-  std::vector<geometry::Point> points_;
+  std::vector<std::uint32_t> cell_begin_;  // CSR layout: segments of cell k are [cell_begin_[k], cell_begin_[k+1])
+  std::vector<std::uint32_t> segments_;    // per cell in ascending order, so one lane's segments are adjacent
+  std::vector<Vertex> vertices_;           // every centerline, lane after lane
 };
 
 class LaneGraph {
