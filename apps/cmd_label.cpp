@@ -75,7 +75,7 @@ void run_label(const LabelOptions& options) {
              steps, options.out_path);
   if (!options.plot_dir.empty()) fmt::print("{} plot{} -> {}\n", plots, plots == 1 ? "" : "s", options.plot_dir);
   for (const auto& track : labels)
-    if (!track.labelable) fmt::print("  not labelable: {}: {}\n", track.track_id, track.reason);
+    if (!track.labelable) fmt::print("  not labelable: {}: {}\n", track.track_id, track.reason_detail);
 }
 
 }  // namespace

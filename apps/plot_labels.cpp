@@ -106,7 +106,7 @@ void plot_track_labels(const map::LaneGraph& graph, const data::Track& raw, cons
   if (!labels.labelable) {
     render::TextStyle style;
     style.height_px = 11 * scale;
-    render::draw_text_px(canvas, cv::Point2d(10 * scale, canvas.height_px() - 10 * scale), labels.reason, style);
+    render::draw_text_px(canvas, cv::Point2d(10 * scale, canvas.height_px() - 10 * scale), labels.reason_detail, style);
   } else {
     render::draw_scale_bar(canvas, render::Corner::bottom_left);
   }

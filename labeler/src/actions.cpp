@@ -146,13 +146,14 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
   for (std::size_t k = 1; k < n; ++k)
     if (path.transitions[k] == TransitionKind::unconnected)
       return NotLabelable{
+          NotLabelableReason::unconnected,
           fmt::format("unconnected transition from lane {} to lane {} at t={:.2f} s (no edge in the "
                       "lane graph: the paper's alpha)",
                       graph.lane(path.lanes[k - 1]).external_id, graph.lane(path.lanes[k]).external_id, states[k].t_s)};
   for (std::size_t k = 0; k < n; ++k)
     if (graph.lane(path.lanes[k]).turn == map::TurnDirection::uturn)
-      return NotLabelable{
-          fmt::format("u-turn: lane {} at t={:.2f} s", graph.lane(path.lanes[k]).external_id, states[k].t_s)};
+      return NotLabelable{NotLabelableReason::uturn, fmt::format("u-turn: lane {} at t={:.2f} s",
+                                                                 graph.lane(path.lanes[k]).external_id, states[k].t_s)};
 
   ExtractedActions out;
   out.actions.assign(n, data::Action::cruise);

@@ -1,11 +1,10 @@
-#include "actseq/labeler/label_io.hpp"
-
 #include <fmt/format.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "actseq/core/atomic_file.hpp"
+#include "actseq/labeler/label_io.hpp"
 
 namespace actseq::labeler {
 
@@ -75,7 +74,7 @@ std::string format_summary_jsonl(std::span<const TrackLabels> labels) {
     for (data::Action a : track.ordered) ordered.push_back(std::string(data::to_code(a)));
     nlohmann::json line = {{"track_id", track.track_id},
                            {"labelable", track.labelable},
-                           {"reason", track.labelable ? nlohmann::json(nullptr) : nlohmann::json(track.reason)},
+                           {"reason", track.labelable ? nlohmann::json(nullptr) : nlohmann::json(track.reason_detail)},
                            {"ordered", ordered},
                            {"steps", track.steps.size()}};
     out += line.dump();

@@ -1,5 +1,3 @@
-#include "actseq/labeler/labeler.hpp"
-
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -9,43 +7,59 @@
 #include <cmath>
 
 #include "actseq/core/error.hpp"
+#include "actseq/labeler/labeler.hpp"
 
 namespace actseq::labeler {
 
 namespace {
 
-std::optional<std::string> sample_problem(const data::Track& track, const TrackParams& params) {
+std::optional<NotLabelable> sample_problem(const data::Track& track, const TrackParams& params) {
+  using enum NotLabelableReason;
   const auto& s = track.samples;
   if (static_cast<int>(s.size()) < params.min_samples)
-    return fmt::format("too few samples ({} < {})", s.size(), params.min_samples);
+    return NotLabelable{too_few_samples, fmt::format("too few samples ({} < {})", s.size(), params.min_samples)};
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (!std::isfinite(s[i].t_s) || !std::isfinite(s[i].x_m) || !std::isfinite(s[i].y_m))
-      return fmt::format("non-finite value at sample {} (t={}, x={}, y={})", i, s[i].t_s, s[i].x_m, s[i].y_m);
+      return NotLabelable{non_finite_value, fmt::format("non-finite value at sample {} (t={}, x={}, y={})", i, s[i].t_s,
+                                                        s[i].x_m, s[i].y_m)};
     if (i > 0 && !(s[i].t_s > s[i - 1].t_s))
-      return fmt::format("timestamps do not increase at sample {} ({} after {})", i, s[i].t_s, s[i - 1].t_s);
+      return NotLabelable{
+          timestamps_not_increasing,
+          fmt::format("timestamps do not increase at sample {} ({} after {})", i, s[i].t_s, s[i - 1].t_s)};
   }
   if (track.duration_s() < params.min_duration_s)
-    return fmt::format("too short ({:.2f} s < {:g} s)", track.duration_s(), params.min_duration_s);
+    return NotLabelable{too_short,
+                        fmt::format("too short ({:.2f} s < {:g} s)", track.duration_s(), params.min_duration_s)};
   return std::nullopt;
+}
+
+void reject(TrackLabels& out, NotLabelable why) {
+  out.reason = why.reason;
+  out.reason_detail = std::move(why.detail);
 }
 
 }  // namespace
 
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params) {
+  return label_track(graph, track, params, LateralHeadingEmission(params.lanes), GraphTransitionModel(params.lanes));
+}
+
+TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params,
+                        const EmissionModel& emission, const TransitionModel& transitions) {
   TrackLabels out;
   out.track_id = track.id;
   out.type = track.type;
   if (auto problem = sample_problem(track, params.track)) {
-    out.reason = *problem;
+    reject(out, std::move(*problem));
     return out;
   }
   const std::vector<KinematicState> states = smooth_track(track.samples, params.smoother);
   out.steps.resize(states.size());
   for (std::size_t k = 0; k < states.size(); ++k) out.steps[k].state = states[k];
 
-  auto assigned = assign_lanes(graph, states, params.lanes);
-  if (auto* failure = std::get_if<AssignmentFailure>(&assigned)) {
-    out.reason = failure->reason;
+  auto assigned = assign_lanes(graph, states, params.lanes, emission, transitions);
+  if (auto* failure = std::get_if<NotLabelable>(&assigned)) {
+    reject(out, std::move(*failure));
     return out;
   }
   const LanePath& path = std::get<LanePath>(assigned);
@@ -57,7 +71,7 @@ TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, c
   }
   auto extracted = extract_actions(graph, track.samples, states, path, params);
   if (auto* failure = std::get_if<NotLabelable>(&extracted)) {
-    out.reason = failure->reason;
+    reject(out, std::move(*failure));
     return out;
   }
   auto& actions = std::get<ExtractedActions>(extracted);

@@ -169,9 +169,24 @@ struct Candidates {
   std::vector<std::uint32_t> begin;
   std::vector<map::LaneIndex> lanes;
   std::vector<double> log_emission;
+  std::vector<bool> off_map;  // step had no lane within the radius (its set is bridged, with no evidence)
+  std::size_t first_on_map = 0;
 
+  std::size_t steps() const { return begin.size() - 1; }
   std::size_t count(std::size_t k) const { return begin[k + 1] - begin[k]; }
   std::span<const map::LaneIndex> of(std::size_t k) const { return {lanes.data() + begin[k], count(k)}; }
+};
+
+// The HMM of one track: the candidates with their emissions and, into every step k >= 1, the count(k - 1) x
+// count(k) transition weights (log for Viterbi, linear for the scaled forward-backward pass).
+struct Lattice {
+  Candidates candidates;
+  std::vector<std::uint32_t> weight_begin;  // step k's weights start here
+  std::vector<double> log_weight, weight;
+  std::vector<double> reach_m;  // distance covered since the last step with evidence, plus slack (two links)
+
+  const double* log_weights_into(std::size_t k) const { return log_weight.data() + weight_begin[k]; }
+  const double* weights_into(std::size_t k) const { return weight.data() + weight_begin[k]; }
 };
 
 // Transition options between two candidate sets, with the linear weights precomputed (the forward-backward pass
@@ -194,29 +209,19 @@ const TransitionOption& choose(const TransitionOptions& o, double reach_m) {
   return o.direct;
 }
 
-}  // namespace
-
-std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
-                                                       std::span<const KinematicState> states,
-                                                       const LaneAssignmentParams& params) {
-  return assign_lanes(graph, states, params, LateralHeadingEmission(params), GraphTransitionModel(params));
-}
-
-std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
+// Lanes near each step with their emissions; off-map runs checked and bridged. The spatial index is asked for the
+// lanes within radius + margin of an anchor, and while the query point stays within the margin of it the
+// candidates are the ones of that superset within the radius (the projection needed for the emission gives the
+// distance): one index query every few steps.
+std::variant<Candidates, NotLabelable> find_candidates(const map::LaneGraph& graph,
                                                        std::span<const KinematicState> states,
                                                        const LaneAssignmentParams& params,
-                                                       const EmissionModel& emission,
-                                                       const TransitionModel& transitions) {
+                                                       const EmissionModel& emission) {
   const std::size_t n = states.size();
-  if (n == 0) return AssignmentFailure{"no samples"};
-
-  // 1. Lanes near each step with their emissions; off-map runs checked and bridged. The spatial index is asked
-  // for the lanes within radius + margin of an anchor, and while the query point stays within the margin of it the
-  // candidates are the ones of that superset within the radius (the projection needed for the emission gives the
-  // distance): one index query every few steps.
   std::vector<std::vector<map::LaneIndex>> near(n);
   std::vector<std::vector<double>> near_emission(n);
-  std::vector<bool> off_map(n, false);
+  Candidates c;
+  c.off_map.assign(n, false);
   const std::vector<geometry::Point> query = lane_query_points(states, params);
   constexpr double superset_margin_m = 2.0;
   std::vector<map::LaneIndex> superset;
@@ -232,33 +237,34 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
       near[k].push_back(lane);
       near_emission[k].push_back(emission.log_probability(on_lane, states[k]));
     }
-    off_map[k] = near[k].empty();
+    c.off_map[k] = near[k].empty();
   }
   std::optional<std::size_t> first_on_map;
   for (std::size_t k = 0; k < n;) {
-    if (!off_map[k]) {
+    if (!c.off_map[k]) {
       if (!first_on_map) first_on_map = k;
       ++k;
       continue;
     }
     std::size_t end = k;
-    while (end < n && off_map[end]) ++end;
+    while (end < n && c.off_map[end]) ++end;
     const std::size_t run = end - k;
     if (run == n)
-      return AssignmentFailure{
-          fmt::format("off the map: no lane within {:g} m of any sample", params.candidate_radius_m)};
+      return NotLabelable{NotLabelableReason::off_map,
+                          fmt::format("off the map: no lane within {:g} m of any sample", params.candidate_radius_m)};
     if (run > static_cast<std::size_t>(params.max_off_map_steps))
-      return AssignmentFailure{fmt::format("off the map: no lane within {:g} m for {} steps from t={:.2f} s",
-                                           params.candidate_radius_m, run, states[k].t_s)};
+      return NotLabelable{NotLabelableReason::off_map,
+                          fmt::format("off the map: no lane within {:g} m for {} steps from t={:.2f} s",
+                                      params.candidate_radius_m, run, states[k].t_s)};
     k = end;
   }
+  c.first_on_map = *first_on_map;
   for (std::size_t k = 0; k < n; ++k) {  // leading run: the set of the first on-map step; else the step before
-    if (!off_map[k]) continue;
-    near[k] = k < *first_on_map ? near[*first_on_map] : near[k - 1];
+    if (!c.off_map[k]) continue;
+    near[k] = k < c.first_on_map ? near[c.first_on_map] : near[k - 1];
     near_emission[k].assign(near[k].size(), 0.0);  // no evidence
   }
 
-  Candidates c;
   c.begin.reserve(n + 1);
   c.begin.push_back(0);
   for (std::size_t k = 0; k < n; ++k) {
@@ -266,22 +272,31 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
     c.log_emission.insert(c.log_emission.end(), near_emission[k].begin(), near_emission[k].end());
     c.begin.push_back(static_cast<std::uint32_t>(c.lanes.size()));
   }
+  return c;
+}
 
-  // 2. Effective transition weights of every step (log and linear), reusing the options while sets repeat.
-  // Transitions into a bridged step (and out of a leading bridged run) are stay-only: no evidence, no change.
-  std::vector<std::uint32_t> weight_begin(n + 1, 0);
+// Effective transition weights into every step (log and linear), reusing the options while sets repeat.
+// Transitions into a bridged step (and out of a leading bridged run) are stay-only: no evidence, no change.
+Lattice connect(const map::LaneGraph& graph, std::span<const KinematicState> states, const LaneAssignmentParams& params,
+                const TransitionModel& transitions, Candidates candidates) {
+  const std::size_t n = states.size();
+  Lattice lattice;
+  const Candidates& c = lattice.candidates = std::move(candidates);
+  std::vector<std::uint32_t>& weight_begin = lattice.weight_begin;
+  weight_begin.assign(n + 1, 0);
   for (std::size_t k = 1; k < n; ++k)
     weight_begin[k + 1] = weight_begin[k] + static_cast<std::uint32_t>(c.count(k - 1) * c.count(k));
-  std::vector<double> log_w(weight_begin[n]), lin_w(weight_begin[n]);
-  std::vector<double> reach(n, 0.0);
+  lattice.log_weight.resize(weight_begin[n]);
+  lattice.weight.resize(weight_begin[n]);
+  lattice.reach_m.assign(n, 0.0);
   Block block;
-  std::size_t last_on_map = *first_on_map;
+  std::size_t last_on_map = c.first_on_map;
   for (std::size_t k = 1; k < n; ++k) {
     const auto from = c.of(k - 1);
     const auto to = c.of(k);
-    double* lw = log_w.data() + weight_begin[k];
-    double* w = lin_w.data() + weight_begin[k];
-    const bool identity = off_map[k] || (off_map[k - 1] && k - 1 < *first_on_map);
+    double* lw = lattice.log_weight.data() + weight_begin[k];
+    double* w = lattice.weight.data() + weight_begin[k];
+    const bool identity = c.off_map[k] || (c.off_map[k - 1] && k - 1 < c.first_on_map);
     if (identity) {
       for (std::size_t i = 0; i < from.size(); ++i)
         for (std::size_t j = 0; j < to.size(); ++j) {
@@ -291,9 +306,9 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
         }
       continue;
     }
-    // Reach: the distance the vehicle covers since the last step with evidence, plus slack.
     const double dt = states[k].t_s - states[last_on_map].t_s;
-    reach[k] = 0.5 * (states[last_on_map].speed_mps() + states[k].speed_mps()) * dt + params.two_hop_slack_m;
+    const double reach = 0.5 * (states[last_on_map].speed_mps() + states[k].speed_mps()) * dt + params.two_hop_slack_m;
+    lattice.reach_m[k] = reach;
     last_on_map = k;
     if (!same_lanes(from, block.from) || !same_lanes(to, block.to)) {
       block.from.assign(from.begin(), from.end());
@@ -312,19 +327,24 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
     for (std::size_t e = 0; e < block.options.size(); ++e) {
       const TransitionOptions& o = block.options[e];
       const bool use_two_hops =
-          o.direct.kind == TransitionKind::unconnected && o.two_hops && o.two_hops->skipped_length_m <= reach[k];
+          o.direct.kind == TransitionKind::unconnected && o.two_hops && o.two_hops->skipped_length_m <= reach;
       lw[e] = use_two_hops ? o.two_hops->log_weight : o.direct.log_weight;
       w[e] = use_two_hops ? block.two_hop_weight[e] : block.direct_weight[e];
     }
   }
+  return lattice;
+}
 
-  // 3. Viterbi in the log domain (paper sec. III-B).
+// Viterbi in the log domain (paper sec. III-B): the index of the chosen candidate of every step.
+std::vector<std::uint32_t> viterbi(const Lattice& lattice) {
+  const Candidates& c = lattice.candidates;
+  const std::size_t n = c.steps();
   std::vector<std::uint32_t> back(c.lanes.size(), 0);
   std::vector<double> delta(c.log_emission.begin(), c.log_emission.begin() + c.count(0));
   std::vector<double> next;
   for (std::size_t k = 1; k < n; ++k) {
     const std::size_t m = c.count(k), p = c.count(k - 1);
-    const double* lw = log_w.data() + weight_begin[k];
+    const double* lw = lattice.log_weights_into(k);
     next.assign(m, kMinusInfinity);
     for (std::size_t j = 0; j < m; ++j) {
       double best = kMinusInfinity;
@@ -344,8 +364,13 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   std::vector<std::uint32_t> chosen(n, 0);
   chosen[n - 1] = static_cast<std::uint32_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
   for (std::size_t k = n - 1; k > 0; --k) chosen[k - 1] = back[c.begin[k] + chosen[k]];
+  return chosen;
+}
 
-  // 4. Scaled forward-backward for the posterior of each step's candidates.
+// Scaled forward-backward (Rabiner 1989): the posterior of every candidate, up to a per-step factor.
+std::vector<double> posteriors(const Lattice& lattice) {
+  const Candidates& c = lattice.candidates;
+  const std::size_t n = c.steps();
   std::vector<double> likelihood(c.lanes.size());
   for (std::size_t k = 0; k < n; ++k) {
     const auto first = c.log_emission.begin() + c.begin[k];
@@ -363,7 +388,7 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   normalise(forward.data(), c.count(0));
   for (std::size_t k = 1; k < n; ++k) {
     const std::size_t m = c.count(k), p = c.count(k - 1);
-    const double* w = lin_w.data() + weight_begin[k];
+    const double* w = lattice.weights_into(k);
     double* f = forward.data() + c.begin[k];
     const double* prev = forward.data() + c.begin[k - 1];
     for (std::size_t j = 0; j < m; ++j) {
@@ -376,7 +401,7 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
   for (std::size_t j = 0; j < c.count(n - 1); ++j) backward[c.begin[n - 1] + j] = 1.0;
   for (std::size_t k = n - 1; k > 0; --k) {
     const std::size_t m = c.count(k), p = c.count(k - 1);
-    const double* w = lin_w.data() + weight_begin[k];
+    const double* w = lattice.weights_into(k);
     const double* b = backward.data() + c.begin[k];
     double* out = backward.data() + c.begin[k - 1];
     for (std::size_t i = 0; i < p; ++i) {
@@ -386,31 +411,56 @@ std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& gra
     }
     normalise(out, p);
   }
+  for (std::size_t e = 0; e < forward.size(); ++e) forward[e] *= backward[e];
+  return forward;
+}
 
+// The path of the chosen candidates, each step's confidence from the posteriors (see assign_lanes).
+LanePath make_path(const map::LaneGraph& graph, const TransitionModel& transitions, const Lattice& lattice,
+                   std::span<const std::uint32_t> chosen, std::span<const double> posterior) {
+  const Candidates& c = lattice.candidates;
+  const std::size_t n = c.steps();
   LanePath path;
   path.lanes.resize(n);
   path.transitions.assign(n, TransitionKind::stay);
   path.confidence.resize(n);
   path.candidates.resize(n);
-  path.off_map = off_map;
+  path.off_map = c.off_map;
   for (std::size_t k = 0; k < n; ++k) {
     path.lanes[k] = c.lanes[c.begin[k] + chosen[k]];
     path.candidates[k] = static_cast<unsigned>(c.count(k));
     double total = 0, same_place = 0;
     for (std::size_t j = 0; j < c.count(k); ++j) {
-      const double posterior = forward[c.begin[k] + j] * backward[c.begin[k] + j];
-      total += posterior;
+      const double p = posterior[c.begin[k] + j];
+      total += p;
       const map::Relation r = graph.relation(path.lanes[k], c.lanes[c.begin[k] + j]);
-      if (r == map::Relation::same || r == map::Relation::successor || r == map::Relation::predecessor)
-        same_place += posterior;
+      if (r == map::Relation::same || r == map::Relation::successor || r == map::Relation::predecessor) same_place += p;
     }
     path.confidence[k] = total > 0 ? std::clamp(same_place / total, 0.0, 1.0) : 0.0;
   }
   for (std::size_t k = 1; k < n; ++k) {
     if (path.lanes[k] == path.lanes[k - 1]) continue;  // stay (bridged steps always stay)
-    path.transitions[k] = choose(transitions.options(graph, path.lanes[k - 1], path.lanes[k]), reach[k]).kind;
+    path.transitions[k] = choose(transitions.options(graph, path.lanes[k - 1], path.lanes[k]), lattice.reach_m[k]).kind;
   }
   return path;
+}
+
+}  // namespace
+
+std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
+                                                  const LaneAssignmentParams& params) {
+  return assign_lanes(graph, states, params, LateralHeadingEmission(params), GraphTransitionModel(params));
+}
+
+std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
+                                                  const LaneAssignmentParams& params, const EmissionModel& emission,
+                                                  const TransitionModel& transitions) {
+  if (states.empty()) return NotLabelable{NotLabelableReason::too_few_samples, "too few samples (none)"};
+  auto candidates = find_candidates(graph, states, params, emission);
+  if (auto* failure = std::get_if<NotLabelable>(&candidates)) return std::move(*failure);
+  const Lattice lattice = connect(graph, states, params, transitions, std::move(std::get<Candidates>(candidates)));
+  const std::vector<std::uint32_t> chosen = viterbi(lattice);
+  return make_path(graph, transitions, lattice, chosen, posteriors(lattice));
 }
 
 }  // namespace actseq::labeler

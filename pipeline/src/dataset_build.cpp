@@ -34,12 +34,6 @@ bool MiningRule::keeps(bool has_maneuver, std::string_view scene, std::string_vi
   return u < cruise_keep_fraction;
 }
 
-std::string reason_category(const std::string& reason) {
-  std::size_t cut = reason.size();
-  for (const char* separator : {":", " (", " from ", " at "}) cut = std::min(cut, reason.find(separator));
-  return reason.substr(0, cut);
-}
-
 void add_labels(ActionCounts& counts, std::span<const Action> labels) {
   for (const Action a : labels) ++counts[static_cast<std::size_t>(a)];
 }
@@ -70,7 +64,7 @@ LabeledWindow WindowSampler::label(std::size_t target, double t0_s) const {
   const data::Track window{track.id, track.type, {samples.begin(), samples.end()}};
   const labeler::TrackLabels labels = labeler::label_track(graph_, window, params_.labeler);
   if (!labels.labelable) {
-    out.excluded = reason_category(labels.reason);
+    out.excluded = std::string(labeler::to_string(*labels.reason));
     return out;
   }
   std::vector<double> times;

@@ -91,13 +91,6 @@ void UnitCounts::merge(const UnitCounts& o) {
 
 namespace {
 
-// "off the map: no lane within 5 m ..." -> "off the map"; reasons carry ids and times that would split the counts.
-std::string reason_category(const std::string& reason) {
-  std::size_t cut = reason.size();
-  for (const char* sep : {":", " (", " from ", " at "}) cut = std::min(cut, reason.find(sep));
-  return reason.substr(0, cut);
-}
-
 // Adds one labelable window to the anatomy: a truth run of one action is cut when it holds the first or the last step.
 void add_to_anatomy(const std::vector<Action>& truth, const std::vector<Action>& predicted, bool ordered_exact,
                     WindowErrorAnatomy& a) {
@@ -174,7 +167,7 @@ VehicleResult evaluate_vehicle(const TruthRun& run, const VehicleTruthSteps& tru
     score(t, labels, r.track_steps);
     if (!labels.labelable) {
       ++r.tracks.rejected;
-      ++r.tracks.rejected_reasons[reason_category(labels.reason)];
+      ++r.tracks.rejected_reasons[std::string(labeler::to_string(*labels.reason))];
     } else if (labels.ordered == data::ordered_sequence(t)) {
       ++r.tracks.ordered_exact;
     }
@@ -201,7 +194,7 @@ VehicleResult evaluate_vehicle(const TruthRun& run, const VehicleTruthSteps& tru
     std::string failure;
     if (!labels.labelable) {
       ++r.windows.rejected;
-      ++r.windows.rejected_reasons[reason_category(labels.reason)];
+      ++r.windows.rejected_reasons[std::string(labeler::to_string(*labels.reason))];
       failure = "rejected";
     } else {
       const bool exact = labels.ordered == data::ordered_sequence(t);

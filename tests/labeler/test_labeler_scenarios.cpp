@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <set>
 
 #include "actseq/core/error.hpp"
 #include "actseq/labeler/labeler.hpp"
@@ -66,7 +68,7 @@ TEST_P(Scenario, CruiseAlongACurvedLane) {
   const auto clean = test::drive(g, {{"c0", "bend", "c2"}, 60, 10, 10});
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     EXPECT_EQ(labels.ordered, Seq{c}) << "seed " << seed << ": " << data::format_sequence(actions_of(labels));
     EXPECT_EQ(g.lane(*labels.steps[50].lane).external_id, "bend");
   }
@@ -88,7 +90,7 @@ void check_turn(const Scenario& scenario, const map::LaneGraph& g, const char* t
   }
   for (unsigned seed = 1; seed <= noise.seeds; ++seed) {
     const auto labels = label_track(g, noisy(clean, noise, seed), LabelerParams{});
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     EXPECT_EQ(labels.ordered, (Seq{c, turn, c})) << "seed " << seed << ": " << lanes_of(g, labels);
     const Seq got = actions_of(labels);
     EXPECT_LE(std::abs(test::first_step(got, turn) - test::first_step(truth, turn)), 2) << "seed " << seed;
@@ -110,7 +112,7 @@ TEST_P(Scenario, StraightThroughTheIntersectionIsCruise) {
   const auto clean = test::drive(g, {{"W_in", "W>E", "E_out"}, 50, 9, 10});
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     EXPECT_EQ(labels.ordered, Seq{c}) << "seed " << seed << ": " << lanes_of(g, labels);
   }
 }
@@ -135,7 +137,7 @@ void check_lane_change(const map::LaneGraph& g, const LaneChangeCase& lc, const 
   std::vector<int> boundary_errors;
   for (unsigned seed = 1; seed <= noise.seeds; ++seed) {
     const auto labels = label_track(g, noisy(clean, noise, seed), params);
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     const Seq got = actions_of(labels);
     EXPECT_EQ(labels.ordered, expected.value_or(Seq{c, lc.change, c}))
         << "seed " << seed << ": " << data::format_sequence(got) << "\n"
@@ -183,7 +185,7 @@ TEST_P(Scenario, LaneChangeThenLeftTurn) {
   const auto clean = test::drive(g, spec);
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     EXPECT_EQ(labels.ordered, (Seq{c, ll, c, tl, c}))
         << "seed " << seed << ": " << data::format_sequence(actions_of(labels)) << "\n"
         << lanes_of(g, labels);
@@ -199,13 +201,45 @@ TEST_P(Scenario, UTurnIsNotLabelable) {
     const auto track = noisy(clean, GetParam(), seed);
     const auto labels = label(with_uturns, track);
     EXPECT_FALSE(labels.labelable);
-    EXPECT_NE(labels.reason.find("u-turn"), std::string::npos) << labels.reason;
+    EXPECT_NE(labels.reason_detail.find("u-turn"), std::string::npos) << labels.reason_detail;
     EXPECT_TRUE(labels.ordered.empty());
     for (const auto& s : labels.steps) EXPECT_FALSE(s.action.has_value());
     // Without u-turn lanes the same drive needs an unconnected transition.
     const auto plain = label(test::four_way_intersection(false, 0.4), track);
     EXPECT_FALSE(plain.labelable);
-    EXPECT_NE(plain.reason.find("unconnected"), std::string::npos) << plain.reason;
+    EXPECT_NE(plain.reason_detail.find("unconnected"), std::string::npos) << plain.reason_detail;
+  }
+}
+
+// On the two-way west arm of test::four_way_intersection, a car passes a parked car over the centre line: for 2 s
+// its centre is nearer the oncoming lane's centerline than its own. Only the heading term of the emission tells
+// the lanes apart (the oncoming lane is within 5 m and the lateral Gaussian prefers it); without it the best path
+// jumps onto W_out and back (unconnected: not labelable).
+//
+//   y=+1.75  W_out <========================================  (westbound, oncoming)
+//   y= 0     - - - - - - - - - -.-------------.- - - - - - -  centre line, crossed by 0.95 m
+//   y=-1.75  W_in  ===========/  [parked car]  \============>  (eastbound, the car's own lane)
+//            x=-110                                      x=-10 (box edge)
+TEST_P(Scenario, PassingAParkedCarOverTheCentreLineKeepsTheOwnLane) {
+  const auto g = test::four_way_intersection(false, 0.4);
+  constexpr double speed = 10.0, swerve_s = 1.5, over_m = 2.7;  // out at 1.5 s, back by 6.0 s
+  const auto offset = [=](double t) {
+    const double out = std::clamp((t - 1.5) / swerve_s, 0.0, 1.0), back = std::clamp((t - 4.5) / swerve_s, 0.0, 1.0);
+    return over_m * (out - back);
+  };
+  const auto lateral_speed = [=](double t) {
+    if (t > 1.5 && t < 1.5 + swerve_s) return over_m / swerve_s;
+    if (t > 4.5 && t < 4.5 + swerve_s) return -over_m / swerve_s;
+    return 0.0;
+  };
+  test::DriveSpec spec{{"W_in"}, 10, speed, 7};
+  spec.lateral = {offset, [=](double t, double v) { return std::atan2(lateral_speed(t), v); }};
+  const auto clean = test::drive(g, spec);
+  for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
+    const auto labels = label(g, noisy(clean, GetParam(), seed));
+    ASSERT_TRUE(labels.labelable) << "seed " << seed << ": " << labels.reason_detail;
+    EXPECT_EQ(labels.ordered, Seq{c}) << "seed " << seed << ": " << data::format_sequence(actions_of(labels));
+    for (const auto& step : labels.steps) EXPECT_EQ(g.lane(*step.lane).external_id, "W_in") << lanes_of(g, labels);
   }
 }
 
@@ -217,7 +251,7 @@ TEST_P(Scenario, TrackPartlyOffTheMapIsNotLabelable) {
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
     EXPECT_FALSE(labels.labelable);
-    EXPECT_NE(labels.reason.find("off the map"), std::string::npos) << labels.reason;
+    EXPECT_NE(labels.reason_detail.find("off the map"), std::string::npos) << labels.reason_detail;
   }
 }
 
@@ -227,7 +261,7 @@ TEST_P(Scenario, TurnAcrossAOneSecondGap) {
   clean = test::with_gap(clean, 1000.0 + 6.0, 1000.0 + 7.0);  // inside the turn
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     EXPECT_EQ(labels.ordered, (Seq{c, tl, c})) << lanes_of(g, labels);
   }
 }
@@ -249,7 +283,7 @@ TEST_P(Scenario, LaneChangeCutByTheStartOfTheWindow) {
   std::vector<int> end_errors;
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     const Seq got = actions_of(labels);
     EXPECT_EQ(labels.ordered, (Seq{ll, c})) << "seed " << seed << ": " << data::format_sequence(got);
     end_errors.push_back(std::abs(test::last_step(got, ll) - test::last_step(truth, ll)));
@@ -264,7 +298,7 @@ TEST_P(Scenario, NoLaneChangeWhileKeepingTheLaneInAWindow) {
   const auto clean = test::drive(g, {{"a1", "b1"}, 20, 12, 4.9});
   for (unsigned seed = 1; seed <= 4 * GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     EXPECT_EQ(labels.ordered, Seq{c}) << "seed " << seed << ": " << data::format_sequence(actions_of(labels));
   }
 }
@@ -274,7 +308,7 @@ TEST_P(Scenario, StationaryVehicleCruisesOnItsLane) {
   const auto clean = test::drive(g, {{"a1"}, 40, 0.0, 5});
   for (unsigned seed = 1; seed <= GetParam().seeds; ++seed) {
     const auto labels = label(g, noisy(clean, GetParam(), seed));
-    ASSERT_TRUE(labels.labelable) << labels.reason;
+    ASSERT_TRUE(labels.labelable) << labels.reason_detail;
     EXPECT_EQ(labels.ordered, Seq{c});
     EXPECT_EQ(g.lane(*labels.steps[20].lane).external_id, "a1");
   }
@@ -288,30 +322,125 @@ TEST(LabelTrack, BadInputGivesAReasonNeverACrash) {
   one.samples = {{0.0, 10, 0}};
   auto labels = label_track(g, one, params);
   EXPECT_FALSE(labels.labelable);
-  EXPECT_NE(labels.reason.find("too few samples"), std::string::npos) << labels.reason;
+  EXPECT_NE(labels.reason_detail.find("too few samples"), std::string::npos) << labels.reason_detail;
 
   data::Track short_track = test::drive(g, {{"a"}, 10, 10, 0.5});
   labels = label_track(g, short_track, params);
   EXPECT_FALSE(labels.labelable);
-  EXPECT_NE(labels.reason.find("too short"), std::string::npos) << labels.reason;
+  EXPECT_NE(labels.reason_detail.find("too short"), std::string::npos) << labels.reason_detail;
 
   data::Track nan_track = test::drive(g, {{"a"}, 10, 10, 3});
   nan_track.samples[5].y_m = std::nan("");
   labels = label_track(g, nan_track, params);
   EXPECT_FALSE(labels.labelable);
-  EXPECT_NE(labels.reason.find("non-finite value at sample 5"), std::string::npos) << labels.reason;
+  EXPECT_NE(labels.reason_detail.find("non-finite value at sample 5"), std::string::npos) << labels.reason_detail;
 
   data::Track backwards = test::drive(g, {{"a"}, 10, 10, 3});
   std::swap(backwards.samples[3].t_s, backwards.samples[4].t_s);
   labels = label_track(g, backwards, params);
   EXPECT_FALSE(labels.labelable);
-  EXPECT_NE(labels.reason.find("timestamps do not increase"), std::string::npos) << labels.reason;
+  EXPECT_NE(labels.reason_detail.find("timestamps do not increase"), std::string::npos) << labels.reason_detail;
 
   data::Track parked_far = test::drive(g, {{"a"}, 10, 0.0, 3});
   for (auto& s : parked_far.samples) s.y_m += 50;
   labels = label_track(g, parked_far, params);
   EXPECT_FALSE(labels.labelable);
-  EXPECT_NE(labels.reason.find("off the map"), std::string::npos) << labels.reason;
+  EXPECT_NE(labels.reason_detail.find("off the map"), std::string::npos) << labels.reason_detail;
+}
+
+// Every way a track can fail has its own reason, and its detail opens with the category that tables count.
+TEST(LabelTrack, EachFailureHasItsTypedReason) {
+  const auto g = test::straight_road();
+  const LabelerParams params;
+  const auto expect_reason = [&](const data::Track& track, NotLabelableReason reason, std::string_view category) {
+    const auto labels = label_track(g, track, params);
+    EXPECT_FALSE(labels.labelable);
+    ASSERT_TRUE(labels.reason.has_value()) << category;
+    EXPECT_EQ(*labels.reason, reason) << labels.reason_detail;
+    EXPECT_EQ(to_string(reason), category);
+    EXPECT_TRUE(labels.reason_detail.starts_with(category)) << labels.reason_detail;
+    EXPECT_TRUE(labels.ordered.empty());
+  };
+  data::Track one;
+  one.samples = {{0.0, 10, 0}};
+  expect_reason(one, NotLabelableReason::too_few_samples, "too few samples");
+  expect_reason(test::drive(g, {{"a"}, 10, 10, 0.5}), NotLabelableReason::too_short, "too short");
+  data::Track nan_track = test::drive(g, {{"a"}, 10, 10, 3});
+  nan_track.samples[5].x_m = std::numeric_limits<double>::infinity();
+  expect_reason(nan_track, NotLabelableReason::non_finite_value, "non-finite value");
+  data::Track backwards = test::drive(g, {{"a"}, 10, 10, 3});
+  backwards.samples[7].t_s = backwards.samples[6].t_s;
+  expect_reason(backwards, NotLabelableReason::timestamps_not_increasing, "timestamps do not increase");
+  data::Track far = test::drive(g, {{"a"}, 10, 10, 3});
+  for (auto& s : far.samples) s.y_m -= 30;
+  expect_reason(far, NotLabelableReason::off_map, "off the map");
+
+  const auto with_uturns = test::four_way_intersection(true);
+  test::DriveSpec uturn{{"W_in", "W>W", "W_out"}, 70, 5, 10};
+  uturn.half_length_m = 0;
+  const auto labels = label_track(with_uturns, test::drive(with_uturns, uturn), params);
+  EXPECT_EQ(labels.reason, NotLabelableReason::uturn) << labels.reason_detail;
+  EXPECT_EQ(to_string(NotLabelableReason::uturn), "u-turn");
+  EXPECT_TRUE(labels.reason_detail.starts_with("u-turn: lane W>W")) << labels.reason_detail;
+
+  const auto good = label_track(g, test::drive(g, {{"a", "b"}, 10, 10, 3}), params);
+  EXPECT_TRUE(good.labelable);
+  EXPECT_FALSE(good.reason.has_value());
+  EXPECT_TRUE(good.reason_detail.empty());
+}
+
+// The same U-turn on test::four_way_intersection without u-turn lanes: no lane sequence leads from W_in back
+// to W_out, so the best path jumps between two lanes with no link (inside the box, W>N to S>W).
+//
+//   W_out <======== (-10, +1.75)  .
+//                                  )  the car turns round inside the box edge
+//   W_in  ========> (-10, -1.75)  '
+TEST(LabelTrack, AnUnconnectedBestPathIsTypedUnconnected) {
+  const auto with_uturns = test::four_way_intersection(true);
+  const auto plain = test::four_way_intersection(false);
+  test::DriveSpec uturn{{"W_in", "W>W", "W_out"}, 70, 5, 10};
+  uturn.half_length_m = 0;
+  const auto labels = label_track(plain, test::drive(with_uturns, uturn), LabelerParams{});
+  EXPECT_FALSE(labels.labelable);
+  ASSERT_TRUE(labels.reason.has_value());
+  EXPECT_EQ(*labels.reason, NotLabelableReason::unconnected);
+  EXPECT_TRUE(labels.reason_detail.starts_with("unconnected transition from lane W>N to lane S>W"))
+      << labels.reason_detail;
+  // The lanes stay as a diagnostic: first the approach, last the exit.
+  EXPECT_EQ(plain.lane(*labels.steps.front().lane).external_id, "W_in");
+  EXPECT_EQ(plain.lane(*labels.steps.back().lane).external_id, "W_out");
+}
+
+// An emission model for a detector whose positions lie 3.5 m left of the vehicles: injected into label_track, it
+// moves a car driving on the middle lane of test::three_lane_corridor to the right lane.
+//
+//   y=7.0   a2 ===============> b2 ===============>
+//   y=3.5   a1 ===============> b1 ===============>   <- the samples
+//   y=0.0   a0 ===============> b0 ===============>   <- where this detector says the car is
+class LeftShiftedDetectorEmission final : public EmissionModel {
+ public:
+  double log_probability(const geometry::Projection& on_lane, const KinematicState&) const override {
+    const double d = on_lane.d_m - 3.5;
+    return -0.5 * d * d;
+  }
+};
+
+TEST(LabelTrack, AnInjectedEmissionModelDecidesTheLanes) {
+  const auto g = test::three_lane_corridor();
+  const auto track = test::drive(g, {{"a1", "b1"}, 60, 10, 8});
+  const LabelerParams params;
+  const auto lane_ids = [&](const TrackLabels& labels) {
+    std::set<std::string> out;
+    for (const auto& s : labels.steps) out.insert(g.lane(*s.lane).external_id);
+    return out;
+  };
+  const auto paper = label_track(g, track, params);
+  ASSERT_TRUE(paper.labelable) << paper.reason_detail;
+  EXPECT_EQ(lane_ids(paper), (std::set<std::string>{"a1", "b1"}));
+  const auto shifted = label_track(g, track, params, LeftShiftedDetectorEmission{}, GraphTransitionModel(params.lanes));
+  ASSERT_TRUE(shifted.labelable) << shifted.reason_detail;
+  EXPECT_EQ(lane_ids(shifted), (std::set<std::string>{"a0", "b0"}));
+  EXPECT_EQ(shifted.ordered, Seq{c});
 }
 
 TEST(LabelScene, LabelsAllOrTheFocalTrackInSceneOrderForAnyThreadCount) {

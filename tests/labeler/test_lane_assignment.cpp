@@ -102,8 +102,8 @@ TEST(AssignLanes, AStepOffTheMapIsBridgedButALongerRunFails) {
   EXPECT_TRUE(std::get<LanePath>(bridged).off_map[8]);
   for (std::size_t k = 8; k < 12; ++k) states[k].position.y() = 30;
   const auto failed = assign_lanes(g, states, LaneAssignmentParams{});
-  ASSERT_TRUE(std::holds_alternative<AssignmentFailure>(failed));
-  EXPECT_NE(std::get<AssignmentFailure>(failed).reason.find("off the map"), std::string::npos);
+  ASSERT_TRUE(std::holds_alternative<NotLabelable>(failed));
+  EXPECT_NE(std::get<NotLabelable>(failed).detail.find("off the map"), std::string::npos);
 }
 
 }  // namespace

@@ -96,15 +96,6 @@ TEST_F(WindowSamplerTest, GapsAndOffMapWindowsAreExcludedWithAReason) {
   EXPECT_EQ(off_map.label(0, 101.9).excluded.value_or(""), "off the map");
 }
 
-TEST(ReasonCategory, DropsIdsAndTimes) {
-  EXPECT_EQ(reason_category("off the map: no lane within 5 m for 4 steps from t=3.10 s"), "off the map");
-  EXPECT_EQ(reason_category("u-turn: lane 12 at t=1.00 s"), "u-turn");
-  EXPECT_EQ(reason_category("unconnected transition from lane 3 to lane 9 at t=2.00 s (no edge)"),
-            "unconnected transition");
-  EXPECT_EQ(reason_category("too few samples (1 < 2)"), "too few samples");
-  EXPECT_EQ(reason_category("gap over 0.3 s in the target track"), "gap over 0.3 s in the target track");
-}
-
 TEST(MiningRule, KeepsEveryManeuverAndTheSeededFractionOfCruise) {
   MiningRule rule;
   rule.cruise_keep_fraction = 0.25;

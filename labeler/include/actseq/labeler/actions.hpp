@@ -9,6 +9,7 @@
 #include "actseq/data/action.hpp"
 #include "actseq/data/track.hpp"
 #include "actseq/labeler/lane_assignment.hpp"
+#include "actseq/labeler/not_labelable.hpp"
 #include "actseq/labeler/params.hpp"
 #include "actseq/labeler/smoother.hpp"
 
@@ -27,10 +28,6 @@ struct LaneChange {
 struct ExtractedActions {
   std::vector<data::Action> actions;  // one per step
   std::vector<LaneChange> lane_changes;
-};
-
-struct NotLabelable {
-  std::string reason;
 };
 
 // The rules:

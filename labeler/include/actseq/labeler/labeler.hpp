@@ -9,6 +9,7 @@
 #include "actseq/data/track.hpp"
 #include "actseq/labeler/actions.hpp"
 #include "actseq/labeler/lane_assignment.hpp"
+#include "actseq/labeler/not_labelable.hpp"
 #include "actseq/labeler/params.hpp"
 #include "actseq/labeler/smoother.hpp"
 #include "actseq/map/lane_graph.hpp"
@@ -26,9 +27,10 @@ struct TrackLabels {
   std::string track_id;
   data::ObjectType type = data::ObjectType::others;
   bool labelable = false;
-  std::string reason;                 // why not labelable (empty when labelable)
-  std::vector<LabeledStep> steps;     // one per sample; empty when the samples could not be smoothed
-  std::vector<data::Action> ordered;  // ordered sequence (c, ll, c), empty when not labelable
+  std::optional<NotLabelableReason> reason;  // why not labelable (nullopt when labelable): what tables count
+  std::string reason_detail;                 // the same for people, with ids and times (empty when labelable)
+  std::vector<LabeledStep> steps;            // one per sample; empty when the samples could not be smoothed
+  std::vector<data::Action> ordered;         // ordered sequence (c, ll, c), empty when not labelable
   std::vector<LaneChange> lane_changes;
   std::size_t hmm_states = 0;      // candidate lanes summed over the steps (HMM size)
   std::size_t max_hmm_states = 0;  // largest candidate set of one step
@@ -36,8 +38,11 @@ struct TrackLabels {
 
 // Never throws on bad samples: too few samples (< track.min_samples), too short (< track.min_duration_s),
 // non-finite values or non-increasing timestamps, off the map, an unconnected or u-turn path all give
-// labelable = false and a reason. `params` must be valid (validate()).
+// labelable = false and a reason. `params` must be valid (validate()). The HMM's emission and transition models
+// are the paper's (LateralHeadingEmission and GraphTransitionModel of params.lanes) unless given.
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params);
+TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params,
+                        const EmissionModel& emission, const TransitionModel& transitions);
 
 enum class AgentSelection {
   focal,  // the AGENT track only (InputError if the scene has none)

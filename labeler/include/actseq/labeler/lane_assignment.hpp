@@ -7,6 +7,7 @@
 #include <variant>
 #include <vector>
 
+#include "actseq/labeler/not_labelable.hpp"
 #include "actseq/labeler/params.hpp"
 #include "actseq/labeler/smoother.hpp"
 #include "actseq/map/lane_graph.hpp"
@@ -101,25 +102,18 @@ struct LanePath {
   std::vector<bool> off_map;                // step had no lane within the radius (bridged)
 };
 
-// Why a track could not get a lane path.
-struct AssignmentFailure {
-  std::string reason;
-};
-
 // Viterbi over the lanes within params.candidate_radius_m of each step's lane_query_point (log domain), plus a scaled
 // forward-backward pass whose posterior gives the confidence of a step: the posterior probability of the chosen
 // lane together with its direct successors and predecessors (at a lane joint both cover the same place, so the
 // split between them is no doubt about where the vehicle is). Steps with no lane nearby: runs of at most
 // params.max_off_map_steps copy the candidate set of the step before (after, at the start) with stay-only
-// transitions and no evidence; a longer run returns a failure. An unconnected transition in the best path is
-// returned as a path (the caller decides; see label_track).
-std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
-                                                       std::span<const KinematicState> states,
-                                                       const LaneAssignmentParams& params,
-                                                       const EmissionModel& emission,
-                                                       const TransitionModel& transitions);
-std::variant<LanePath, AssignmentFailure> assign_lanes(const map::LaneGraph& graph,
-                                                       std::span<const KinematicState> states,
-                                                       const LaneAssignmentParams& params);
+// transitions and no evidence; a longer run (or no lane near any step) is off_map, no states too_few_samples.
+// An unconnected transition in the best path is returned as a path (the caller decides; see label_track).
+// Three stages: the lattice (candidates, emissions, transition weights), Viterbi, forward-backward posteriors.
+std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
+                                                  const LaneAssignmentParams& params, const EmissionModel& emission,
+                                                  const TransitionModel& transitions);
+std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
+                                                  const LaneAssignmentParams& params);
 
 }  // namespace actseq::labeler

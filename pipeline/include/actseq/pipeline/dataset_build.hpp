@@ -49,15 +49,11 @@ struct MiningRule {
   bool keeps(bool has_maneuver, std::string_view scene, std::string_view target, double t0_s) const;
 };
 
-// A labeler reason without the ids and times that would split the counts: "off the map: no lane within 5 m for
-// 4 steps from t=3.10 s" -> "off the map"; "u-turn: lane 12 at t=1.00 s" -> "u-turn".
-std::string reason_category(const std::string& reason);
-
 // One candidate window after labeling.
 struct LabeledWindow {
   std::size_t target = 0;  // track index in the scene
   double t0_s = 0;
-  std::optional<std::string> excluded;      // skip or not-labelable reason (a category, see reason_category)
+  std::optional<std::string> excluded;      // data::skip_reason or labeler::to_string(reason)
   std::vector<data::Action> future_labels;  // labeler's labels on the future grid (when not excluded)
   bool has_maneuver = false;                // a turn or lane change anywhere in the window's labels
 };
