@@ -4,6 +4,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq {
 
@@ -11,11 +12,7 @@ namespace fs = std::filesystem;
 
 class AtomicFileTest : public ::testing::Test {
  protected:
-  fs::path dir = fs::temp_directory_path() /
-                 ("actseq_atomic_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override { fs::remove_all(dir); }
+  test::ScratchDir dir{"atomic"};
 };
 
 TEST_F(AtomicFileTest, UncommittedWriteLeavesNoFile) {

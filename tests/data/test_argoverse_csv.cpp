@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -7,6 +6,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/data/argoverse_csv.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::data {
 
@@ -161,8 +161,7 @@ TEST(ArgoverseCsv, RoundTripKeepsMicrosecondTimestampsExactly) {
 }
 
 TEST(ArgoverseCsv, WriteToFileIsAtomicAndReadsBack) {
-  const fs::path dir = fs::temp_directory_path() / ("actseq_csv_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const test::ScratchDir dir("csv");
   const fs::path path = dir / "out.csv";
   write_argoverse_csv(scene_with_unsorted_rows(), path);
   const Scene back = read_argoverse_csv(path);
@@ -171,7 +170,6 @@ TEST(ArgoverseCsv, WriteToFileIsAtomicAndReadsBack) {
   EXPECT_EQ(back.tracks[0].id, "b");  // first to appear in the time-sorted file
   EXPECT_EQ(back.tracks[1].samples[1].t_s, 315969629.219691);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);  // no temp file left
-  fs::remove_all(dir);
 }
 
 TEST(ArgoverseCsv, WriterRefusesScenesItCannotRepresent) {

@@ -8,6 +8,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/eval/metrics.hpp"
 #include "actseq/eval/report.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::eval {
 
@@ -48,8 +49,7 @@ TEST(AveragePrecision, MatchesSklearn) {
     labels.push_back(positive);
     csv += std::to_string(positive) + "," + std::to_string(score) + "\n";
   }
-  const auto dir = std::filesystem::temp_directory_path() / "actseq_ap_check";
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir dir("ap_check");
   write_file_atomically(dir / "ap.csv", csv);
   const std::string cmd = std::string(PYTHON3_EXECUTABLE) +
                           " -c \"import numpy as np; from sklearn.metrics import average_precision_score as ap; "
@@ -63,7 +63,6 @@ TEST(AveragePrecision, MatchesSklearn) {
   ASSERT_NE(fgets(buffer, sizeof buffer, pipe), nullptr) << "sklearn did not answer: " << cmd;
   ASSERT_EQ(pclose(pipe), 0);
   EXPECT_NEAR(*average_precision(scores, labels), std::stod(buffer), 1e-12);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(BoundaryErrors, MeasuresStartAndEndShift) {
@@ -95,13 +94,12 @@ TEST(Report, ConfusionFilesAreWritten) {
   ConfusionMatrix m;
   m.add(Action::turn_left, Action::turn_left, 5);
   m.add(Action::turn_left, Action::cruise, 1);
-  const auto dir = std::filesystem::temp_directory_path() / "actseq_report_test";
+  const test::ScratchDir dir("report");
   write_confusion_csv(m, dir / "cm.csv");
   write_confusion_png(m, dir / "cm.png", "test");
   const std::string csv = read_file(dir / "cm.csv");
   EXPECT_NE(csv.find("tl,1,5,0,0,0"), std::string::npos);
   EXPECT_GT(std::filesystem::file_size(dir / "cm.png"), 1000u);
-  std::filesystem::remove_all(dir);
   EXPECT_EQ(markdown_table({"a", "b"}, {{"1", "2"}}), "| a | b |\n| --- | --- |\n| 1 | 2 |\n");
 }
 

@@ -7,6 +7,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/labeler/params.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::labeler {
 namespace {
@@ -58,7 +59,8 @@ TEST(LabelerParams, JsonRoundTripKeepsEveryValue) {
 }
 
 TEST(LabelerParams, ConfigFileKeepsDefaultsForMissingKeysAndRejectsUnknownOnes) {
-  const auto path = std::filesystem::temp_directory_path() / "actseq_test_labeler_params.json";
+  const test::ScratchDir dir("labeler_params");
+  const auto path = dir / "params.json";
   write_file_atomically(path, R"({"lanes": {"neighbour_weight": 0.2}})");
   const LabelerParams p = load_labeler_params(path);
   EXPECT_EQ(p.lanes.neighbour_weight, 0.2);
@@ -70,7 +72,6 @@ TEST(LabelerParams, ConfigFileKeepsDefaultsForMissingKeysAndRejectsUnknownOnes) 
   EXPECT_NE(config_error([&] { load_labeler_params(path); }).find("expected true or false"), std::string::npos);
   write_file_atomically(path, R"({"lanes": )");
   EXPECT_THROW(load_labeler_params(path), InputError);
-  std::filesystem::remove(path);
 }
 
 TEST(LabelerParams, SetOverridesOneKeyAndValidates) {

@@ -1,7 +1,6 @@
 // Argoverse 1 vector-map XML: the reader on a hand-written map and broken files, and the writer's round trip.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <set>
@@ -10,6 +9,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/map/readers.hpp"
 #include "actseq/test/map_builders.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::map {
 namespace {
@@ -246,8 +246,8 @@ TEST(Argoverse1Writer, KeepsIntegerIdsAndRenumbersTheRest) {
 }
 
 TEST(Argoverse1Writer, WritesTheFileAtomicallyAndReadsBack) {
-  const auto dir = std::filesystem::temp_directory_path() / ("actseq_av1_writer_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+  const test::ScratchDir scratch("av1_writer");
+  const auto dir = scratch / "maps";  // not there yet: the writer creates it
   const auto path = dir / "pruned_argoverse_MIA_1_vector_map.xml";
   const LaneGraph original = test::four_way_intersection();
   const auto ids = write_argoverse1_xml(original, path);
@@ -257,7 +257,6 @@ TEST(Argoverse1Writer, WritesTheFileAtomicallyAndReadsBack) {
   EXPECT_EQ(loaded.format, MapFormat::argoverse1);
   EXPECT_EQ(loaded.city, "MIA");
   expect_same_graph(original, loaded.graph, ids);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

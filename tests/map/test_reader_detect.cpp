@@ -1,13 +1,13 @@
 // Map format detection by content (not by file name), and validation of the reader options.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/map/readers.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::map {
 namespace {
@@ -20,11 +20,6 @@ const std::filesystem::path kMaps = std::filesystem::path(TEST_DATA_DIR) / "maps
 
 class DetectFormat : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("actseq_detect_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   // Writes `text` to a file whose name says nothing about its format.
   std::filesystem::path file(const std::string& text) {
     const auto path = dir_ / ("map" + std::to_string(count_++) + ".dat");
@@ -33,7 +28,7 @@ class DetectFormat : public ::testing::Test {
   }
 
  private:
-  std::filesystem::path dir_;
+  test::ScratchDir dir_{"detect"};
   int count_ = 0;
 };
 

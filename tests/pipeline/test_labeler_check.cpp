@@ -9,6 +9,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/pipeline/labeler_check.hpp"
 #include "actseq/pipeline/sim_batch.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::pipeline {
 
@@ -37,8 +38,8 @@ TEST(NoiseLevels, ScaleBiasAndCleanLevelZero) {
 }
 
 TEST(ReadTruthRun, BrokenFolderNamesTheFile) {
-  const fs::path dir = fs::temp_directory_path() / "actseq_truth_run_broken";
-  fs::create_directories(dir);
+  const test::ScratchDir scratch("truth_run_broken");
+  const fs::path& dir = scratch.path();
   write_file_atomically(dir / "manifest.json", "{\"scenario\": \"x\"");
   try {
     (void)read_truth_run(dir);
@@ -46,7 +47,6 @@ TEST(ReadTruthRun, BrokenFolderNamesTheFile) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
   }
-  fs::remove_all(dir);
 }
 
 namespace {
@@ -68,8 +68,8 @@ std::string check_command(const fs::path& out) {
 
 // End to end: a 60 s run of the 4-way intersection, labeled and compared with the truth.
 TEST(CheckLabelerCli, ShortScenarioEndToEnd) {
-  const fs::path out = fs::temp_directory_path() / "actseq_check_labeler_e2e";
-  fs::remove_all(out);
+  const test::ScratchDir scratch("check_labeler_e2e");
+  const fs::path out = scratch / "out";
   std::string log;
   ASSERT_EQ(run(check_command(out), &log), 0) << log;
   const auto report = nlohmann::json::parse(read_file(out / "report.json"));
@@ -111,12 +111,15 @@ TEST(CheckLabelerCli, ShortScenarioEndToEnd) {
   const std::string first = read_file(out / "report.json");
   ASSERT_EQ(run(check_command(out)), 0);
   EXPECT_EQ(read_file(out / "report.json"), first);
-  fs::remove_all(out);
 }
 
 TEST(CheckLabelerCli, MissingScenarioIsAClearError) {
+  const test::ScratchDir scratch("check_labeler_missing");
   std::string log;
-  EXPECT_NE(run(std::string(ACTSEQ_BINARY) + " sim check-labeler --scenario /nonexistent.json --out /tmp/x", &log), 0);
+  EXPECT_NE(run(std::string(ACTSEQ_BINARY) + " sim check-labeler --scenario /nonexistent.json --out " +
+                    (scratch / "out").string(),
+                &log),
+            0);
   EXPECT_NE(log.find("nonexistent.json"), std::string::npos) << log;
 }
 
