@@ -7,6 +7,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "opencv_view.hpp"
 
 namespace actseq::render {
 
@@ -15,11 +16,15 @@ void CanvasOptions::validate() const {
   if (max_side_px < 1) throw ConfigError(fmt::format("canvas max side must be >= 1 px, got {}", max_side_px));
 }
 
-Canvas::Canvas(cv::Mat image, geometry::Point world_top_left, double pixels_per_metre, Colour background)
-    : image_(std::move(image)),
+Canvas::Canvas(int width_px, int height_px, geometry::Point world_top_left, double pixels_per_metre, Colour background)
+    : width_px_(width_px),
+      height_px_(height_px),
+      bgr_(static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px) * 3),
       world_top_left_(std::move(world_top_left)),
       pixels_per_metre_(pixels_per_metre),
-      background_(background) {}
+      background_(background) {
+  fill(background);
+}
 
 Canvas Canvas::at_resolution(const geometry::BoundingBox& world, double pixels_per_metre,
                              const CanvasOptions& options) {
@@ -41,8 +46,7 @@ Canvas Canvas::at_resolution(const geometry::BoundingBox& world, double pixels_p
   const int rows = std::max(1, static_cast<int>(height));
   const double margin_m = options.margin_px / pixels_per_metre;
   const geometry::Point top_left(world.min.x() - margin_m, world.max.y() + margin_m);
-  return Canvas(cv::Mat(rows, columns, CV_8UC3, options.background.bgr()), top_left, pixels_per_metre,
-                options.background);
+  return Canvas(columns, rows, top_left, pixels_per_metre, options.background);
 }
 
 Canvas Canvas::fitting(const geometry::BoundingBox& world, int longest_side_px, const CanvasOptions& options) {
@@ -63,13 +67,17 @@ Canvas Canvas::fitting(const geometry::BoundingBox& world, int longest_side_px, 
   return at_resolution(world, pixels_per_metre, fitted);
 }
 
-Canvas Canvas::clone() const { return Canvas(image_.clone(), world_top_left_, pixels_per_metre_, background_); }
+Canvas Canvas::clone() const {
+  Canvas copy(width_px_, height_px_, world_top_left_, pixels_per_metre_, background_);
+  copy.bgr_ = bgr_;
+  return copy;
+}
 
-cv::Point2d Canvas::to_pixel(const geometry::Point& world) const {
+PixelPoint Canvas::to_pixel(const geometry::Point& world) const {
   return {(world.x() - world_top_left_.x()) * pixels_per_metre_, (world_top_left_.y() - world.y()) * pixels_per_metre_};
 }
 
-geometry::Point Canvas::to_world(const cv::Point2d& pixel) const {
+geometry::Point Canvas::to_world(const PixelPoint& pixel) const {
   return {world_top_left_.x() + pixel.x / pixels_per_metre_, world_top_left_.y() - pixel.y / pixels_per_metre_};
 }
 
@@ -81,15 +89,30 @@ geometry::BoundingBox Canvas::visible_world() const {
 }
 
 Colour Canvas::pixel(int column, int row) const {
-  const cv::Vec3b& bgr = image_.at<cv::Vec3b>(row, column);
+  const std::uint8_t* bgr = &bgr_[(static_cast<std::size_t>(row) * width_px_ + column) * 3];
   return {bgr[2], bgr[1], bgr[0]};
+}
+
+void Canvas::set_pixel(int column, int row, Colour colour) {
+  std::uint8_t* bgr = &bgr_[(static_cast<std::size_t>(row) * width_px_ + column) * 3];
+  bgr[0] = colour.b;
+  bgr[1] = colour.g;
+  bgr[2] = colour.r;
+}
+
+void Canvas::fill(Colour colour) {
+  for (std::size_t i = 0; i < bgr_.size(); i += 3) {
+    bgr_[i] = colour.b;
+    bgr_[i + 1] = colour.g;
+    bgr_[i + 2] = colour.r;
+  }
 }
 
 std::vector<std::uint8_t> encode_png(const Canvas& canvas) {
   std::vector<std::uint8_t> bytes;
   bool ok = false;
   try {
-    ok = cv::imencode(".png", canvas.image(), bytes);
+    ok = cv::imencode(".png", detail::image_of(canvas), bytes);
   } catch (const cv::Exception& e) {
     throw IoError(std::string("PNG encoding failed: ") + e.what());
   }

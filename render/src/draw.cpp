@@ -9,8 +9,12 @@
 #include <optional>
 
 #include "actseq/core/error.hpp"
+#include "opencv_view.hpp"
 
 namespace actseq::render {
+
+using detail::bgr;
+using detail::image_of;
 
 namespace {
 
@@ -26,6 +30,7 @@ cv::Point fixed_point(const cv::Point2d& pixel) {
   };
   return {to_fixed(pixel.x), to_fixed(pixel.y)};
 }
+cv::Point fixed_point(const PixelPoint& pixel) { return fixed_point(detail::to_cv(pixel)); }
 
 std::vector<cv::Point> fixed_points(const Canvas& canvas, std::span<const geometry::Point> points) {
   std::vector<cv::Point> out;
@@ -60,9 +65,9 @@ cv::Point corner_origin(const Canvas& canvas, Corner corner, int w, int h, int i
 
 void draw_panel(Canvas& canvas, const cv::Rect& box) {
   draw_translucent(canvas, 0.85, [&](Canvas& layer) {
-    cv::rectangle(layer.image(), box, palette::white.bgr(), cv::FILLED, cv::LINE_8);
+    cv::rectangle(image_of(layer), box, bgr(palette::white), cv::FILLED, cv::LINE_8);
   });
-  cv::rectangle(canvas.image(), box, palette::mid_grey.bgr(), 1, cv::LINE_8);
+  cv::rectangle(image_of(canvas), box, bgr(palette::mid_grey), 1, cv::LINE_8);
 }
 
 }  // namespace
@@ -72,11 +77,11 @@ void draw_polyline(Canvas& canvas, std::span<const geometry::Point> points, Colo
   const std::vector<cv::Point> pixels = fixed_points(canvas, points);
   const int thickness = std::max(1, thickness_px);
   if (pixels.size() == 1) {  // a single point: a dot of the line's width
-    cv::circle(canvas.image(), pixels.front(), static_cast<int>(thickness * kScale / 2), colour.bgr(), cv::FILLED,
+    cv::circle(image_of(canvas), pixels.front(), static_cast<int>(thickness * kScale / 2), bgr(colour), cv::FILLED,
                cv::LINE_AA, kShift);
     return;
   }
-  cv::polylines(canvas.image(), pixels, false, colour.bgr(), thickness, cv::LINE_AA, kShift);
+  cv::polylines(image_of(canvas), pixels, false, bgr(colour), thickness, cv::LINE_AA, kShift);
 }
 
 void draw_polyline_m(Canvas& canvas, std::span<const geometry::Point> points, Colour colour, double width_m) {
@@ -113,24 +118,24 @@ void draw_band(Canvas& canvas, std::span<const geometry::Point> points, Colour c
   }
   const cv::Point* polygon = outline.data();
   const int count = static_cast<int>(outline.size());
-  cv::fillPoly(canvas.image(), &polygon, &count, 1, colour.bgr(), cv::LINE_AA, kShift);
+  cv::fillPoly(image_of(canvas), &polygon, &count, 1, bgr(colour), cv::LINE_AA, kShift);
 }
 
 void draw_points(Canvas& canvas, std::span<const geometry::Point> points, Colour colour, double radius_px) {
   const int radius = std::max(1, static_cast<int>(std::lround(radius_px * kScale)));
   for (const geometry::Point& p : points)
-    cv::circle(canvas.image(), fixed_point(canvas.to_pixel(p)), radius, colour.bgr(), cv::FILLED, cv::LINE_AA, kShift);
+    cv::circle(image_of(canvas), fixed_point(canvas.to_pixel(p)), radius, bgr(colour), cv::FILLED, cv::LINE_AA, kShift);
 }
 
 void draw_arrow_head(Canvas& canvas, const geometry::Point& tip, double heading_rad, Colour colour, double length_px) {
-  const cv::Point2d tip_px = canvas.to_pixel(tip);
+  const cv::Point2d tip_px = detail::to_cv(canvas.to_pixel(tip));
   const cv::Point2d forward(std::cos(heading_rad), -std::sin(heading_rad));  // image rows grow downwards
   const cv::Point2d sideways(-forward.y, forward.x);
   const cv::Point2d base = tip_px - forward * length_px;
   const double half_width = 0.45 * length_px;
   const std::array<cv::Point, 3> corners{fixed_point(tip_px), fixed_point(base + sideways * half_width),
                                          fixed_point(base - sideways * half_width)};
-  cv::fillConvexPoly(canvas.image(), corners.data(), 3, colour.bgr(), cv::LINE_AA, kShift);
+  cv::fillConvexPoly(image_of(canvas), corners.data(), 3, bgr(colour), cv::LINE_AA, kShift);
 }
 
 void draw_arrow(Canvas& canvas, const geometry::Point& tail, const geometry::Point& head, Colour colour,
@@ -145,11 +150,11 @@ void draw_arrow(Canvas& canvas, const geometry::Point& tail, const geometry::Poi
   draw_arrow_head(canvas, head, std::atan2(delta.y(), delta.x()), colour, std::min(head_length_px, length_px));
 }
 
-void draw_text_px(Canvas& canvas, const cv::Point2d& anchor_px, std::string_view text, const TextStyle& style) {
+void draw_text_px(Canvas& canvas, const PixelPoint& anchor_px, std::string_view text, const TextStyle& style) {
   if (text.empty()) return;
   const double scale = font_scale_for(style.height_px);
   const int thickness = font_thickness_for(style.height_px);
-  cv::Point2d origin = anchor_px;
+  cv::Point2d origin = detail::to_cv(anchor_px);
   if (style.centred) {
     const cv::Size size = text_size(text, style.height_px);
     origin += cv::Point2d(-size.width / 2.0, size.height / 2.0);
@@ -158,8 +163,8 @@ void draw_text_px(Canvas& canvas, const cv::Point2d& anchor_px, std::string_view
                      static_cast<int>(std::lround(std::clamp(origin.y, -kMaxPixel, kMaxPixel))));
   const std::string owned(text);
   if (style.halo)
-    cv::putText(canvas.image(), owned, at, kFont, scale, style.halo_colour.bgr(), thickness + 3, cv::LINE_AA);
-  cv::putText(canvas.image(), owned, at, kFont, scale, style.colour.bgr(), thickness, cv::LINE_AA);
+    cv::putText(image_of(canvas), owned, at, kFont, scale, bgr(style.halo_colour), thickness + 3, cv::LINE_AA);
+  cv::putText(image_of(canvas), owned, at, kFont, scale, bgr(style.colour), thickness, cv::LINE_AA);
 }
 
 void draw_text(Canvas& canvas, const geometry::Point& anchor, std::string_view text, const TextStyle& style) {
@@ -175,7 +180,8 @@ void draw_translucent(Canvas& canvas, double opacity, const std::function<void(C
   if (!(opacity >= 0.0 && opacity <= 1.0)) throw ConfigError(fmt::format("opacity must be in [0, 1], got {}", opacity));
   Canvas layer = canvas.clone();
   draw(layer);
-  cv::addWeighted(layer.image(), opacity, canvas.image(), 1.0 - opacity, 0.0, canvas.image());
+  cv::Mat image = image_of(canvas);  // blended in place
+  cv::addWeighted(image_of(layer), opacity, image, 1.0 - opacity, 0.0, image);
 }
 
 namespace {
@@ -235,24 +241,23 @@ ScaleBarLayout scale_bar_layout(const Canvas& canvas) {
 
 }  // namespace
 
-cv::Size legend_size(const Canvas& canvas, const std::vector<LegendEntry>& entries, std::string_view title) {
-  return legend_layout(canvas, entries, title).size;
+PixelSize legend_size(const Canvas& canvas, const std::vector<LegendEntry>& entries, std::string_view title) {
+  return detail::from_cv(legend_layout(canvas, entries, title).size);
 }
 
-cv::Size scale_bar_size(const Canvas& canvas) { return scale_bar_layout(canvas).size; }
+PixelSize scale_bar_size(const Canvas& canvas) { return detail::from_cv(scale_bar_layout(canvas).size); }
 
-Corner emptiest_corner(const Canvas& canvas, cv::Size box, std::span<const Corner> candidates) {
-  const cv::Vec3b background(canvas.background().b, canvas.background().g, canvas.background().r);
+Corner emptiest_corner(const Canvas& canvas, PixelSize box, std::span<const Corner> candidates) {
   const int inset = static_cast<int>(std::lround(12 * overlay_scale(canvas)));
   std::optional<Corner> best;
   long best_covered = 0;
   for (const Corner corner : candidates) {
     const cv::Point origin = corner_origin(canvas, corner, box.width, box.height, inset);
-    const cv::Rect area = cv::Rect(origin, box) & cv::Rect(0, 0, canvas.width_px(), canvas.height_px());
+    const cv::Rect area = cv::Rect(origin, detail::to_cv(box)) & cv::Rect(0, 0, canvas.width_px(), canvas.height_px());
     long covered = 0;
     for (int row = area.y; row < area.y + area.height; ++row)
       for (int column = area.x; column < area.x + area.width; ++column)
-        covered += canvas.image().at<cv::Vec3b>(row, column) != background;
+        covered += canvas.pixel(column, row) != canvas.background();
     if (!best || covered < best_covered) {
       best = corner;
       best_covered = covered;
@@ -282,7 +287,7 @@ void draw_legend(Canvas& canvas, const std::vector<LegendEntry>& entries, std::s
   if (!title.empty()) {
     TextStyle title_style = label_style;
     title_style.colour = palette::black;
-    draw_text_px(canvas, cv::Point2d(x, row_centre + text_height / 2), title, title_style);
+    draw_text_px(canvas, {static_cast<double>(x), row_centre + text_height / 2}, title, title_style);
     row_centre += row_height;
   }
   for (const LegendEntry& e : entries) {
@@ -290,20 +295,20 @@ void draw_legend(Canvas& canvas, const std::vector<LegendEntry>& entries, std::s
     const cv::Point right(x + symbol_width, row_centre);
     switch (e.symbol) {
       case LegendSymbol::line:
-        cv::line(canvas.image(), left, right, e.colour.bgr(), px(2), cv::LINE_AA);
+        cv::line(image_of(canvas), left, right, bgr(e.colour), px(2), cv::LINE_AA);
         break;
       case LegendSymbol::thick_line:
-        cv::line(canvas.image(), left, right, e.colour.bgr(), px(6), cv::LINE_AA);
+        cv::line(image_of(canvas), left, right, bgr(e.colour), px(6), cv::LINE_AA);
         break;
       case LegendSymbol::patch:
-        cv::rectangle(canvas.image(), cv::Rect(x, row_centre - px(7), symbol_width, px(14)), e.colour.bgr(),
+        cv::rectangle(image_of(canvas), cv::Rect(x, row_centre - px(7), symbol_width, px(14)), bgr(e.colour),
                       cv::FILLED);
         break;
       case LegendSymbol::point:
-        cv::circle(canvas.image(), (left + right) / 2, px(4), e.colour.bgr(), cv::FILLED, cv::LINE_AA);
+        cv::circle(image_of(canvas), (left + right) / 2, px(4), bgr(e.colour), cv::FILLED, cv::LINE_AA);
         break;
     }
-    draw_text_px(canvas, cv::Point2d(x + symbol_width + symbol_gap, row_centre + text_height / 2), e.label,
+    draw_text_px(canvas, {static_cast<double>(x + symbol_width + symbol_gap), row_centre + text_height / 2}, e.label,
                  label_style);
     row_centre += row_height;
   }
@@ -317,15 +322,15 @@ void draw_scale_bar(Canvas& canvas, Corner corner) {
   const int y = origin.y + layout.size.height / 2 + layout.thickness + 1;
   const int x0 = origin.x + layout.padding;
   const int x1 = x0 + layout.bar_px;
-  const cv::Scalar ink = palette::black.bgr();
-  cv::line(canvas.image(), {x0, y}, {x1, y}, ink, layout.thickness, cv::LINE_8);
-  cv::line(canvas.image(), {x0, y - layout.tick}, {x0, y}, ink, layout.thickness, cv::LINE_8);
-  cv::line(canvas.image(), {x1, y - layout.tick}, {x1, y}, ink, layout.thickness, cv::LINE_8);
+  const cv::Scalar ink = bgr(palette::black);
+  cv::line(image_of(canvas), {x0, y}, {x1, y}, ink, layout.thickness, cv::LINE_8);
+  cv::line(image_of(canvas), {x0, y - layout.tick}, {x0, y}, ink, layout.thickness, cv::LINE_8);
+  cv::line(image_of(canvas), {x1, y - layout.tick}, {x1, y}, ink, layout.thickness, cv::LINE_8);
   TextStyle style;
   style.halo = false;
   style.height_px = layout.text_height;
   style.colour = palette::black;
-  draw_text_px(canvas, cv::Point2d(x1 + layout.padding, y), layout.label, style);
+  draw_text_px(canvas, {static_cast<double>(x1 + layout.padding), static_cast<double>(y)}, layout.label, style);
 }
 
 }  // namespace actseq::render

@@ -1,1 +1,2 @@
-actseq_test(test_render SOURCES test_canvas.cpp test_draw.cpp test_lane_graph_drawing.cpp DEPS actseq::render)
+find_package(OpenCV REQUIRED core imgproc imgcodecs)  # the tests compare whole images with OpenCV
+actseq_test(test_render SOURCES test_canvas.cpp test_draw.cpp test_lane_graph_drawing.cpp DEPS actseq::render ${OpenCV_LIBS})

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdlib>
+#include <opencv2/core.hpp>
 
 #include "actseq/render/canvas.hpp"
 
@@ -14,7 +15,7 @@ inline int colour_distance(Colour a, Colour b) {
 // True if some pixel within `radius_px` of the world point is within `tolerance` (sum over channels) of `colour`.
 inline bool has_colour_near(const Canvas& canvas, const geometry::Point& world, Colour colour, int radius_px = 1,
                             int tolerance = 24) {
-  const cv::Point2d centre = canvas.to_pixel(world);
+  const PixelPoint centre = canvas.to_pixel(world);
   for (int dy = -radius_px; dy <= radius_px; ++dy)
     for (int dx = -radius_px; dx <= radius_px; ++dx) {
       const int column = static_cast<int>(centre.x) + dx;
@@ -26,8 +27,17 @@ inline bool has_colour_near(const Canvas& canvas, const geometry::Point& world, 
 }
 
 inline Colour colour_at(const Canvas& canvas, const geometry::Point& world) {
-  const cv::Point2d p = canvas.to_pixel(world);
+  const PixelPoint p = canvas.to_pixel(world);
   return canvas.pixel(static_cast<int>(p.x), static_cast<int>(p.y));
+}
+
+// The canvas's pixels as an OpenCV image (a copy), for whole-image comparisons.
+inline cv::Mat image_of(const Canvas& canvas) {
+  return cv::Mat(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<std::uint8_t*>(canvas.bgr_bytes().data()))
+      .clone();
+}
+inline cv::Scalar bgr(Colour c) {
+  return {static_cast<double>(c.b), static_cast<double>(c.g), static_cast<double>(c.r)};
 }
 
 inline geometry::BoundingBox box(double x0, double y0, double x1, double y1) {

@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -7,6 +6,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/render/canvas.hpp"
+#include "actseq/test/scratch_dir.hpp"
 #include "render_test_helpers.hpp"
 
 namespace actseq::render {
@@ -71,17 +71,16 @@ TEST(Canvas, RefusesBadRequests) {
 TEST(Canvas, CloneIsADeepCopy) {
   Canvas canvas = Canvas::at_resolution(box(0, 0, 10, 10), 1.0);
   Canvas copy = canvas.clone();
-  copy.image().setTo(palette::black.bgr());
+  copy.fill(palette::black);
   EXPECT_EQ(canvas.pixel(3, 3), palette::paper);
   EXPECT_EQ(copy.pixel(3, 3), palette::black);
 }
 
 TEST(Canvas, SavesPngAtomicallyAndItReadsBack) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("actseq_render_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const actseq::test::ScratchDir dir("render");
   Canvas canvas = Canvas::at_resolution(box(0, 0, 30, 20), 2.0);
-  canvas.image().at<cv::Vec3b>(5, 7) = cv::Vec3b(10, 20, 30);  // BGR
+  canvas.set_pixel(7, 5, Colour{30, 20, 10});  // column 7, row 5; read back below as BGR
 
   const std::vector<std::uint8_t> bytes = encode_png(canvas);
   ASSERT_GT(bytes.size(), 8u);
@@ -97,7 +96,6 @@ TEST(Canvas, SavesPngAtomicallyAndItReadsBack) {
   EXPECT_EQ(back.rows, canvas.height_px());
   EXPECT_EQ(back.at<cv::Vec3b>(5, 7), cv::Vec3b(10, 20, 30));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);  // no temp file left
-  fs::remove_all(dir);
 }
 
 TEST(Canvas, SavingIntoAnUnwritablePlaceIsIoError) {

@@ -65,7 +65,7 @@ TEST_F(DrawTest, TextMarksPixelsAroundItsAnchor) {
   style.height_px = 14;
   draw_text(canvas, Point(20, 20), "lane 42", style);
   int dark = 0;
-  const cv::Point2d anchor = canvas.to_pixel(Point(20, 20));
+  const PixelPoint anchor = canvas.to_pixel(Point(20, 20));
   for (int row = static_cast<int>(anchor.y) - 14; row <= static_cast<int>(anchor.y); ++row)
     for (int column = static_cast<int>(anchor.x); column < static_cast<int>(anchor.x) + 60; ++column)
       if (test::colour_distance(canvas.pixel(column, row), palette::black) < 300) ++dark;  // clearly darker
@@ -74,7 +74,7 @@ TEST_F(DrawTest, TextMarksPixelsAroundItsAnchor) {
 }
 
 TEST_F(DrawTest, TranslucentLayerBlendsOnceEvenWhereStrokesOverlap) {
-  canvas.image().setTo(palette::white.bgr());
+  canvas.fill(palette::white);
   const std::array<Point, 2> line{Point(10, 25), Point(90, 25)};
   draw_translucent(canvas, 0.5, [&](Canvas& layer) {
     draw_polyline_m(layer, line, palette::black, 4.0);

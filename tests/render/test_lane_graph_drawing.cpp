@@ -66,7 +66,7 @@ TEST_F(IntersectionPicture, DirectionArrowsSitOnTheLanes) {
   draw_lane_graph(canvas, graph, style);
   draw_lane_graph(plain, graph, no_arrows);
   cv::Mat difference;
-  cv::absdiff(canvas.image(), plain.image(), difference);
+  cv::absdiff(test::image_of(canvas), test::image_of(plain), difference);
   cv::Mat grey;
   cv::cvtColor(difference, grey, cv::COLOR_BGR2GRAY);
   EXPECT_GT(cv::countNonZero(grey), 100);  // several arrows, each dozens of pixels
@@ -103,9 +103,10 @@ TEST_F(IntersectionPicture, LegendMovesToACornerWithoutRoads) {
   draw_lane_graph(reference, graph, lanes_only);
   // Every lane pixel of the reference is still there: the legend covered no lane.
   cv::Mat background_pixels;
-  cv::inRange(reference.image(), reference.background().bgr(), reference.background().bgr(), background_pixels);
+  cv::inRange(test::image_of(reference), test::bgr(reference.background()), test::bgr(reference.background()),
+              background_pixels);
   cv::Mat changed;
-  cv::absdiff(reference.image(), with_road_top_left.image(), changed);
+  cv::absdiff(test::image_of(reference), test::image_of(with_road_top_left), changed);
   cv::Mat changed_grey;
   cv::cvtColor(changed, changed_grey, cv::COLOR_BGR2GRAY);
   EXPECT_GT(cv::countNonZero(changed_grey), 1000);                    // a legend was drawn
@@ -118,7 +119,7 @@ TEST_F(IntersectionPicture, LanesOutsideTheCanvasAreSkipped) {
   Canvas far_away = Canvas::at_resolution(box(500, 500, 600, 600), 2.0);
   EXPECT_EQ(draw_lane_graph(far_away, graph, style), 0u);
   cv::Mat grey;
-  cv::cvtColor(far_away.image(), grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(test::image_of(far_away), grey, cv::COLOR_BGR2GRAY);
   EXPECT_EQ(cv::countNonZero(grey != grey.at<std::uint8_t>(0, 0)), 0);
   // Zoomed into the west arm: only W_in and W_out are near.
   Canvas west_arm = Canvas::at_resolution(box(-100, -5, -50, 5), 4.0);

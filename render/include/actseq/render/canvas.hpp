@@ -3,7 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <opencv2/core.hpp>
+#include <span>
 #include <vector>
 
 #include "actseq/map/geometry.hpp"
@@ -14,7 +14,6 @@ struct Colour {
   std::uint8_t r = 0;
   std::uint8_t g = 0;
   std::uint8_t b = 0;
-  cv::Scalar bgr() const { return {static_cast<double>(b), static_cast<double>(g), static_cast<double>(r)}; }
   friend bool operator==(const Colour&, const Colour&) = default;
 };
 
@@ -35,6 +34,18 @@ inline constexpr Colour vermillion{213, 94, 0};
 inline constexpr Colour reddish_purple{204, 121, 167};
 }  // namespace palette
 
+// A position in the image, in pixels: x is the column, y the row (both grow from the top-left corner).
+struct PixelPoint {
+  double x = 0;
+  double y = 0;
+};
+
+struct PixelSize {
+  int width = 0;
+  int height = 0;
+  friend bool operator==(const PixelSize&, const PixelSize&) = default;
+};
+
 struct CanvasOptions {
   int margin_px = 24;       // empty border around the world box (room for legends, round line caps)
   int max_side_px = 16384;  // refuse images larger than this on either side
@@ -54,34 +65,40 @@ class Canvas {
 
   Canvas(Canvas&&) = default;
   Canvas& operator=(Canvas&&) = default;
-  Canvas(const Canvas&) = delete;  // cv::Mat copies share pixels: use clone() to say a deep copy is meant
+  Canvas(const Canvas&) = delete;  // images are large: clone() says a copy is meant
   Canvas& operator=(const Canvas&) = delete;
   Canvas clone() const;
 
-  cv::Mat& image() { return image_; }
-  const cv::Mat& image() const { return image_; }
-  int width_px() const { return image_.cols; }
-  int height_px() const { return image_.rows; }
+  int width_px() const { return width_px_; }
+  int height_px() const { return height_px_; }
   double pixels_per_metre() const { return pixels_per_metre_; }
   double metres_per_pixel() const { return 1.0 / pixels_per_metre_; }
   Colour background() const { return background_; }
 
-  cv::Point2d to_pixel(const geometry::Point& world) const;
-  geometry::Point to_world(const cv::Point2d& pixel) const;
+  PixelPoint to_pixel(const geometry::Point& world) const;
+  geometry::Point to_world(const PixelPoint& pixel) const;
   // The world area the whole image shows, margins included.
   geometry::BoundingBox visible_world() const;
   Colour pixel(int column, int row) const;  // colour at an image position (tests, probes)
+  void set_pixel(int column, int row, Colour colour);
+  void fill(Colour colour);
+
+  // The pixels, rows top to bottom without padding, 3 bytes per pixel in blue, green, red order (OpenCV's).
+  std::span<std::uint8_t> bgr_bytes() { return bgr_; }
+  std::span<const std::uint8_t> bgr_bytes() const { return bgr_; }
 
  private:
-  Canvas(cv::Mat image, geometry::Point world_top_left, double pixels_per_metre, Colour background);
+  Canvas(int width_px, int height_px, geometry::Point world_top_left, double pixels_per_metre, Colour background);
 
-  cv::Mat image_;                   // CV_8UC3, BGR
+  int width_px_ = 0;
+  int height_px_ = 0;
+  std::vector<std::uint8_t> bgr_;   // width_px_ x height_px_ x 3
   geometry::Point world_top_left_;  // world coordinates of pixel (0, 0)
   double pixels_per_metre_ = 1.0;
   Colour background_;
 };
 
-// PNG bytes of the image; throws IoError if OpenCV cannot encode it.
+// PNG bytes of the image; throws IoError if it cannot be encoded.
 std::vector<std::uint8_t> encode_png(const Canvas& canvas);
 // Encodes, then writes atomically (temp file + rename): a killed run leaves no half PNG.
 void save_png(const Canvas& canvas, const std::filesystem::path& path);

@@ -38,7 +38,7 @@ struct TextStyle {
 // Text anchored at a world point (bottom-left of the text, or its centre when style.centred).
 void draw_text(Canvas& canvas, const geometry::Point& anchor, std::string_view text, const TextStyle& style = {});
 // Text anchored at an image position (titles, annotations outside the world frame).
-void draw_text_px(Canvas& canvas, const cv::Point2d& anchor_px, std::string_view text, const TextStyle& style = {});
+void draw_text_px(Canvas& canvas, const PixelPoint& anchor_px, std::string_view text, const TextStyle& style = {});
 
 // Draws with `draw` on a copy of the canvas, then blends it back at `opacity` (0..1): overlapping strokes
 // of one layer do not darken each other, as they would if each were blended on its own.
@@ -59,13 +59,13 @@ enum class Corner { top_left, top_right, bottom_left, bottom_right };
 void draw_legend(Canvas& canvas, const std::vector<LegendEntry>& entries, std::string_view title = {},
                  Corner corner = Corner::top_left);
 // Pixel sizes of what draw_legend / draw_scale_bar would draw, to choose a corner first.
-cv::Size legend_size(const Canvas& canvas, const std::vector<LegendEntry>& entries, std::string_view title = {});
-cv::Size scale_bar_size(const Canvas& canvas);
+PixelSize legend_size(const Canvas& canvas, const std::vector<LegendEntry>& entries, std::string_view title = {});
+PixelSize scale_bar_size(const Canvas& canvas);
 inline constexpr std::array<Corner, 4> all_corners{Corner::top_left, Corner::top_right, Corner::bottom_left,
                                                    Corner::bottom_right};
 // The candidate corner where a box of `box` pixels would hide the fewest already drawn (non-background) pixels;
 // ties go to the earlier candidate.
-Corner emptiest_corner(const Canvas& canvas, cv::Size box, std::span<const Corner> candidates = all_corners);
+Corner emptiest_corner(const Canvas& canvas, PixelSize box, std::span<const Corner> candidates = all_corners);
 // A bar of a round length (1, 2 or 5 x 10^k m) about a fifth of the image width.
 void draw_scale_bar(Canvas& canvas, Corner corner = Corner::bottom_left);
 
