@@ -101,12 +101,12 @@ void plot_track_labels(const map::LaneGraph& graph, const data::Track& raw, cons
   };
   const std::string title = labels.labelable ? fmt::format("{}: {}", raw.id, data::format_sequence(labels.ordered))
                                              : fmt::format("{}: not labelable", raw.id);
-  const cv::Size size = render::legend_size(canvas, legend, title);
+  const render::PixelSize size = render::legend_size(canvas, legend, title);
   render::draw_legend(canvas, legend, title, render::emptiest_corner(canvas, size));
   if (!labels.labelable) {
     render::TextStyle style;
     style.height_px = 11 * scale;
-    render::draw_text_px(canvas, cv::Point2d(10 * scale, canvas.height_px() - 10 * scale), labels.reason_detail, style);
+    render::draw_text_px(canvas, {10 * scale, canvas.height_px() - 10 * scale}, labels.reason_detail, style);
   } else {
     render::draw_scale_bar(canvas, render::Corner::bottom_left);
   }
