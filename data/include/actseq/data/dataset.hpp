@@ -99,6 +99,13 @@ struct Manifest {
   const SplitEntry* find_split(std::string_view name) const;
 };
 
+// One sample's entry in index.bin: where its record is, and its weight class for sampling.
+struct IndexEntry {
+  std::uint32_t shard = 0;  // ordinal in Manifest::shards
+  RecordLocation location;
+  WeightClass weight_class = WeightClass::plain;
+};
+
 // Streams one unit's samples into its shard (validating each against the window spec); commit() publishes it.
 class UnitWriter {
  public:
@@ -180,11 +187,6 @@ class DatasetReader {
   void verify() const;
 
  private:
-  struct IndexEntry {
-    std::uint32_t shard = 0;
-    RecordLocation location;
-    WeightClass weight_class = WeightClass::plain;
-  };
   const std::vector<IndexEntry>& entries(std::string_view split) const;
   std::filesystem::path shard_path(std::uint32_t shard) const;
 
