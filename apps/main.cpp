@@ -1,9 +1,38 @@
 // The actseq command line: parse, validate, call a module, map errors to exit codes.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
+#include <new>
+#include <string_view>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/message.hpp"
 #include "commands.hpp"
+
+namespace {
+
+// Exit codes beyond actseq::Error's (error.hpp: 1 check failed, 2 usage, 3 input, 4 id, 5 geometry, 6 I/O,
+// 7 external engine); README "Command line" lists them all.
+constexpr int kUsageExit = 2;
+constexpr int kOutOfMemoryExit = 8;
+constexpr int kInternalExit = 10;
+
+constexpr const char* kErrorFooter =
+    "Errors: one line on stderr, \"actseq: error: <what>\" (values quoted, control bytes escaped), and an exit code:\n"
+    "  0 done, 1 a check failed (dataset check), 2 bad usage, option or parameter, 3 malformed input file,\n"
+    "  4 unknown id, 5 bad geometry, 6 file system (cannot read or write), 7 external engine (SUMO, LibTorch,\n"
+    "  OpenCV), 8 out of memory, 10 internal error (a bug: please report it), 128+N stopped by signal N.\n"
+    "Outputs never replace inputs; files are written atomically; a FIFO or device output is written directly.";
+
+// The one error format of actseq: a single line, whatever bytes the message echoes.
+int report_error(std::string_view what, int exit_code, std::string_view kind = "error") {
+  std::cerr << "actseq: " << kind << ": " << actseq::one_line(what) << "\n";
+  return exit_code;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -25,16 +54,20 @@ int main(int argc, char** argv) {
   actseq::cli::register_check_labeler_command(app);
   actseq::cli::register_dataset_build_commands(app);  // after dataset and sim: adds to both groups
 #endif
+  app.footer(kErrorFooter);
   try {
     app.parse(argc, argv);  // subcommand callbacks run inside parse
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    return report_error(fmt::format("{} (see actseq --help)", e.what()), kUsageExit);
   } catch (const actseq::Error& e) {
-    std::cerr << "actseq: error: " << e.what() << "\n";
-    return e.exit_code();
+    return report_error(e.what(), e.exit_code());
+  } catch (const std::filesystem::filesystem_error& e) {
+    return report_error(e.what(), actseq::IoError("").exit_code());
+  } catch (const std::bad_alloc&) {
+    return report_error("out of memory (an input or option too large for this machine?)", kOutOfMemoryExit);
   } catch (const std::exception& e) {
-    std::cerr << "actseq: internal error: " << e.what() << "\n";
-    return 10;
+    return report_error(e.what(), kInternalExit, "internal error");
   }
   return 0;
 }

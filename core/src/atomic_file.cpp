@@ -77,10 +77,11 @@ fs::path resolve_output_path(const fs::path& path) {
 }
 
 OutputKind output_kind(const fs::path& path) {
+  // The kernel follows every link itself, /proc/self/fd magic links (/dev/stdout on a pipe) included.
   std::error_code ec;
-  const fs::file_status status = fs::status(resolve_output_path(path), ec);
+  const fs::file_status status = fs::status(path, ec);
   switch (status.type()) {
-    case fs::file_type::not_found:
+    case fs::file_type::not_found:  // a new file, or a dangling link whose target will be created
     case fs::file_type::regular:
       return OutputKind::regular_file;
     case fs::file_type::fifo:
@@ -117,15 +118,16 @@ fs::path temporary_name_for(const fs::path& path) {
 
 AtomicFileWriter::AtomicFileWriter(fs::path path, bool binary) : path_(std::move(path)) {
   const OutputKind kind = output_kind(path_);
-  target_ = resolve_output_path(path_);
   const std::ios::openmode mode =
       binary ? std::ios::out | std::ios::binary | std::ios::trunc : std::ios::out | std::ios::trunc;
   if (kind == OutputKind::stream_device) {
+    target_ = path_;  // opened through its links by the kernel
     errno = 0;
-    out_.open(target_, mode);
+    out_.open(path_, mode);
     if (!out_) throw IoError(fmt_cannot_write(path_, reason(errno)));
     return;
   }
+  target_ = resolve_output_path(path_);
   if (target_.has_parent_path()) {
     std::error_code ec;
     fs::create_directories(target_.parent_path(), ec);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
 
@@ -74,6 +75,7 @@ void IoPaths::check() const {
       refuse(fmt::format("{} is a folder; it must name a file", named(out.option, out.path)));
     if (out.folder && fs::exists(status) && !fs::is_directory(status))
       refuse(fmt::format("{} exists and is not a folder", named(out.option, out.path)));
+    if (!out.folder) output_kind(out.path);  // IoError for a block device or socket, before any work
 
     for (const Entry& in : inputs_) {
       if (same_path(out.path, in.path))

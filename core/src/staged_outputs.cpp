@@ -39,15 +39,28 @@ StagedOutputs::~StagedOutputs() {
 }
 
 fs::path StagedOutputs::file(const fs::path& target) {
-  output_kind(target);  // a folder or block device is refused now, before any work
+  // A folder or block device is refused now, before any work; a device's bytes wait in the temp folder.
+  if (output_kind(target) == OutputKind::stream_device) {
+    staged_.push_back(
+        {target, temporary_name_for(fs::temp_directory_path() / "actseq-device-output"), Staged::Kind::file});
+    return staged_.back().temp;
+  }
   const fs::path resolved = resolve_output_path(target);
   create_parent(resolved);
   remove_stale_temporaries(resolved.has_parent_path() ? resolved.parent_path() : fs::path("."));
-  staged_.push_back({target, temporary_name_for(resolved), false});
+  staged_.push_back({target, temporary_name_for(resolved), Staged::Kind::file});
   return staged_.back().temp;
 }
 
 fs::path StagedOutputs::folder(const fs::path& target) {
+  return new_folder_beside(target, Staged::Kind::merged_folder);
+}
+
+fs::path StagedOutputs::replacement_folder(const fs::path& target) {
+  return new_folder_beside(target, Staged::Kind::replacement_folder);
+}
+
+fs::path StagedOutputs::new_folder_beside(const fs::path& target, Staged::Kind kind) {
   std::error_code ec;
   if (fs::exists(target, ec) && !fs::is_directory(target, ec))
     throw IoError("cannot write into " + target.string() + ": it exists and is not a folder");
@@ -58,14 +71,18 @@ fs::path StagedOutputs::folder(const fs::path& target) {
   const fs::path temp = temporary_name_for(base);
   fs::create_directory(temp, ec);
   if (ec) throw IoError("cannot create folder " + temp.string() + ": " + ec.message());
-  staged_.push_back({target, temp, true});
+  staged_.push_back({base, temp, kind});
   return temp;
 }
 
 void StagedOutputs::commit() {
   for (const Staged& s : staged_) {
-    if (!s.folder) {
+    if (s.kind == Staged::Kind::file) {
       move_into_place(s.temp, s.target);
+      continue;
+    }
+    if (s.kind == Staged::Kind::replacement_folder) {
+      swap_in_folder(s.temp, s.target);
       continue;
     }
     std::error_code ec;

@@ -17,7 +17,7 @@ enum class OutputKind { regular_file, stream_device };
 // The file an output path names once symlinks are followed (a dangling link: the file it points to), so that a
 // write replaces the link's target and keeps the link.
 std::filesystem::path resolve_output_path(const std::filesystem::path& path);
-// OutputKind of `path` (after resolve_output_path); IoError naming the path for a folder or a non-stream special file.
+// OutputKind of what `path` names (links followed); IoError naming the path for a folder or another special file.
 OutputKind output_kind(const std::filesystem::path& path);
 
 // Removes "<name>.tmp.<pid>.<n>" files and folders in `dir` whose writer process is gone (a killed run); those of

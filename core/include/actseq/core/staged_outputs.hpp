@@ -19,6 +19,9 @@ class StagedOutputs {
   // A new empty folder beside `target` to write files into; at commit they move into `target` (created if
   // needed, other files in it stay).
   std::filesystem::path folder(const std::filesystem::path& target);
+  // A new empty folder beside `target` that replaces it as a whole at commit (swap_in_folder): nothing of an
+  // older `target` survives, and a failure before commit leaves the older one untouched.
+  std::filesystem::path replacement_folder(const std::filesystem::path& target);
 
   // Moves every staged output into place, in the order staged. A FIFO or character device target (/dev/null)
   // receives the bytes directly; a symlink's target is replaced, the link kept. IoError naming the path.
@@ -28,8 +31,10 @@ class StagedOutputs {
   struct Staged {
     std::filesystem::path target;
     std::filesystem::path temp;
-    bool folder = false;
+    enum class Kind { file, merged_folder, replacement_folder } kind = Kind::file;
   };
+  std::filesystem::path new_folder_beside(const std::filesystem::path& target, Staged::Kind kind);
+
   std::vector<Staged> staged_;
   bool committed_ = false;
 };
