@@ -1,5 +1,5 @@
 find_package(OpenCV REQUIRED core imgproc imgcodecs)
 actseq_module(eval
-  SOURCES src/metrics.cpp src/report.cpp
+  SOURCES src/metrics.cpp src/report.cpp src/label_scores.cpp
   PUBLIC_DEPS actseq::data
   PRIVATE_DEPS fmt::fmt ${OpenCV_LIBS})

@@ -140,6 +140,13 @@ void add_boundary_errors(std::span<const Action> truth, std::span<const Action> 
   }
 }
 
+void BoundaryErrors::merge(const BoundaryErrors& other) {
+  start.insert(start.end(), other.start.begin(), other.start.end());
+  end.insert(end.end(), other.end.begin(), other.end.end());
+  matched += other.matched;
+  missed += other.missed;
+}
+
 std::optional<double> quantile(std::vector<double> values, double q) {
   if (values.empty()) return std::nullopt;
   std::sort(values.begin(), values.end());

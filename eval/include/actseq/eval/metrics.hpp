@@ -57,6 +57,8 @@ struct BoundaryErrors {
   std::vector<double> end;
   std::size_t matched = 0;
   std::size_t missed = 0;
+
+  void merge(const BoundaryErrors& other);  // appends other's errors after these
 };
 void add_boundary_errors(std::span<const Action> truth, std::span<const Action> predicted, Action action,
                          BoundaryErrors& out, std::span<const double> times_s = {});
