@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <optional>
 #include <unordered_map>
 #include <vector>
@@ -25,54 +27,32 @@ enum Column : std::size_t { timestamp, track_id, object_type, x, y, city_name, c
 constexpr std::array<std::string_view, column_count> column_names{"TIMESTAMP", "TRACK_ID", "OBJECT_TYPE",
                                                                   "X",         "Y",        "CITY_NAME"};
 
-// Splits one line at commas into `fields` (cleared first). No quoting: Argoverse fields never contain commas.
-void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
-  fields.clear();
+// Header TIMESTAMP,...: where each required column sits in a row.
+struct Header {
+  std::array<std::size_t, column_count> position{};
+  std::size_t field_count = 0;
+  std::vector<std::optional<Column>> column_at;  // per field of a row: the required column it holds, if any
+};
+
+// Splits one line at commas. No quoting: Argoverse fields never contain commas.
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
   while (true) {
     const std::size_t comma = line.find(',');
     if (comma == std::string_view::npos) {
       fields.push_back(line);
-      return;
+      return fields;
     }
     fields.push_back(line.substr(0, comma));
     line.remove_prefix(comma + 1);
   }
 }
 
-// Walks the buffer line by line, tracking 1-based line numbers; strips a trailing '\r' (CRLF files).
-class LineCursor {
- public:
-  explicit LineCursor(std::string_view text) : rest_(text) {}
-
-  bool next(std::string_view& line) {
-    if (rest_.empty()) return false;
-    const char* newline = static_cast<const char*>(std::memchr(rest_.data(), '\n', rest_.size()));
-    const std::size_t length = newline ? static_cast<std::size_t>(newline - rest_.data()) : rest_.size();
-    line = rest_.substr(0, length);
-    rest_.remove_prefix(newline ? length + 1 : length);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    ++line_number_;
-    return true;
-  }
-  long line_number() const { return line_number_; }
-  // True if everything after the current line is blank (trailing empty lines are tolerated, inner ones are not).
-  bool only_blank_left() const { return rest_.find_first_not_of("\r\n") == std::string_view::npos; }
-
- private:
-  std::string_view rest_;
-  long line_number_ = 0;
-};
-
-struct Header {
-  std::array<std::size_t, column_count> position{};  // where each required column sits in a row
-  std::size_t field_count = 0;
-};
-
 Header parse_header(std::string_view line, const std::string& source) {
-  std::vector<std::string_view> fields;
-  split_fields(line, fields);
+  const std::vector<std::string_view> fields = split_fields(line);
   Header header;
   header.field_count = fields.size();
+  header.column_at.resize(fields.size());
   std::array<std::optional<std::size_t>, column_count> found;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::string_view name = trim(fields[i]);
@@ -80,6 +60,7 @@ Header parse_header(std::string_view line, const std::string& source) {
       if (name != column_names[c]) continue;
       if (found[c]) throw InputError(source, 1, fmt::format("wrong header: column {} appears twice", name));
       found[c] = i;
+      header.column_at[i] = static_cast<Column>(c);
     }
   }
   std::vector<std::string> missing;
@@ -104,70 +85,142 @@ double parse_number(std::string_view field, std::string_view column, const std::
   return *value;
 }
 
-}  // namespace
+// A coordinate beyond this is a unit or parsing mistake, not a place (the lane graph draws the same line), and
+// squared in the smoother it would overflow to inf/NaN.
+double parse_coordinate(std::string_view field, std::string_view column, const std::string& source, long line) {
+  const double value = parse_number(field, column, source, line);
+  if (std::abs(value) > max_abs_coordinate_m)
+    throw InputError(
+        source, line,
+        fmt::format("{} value '{}' is out of range (|{}| <= {:g} m)", column, field, column, max_abs_coordinate_m));
+  return value;
+}
 
-Scene parse_argoverse_csv(std::string_view text, const std::string& source) {
-  if (trim(text).empty()) throw InputError(source, std::nullopt, "empty file (expected an Argoverse CSV header)");
-  LineCursor cursor(text);
-  std::string_view line;
-  cursor.next(line);
-  if (line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);  // UTF-8 byte order mark from spreadsheet tools
-  const Header header = parse_header(line, source);
+// Seconds; nanosecond timestamps (1.6e18) and the like would make every step's time step meaningless.
+double parse_timestamp(std::string_view field, const std::string& source, long line) {
+  const double value = parse_number(field, "TIMESTAMP", source, line);
+  if (std::abs(value) > max_abs_timestamp_s)
+    throw InputError(
+        source, line,
+        fmt::format("TIMESTAMP value '{}' is out of range (seconds, |TIMESTAMP| <= {:g})", field, max_abs_timestamp_s));
+  return value;
+}
 
-  Scene scene;
-  scene.source = source;
-  // Track ids view into `text`, which outlives the parse; most rows hit the same few tracks.
-  std::unordered_map<std::string_view, std::size_t> track_of_id;
-  std::optional<std::string_view> city;
-  long city_line = 0;
-  std::vector<std::string_view> fields;
-  fields.reserve(header.field_count);
+struct StringHash {
+  using is_transparent = void;
+  std::size_t operator()(std::string_view text) const { return std::hash<std::string_view>{}(text); }
+};
 
-  while (cursor.next(line)) {
-    const long line_number = cursor.line_number();
+// Turns the lines of a file, fed one by one, into a Scene with every check of the format; the text of a line is
+// not kept, so a file can be read in pieces.
+class SceneBuilder {
+ public:
+  explicit SceneBuilder(std::string source) : source_(std::move(source)) { scene_.source = source_; }
+
+  // `raw` is one line without its '\n' (a trailing '\r' is stripped here).
+  void add_line(std::string_view raw) {
+    ++line_number_;
+    if (blank_line_) {  // blank lines may only trail the data
+      if (raw.find_first_not_of('\r') != std::string_view::npos)
+        throw InputError(source_, *blank_line_, "empty line inside the data");
+      return;
+    }
+    std::string_view line = raw;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (!header_line_) {
+      header_line_ = std::string(line);
+      if (!trim(line).empty()) start_data();
+      return;
+    }
+    if (!header_) {  // the first line was blank: text after it makes it a wrong header, else the file is empty
+      if (trim(line).empty()) return;
+      start_data();
+    }
     if (trim(line).empty()) {
-      if (cursor.only_blank_left()) break;
-      throw InputError(source, line_number, "empty line inside the data");
+      blank_line_ = line_number_;
+      return;
     }
-    split_fields(line, fields);
-    if (fields.size() != header.field_count) {
-      throw InputError(
-          source, line_number,
-          fmt::format("wrong field count: {} fields, the header has {}", fields.size(), header.field_count));
-    }
-    const auto field = [&](Column c) { return trim(fields[header.position[c]]); };
+    add_row(line);
+  }
 
-    const double t_s = parse_number(field(timestamp), "TIMESTAMP", source, line_number);
-    const double x_m = parse_number(field(x), "X", source, line_number);
-    const double y_m = parse_number(field(y), "Y", source, line_number);
-    const std::string_view type_text = field(object_type);
+  Scene finish() {
+    if (!header_) throw InputError(source_, std::nullopt, "empty file (expected an Argoverse CSV header)");
+    if (scene_.tracks.empty())
+      throw InputError(source_, blank_line_.value_or(line_number_), "no data rows after the header");
+    scene_.city = std::move(city_);
+    for (Track& track : scene_.tracks) track.samples.shrink_to_fit();  // growth slack is up to half the memory
+    return std::move(scene_);
+  }
+
+ private:
+  void start_data() {
+    std::string_view line = *header_line_;
+    if (line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);  // UTF-8 byte order mark from spreadsheet tools
+    header_ = parse_header(line, source_);
+    header_line_->clear();
+    header_line_->shrink_to_fit();
+  }
+
+  void add_row(std::string_view line) {
+    std::array<std::string_view, column_count> fields;
+    std::size_t field_count = 0;
+    for (std::size_t at = 0;; ++field_count) {
+      const std::size_t comma = std::min(line.find(',', at), line.size());
+      if (field_count < header_->column_at.size())
+        if (const std::optional<Column> column = header_->column_at[field_count])
+          fields[*column] = trim(line.substr(at, comma - at));
+      if (comma == line.size()) break;
+      at = comma + 1;
+    }
+    ++field_count;
+    if (field_count != header_->field_count) {
+      throw InputError(
+          source_, line_number_,
+          fmt::format("wrong field count: {} fields, the header has {}", field_count, header_->field_count));
+    }
+    const long line_number = line_number_;
+    const double t_s = parse_timestamp(fields[timestamp], source_, line_number);
+    const double x_m = parse_coordinate(fields[x], "X", source_, line_number);
+    const double y_m = parse_coordinate(fields[y], "Y", source_, line_number);
+    const std::string_view type_text = fields[object_type];
     const std::optional<ObjectType> type = parse_object_type(type_text);
     if (!type) {
-      throw InputError(source, line_number,
+      throw InputError(source_, line_number,
                        fmt::format("unknown OBJECT_TYPE '{}' (expected AGENT, AV or OTHERS)", type_text));
     }
-    const std::string_view id = field(track_id);
-    if (id.empty()) throw InputError(source, line_number, "empty TRACK_ID");
-    const std::string_view row_city = field(city_name);
-    if (row_city.empty()) throw InputError(source, line_number, "empty CITY_NAME");
-    if (!city) {
-      city = row_city;
-      city_line = line_number;
-    } else if (row_city != *city) {
-      throw InputError(source, line_number,
-                       fmt::format("mixed CITY_NAME: '{}' here, '{}' on line {}", row_city, *city, city_line));
+    const std::string_view id = fields[track_id];
+    if (id.empty()) throw InputError(source_, line_number, "empty TRACK_ID");
+    const std::string_view row_city = fields[city_name];
+    if (row_city.empty()) throw InputError(source_, line_number, "empty CITY_NAME");
+    if (city_line_ == 0) {
+      city_ = std::string(row_city);
+      city_line_ = line_number;
+    } else if (row_city != city_) {
+      throw InputError(source_, line_number,
+                       fmt::format("mixed CITY_NAME: '{}' here, '{}' on line {}", row_city, city_, city_line_));
     }
 
-    auto [it, inserted] = track_of_id.try_emplace(id, scene.tracks.size());
-    if (inserted) {
+    auto found = track_of_id_.find(id);
+    if (found == track_of_id_.end()) {
+      if (*type == ObjectType::agent) {
+        if (agent_line_ != 0) {
+          throw InputError(source_, line_number,
+                           fmt::format("a second AGENT track, {} (track {} is the AGENT since line {}): an Argoverse "
+                                       "file has one focal track",
+                                       id, scene_.tracks[agent_track_].id, agent_line_));
+        }
+        agent_line_ = line_number;
+        agent_track_ = scene_.tracks.size();
+      }
+      found = track_of_id_.emplace(std::string(id), scene_.tracks.size()).first;
       Track track;
       track.id = std::string(id);
       track.type = *type;
-      scene.tracks.push_back(std::move(track));
+      scene_.tracks.push_back(std::move(track));
     }
-    Track& track = scene.tracks[it->second];
+    Track& track = scene_.tracks[found->second];
     if (track.type != *type) {
-      throw InputError(source, line_number,
+      throw InputError(source_, line_number,
                        fmt::format("track {} changes OBJECT_TYPE from {} to {}", id, to_string(track.type), type_text));
     }
     if (!track.samples.empty() && t_s <= track.samples.back().t_s) {
@@ -176,23 +229,71 @@ Scene parse_argoverse_csv(std::string_view text, const std::string& source) {
           std::binary_search(track.samples.begin(), track.samples.end(), TrackSample{t_s, 0, 0},
                              [](const TrackSample& a, const TrackSample& b) { return a.t_s < b.t_s; });
       if (duplicate) {
-        throw InputError(source, line_number,
-                         fmt::format("duplicated row for TRACK_ID {} at TIMESTAMP {}", id, field(timestamp)));
+        throw InputError(source_, line_number,
+                         fmt::format("duplicated row for TRACK_ID {} at TIMESTAMP {}", id, fields[timestamp]));
       }
-      throw InputError(source, line_number,
+      throw InputError(source_, line_number,
                        fmt::format("non-increasing TIMESTAMP {} for TRACK_ID {} (previous row of this track: {})",
-                                   field(timestamp), id, track.samples.back().t_s));
+                                   fields[timestamp], id, track.samples.back().t_s));
     }
     track.samples.push_back({t_s, x_m, y_m});
   }
-  if (scene.tracks.empty()) throw InputError(source, cursor.line_number(), "no data rows after the header");
-  scene.city = std::string(*city);
-  return scene;
+
+  std::string source_;
+  Scene scene_;
+  long line_number_ = 0;
+  std::optional<std::string> header_line_;  // the first line, until it has been parsed
+  std::optional<Header> header_;
+  std::optional<long> blank_line_;  // the first blank line after the header: only blank lines may follow
+  std::string city_;
+  long city_line_ = 0;
+  long agent_line_ = 0;  // where the AGENT track starts (0: none yet)
+  std::size_t agent_track_ = 0;
+  std::unordered_map<std::string, std::size_t, StringHash, std::equal_to<>> track_of_id_;
+};
+
+}  // namespace
+
+Scene parse_argoverse_csv(std::string_view text, const std::string& source) {
+  SceneBuilder builder(source);
+  while (!text.empty()) {
+    const std::size_t newline = std::min(text.find('\n'), text.size());
+    builder.add_line(text.substr(0, newline));
+    text.remove_prefix(std::min(newline + 1, text.size()));
+  }
+  return builder.finish();
 }
 
 Scene read_argoverse_csv(const std::filesystem::path& path) {
-  const std::string text = read_file(path);
-  return parse_argoverse_csv(text, path.string());
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open " + path.string());
+  SceneBuilder builder(path.string());
+  // Pieces of 1 MiB: the text of a big recording is never in memory at once, only its tracks.
+  constexpr std::size_t kPieceBytes = std::size_t{1} << 20;
+  std::string buffer(kPieceBytes, '\0');
+  std::size_t kept = 0;  // bytes of an unfinished line at the front of `buffer`
+  std::uintmax_t total = 0;
+  while (in) {
+    if (kept == buffer.size()) buffer.resize(2 * buffer.size());  // a line longer than the buffer
+    in.read(buffer.data() + kept, static_cast<std::streamsize>(buffer.size() - kept));
+    const std::size_t end = kept + static_cast<std::size_t>(in.gcount());
+    total += static_cast<std::uintmax_t>(in.gcount());
+    if (total > kMaxInputFileBytes)  // read_file's limit: a wrong path or an endless device, not a recording
+      throw IoError(
+          fmt::format("{} is over the {} GiB limit for an input file", path.string(), kMaxInputFileBytes >> 30));
+    std::size_t line_start = 0;
+    while (const void* newline = std::memchr(buffer.data() + line_start, '\n', end - line_start)) {
+      const auto newline_at = static_cast<std::size_t>(static_cast<const char*>(newline) - buffer.data());
+      builder.add_line(std::string_view(buffer.data() + line_start, newline_at - line_start));
+      line_start = newline_at + 1;
+    }
+    kept = end - line_start;
+    std::memmove(buffer.data(), buffer.data() + line_start, kept);
+  }
+  if (in.bad()) throw IoError(fmt::format("read failed for {}: {}", path.string(), std::strerror(errno)));
+  if (kept > 0) builder.add_line(std::string_view(buffer.data(), kept));
+  return builder.finish();
 }
 
 std::string format_argoverse_csv(const Scene& scene) {

@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -118,8 +119,72 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenCase{"MixedCity", kHeader + "1,a,AV,0,0,PIT\n1,b,AV,0,0,MIA\n",
                    "scene.csv:3: mixed CITY_NAME: 'MIA' here, 'PIT' on line 2"},
         BrokenCase{"InnerBlankLine", kHeader + "1,a,AV,0,0,PIT\n\n2,a,AV,0,0,PIT\n",
-                   "scene.csv:3: empty line inside the data"}),
+                   "scene.csv:3: empty line inside the data"},
+        // A finite but absurd coordinate would overflow the smoother into NaN for the whole track.
+        BrokenCase{"AbsurdX", kHeader + "1,a,AV,0,0,PIT\n2,a,AV,1e308,0,PIT\n",
+                   "scene.csv:3: X value '1e308' is out of range (|X| <= 1e+09 m)"},
+        BrokenCase{"AbsurdY", kHeader + "1,a,AV,0,-2e9,PIT\n", "scene.csv:2: Y value '-2e9' is out of range"},
+        BrokenCase{"NanosecondTimestamp", kHeader + "1600000000000000000,a,AV,0,0,PIT\n",
+                   "scene.csv:2: TIMESTAMP value '1600000000000000000' is out of range (seconds"},
+        BrokenCase{"SecondAgent", kHeader + "1,a,AGENT,0,0,PIT\n1,b,AV,0,0,PIT\n1,c,AGENT,0,0,PIT\n",
+                   "scene.csv:4: a second AGENT track, c (track a is the AGENT since line 2)"}),
     [](const ::testing::TestParamInfo<BrokenCase>& info) { return info.param.name; });
+
+TEST(ArgoverseCsv, CoordinatesUpToTheLimitAreRead) {
+  const Scene scene = parse_argoverse_csv(kHeader + "1,a,AV,1e9,-1e9,PIT\n", "edge.csv");
+  EXPECT_EQ(scene.tracks[0].samples[0].x_m, 1e9);
+  EXPECT_EQ(scene.tracks[0].samples[0].y_m, -1e9);
+}
+
+// A file bigger than the reader's 1 MiB pieces: lines cross piece boundaries, CRLF endings; `tail` after the rows.
+std::string many_rows(std::size_t rows, const std::string& tail) {
+  std::string text = "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME\r\n";
+  for (std::size_t i = 0; i < rows; ++i)
+    text += fmt::format("{}.{},track-{},{},{}.25,-{}.5,PIT\r\n", 100 + i / 7, i % 7 * 10, i % 7,
+                        i % 7 == 0 ? "AGENT" : "OTHERS", i, i);
+  return text + tail;
+}
+
+TEST(ArgoverseCsv, FileReadInPiecesEqualsTextParsed) {
+  const test::ScratchDir dir;
+  const std::string text = many_rows(40000, "\r\n\n");  // about 1.9 MB, then trailing blank lines
+  ASSERT_GT(text.size(), std::size_t{3} << 19);
+  write_file_atomically(dir / "big.csv", text);
+  const Scene read = read_argoverse_csv(dir / "big.csv");
+  const Scene parsed = parse_argoverse_csv(text, (dir / "big.csv").string());
+  ASSERT_EQ(read.tracks.size(), 7u);
+  ASSERT_EQ(parsed.tracks.size(), 7u);
+  for (std::size_t t = 0; t < 7; ++t) {
+    EXPECT_EQ(read.tracks[t].id, parsed.tracks[t].id);
+    EXPECT_EQ(read.tracks[t].type, parsed.tracks[t].type);
+    ASSERT_EQ(read.tracks[t].samples.size(), parsed.tracks[t].samples.size());
+    for (std::size_t k = 0; k < read.tracks[t].samples.size(); ++k) {
+      EXPECT_EQ(read.tracks[t].samples[k].t_s, parsed.tracks[t].samples[k].t_s);
+      EXPECT_EQ(read.tracks[t].samples[k].x_m, parsed.tracks[t].samples[k].x_m);
+    }
+  }
+  EXPECT_EQ(read.tracks[0].type, ObjectType::agent);
+  EXPECT_EQ(read.tracks[3].samples.back().x_m, 39994.25);
+}
+
+TEST(ArgoverseCsv, ErrorFarIntoAFileNamesItsLine) {
+  const test::ScratchDir dir;
+  // Header, 30,000 rows, then a bad row on line 30,002, past the first pieces; then a blank line inside the data.
+  write_file_atomically(dir / "bad_row.csv", many_rows(30000, "1e400,track-1,OTHERS,0,0,PIT\n"));
+  write_file_atomically(dir / "blank.csv", many_rows(30000, "\n5000,track-1,OTHERS,0,0,PIT"));
+  const auto message_of_file = [](const fs::path& path) -> std::string {
+    try {
+      read_argoverse_csv(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  const std::string bad_row = message_of_file(dir / "bad_row.csv");
+  EXPECT_NE(bad_row.find("bad_row.csv:30002: bad TIMESTAMP value '1e400'"), std::string::npos) << bad_row;
+  const std::string blank = message_of_file(dir / "blank.csv");
+  EXPECT_NE(blank.find("blank.csv:30002: empty line inside the data"), std::string::npos) << blank;
+}
 
 TEST(ArgoverseCsv, MissingFileIsIoError) { EXPECT_THROW(read_argoverse_csv("/nonexistent/actseq/scene.csv"), IoError); }
 

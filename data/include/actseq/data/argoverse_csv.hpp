@@ -9,9 +9,15 @@
 
 namespace actseq::data {
 
+// Limits of a row's numbers: X and Y in metres (as the lane graph's), TIMESTAMP in seconds.
+inline constexpr double max_abs_coordinate_m = 1e9;
+inline constexpr double max_abs_timestamp_s = 1e10;
+
 // Columns in any order (extra columns ignored); content strict: every malformed row is an InputError naming
-// file and line (bad number, NaN/inf, unknown OBJECT_TYPE, duplicated (TRACK_ID, TIMESTAMP), non-increasing
-// timestamps within a track, mixed CITY_NAME, empty file, missing column). Tracks keep first-appearance order.
+// file and line (bad number, NaN/inf, |X| or |Y| over max_abs_coordinate_m, |TIMESTAMP| over max_abs_timestamp_s,
+// unknown OBJECT_TYPE, a second AGENT track, duplicated (TRACK_ID, TIMESTAMP), non-increasing timestamps within a
+// track, mixed CITY_NAME, empty file, missing column). Tracks keep first-appearance order. The file is read in
+// pieces: memory holds the tracks, not the text.
 Scene read_argoverse_csv(const std::filesystem::path& path);
 Scene parse_argoverse_csv(std::string_view text, const std::string& source);
 
