@@ -9,6 +9,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
 #include "actseq/data/dataset.hpp"
 #include "actseq/data/dataset_stats.hpp"
 #include "commands.hpp"
@@ -30,6 +31,7 @@ struct CheckOptions {
 
 void run_stats(const StatsOptions& options) {
   const data::DatasetReader reader(options.dataset);
+  reader.verify();  // as dataset check: a shard with a damaged header or checksum is refused, not counted
   const data::DatasetStats stats = data::compute_stats(reader);
   const std::filesystem::path out = options.out_dir.empty() ? std::filesystem::path(options.dataset) / "stats"
                                                             : std::filesystem::path(options.out_dir);
@@ -39,6 +41,9 @@ void run_stats(const StatsOptions& options) {
 }
 
 void run_check(const CheckOptions& options) {
+  // --write must not replace a file of the dataset it describes (--golden DS/manifest.json).
+  if (options.write)
+    IoPaths().input_folder("the dataset", options.dataset).output_file("--golden", options.golden).check();
   const data::DatasetReader reader(options.dataset);
   reader.verify();  // every shard and map against its checksum, before counting anything
   const data::DatasetStats actual = data::compute_stats(reader);

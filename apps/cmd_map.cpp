@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
+#include "actseq/core/message.hpp"
 #include "actseq/core/parse.hpp"
 #include "actseq/map/readers.hpp"
 #include "actseq/render/canvas.hpp"
@@ -21,6 +23,8 @@ namespace actseq::cli {
 namespace {
 
 constexpr std::size_t kProblemsListed = 10;  // text output; --json lists them all
+constexpr int kMaxImageSidePx = 16384;       // 16384^2 x 3 bytes = 768 MiB: the largest picture worth drawing
+constexpr double kMaxPixelsPerMetre = 1000.0;
 
 struct MapSummary {
   map::MapFormat format = map::MapFormat::argoverse1;
@@ -128,7 +132,8 @@ struct RenderOptions {
 
 geometry::BoundingBox parse_bbox(const std::string& text) {
   const auto fail = [&](const std::string& why) {
-    throw ConfigError(fmt::format("--bbox '{}': {} (expected x0,y0,x1,y1 in map metres, x0 < x1, y0 < y1)", text, why));
+    throw ConfigError(fmt::format("--bbox {}: {} (expected x0,y0,x1,y1 in map metres, x0 < x1, y0 < y1)",
+                                  quote_for_message(text), why));
   };
   std::vector<double> values;
   std::string_view rest = text;
@@ -136,7 +141,7 @@ geometry::BoundingBox parse_bbox(const std::string& text) {
     const std::size_t comma = rest.find(',');
     const std::string_view field = rest.substr(0, comma);
     const std::optional<double> value = parse_finite_double(field);
-    if (!value) fail(fmt::format("'{}' is not a finite number", field));
+    if (!value) fail(fmt::format("{} is not a finite number", quote_for_message(field)));
     values.push_back(*value);
     if (comma == std::string_view::npos) break;
     rest.remove_prefix(comma + 1);
@@ -157,6 +162,11 @@ void run_render(const RenderOptions& options) {
     throw ConfigError(fmt::format("--px-per-m must be positive, got {}", *options.pixels_per_metre));
   if (options.max_side_px < 100)
     throw ConfigError(fmt::format("--max-side must be >= 100 px, got {}", options.max_side_px));
+  if (options.max_side_px > kMaxImageSidePx)
+    throw ConfigError(fmt::format("--max-side must be <= {} px, got {}", kMaxImageSidePx, options.max_side_px));
+  if (options.pixels_per_metre && *options.pixels_per_metre > kMaxPixelsPerMetre)
+    throw ConfigError(fmt::format("--px-per-m must be <= {}, got {}", kMaxPixelsPerMetre, *options.pixels_per_metre));
+  IoPaths().input_file("MAP", options.map_path).output_file("--out", options.out_path).check();
 
   const map::LoadedMap loaded = map::read_map(options.map_path);
   if (loaded.graph.empty()) throw InputError(options.map_path, std::nullopt, "the map has no lanes to draw");
@@ -209,8 +219,10 @@ void register_map_commands(CLI::App& app) {
   render_cmd->add_option("--out,-o", render->out_path, "PNG file to write (atomically)")->required();
   render_cmd->add_option("--bbox", render->bbox, "Area to draw, x0,y0,x1,y1 in map metres (default: the whole map)");
   render_cmd->add_option("--px-per-m", render->pixels_per_metre,
-                         "Resolution in pixels per metre (default: fit the longest side to --max-side)");
-  render_cmd->add_option("--max-side", render->max_side_px, "Longest image side in pixels when --px-per-m is not given")
+                         "Resolution in pixels per metre, at most 1000 (default: fit the longest side to --max-side)");
+  render_cmd
+      ->add_option("--max-side", render->max_side_px,
+                   "Longest image side in pixels when --px-per-m is not given (100 .. 16384)")
       ->default_val(2000);
   render_cmd->add_flag("--lane-ids", render->lane_ids, "Write each lane's id at its midpoint (small areas)");
   render_cmd->footer(

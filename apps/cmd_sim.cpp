@@ -8,10 +8,13 @@
 #include <string>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
+#include "actseq/core/staged_outputs.hpp"
 #include "actseq/sim/libsumo_simulator.hpp"
 #include "actseq/sim/run.hpp"
 #include "actseq/sim/scenario.hpp"
 #include "commands.hpp"
+#include "option_ranges.hpp"
 
 namespace actseq::cli {
 
@@ -54,7 +57,13 @@ class ProgressPrinter {
 };
 
 void run_command(const SimRunArgs& args) {
+  // The run folder is replaced as a whole, so the scenario must not lie inside it.
+  IoPaths().input_file("--scenario", args.scenario).output_folder("--out", args.out, FolderWrite::replaced).check();
   const sim::Scenario scenario = sim::read_scenario(args.scenario);
+  // Built beside --out and swapped in at the end: a failed run leaves an older run as it was, and a new run never
+  // keeps an older run's sumo/ files.
+  StagedOutputs outputs;
+  const std::filesystem::path staged = outputs.replacement_folder(args.out);
   sim::RunOptions options;
   options.seed = args.seed;
   options.duration_s = args.duration_s;
@@ -62,7 +71,7 @@ void run_command(const SimRunArgs& args) {
   options.noise.driver = scenario.driver_behaviour;  // then the command line's changes
   for (const std::string& o : args.driver_overrides) sim::apply_driver_behaviour_override(options.noise.driver, o);
   if (args.no_driver_behaviour) options.noise.driver.enabled = false;
-  options.work_dir = std::filesystem::path(args.out) / "sumo";
+  options.work_dir = staged / "sumo";
   options.show_sumo_warnings = args.sumo_warnings;
   options.validate();
 
@@ -70,7 +79,8 @@ void run_command(const SimRunArgs& args) {
   sim::LibsumoSimulator simulator;
   const sim::SimulationRun run =
       sim::run_scenario(scenario, options, simulator, [&](const sim::RunProgress& p) { printer(p); });
-  sim::write_run(run, args.out);
+  sim::write_run(run, staged);
+  outputs.commit();
 
   if (!args.quiet) {
     const auto reasons = run.truth.not_labelable_counts();
@@ -108,7 +118,8 @@ void register_sim_commands(CLI::App& app) {
       ->check(CLI::ExistingFile);
   run->add_option("--seed", args->seed,
                   "Run seed (default: the scenario's); drives SUMO, demand, lane change "
-                  "duration, rotation range and noise");
+                  "duration, rotation range and noise; 0 .. 4294967295")
+      ->check(seed_range());
   run->add_option("--duration", args->duration_s, "Simulated seconds (default: the scenario's)")
       ->check(CLI::Range(0.1, 86400.0));
   run->add_option("--noise", args->noise.position_sigma_m, "White position noise sigma per axis, metres")

@@ -2,8 +2,14 @@
 # Builds the libFuzzer targets (clang, ASan+UBSan) and runs each for SECONDS (default 300), seeded with the
 # test fixtures. Prints executions and findings per target; crash inputs land in build/fuzz/findings/<target>/.
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]
+#        scripts/fuzz.sh --cli [SECONDS] [SEED] [ACTSEQ_BINARY]: option values of every command instead (issue #13:
+#        exit code in the table, one error line, no crash, nothing outside the scratch folder changed; fuzz_cli.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--cli" ]; then
+  shift
+  exec python3 scripts/fuzz_cli.py "$@"
+fi
 seconds=${1:-300}; shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_sumo_net fuzz_argoverse1_xml fuzz_argoverse2_json fuzz_argoverse_csv)

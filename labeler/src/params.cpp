@@ -3,10 +3,14 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/message.hpp"
+#include "actseq/core/strict_json.hpp"
 
 namespace actseq::labeler {
 
@@ -68,6 +72,10 @@ void require_positive(double value, std::string_view key) {
 void require_non_negative(double value, std::string_view key) {
   require(std::isfinite(value) && value >= 0, key, fmt::format("must be a finite number >= 0, got {}", value));
 }
+// Upper limits: a value past them is a typo (1e308) that would hang or overflow the labeler, not a setting.
+void require_at_most(double value, double limit, std::string_view key) {
+  require(value <= limit, key, fmt::format("must be at most {}, got {}", limit, value));
+}
 void require_weight(double value, std::string_view key) {
   require(std::isfinite(value) && value > 0 && value <= 1, key,
           fmt::format("must be a transition weight in (0, 1], got {}", value));
@@ -82,7 +90,13 @@ void read_field(const nlohmann::json& value, const std::string& key, double& fie
 void read_field(const nlohmann::json& value, const std::string& key, int& field) {
   if (!value.is_number_integer())
     throw ConfigError(fmt::format("labeler parameter {}: expected an integer, got {}", key, value.dump()));
-  field = value.get<int>();
+  constexpr auto int_max = std::numeric_limits<int>::max();
+  constexpr auto int_min = std::numeric_limits<int>::min();
+  const bool fits = value.is_number_unsigned()
+                        ? value.get<std::uint64_t>() <= static_cast<std::uint64_t>(int_max)
+                        : value.get<std::int64_t>() >= int_min && value.get<std::int64_t>() <= int_max;  // no wrap
+  if (!fits) throw ConfigError(fmt::format("labeler parameter {}: {} is out of the integer range", key, value.dump()));
+  field = static_cast<int>(value.get<std::int64_t>());
 }
 void read_field(const nlohmann::json& value, const std::string& key, bool& field) {
   if (!value.is_boolean())
@@ -112,6 +126,10 @@ void SmootherParams::validate() const {
   require_positive(jerk_psd_m2ps5, "smoother.jerk_psd_m2ps5");
   require_positive(initial_velocity_sigma_mps, "smoother.initial_velocity_sigma_mps");
   require_positive(initial_acceleration_sigma_mps2, "smoother.initial_acceleration_sigma_mps2");
+  require_at_most(measurement_sigma_m, 100, "smoother.measurement_sigma_m");
+  require_at_most(jerk_psd_m2ps5, 1e4, "smoother.jerk_psd_m2ps5");
+  require_at_most(initial_velocity_sigma_mps, 1000, "smoother.initial_velocity_sigma_mps");
+  require_at_most(initial_acceleration_sigma_mps2, 1000, "smoother.initial_acceleration_sigma_mps2");
 }
 
 void LaneAssignmentParams::validate() const {
@@ -130,6 +148,14 @@ void LaneAssignmentParams::validate() const {
   require_non_negative(lookahead_m, "lanes.lookahead_m");
   require_non_negative(lookahead_max_time_s, "lanes.lookahead_max_time_s");
   require(max_off_map_steps >= 0, "lanes.max_off_map_steps", fmt::format("must be >= 0, got {}", max_off_map_steps));
+  require_at_most(candidate_radius_m, 100, "lanes.candidate_radius_m");  // the paper's 5 m; 100 m is a whole junction
+  require_at_most(two_hop_slack_m, 100, "lanes.two_hop_slack_m");
+  require_at_most(lateral_sigma_m, 100, "lanes.lateral_sigma_m");
+  require_at_most(heading_kappa, 1000, "lanes.heading_kappa");
+  require_at_most(heading_full_speed_mps, 100, "lanes.heading_full_speed_mps");
+  require_at_most(lookahead_m, 1000, "lanes.lookahead_m");
+  require_at_most(lookahead_max_time_s, 60, "lanes.lookahead_max_time_s");
+  require_at_most(max_off_map_steps, 100000, "lanes.max_off_map_steps");
 }
 
 void ActionParams::validate() const {
@@ -147,11 +173,19 @@ void ActionParams::validate() const {
   require_non_negative(partial_min_gain_nats, "actions.partial_min_gain_nats");
   require_non_negative(min_lateral_speed_mps, "actions.min_lateral_speed_mps");
   require_non_negative(partial_min_offset_m, "actions.partial_min_offset_m");
+  require_at_most(lane_level_sigma_m, 100, "actions.lane_level_sigma_m");
+  require_at_most(yaw_lag_half_length_m, 100, "actions.yaw_lag_half_length_m");
+  require_at_most(fit_coarse_step_s, 10, "actions.fit_coarse_step_s");
+  require_at_most(partial_min_gain_nats, 1e6, "actions.partial_min_gain_nats");
+  require_at_most(min_lateral_speed_mps, 100, "actions.min_lateral_speed_mps");
+  require_at_most(partial_min_offset_m, 100, "actions.partial_min_offset_m");
 }
 
 void TrackParams::validate() const {
   require(min_samples >= 2, "track.min_samples", fmt::format("must be >= 2, got {}", min_samples));
   require_non_negative(min_duration_s, "track.min_duration_s");
+  require_at_most(min_samples, 1000000, "track.min_samples");
+  require_at_most(min_duration_s, 86400, "track.min_duration_s");
 }
 
 void LabelerParams::validate() const {
@@ -196,7 +230,7 @@ LabelerParams load_labeler_params(const std::filesystem::path& path) {
   const std::string text = read_file(path);
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(text);
+    json = parse_json_strict(text, path.string());  // a key given twice is an error, not "the last wins"
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path.string(), std::nullopt, fmt::format("not valid JSON: {}", e.what()));
   }
@@ -207,7 +241,8 @@ void apply_param_override(LabelerParams& params, std::string_view assignment) {
   const std::size_t eq = assignment.find('=');
   const std::size_t dot = assignment.find('.');
   if (eq == std::string_view::npos || dot == std::string_view::npos || dot > eq)
-    throw ConfigError(fmt::format("--set '{}': expected section.key=value, e.g. lanes.use_heading=false", assignment));
+    throw ConfigError(fmt::format("--set {}: expected section.key=value, e.g. lanes.use_heading=false",
+                                  quote_for_message(assignment)));
   const std::string section(assignment.substr(0, dot));
   const std::string key(assignment.substr(dot + 1, eq - dot - 1));
   const std::string text(assignment.substr(eq + 1));
@@ -215,10 +250,10 @@ void apply_param_override(LabelerParams& params, std::string_view assignment) {
   if (value.is_discarded()) value = text;  // bare word: a string such as cosine
   nlohmann::json json = to_json(params);
   if (!json.contains(section) || !json[section].contains(key))
-    throw ConfigError(fmt::format("--set '{}': unknown parameter {}.{} (actseq label --print-config lists them)",
-                                  assignment, section, key));
+    throw ConfigError(fmt::format("--set {}: unknown parameter {}.{} (actseq label --print-config lists them)",
+                                  quote_for_message(assignment), section.substr(0, 40), key.substr(0, 40)));
   json[section][key] = value;
-  params = labeler_params_from_json(json, fmt::format("--set {}", assignment));
+  params = labeler_params_from_json(json, fmt::format("--set {}", quote_for_message(assignment)));
 }
 
 }  // namespace actseq::labeler

@@ -7,6 +7,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/message.hpp"
 #include "actseq/map/readers.hpp"
 #include "reader_common.hpp"
 
@@ -56,7 +57,12 @@ std::string_view xml_root_name(std::string_view text) {
       terminator = ">";
     else
       break;
-    const std::size_t end = rest.find(terminator);
+    // A DOCTYPE's internal subset ("[<!ENTITY ...>]") holds '>' of its own: its end is the ']' before the '>'.
+    const std::size_t subset = rest.find('[');
+    const std::size_t search_from =
+        terminator == ">" && subset != std::string_view::npos && subset < rest.find('>') ? rest.find(']', subset) : 0;
+    if (search_from == std::string_view::npos) return {};
+    const std::size_t end = rest.find(terminator, search_from);
     if (end == std::string_view::npos) return {};
     i += end + terminator.size();
   }
@@ -104,9 +110,13 @@ MapFormat detect_format(std::string_view text, const std::string& source) {
     const std::string_view root = xml_root_name(text);
     if (root == "net") return MapFormat::sumo_net;
     if (root == "ArgoverseVectorMap") return MapFormat::argoverse1;
-    throw InputError(
-        source, std::nullopt,
-        fmt::format("XML root element <{}> is neither <net> (SUMO) nor <ArgoverseVectorMap> (Argoverse 1)", root));
+    if (root.empty())
+      throw InputError(source, std::nullopt,
+                       "XML without a root element (the declaration, DOCTYPE or a comment is not closed, or no "
+                       "element follows it): not a map");
+    throw InputError(source, std::nullopt,
+                     fmt::format("XML root element {} is neither <net> (SUMO) nor <ArgoverseVectorMap> (Argoverse 1)",
+                                 quote_for_message(root)));
   }
   if (text.front() == '{' && json_has_lane_segments(text)) return MapFormat::argoverse2;
   throw InputError(source, std::nullopt,

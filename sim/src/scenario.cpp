@@ -11,6 +11,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/strict_json.hpp"
 #include "actseq/sim/simulator.hpp"
 
 namespace actseq::sim {
@@ -365,7 +366,7 @@ void Scenario::validate() const {
 Scenario parse_scenario(std::string_view json_text, const std::string& source, const std::filesystem::path& base_dir) {
   json root;
   try {
-    root = json::parse(json_text);
+    root = parse_json_strict(json_text, source);  // a key given twice is an error, not "the last wins"
   } catch (const json::parse_error& e) {
     throw InputError(source, line_of(json_text, e.byte), fmt::format("not valid JSON: {}", e.what()));
   }

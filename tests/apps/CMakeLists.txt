@@ -3,3 +3,6 @@ actseq_test(test_cli SOURCES test_cli_map.cpp test_cli_tracks.cpp DEPS nlohmann_
 add_dependencies(test_cli actseq)
 include(${CMAKE_CURRENT_SOURCE_DIR}/dataset.cmake)  # actseq dataset stats | check
 include(${CMAKE_CURRENT_SOURCE_DIR}/label.cmake)  # actseq label
+if(TARGET actseq::pipeline)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/hardening.cmake)  # issue #13: collisions, failed commands, ranges, messages
+endif()
