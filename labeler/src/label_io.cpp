@@ -1,10 +1,12 @@
+#include "actseq/labeler/label_io.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "actseq/core/atomic_file.hpp"
-#include "actseq/labeler/label_io.hpp"
+#include "actseq/core/error.hpp"
 
 namespace actseq::labeler {
 
@@ -34,32 +36,40 @@ void append(fmt::memory_buffer& out, std::string_view text) { out.append(text.da
 
 }  // namespace
 
+void append_labels_csv_rows(const map::LaneGraph& graph, const TrackLabels& track, std::string& out) {
+  fmt::memory_buffer rows;
+  rows.reserve(track.steps.size() * 96);
+  for (const LabeledStep& step : track.steps) {
+    const KinematicState& s = step.state;
+    for (double v : {s.t_s, s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y(), step.confidence})
+      if (!std::isfinite(v))
+        throw GeometryError(fmt::format("track {}: the labeler produced a non-finite value at t={} (not written)",
+                                        track.track_id, s.t_s));
+    append(rows, track.track_id);
+    rows.push_back(',');
+    fmt::format_to(std::back_inserter(rows), "{}", s.t_s);  // shortest form that reads back exactly
+    for (double v : {s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y()}) {
+      rows.push_back(',');
+      append_fixed3(rows, v);
+    }
+    rows.push_back(',');
+    if (step.lane) append(rows, graph.lane(*step.lane).external_id);
+    rows.push_back(',');
+    if (step.action) append(rows, data::to_code(*step.action));
+    rows.push_back(',');
+    append_fixed3(rows, step.confidence);
+    rows.push_back('\n');
+  }
+  out.append(rows.data(), rows.size());
+}
+
 std::string format_labels_csv(const map::LaneGraph& graph, std::span<const TrackLabels> labels) {
-  fmt::memory_buffer out;
-  append(out, "TRACK_ID,TIMESTAMP,X,Y,VX,VY,LANE_ID,ACTION,CONFIDENCE\n");
+  std::string out(labels_csv_header);
   std::size_t rows = 0;
   for (const auto& track : labels) rows += track.steps.size();
   out.reserve(out.size() + rows * 96);
-  for (const auto& track : labels) {
-    for (const LabeledStep& step : track.steps) {
-      const KinematicState& s = step.state;
-      append(out, track.track_id);
-      out.push_back(',');
-      fmt::format_to(std::back_inserter(out), "{}", s.t_s);  // shortest form that reads back exactly
-      for (double v : {s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y()}) {
-        out.push_back(',');
-        append_fixed3(out, v);
-      }
-      out.push_back(',');
-      if (step.lane) append(out, graph.lane(*step.lane).external_id);
-      out.push_back(',');
-      if (step.action) append(out, data::to_code(*step.action));
-      out.push_back(',');
-      append_fixed3(out, step.confidence);
-      out.push_back('\n');
-    }
-  }
-  return fmt::to_string(out);
+  for (const auto& track : labels) append_labels_csv_rows(graph, track, out);
+  return out;
 }
 
 void write_labels_csv(const map::LaneGraph& graph, std::span<const TrackLabels> labels,
@@ -67,19 +77,21 @@ void write_labels_csv(const map::LaneGraph& graph, std::span<const TrackLabels> 
   write_file_atomically(path, format_labels_csv(graph, labels));
 }
 
+std::string summary_jsonl_line(const TrackLabels& track) {
+  nlohmann::json ordered = nlohmann::json::array();
+  for (data::Action a : track.ordered) ordered.push_back(std::string(data::to_code(a)));
+  const nlohmann::json line = {
+      {"track_id", track.track_id},
+      {"labelable", track.labelable},
+      {"reason", track.labelable ? nlohmann::json(nullptr) : nlohmann::json(track.reason_detail)},
+      {"ordered", ordered},
+      {"steps", track.steps.size()}};
+  return line.dump() + '\n';
+}
+
 std::string format_summary_jsonl(std::span<const TrackLabels> labels) {
   std::string out;
-  for (const auto& track : labels) {
-    nlohmann::json ordered = nlohmann::json::array();
-    for (data::Action a : track.ordered) ordered.push_back(std::string(data::to_code(a)));
-    nlohmann::json line = {{"track_id", track.track_id},
-                           {"labelable", track.labelable},
-                           {"reason", track.labelable ? nlohmann::json(nullptr) : nlohmann::json(track.reason_detail)},
-                           {"ordered", ordered},
-                           {"steps", track.steps.size()}};
-    out += line.dump();
-    out += '\n';
-  }
+  for (const auto& track : labels) out += summary_jsonl_line(track);
   return out;
 }
 

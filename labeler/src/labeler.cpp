@@ -1,3 +1,5 @@
+#include "actseq/labeler/labeler.hpp"
+
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -7,7 +9,6 @@
 #include <cmath>
 
 #include "actseq/core/error.hpp"
-#include "actseq/labeler/labeler.hpp"
 
 namespace actseq::labeler {
 
@@ -82,17 +83,25 @@ TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, c
   return out;
 }
 
-std::vector<TrackLabels> label_scene(const map::LaneGraph& graph, const data::Scene& scene, const LabelerParams& params,
-                                     AgentSelection agents, unsigned threads) {
-  std::vector<const data::Track*> selected;
+std::vector<std::size_t> select_tracks(const data::Scene& scene, const LabelerParams& params, AgentSelection agents) {
+  std::vector<std::size_t> selected;
   if (agents == AgentSelection::focal) {
     const auto focal = scene.focal();
     if (!focal) throw InputError(scene.source, std::nullopt, "no AGENT track to label (use --agents all)");
-    selected.push_back(&scene.track(*focal));
+    selected.push_back(focal->value());
   } else {
-    for (const auto& track : scene.tracks)
-      if (track.samples.size() >= 2 && track.duration_s() >= params.track.min_duration_s) selected.push_back(&track);
+    for (std::size_t i = 0; i < scene.tracks.size(); ++i) {
+      const data::Track& track = scene.tracks[i];
+      if (track.samples.size() >= 2 && track.duration_s() >= params.track.min_duration_s) selected.push_back(i);
+    }
   }
+  return selected;
+}
+
+std::vector<TrackLabels> label_scene(const map::LaneGraph& graph, const data::Scene& scene, const LabelerParams& params,
+                                     AgentSelection agents, unsigned threads) {
+  std::vector<const data::Track*> selected;
+  for (std::size_t i : select_tracks(scene, params, agents)) selected.push_back(&scene.tracks[i]);
   std::vector<TrackLabels> out(selected.size());
   const auto work = [&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, selected.size()), [&](const auto& range) {

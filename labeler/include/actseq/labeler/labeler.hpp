@@ -49,6 +49,9 @@ enum class AgentSelection {
   all,    // every track with at least track.min_duration_s of samples
 };
 
+// Indices into scene.tracks of the tracks `agents` selects, in scene order (InputError: focal and no AGENT).
+std::vector<std::size_t> select_tracks(const data::Scene& scene, const LabelerParams& params, AgentSelection agents);
+
 // Labels the selected tracks of a scene in parallel on `threads` threads (0: all cores); the result is in scene
 // order and identical for any thread count.
 std::vector<TrackLabels> label_scene(const map::LaneGraph& graph, const data::Scene& scene, const LabelerParams& params,
