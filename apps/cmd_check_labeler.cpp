@@ -11,7 +11,8 @@
 #include "actseq/core/error.hpp"
 #include "actseq/eval/report.hpp"
 #include "actseq/pipeline/labeler_check.hpp"
-#include "actseq/pipeline/sim_batch.hpp"
+#include "actseq/sim/run_batch.hpp"
+#include "actseq/sim/run_folder.hpp"
 #include "commands.hpp"
 #include "plot_labels.hpp"
 
@@ -53,17 +54,16 @@ void run_check(const CheckArgs& args) {
   options.validate();
 
   const fs::path out(args.out);
-  pipeline::SimBatchOptions batch;
-  batch.actseq_binary = fs::read_symlink("/proc/self/exe");
+  sim::RunBatchOptions batch;
   batch.scenario = args.scenario;
   batch.seeds = args.seeds.empty() ? std::vector<std::uint64_t>{1} : args.seeds;
   batch.duration_s = args.duration_s;
   batch.jobs = args.jobs;
   std::cerr << fmt::format("check-labeler: simulating {} seed(s) of {} ({} at a time)\n", batch.seeds.size(),
                            args.scenario, batch.jobs);
-  const auto dirs = pipeline::run_seeds(batch, out / "runs");
-  std::vector<pipeline::TruthRun> runs;
-  for (const auto& d : dirs) runs.push_back(pipeline::read_truth_run(d));
+  const auto dirs = sim::run_batch(batch, out / "runs");
+  std::vector<sim::TruthRun> runs;
+  for (const auto& d : dirs) runs.push_back(sim::read_truth_run(d));
   std::cerr << "check-labeler: labeling tracks and 5 s windows\n";
   const auto report =
       pipeline::check_labeler(runs, options, [](const std::string& m) { std::cerr << "check-labeler: " << m << "\n"; });

@@ -185,7 +185,6 @@ void build_sumo(const BuildArgs& args) {
   options.mining.enabled = !args.no_mining;
   options.mining.cruise_keep_fraction = args.cruise_keep;
   options.mining.seed = args.seed;
-  options.actseq_binary = fs::read_symlink("/proc/self/exe");
   options.out = args.out;
   options.work_dir = args.work;
   options.jobs = args.jobs;
@@ -245,7 +244,6 @@ struct ExportArgs {
 void run_export(ExportArgs& args) {
   args.options.window.stride_steps = args.stride_steps;
   args.options.train_seeds = args.seeds;
-  args.options.actseq_binary = fs::read_symlink("/proc/self/exe");
   const pipeline::ArgoverseExportReport report = pipeline::export_argoverse(args.options);
   for (const auto& [split, files] : report.files)
     std::fprintf(stderr, "export-argoverse: %s: %llu files (%llu with an AGENT SUMO cannot label)\n", split.c_str(),

@@ -4,7 +4,7 @@ if(NOT TARGET actseq::sim)
   return()
 endif()
 actseq_module(pipeline
-  SOURCES src/sim_batch.cpp src/labeler_check.cpp src/dataset_build.cpp src/dataset_build_argoverse.cpp
+  SOURCES src/labeler_check.cpp src/dataset_build.cpp src/dataset_build_argoverse.cpp
           src/dataset_build_sumo.cpp src/argoverse_export.cpp
   PUBLIC_DEPS actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt Threads::Threads)

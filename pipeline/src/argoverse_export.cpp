@@ -13,7 +13,8 @@
 #include "actseq/core/error.hpp"
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/map/readers.hpp"
-#include "actseq/pipeline/sim_batch.hpp"
+#include "actseq/sim/run_batch.hpp"
+#include "actseq/sim/run_folder.hpp"
 #include "actseq/sim/scenario.hpp"
 
 namespace actseq::pipeline {
@@ -33,7 +34,6 @@ void ArgoverseExportOptions::validate() const {
   noise.validate();
   window.validate();
   if (!(radius_m > 0)) throw ConfigError("radius must be positive");
-  if (!fs::exists(actseq_binary)) throw ConfigError("actseq binary not found: " + actseq_binary.string());
   if (jobs == 0) throw ConfigError("jobs must be at least 1");
 }
 
@@ -114,7 +114,7 @@ data::Scene window_scene(const data::Scene& recording, std::size_t agent, double
   return scene;
 }
 
-std::string truth_actions(const VehicleTruthSteps& truth, double t0, const data::WindowSpec& w) {
+std::string truth_actions(const sim::VehicleTruthSteps& truth, double t0, const data::WindowSpec& w) {
   if (!truth.labelable) return "";
   std::vector<double> times;
   for (const auto& s : truth.samples) times.push_back(s.t_s);
@@ -140,28 +140,27 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
   for (const std::uint64_t s : options.val_seeds) runs.emplace_back(s, 1);
   for (const std::uint64_t s : options.test_seeds) runs.emplace_back(s, 2);
 
-  SimBatchOptions batch;
-  batch.actseq_binary = options.actseq_binary;
+  sim::RunBatchOptions batch;
   batch.scenario = options.scenario;
   batch.duration_s = options.duration_s;
   batch.jobs = options.jobs;
   batch.quiet = options.quiet;
   for (const auto& [seed, split] : runs) batch.seeds.push_back(seed);
-  const std::vector<fs::path> dirs = run_seeds(batch, work);
+  const std::vector<fs::path> dirs = sim::run_batch(batch, work);
 
   ArgoverseExportReport report;
   nlohmann::json runs_json = nlohmann::json::array();
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const auto [seed, split_index] = runs[r];
     SplitOutput& split = splits[split_index];
-    const TruthRun run = read_truth_run(dirs[r]);
+    const sim::TruthRun run = sim::read_truth_run(dirs[r]);
     const data::Scene recording = sim::apply_noise(run.noise_free_scene(), options.noise, run.noise_seed);
     const std::string city = argoverse_city_code(scenario.name, seed);
     const std::string map_name = fmt::format("pruned_argoverse_{}_{}_vector_map.xml", city, seed);
     map::write_argoverse1_xml(run.graph, options.out / "map_files" / map_name);
     report.map_files.push_back(map_name);
 
-    std::unordered_map<std::string, const VehicleTruthSteps*> truth_by_id;
+    std::unordered_map<std::string, const sim::VehicleTruthSteps*> truth_by_id;
     for (const auto& v : run.vehicles) truth_by_id.emplace(v.id, &v);
     std::uint64_t files = 0;
     for (std::size_t agent = 0; agent < recording.tracks.size(); ++agent) {
@@ -175,7 +174,7 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
         const std::string file = fmt::format("{}.csv", split.next_file++);
         data::write_argoverse_csv(window_scene(recording, agent, t0, city, options, split.observed_only),
                                   options.out / split.folder / "data" / file);
-        const VehicleTruthSteps& truth = *truth_by_id.at(track.id);
+        const sim::VehicleTruthSteps& truth = *truth_by_id.at(track.id);
         if (!truth.labelable) ++report.agent_truth_unlabelable[split.folder];
         split.truth_csv += fmt::format("{},{},{},{},{}\n", file, track.id, t0, truth.labelable ? 1 : 0,
                                        truth_actions(truth, t0, options.window));

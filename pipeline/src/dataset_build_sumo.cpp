@@ -10,8 +10,10 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/folder_lock.hpp"
 #include "actseq/core/parallel_for.hpp"
-#include "actseq/pipeline/sim_batch.hpp"
+#include "actseq/sim/run_batch.hpp"
+#include "actseq/sim/run_folder.hpp"
 #include "actseq/sim/scenario.hpp"
 
 namespace actseq::pipeline {
@@ -39,7 +41,6 @@ void SumoBuildOptions::validate() const {
   noise.validate();
   sample.validate();
   mining.validate();
-  if (!fs::exists(actseq_binary)) throw ConfigError("actseq binary not found: " + actseq_binary.string());
   if (out.empty()) throw ConfigError("no output folder given");
   if (jobs == 0) throw ConfigError("jobs must be at least 1");
   validate_thread_count(threads, "--threads");
@@ -318,8 +319,7 @@ class Build {
                    SumoBuildReport& report, std::uint64_t train_before) {
     const auto sim_start = std::chrono::steady_clock::now();
     for (std::size_t s = 0; s < names_.size(); ++s) {
-      SimBatchOptions batch;
-      batch.actseq_binary = options_.actseq_binary;
+      sim::RunBatchOptions batch;
       batch.scenario = options_.scenarios[s];
       batch.duration_s = options_.duration_s;
       batch.jobs = options_.jobs;
@@ -330,7 +330,7 @@ class Build {
       if (progress_)
         progress_({fmt::format("simulate {} x {}", batch.seeds.size(), names_[s]), train_before, options_.train_samples,
                    report.samples_written});
-      run_seeds(batch, work_ / "runs" / names_[s]);
+      sim::run_batch(batch, work_ / "runs" / names_[s]);
     }
     const auto label_start = std::chrono::steady_clock::now();
     report.simulate_seconds += std::chrono::duration<double>(label_start - sim_start).count();
@@ -351,13 +351,13 @@ class Build {
 
   UnitInfo build_unit(data::DatasetWriter& stage, const RunPlan& plan) const {
     const fs::path dir = run_dir(plan);
-    const TruthRun run = read_truth_run(dir);
+    const sim::TruthRun run = sim::read_truth_run(dir);
     const data::Scene recording = run.recording(options_.noise, run.noise_seed);
     const std::string scene_name = fmt::format("{}/seed-{}", names_[plan.scenario], plan.seed);
     stage.add_map(map_key(plan), without_generator_comment(read_file(dir / "map.net.xml")));
 
-    std::unordered_map<std::string, const VehicleTruthSteps*> truth_by_id;
-    for (const VehicleTruthSteps& v : run.vehicles) truth_by_id.emplace(v.id, &v);
+    std::unordered_map<std::string, const sim::VehicleTruthSteps*> truth_by_id;
+    for (const sim::VehicleTruthSteps& v : run.vehicles) truth_by_id.emplace(v.id, &v);
     const WindowSampler sampler(run.graph, recording, scene_name, map_key(plan), options_.sample);
     UnitInfo info;
     info.split = plan.split;
@@ -369,7 +369,7 @@ class Build {
       const auto truth_it = truth_by_id.find(track.id);
       if (truth_it == truth_by_id.end())
         throw InputError(fmt::format("{}: recorded vehicle {} has no truth", dir.string(), track.id));
-      const VehicleTruthSteps& truth = *truth_it->second;
+      const sim::VehicleTruthSteps& truth = *truth_it->second;
       std::vector<double> truth_times;
       for (const data::TrackSample& s : truth.samples) truth_times.push_back(s.t_s);
       for (const double t0 : sampler.candidates(target)) {
@@ -445,6 +445,7 @@ std::string share_row(const std::string& split, const std::string& what, std::ui
 
 SumoBuildReport build_sumo_dataset(const SumoBuildOptions& options, const BuildProgressCallback& progress) {
   options.validate();
+  const FolderLock lock(options.out);
   return Build(options, progress).run();
 }
 

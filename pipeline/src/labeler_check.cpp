@@ -144,7 +144,7 @@ void score(const std::vector<Action>& truth, const labeler::TrackLabels& labels,
   }
 }
 
-VehicleResult evaluate_vehicle(const TruthRun& run, const VehicleTruthSteps& truth, const data::Track* recorded,
+VehicleResult evaluate_vehicle(const sim::TruthRun& run, const sim::VehicleTruthSteps& truth, const data::Track* recorded,
                                const LabelerCheckOptions& options) {
   VehicleResult r;
   r.tracks.candidates = 1;
@@ -227,7 +227,7 @@ std::uint64_t level_seed(std::uint64_t noise_seed, double sigma_m) {
 
 }  // namespace
 
-LabelerCheckReport check_labeler(const std::vector<TruthRun>& runs, const LabelerCheckOptions& options,
+LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const LabelerCheckOptions& options,
                                  const CheckProgress& progress) {
   options.validate();
   LabelerCheckReport report;

@@ -1,11 +1,9 @@
-// Child processes for SUMO's tools: posix_spawnp with output to a log file, so no shell ever parses a path.
+// Child processes for SUMO's tools: fork + exec with output to a log file, so no shell ever parses a path; the
+// tools die with actseq (child_process.hpp).
 #include "external_tool.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <spawn.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -14,8 +12,7 @@
 #include <vector>
 
 #include "actseq/core/error.hpp"
-
-extern char** environ;
+#include "actseq/sim/child_process.hpp"
 
 namespace actseq::sim::detail {
 
@@ -65,37 +62,20 @@ std::string last_line(const std::filesystem::path& log_file) {
 void run_tool(const std::vector<std::string>& argv, const std::filesystem::path& log_file) {
   if (argv.empty()) throw ConfigError("run_tool: empty command line");
   const std::string& tool = argv.front();
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
   const std::string log = log_file.string();
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-
-  std::vector<char*> c_argv;
-  c_argv.reserve(argv.size() + 1);
-  for (const std::string& arg : argv) c_argv.push_back(const_cast<char*>(arg.c_str()));
-  c_argv.push_back(nullptr);
-
   pid_t pid = 0;
-  const int spawn_error = posix_spawnp(&pid, tool.c_str(), &actions, nullptr, c_argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawn_error != 0)
-    throw ExternalError(fmt::format("cannot run {}: {} (is SUMO installed? Debian packages sumo and sumo-tools)", tool,
-                                    std::strerror(spawn_error)));
-
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw ExternalError(fmt::format("waiting for {} failed: {}", tool, std::strerror(errno)));
+  try {
+    pid = spawn_program(argv, log_file);
+  } catch (const ExternalError& e) {
+    throw ExternalError(fmt::format("{} (is SUMO installed? Debian packages sumo and sumo-tools)", e.what()));
   }
+  const int status = wait_child(pid);
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
 
   std::string why = sumo_errors(log_file);
   if (why.empty()) why = last_line(log_file);  // Python tools end with their exception, not "Error: "
   why = why.empty() ? fmt::format("see {}", log) : fmt::format("{} (log: {})", why, log);
-  const std::string how = WIFEXITED(status) ? fmt::format("exit status {}", WEXITSTATUS(status))
-                                            : fmt::format("signal {}", WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  const std::string how = describe_wait_status(status);
   throw ExternalError(fmt::format("{} failed ({}): {}", tool, how, why));
 }
 

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "actseq/core/error.hpp"
@@ -22,6 +23,7 @@ void FakeSimulator::start(const SimulatorConfig& config) {
   if (!(config.step_length_s > 0)) throw ConfigError("FakeSimulator: step length must be > 0");
   step_length_s_ = config.step_length_s;
   steps_done_ = 0;
+  speed_changes_.clear();
   running_ = true;
 }
 
@@ -63,7 +65,26 @@ VehicleState FakeSimulator::vehicle_state(const std::string& id) const {
   const auto k = offset(v);
   if (!k || v.missing_steps.contains(*k))
     throw MissingIdError(fmt::format("FakeSimulator: vehicle {} is not on the road at t={}", id, time_s()));
-  return v.states[*k];
+  VehicleState state = v.states[*k];
+  if (const auto change = speed_changes_.find(id); change != speed_changes_.end()) {
+    const SpeedChange& c = change->second;
+    const std::size_t j = steps_done_ - c.from_step;
+    if (j >= 1 && j <= c.steps)
+      state.speed_mps = c.from_mps + (c.to_mps - c.from_mps) * static_cast<double>(j) / static_cast<double>(c.steps);
+  }
+  return state;
+}
+
+void FakeSimulator::change_speed(const std::string& id, double speed_mps, double duration_s) {
+  check_speed_change(speed_mps, duration_s);
+  const double from_mps = vehicle_state(id).speed_mps;  // also the "on the road" check
+  const auto steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(duration_s / step_length_s_)));
+  speed_changes_.insert_or_assign(id, SpeedChange{steps_done_, steps, from_mps, speed_mps});
+}
+
+void FakeSimulator::release_speed(const std::string& id) {
+  vehicle_state(id);  // same "on the road" check
+  speed_changes_.erase(id);
 }
 
 VehicleRoad FakeSimulator::vehicle_road(const std::string& id) const {

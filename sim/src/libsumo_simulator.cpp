@@ -6,6 +6,7 @@
 #include <libsumo/libsumo.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -247,6 +248,26 @@ void LibsumoSimulator::change_lane(const std::string& id, int lane_index, double
   require_running("change_lane");
   guarded("failed to request a lane change", config_.error_log,
           [&] { libsumo::Vehicle::changeLane(id, lane_index, hold_s); });
+}
+
+void LibsumoSimulator::change_speed(const std::string& id, double speed_mps, double duration_s) {
+  require_running("change_speed");
+  check_speed_change(speed_mps, duration_s);
+  require_on_road(id);
+  guarded("failed to change a speed", config_.error_log,
+          [&] { libsumo::Vehicle::slowDown(id, speed_mps, duration_s); });
+}
+
+void LibsumoSimulator::release_speed(const std::string& id) {
+  require_running("release_speed");
+  require_on_road(id);
+  guarded("failed to release a speed", config_.error_log, [&] { libsumo::Vehicle::setSpeed(id, -1); });
+}
+
+void LibsumoSimulator::require_on_road(const std::string& id) const {
+  const std::vector<std::string> ids = vehicle_ids();
+  if (std::find(ids.begin(), ids.end(), id) == ids.end())
+    throw MissingIdError(fmt::format("SUMO: no vehicle {} on the road at t={}", id, time_s()));
 }
 
 }  // namespace actseq::sim

@@ -1,4 +1,4 @@
-// SimulatorConfig validation and the SUMO -> actseq pose conventions.
+// SimulatorConfig validation, the SUMO -> actseq pose conventions and the checks of the control calls.
 #include "actseq/sim/simulator.hpp"
 
 #include <fmt/format.h>
@@ -80,6 +80,13 @@ geometry::Point vehicle_centre(const geometry::Point& front_m, double heading_ra
 
 double heading_from_sumo_angle(double angle_deg) {
   return geometry::wrap_angle((90.0 - angle_deg) * std::numbers::pi / 180.0);
+}
+
+void check_speed_change(double speed_mps, double duration_s) {
+  if (!std::isfinite(speed_mps) || speed_mps < 0)
+    throw ConfigError(fmt::format("change_speed: speed must be finite and >= 0 m/s, got {}", speed_mps));
+  if (!std::isfinite(duration_s) || duration_s < 0)
+    throw ConfigError(fmt::format("change_speed: duration must be finite and >= 0 s, got {}", duration_s));
 }
 
 }  // namespace actseq::sim

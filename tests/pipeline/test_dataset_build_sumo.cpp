@@ -8,6 +8,9 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <iterator>
+#include <optional>
+#include <sstream>
 #include <fstream>
 #include <map>
 #include <set>
@@ -40,7 +43,6 @@ SumoBuildOptions small_build(const fs::path& out) {
   o.train_samples = 1;  // one round: one run per split
   o.split = {1, 1, 1};
   o.duration_s = 60;
-  o.actseq_binary = ACTSEQ_BINARY;
   o.out = out;
   o.quiet = true;
   return o;
@@ -175,6 +177,104 @@ TEST(SumoDatasetBuild, CommandKilledMidwayResumesToTheSameDataset) {
   fs::remove_all(dir);
 }
 
+// Parent pid and start time of a running process (nullopt once it is gone or a zombie, which runs no more).
+std::optional<std::pair<pid_t, std::string>> process_stat(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(in, line)) return std::nullopt;
+  const std::size_t close = line.rfind(')');
+  if (close == std::string::npos) return std::nullopt;
+  std::istringstream fields(line.substr(close + 2));  // state ppid pgrp ... starttime (field 22)
+  const std::vector<std::string> f{std::istream_iterator<std::string>(fields), {}};
+  if (f.size() < 20 || f[0] == "Z") return std::nullopt;
+  return std::pair{static_cast<pid_t>(std::stoi(f[1])), f[19]};
+}
+
+// Processes below `root` now, each with its start time so that a reused pid is not mistaken for it.
+std::map<pid_t, std::string> descendants(pid_t root) {
+  std::map<pid_t, std::pair<pid_t, std::string>> all;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (const auto stat = process_stat(std::stoi(name))) all[std::stoi(name)] = *stat;
+  }
+  std::map<pid_t, std::string> out;
+  for (const auto& [pid, stat] : all)
+    for (pid_t p = stat.first; p > 0; p = all.contains(p) ? all.at(p).first : 0)
+      if (p == root) {
+        out[pid] = stat.second;
+        break;
+      }
+  return out;
+}
+
+// `actseq dataset build --sumo` into `out` in its own process group (so that the test can always clean up).
+pid_t start_build(const fs::path& out) {
+  std::vector<std::string> args{ACTSEQ_BINARY, "dataset", "build",   "--sumo", "--scenario", kScenario.string(),
+                                "--duration",  "60",      "--split", "1,1,1",  "--samples",  "1",
+                                "--jobs",      "2",       "--quiet", "--out",  out.string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&files, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &files, &attr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&files);
+  posix_spawnattr_destroy(&attr);
+  return pid;
+}
+
+// A supervisor's SIGTERM reaches the build only, not its process group: the build takes its simulations (and their
+// SUMO tools) down with it and dies of the signal.
+TEST(SumoDatasetBuild, SigtermToTheBuildAloneLeavesNoSimulationRunning) {
+  const test::ScratchDir scratch("sumo-sigterm");
+  const pid_t build = start_build(scratch / "out");
+  std::map<pid_t, std::string> seen;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  std::optional<std::chrono::steady_clock::time_point> both_running;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto now = descendants(build);
+    seen.insert(now.begin(), now.end());
+    if (!both_running && now.size() >= 2) both_running = std::chrono::steady_clock::now();
+    if (both_running && std::chrono::steady_clock::now() - *both_running > std::chrono::milliseconds(300)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(both_running) << "the build never ran two simulations at once";
+  ::kill(build, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(::waitpid(build, &status, 0), build);
+  std::vector<pid_t> survivors;  // still running, under whatever parent adopted them
+  for (const auto& [pid, start] : seen)
+    if (const auto stat = process_stat(pid); stat && stat->second == start) survivors.push_back(pid);
+  ::kill(-build, SIGKILL);  // whatever the result, nothing of this test keeps running
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM)
+      << "exit status " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  EXPECT_TRUE(survivors.empty()) << survivors.size() << " of " << seen.size() << " children outlived the build";
+  EXPECT_FALSE(fs::exists(scratch / "out" / "manifest.json"));
+}
+
+TEST(SumoDatasetBuild, ASecondBuildIntoTheSameFolderIsToldWhichProcessIsBuildingIt) {
+  const test::ScratchDir scratch("sumo-lock");
+  const pid_t first = start_build(scratch / "out");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(scratch / "out" / ".lock") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const test::CliResult second =
+      test::run_actseq("dataset build --sumo --scenario " + kScenario.string() +
+                       " --duration 60 --split 1,1,1 --samples 1 --quiet --out " + (scratch / "out").string());
+  ::kill(-first, SIGKILL);
+  ::waitpid(first, nullptr, 0);
+  EXPECT_EQ(second.exit_code, 2) << second.err;
+  EXPECT_NE(second.err.find("is being built by pid " + std::to_string(first)), std::string::npos) << second.err;
+}
+
 TEST(ArgoverseExport, WritesTheArgoverseLayoutThatTheArgoverseBuildReads) {
   const fs::path dir = test::fresh_dir("export");
   ArgoverseExportOptions o;
@@ -184,7 +284,6 @@ TEST(ArgoverseExport, WritesTheArgoverseLayoutThatTheArgoverseBuildReads) {
   o.val_seeds = {2};
   o.test_seeds = {3};
   o.duration_s = 60;
-  o.actseq_binary = ACTSEQ_BINARY;
   o.quiet = true;
   const ArgoverseExportReport report = export_argoverse(o);
   ASSERT_GT(report.files.at("train"), 5u);

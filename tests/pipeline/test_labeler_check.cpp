@@ -8,7 +8,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/pipeline/labeler_check.hpp"
-#include "actseq/pipeline/sim_batch.hpp"
+#include "actseq/sim/run_folder.hpp"
 #include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::pipeline {
@@ -42,7 +42,7 @@ TEST(ReadTruthRun, BrokenFolderNamesTheFile) {
   const fs::path& dir = scratch.path();
   write_file_atomically(dir / "manifest.json", "{\"scenario\": \"x\"");
   try {
-    (void)read_truth_run(dir);
+    (void)sim::read_truth_run(dir);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -165,6 +166,39 @@ TEST(LibsumoScripted, CentreIsHalfALengthBehindSumosFrontBumper) {
   const double s_centre = x.graph.project(lane, s.centre_m).s_m;
   EXPECT_NEAR(s_front - s_centre, 2.5, 1e-3);
   EXPECT_NEAR(s_front, 20.0, 1e-3);  // inserted during this step at its departure position, front first
+}
+
+// The replay ego's control: slowDown reaches its target speed at the end of the duration; released, the car is
+// SUMO's again and speeds up instead of following the rest of the ramp down.
+TEST(LibsumoControl, ChangeSpeedReachesTheTargetAndReleaseGivesTheCarBackToSumo) {
+  const ScratchDir dir("control");
+  const Intersection x = build_intersection(dir);
+  LibsumoSimulator sumo;
+  sumo.start(config_for(x, dir, 3.0));
+  sumo.add_vehicle({"ego", {"W2C", "C2E"}, "DEFAULT_VEHTYPE", 0.0, 1, 10.0, 5.0});
+  sumo.step();
+  ASSERT_NEAR(sumo.vehicle_state("ego").speed_mps, 10.0, 0.5);
+  sumo.change_speed("ego", 3.0, 2.0);
+  double slowest = 10.0;
+  for (int k = 0; k < 25; ++k) {
+    sumo.step();
+    slowest = std::min(slowest, sumo.vehicle_state("ego").speed_mps);
+  }
+  EXPECT_NEAR(slowest, 3.0, 0.1);  // the target, reached at the end of the 2 s (SUMO's driver then goes on)
+
+  const double before = sumo.vehicle_state("ego").speed_mps;
+  sumo.change_speed("ego", 0.0, 10.0);  // a slow ramp to a stop ...
+  for (int k = 0; k < 5; ++k) sumo.step();
+  const double at_release = sumo.vehicle_state("ego").speed_mps;
+  EXPECT_LT(at_release, before);
+  sumo.release_speed("ego");  // ... abandoned: SUMO's driver accelerates again
+  for (int k = 0; k < 20; ++k) sumo.step();
+  EXPECT_GT(sumo.vehicle_state("ego").speed_mps, at_release + 1.0);
+
+  EXPECT_THROW(sumo.change_speed("ego", -1.0, 1.0), ConfigError);
+  EXPECT_THROW(sumo.change_speed("nobody", 1.0, 1.0), MissingIdError);
+  EXPECT_THROW(sumo.release_speed("nobody"), MissingIdError);
+  sumo.close();
 }
 
 TEST(LibsumoSimulator, IsAProcessWideSingleton) {

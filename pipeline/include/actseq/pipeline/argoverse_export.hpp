@@ -47,7 +47,6 @@ struct ArgoverseExportOptions {
   }();
   double radius_m = 50.0;
   std::size_t max_files_per_run = 0;  // 0: every window
-  std::filesystem::path actseq_binary;
   std::filesystem::path work_dir;  // simulation runs; empty: ROOT/.runs
   unsigned jobs = 2;
   bool keep_runs = false;

@@ -7,10 +7,10 @@
 // the build stops at the end of the first round whose train samples reach N, so the dataset depends on the
 // options only: not on --jobs, --threads or interruptions.
 //
-// Per run: `actseq sim run` (noise-free, child process; libsumo is a singleton) -> the noise model on the truth
-// tracks (seeded by the run's noise seed) -> per vehicle, candidate windows with `window.stride_steps` -> windows of
-// a vehicle SUMO cannot label (u-turn, teleport) are excluded ("no SUMO truth"), the rest labeled on their own ->
-// the mining rule (dataset_build.hpp) -> samples with truth labels (SUMO's actions on the future grid).
+// Per run: a noise-free simulation in a child process (sim::run_batch; libsumo is a singleton) -> the noise model on
+// the truth tracks (seeded by the run's noise seed) -> per vehicle, candidate windows with `window.stride_steps` ->
+// windows of a vehicle SUMO cannot label (u-turn, teleport) are excluded ("no SUMO truth"), the rest labeled on their
+// own -> the mining rule (dataset_build.hpp) -> samples with truth labels (SUMO's actions on the future grid).
 //
 // Folders: OUT is the dataset. Work (default OUT/.work): runs/<scenario>/seed-S (deleted once labeled, unless
 // kept) and stage/ (a dataset folder of per-run shards and per-run mining counts, unit-info/unit-N.json). The
@@ -50,8 +50,7 @@ struct SumoBuildOptions {
   sim::NoiseParams noise;            // recording noise (DESIGN.md's detector model)
   SampleParams sample;               // window.stride_steps = the stride of windows per vehicle
   MiningRule mining;
-  std::filesystem::path actseq_binary;  // CLI spawned for `sim run` (/proc/self/exe)
-  std::filesystem::path out;
+  std::filesystem::path out;       // locked while the build runs (FolderLock): a second build into it is refused
   std::filesystem::path work_dir;  // empty: OUT/.work
   unsigned jobs = 2;               // simulations at once
   unsigned threads = 0;            // labeling threads (0: all cores)

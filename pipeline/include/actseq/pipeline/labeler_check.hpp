@@ -12,7 +12,8 @@
 #include "actseq/data/window.hpp"
 #include "actseq/eval/metrics.hpp"
 #include "actseq/labeler/labeler.hpp"
-#include "actseq/pipeline/sim_batch.hpp"
+#include "actseq/sim/run_batch.hpp"
+#include "actseq/sim/run_folder.hpp"
 #include "actseq/sim/noise.hpp"
 
 namespace actseq::pipeline {
@@ -106,7 +107,7 @@ using CheckProgress = std::function<void(const std::string& message)>;
 
 // Adds noise per level to each run's noise-free recording (seeded by the run's noise seed), labels whole tracks
 // and every 5 s window on its own, and compares with the truth. Deterministic for any thread count.
-LabelerCheckReport check_labeler(const std::vector<TruthRun>& runs, const LabelerCheckOptions& options,
+LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const LabelerCheckOptions& options,
                                  const CheckProgress& progress = {});
 
 // report.json layout: per level per_step_accuracy, precision/recall/f1 keyed by c,tl,tr,ll,lr, ordered_exact_match,

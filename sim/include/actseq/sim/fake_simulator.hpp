@@ -1,4 +1,8 @@
 // A scripted Simulator for tests and benchmarks: vehicles replay given per-step states, no SUMO involved.
+// Speed control acts on the reported speed only (positions stay scripted): after change_speed at step k0 with
+// n = max(1, round(duration / step length)) steps, step k0 + j (1 <= j <= n) reports v0 + (target - v0) * j / n, where
+// v0 is the speed reported at k0; from step k0 + n + 1 on, or after release_speed, the scripted speed again (as SUMO's
+// driver takes over after slowDown).
 #pragma once
 
 #include <map>
@@ -38,13 +42,23 @@ class FakeSimulator final : public Simulator {
   std::vector<std::string> arrived_ids() const override;
   std::size_t expected_vehicle_count() const override;
   std::string engine_version() const override { return "fake"; }
+  void change_speed(const std::string& id, double speed_mps, double duration_s) override;
+  void release_speed(const std::string& id) override;
 
  private:
   const FakeVehicle& vehicle(const std::string& id) const;  // throws MissingIdError
   // Offset into the vehicle's states at the current step, if its script covers it.
   std::optional<std::size_t> offset(const FakeVehicle& v) const;
 
+  struct SpeedChange {
+    std::size_t from_step = 0;  // steps_done_ when it was asked for
+    std::size_t steps = 0;      // length of the ramp
+    double from_mps = 0;
+    double to_mps = 0;
+  };
+
   std::vector<FakeVehicle> vehicles_;
+  std::map<std::string, SpeedChange, std::less<>> speed_changes_;
   std::map<std::string, std::size_t, std::less<>> by_id_;
   std::size_t steps_done_ = 0;
   double step_length_s_ = 0.1;

@@ -44,6 +44,8 @@ class LibsumoSimulator final : public Simulator {
   std::vector<std::string> arrived_ids() const override;
   std::size_t expected_vehicle_count() const override;
   std::string engine_version() const override;
+  void change_speed(const std::string& id, double speed_mps, double duration_s) override;
+  void release_speed(const std::string& id) override;
 
   // Scripted control, for tests that need a vehicle to do an exact maneuver.
   void add_vehicle(const ScriptedVehicle& vehicle);
@@ -54,6 +56,7 @@ class LibsumoSimulator final : public Simulator {
 
  private:
   void require_running(const char* what) const;
+  void require_on_road(const std::string& id) const;  // MissingIdError, instead of SUMO's own message
 
   bool running_ = false;
   SimulatorConfig config_;

@@ -1,4 +1,5 @@
-// The traffic simulator as the recorder sees it: start, step, and per-vehicle queries (SUMO conventions).
+// The traffic simulator as the recorder and the replay ego see it: start, step, per-vehicle queries (SUMO
+// conventions) and the speed control a replayed vehicle needs.
 #pragma once
 
 #include <cstdint>
@@ -78,7 +79,18 @@ class Simulator {
   virtual std::size_t expected_vehicle_count() const = 0;
   // Name and version of the engine ("SUMO 1.15.0", "fake").
   virtual std::string engine_version() const = 0;
+
+  // Control of one vehicle (the replay ego). Moves its speed linearly from the current one to `speed_mps` over the
+  // next `duration_s` (SUMO's Vehicle::slowDown; it may speed up too), within its acceleration limits; afterwards
+  // the simulator's own driver model takes over again. ConfigError for a negative or non-finite speed or duration;
+  // MissingIdError for a vehicle not on the road.
+  virtual void change_speed(const std::string& id, double speed_mps, double duration_s) = 0;
+  // Gives the vehicle's speed back to the simulator's own driver model at once (SUMO's Vehicle::setSpeed(id, -1)).
+  virtual void release_speed(const std::string& id) = 0;
 };
+
+// Throws ConfigError unless speed_mps and duration_s are finite and >= 0 (the arguments of change_speed).
+void check_speed_change(double speed_mps, double duration_s);
 
 // Vehicle centre from SUMO's front bumper position: back by half the length along the heading.
 geometry::Point vehicle_centre(const geometry::Point& front_m, double heading_rad, double length_m);

@@ -1,13 +1,8 @@
-#include "actseq/pipeline/sim_batch.hpp"
+// Run folder reader: the CSV files and manifest that write_run (run_outputs.cpp) writes, read back strictly.
+#include "actseq/sim/run_folder.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
-#include <cmath>
-#include <cstring>
-#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string_view>
@@ -15,119 +10,11 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/core/parse.hpp"
-#include "actseq/data/action.hpp"
 #include "actseq/map/readers.hpp"
 
-extern char** environ;
-
-namespace actseq::pipeline {
+namespace actseq::sim {
 
 namespace fs = std::filesystem;
-
-void SimBatchOptions::validate() const {
-  if (seeds.empty()) throw ConfigError("no seeds given");
-  if (jobs == 0) throw ConfigError("jobs must be at least 1");
-  if (!fs::exists(actseq_binary)) throw ConfigError("actseq binary not found: " + actseq_binary.string());
-  if (!fs::exists(scenario)) throw ConfigError("scenario file not found: " + scenario.string());
-  if (duration_s && !(*duration_s > 0)) throw ConfigError("duration must be positive");
-}
-
-namespace {
-
-struct Child {
-  pid_t pid;
-  std::uint64_t seed;
-  fs::path dir;
-  fs::path log;
-};
-
-Child spawn_run(const SimBatchOptions& options, std::uint64_t seed, const fs::path& dir) {
-  fs::create_directories(dir.parent_path());
-  const fs::path log = dir.string() + ".log";
-  std::vector<std::string> args = {options.actseq_binary.string(), "sim", "run", "--scenario",
-                                   options.scenario.string(), "--seed", std::to_string(seed),
-                                   // the check adds its own noise per level to one noise-free recording
-                                   "--noise", "0", "--bias", "0", "--drop", "0", "--out", dir.string()};
-  if (options.duration_s) {
-    args.push_back("--duration");
-    args.push_back(fmt::format("{}", *options.duration_s));
-  }
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw ExternalError(fmt::format("cannot start {}: {}", argv[0], std::strerror(rc)));
-  return {pid, seed, dir, log};
-}
-
-std::string last_error_line(const fs::path& log) {
-  std::string text;
-  try {
-    text = read_file(log);
-  } catch (const Error&) {
-    return "(no log)";
-  }
-  std::string last;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    const std::size_t end = std::min(text.find('\n', pos), text.size());
-    const std::string_view line(text.data() + pos, end - pos);
-    if (line.find("error") != std::string_view::npos) last = line;
-    pos = end + 1;
-  }
-  return last.empty() ? "(see " + log.string() + ")" : last;
-}
-
-}  // namespace
-
-std::vector<fs::path> run_seeds(const SimBatchOptions& options, const fs::path& work_dir) {
-  options.validate();
-  std::vector<fs::path> dirs;
-  std::vector<std::pair<std::uint64_t, fs::path>> pending;
-  for (std::uint64_t seed : options.seeds) {
-    const fs::path dir = work_dir / fmt::format("seed-{}", seed);
-    dirs.push_back(dir);
-    if (fs::exists(dir / "manifest.json")) {
-      if (!options.quiet)
-        std::cerr << fmt::format("sim: seed {} already simulated in {}, reused\n", seed, dir.string());
-      continue;
-    }
-    pending.emplace_back(seed, dir);
-  }
-  std::vector<Child> running;
-  std::size_t next = 0, done = 0;
-  std::string failure;
-  while (next < pending.size() || !running.empty()) {
-    while (failure.empty() && next < pending.size() && running.size() < options.jobs) {
-      running.push_back(spawn_run(options, pending[next].first, pending[next].second));
-      ++next;
-    }
-    if (running.empty()) break;
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
-    if (pid < 0) throw ExternalError(std::string("waitpid failed: ") + std::strerror(errno));
-    for (auto it = running.begin(); it != running.end(); ++it) {
-      if (it->pid != pid) continue;
-      ++done;
-      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        if (failure.empty())
-          failure = fmt::format("simulation of seed {} failed: {}", it->seed, last_error_line(it->log));
-      } else if (!options.quiet) {
-        std::cerr << fmt::format("sim: seed {} done ({}/{})\n", it->seed, done, pending.size());
-      }
-      running.erase(it);
-      break;
-    }
-  }
-  if (!failure.empty()) throw ExternalError(failure);
-  return dirs;
-}
 
 namespace {
 
@@ -215,6 +102,7 @@ TruthRun read_truth_run(const fs::path& dir) {
                  if (!v.samples.empty() && *t <= v.samples.back().t_s)
                    throw InputError(truth_path.string(), line, "non-increasing timestamp for " + v.id);
                  v.samples.push_back({*t, *x, *y});
+                 v.lanes.push_back(run.graph.find(f[4]));
                  if (v.labelable) {
                    const auto action = data::parse_action(f[5]);
                    if (!action) throw InputError(truth_path.string(), line, "bad ACTION '" + std::string(f[5]) + "'");
@@ -232,4 +120,15 @@ data::Scene TruthRun::noise_free_scene() const {
   return scene;
 }
 
-}  // namespace actseq::pipeline
+std::vector<TrackLanes> TruthRun::truth_lanes() const {
+  std::vector<TrackLanes> out;
+  out.reserve(vehicles.size());
+  for (const auto& v : vehicles) out.push_back(v.lanes);
+  return out;
+}
+
+data::Scene TruthRun::recording(const NoiseParams& noise, std::uint64_t seed) const {
+  return make_recording(noise_free_scene(), truth_lanes(), graph, noise, seed);
+}
+
+}  // namespace actseq::sim

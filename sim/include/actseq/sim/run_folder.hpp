@@ -1,32 +1,17 @@
-// Runs one scenario over several seeds, each in its own `actseq sim run` process (libsumo is a singleton).
+// Reading a run folder back (the writer is write_run in run.hpp): the noise-free truth of every vehicle.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "actseq/data/action.hpp"
 #include "actseq/data/track.hpp"
 #include "actseq/map/lane_graph.hpp"
+#include "actseq/sim/noise.hpp"
 
-namespace actseq::pipeline {
-
-struct SimBatchOptions {
-  std::filesystem::path actseq_binary;  // the CLI to spawn (usually /proc/self/exe)
-  std::filesystem::path scenario;
-  std::vector<std::uint64_t> seeds;
-  std::optional<double> duration_s;
-  unsigned jobs = 2;  // processes at once
-  bool quiet = false;
-
-  void validate() const;  // throws ConfigError
-};
-
-// Noise-free runs into `work_dir/seed-<S>/`. A run folder that already holds a manifest.json is reused (resume).
-// Throws ExternalError naming the seed and quoting the child's last error line when a run fails.
-std::vector<std::filesystem::path> run_seeds(const SimBatchOptions& options, const std::filesystem::path& work_dir);
+namespace actseq::sim {
 
 // One vehicle's noise-free truth as read back from a run folder.
 struct VehicleTruthSteps {
@@ -35,6 +20,7 @@ struct VehicleTruthSteps {
   std::string reason;                      // why not (SUMO truth: uturn, teleport, unknown_lane)
   std::vector<data::TrackSample> samples;  // vehicle centre, noise-free
   std::vector<data::Action> actions;       // one per sample (empty when not labelable)
+  TrackLanes lanes;                        // the truth lane of each sample in TruthRun::graph (nullopt: not in it)
 };
 
 struct TruthRun {
@@ -47,9 +33,12 @@ struct TruthRun {
   std::vector<VehicleTruthSteps> vehicles;
 
   data::Scene noise_free_scene() const;  // vehicle order, OTHERS, city = scenario name
+  // What `actseq sim run` records with these noise params: driver behaviour, then noise (make_recording).
+  data::Scene recording(const NoiseParams& noise, std::uint64_t seed) const;
+  std::vector<TrackLanes> truth_lanes() const;  // parallel to noise_free_scene()
 };
 
-// Reads truth.csv, vehicles.csv, map.net.xml and manifest.json of a `sim run` folder; InputError on bad files.
+// Reads truth.csv, vehicles.csv, map.net.xml and manifest.json of a run folder; InputError on bad files.
 TruthRun read_truth_run(const std::filesystem::path& dir);
 
-}  // namespace actseq::pipeline
+}  // namespace actseq::sim
