@@ -169,5 +169,30 @@ TEST_F(CliLabel, UsageAndInputErrorsAreOneLineAndWriteNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// Issue 13: an absurd coordinate used to poison its track's smoothed values with NaN, and a second AGENT track
+// was ignored in silence; both are now refused at read time with file:line, and nothing is written.
+TEST_F(CliLabel, AbsurdCoordinateAndSecondAgentAreRefusedWithTheirLine) {
+  const auto out = dir / "labels.csv";
+  const auto summary = dir / "summary.jsonl";
+  const std::string header = "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME\n";
+  std::ofstream(dir / "absurd.csv") << header << "1.0,a,AGENT,10,2,PIT\n1.1,a,AGENT,1e308,2,PIT\n"
+                                    << "1.2,a,AGENT,12,2,PIT\n";
+  std::ofstream(dir / "two_agents.csv") << header << "1.0,a,AGENT,10,2,PIT\n1.0,b,AGENT,10,5,PIT\n";
+  for (const auto& [file, message] :
+       {std::pair{"absurd.csv", "absurd.csv:3: X value '1e308' is out of range"},
+        std::pair{"two_agents.csv", "two_agents.csv:3: a second AGENT track, b (track a is the AGENT since line 2)"}}) {
+    for (const char* agents : {"focal", "all"}) {
+      const CliResult r =
+          run_actseq("label --map '" + map_path.string() + "' --tracks '" + (dir / file).string() + "' --agents " +
+                     agents + " --out '" + out.string() + "' --summary '" + summary.string() + "'");
+      EXPECT_EQ(r.exit_code, 3) << file << " " << agents;
+      EXPECT_EQ(r.err_lines().size(), 1u) << r.err;
+      EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+      EXPECT_FALSE(std::filesystem::exists(out));
+      EXPECT_FALSE(std::filesystem::exists(summary));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace actseq::test
