@@ -27,8 +27,10 @@ if(ACTSEQ_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
-# Modules, in dependency order (DESIGN.md): core <- map <- data <- render <- {labeler, eval, sim, predictor} <- pipeline <- apps
-# (core: errors and small utilities every module shares; render: OpenCV drawing of maps and tracks.)
+# Modules, in dependency order (DESIGN.md): core <- {map, data} <- {labeler, eval, sim, predictor, render} <- pipeline
+# <- apps. core: errors and small utilities every module shares; data does not need map (samples name their map by
+# key); render draws maps and tracks (OpenCV stays inside it); pipeline is two targets, pipeline_sim the part that
+# needs SUMO.
 foreach(module core map data render labeler eval sim predictor pipeline)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -1,10 +1,18 @@
-# Where the modules meet: labeler checked against SUMO truth, dataset builds, closed-loop replay.
+# Where the modules meet, in two targets.
+# actseq::pipeline needs no SUMO: dataset builds from Argoverse files and the build code every dataset build shares,
+# labeling of recordings, label plots, build reports (and, later, prediction evaluation).
+actseq_module(pipeline
+  SOURCES src/dataset_build.cpp src/dataset_build_argoverse.cpp
+  PUBLIC_DEPS actseq::labeler actseq::data nlohmann_json::nlohmann_json
+  PRIVATE_DEPS fmt::fmt Threads::Threads)
+
+# actseq::pipeline_sim runs SUMO: the labeler checked against SUMO truth, SUMO dataset builds, the Argoverse-layout
+# export (and, later, closed-loop replay). Its headers share pipeline/include; they need the sim module.
 if(NOT TARGET actseq::sim)
-  message(STATUS "actseq: pipeline module skipped (needs the SUMO harness, ACTSEQ_WITH_SUMO=ON)")
+  message(STATUS "actseq: pipeline_sim skipped (needs the SUMO harness, ACTSEQ_WITH_SUMO=ON)")
   return()
 endif()
-actseq_module(pipeline
-  SOURCES src/labeler_check.cpp src/dataset_build.cpp src/dataset_build_argoverse.cpp
-          src/dataset_build_sumo.cpp src/argoverse_export.cpp
-  PUBLIC_DEPS actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
+actseq_module(pipeline_sim
+  SOURCES src/labeler_check.cpp src/dataset_build_sumo.cpp src/argoverse_export.cpp
+  PUBLIC_DEPS actseq::pipeline actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt Threads::Threads)

@@ -1,4 +1,6 @@
-if(TARGET actseq::pipeline)
+if(TARGET actseq::pipeline_sim)
   include(labeler_check.cmake)
-  include(dataset_build.cmake)
+endif()
+if(TARGET actseq::pipeline)
+  include(dataset_build.cmake)  # its SUMO part only with actseq::pipeline_sim
 endif()

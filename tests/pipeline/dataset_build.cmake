@@ -1,12 +1,16 @@
-# Dataset builds: unit tests need no SUMO; `sumo`-labelled ones spawn `actseq sim run`, `cli` ones run the binary.
+# Dataset builds: unit tests need no SUMO; `sumo`-labelled ones run simulations, `cli` ones run the binary.
 add_library(actseq_dataset_build_fixtures STATIC ${CMAKE_CURRENT_LIST_DIR}/dataset_build_fixtures.cpp)
 target_include_directories(actseq_dataset_build_fixtures PUBLIC ${CMAKE_CURRENT_LIST_DIR})
 target_link_libraries(actseq_dataset_build_fixtures PUBLIC actseq::data actseq::map actseq_test_support
                       PRIVATE fmt::fmt actseq_build_options)
 actseq_test(test_dataset_build SOURCES test_dataset_build_windows.cpp test_dataset_build_argoverse.cpp
             DEPS actseq::pipeline actseq_dataset_build_fixtures)
+if(NOT TARGET actseq::pipeline_sim)
+  return()  # the rest needs SUMO
+endif()
+actseq_test(test_argoverse_export SOURCES test_argoverse_export.cpp DEPS actseq::pipeline_sim)
 actseq_test(test_dataset_build_sumo SOURCES test_dataset_build_sumo.cpp
-            DEPS actseq::pipeline actseq_dataset_build_fixtures LABELS sumo)
+            DEPS actseq::pipeline_sim actseq_dataset_build_fixtures LABELS sumo)
 actseq_test(test_cli_dataset_build SOURCES test_cli_dataset_build.cpp LABELS cli)
 foreach(t test_dataset_build_sumo test_cli_dataset_build)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)  # cli_runner.hpp

@@ -1,7 +1,6 @@
 #include "dataset_build_fixtures.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <algorithm>
 
@@ -53,13 +52,6 @@ fs::path write_argoverse_folder(const fs::path& root) {
     data::write_argoverse_csv(short_scene, root / "test_obs" / "data" / fmt::format("{}.csv", i));
   }
   return maps;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / fmt::format("actseq-test-{}-{}", ::getpid(), name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
 }
 
 std::vector<std::pair<std::string, std::string>> folder_contents(const fs::path& dir) {

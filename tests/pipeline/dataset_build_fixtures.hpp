@@ -13,6 +13,7 @@
 
 #include "actseq/data/track.hpp"
 #include "actseq/map/lane_graph.hpp"
+#include "actseq/test/scratch_dir.hpp"  // ScratchDir: each test's own temp folder
 
 namespace actseq::test {
 
@@ -39,9 +40,6 @@ data::Scene corridor_scene(double agent_x0_m, bool agent_changes_lane, const std
 //   test_obs/data/1..2.csv: 2 s files
 // Returns ROOT/maps.
 std::filesystem::path write_argoverse_folder(const std::filesystem::path& root);
-
-// A fresh, empty folder under the system temp folder (removed first if it exists).
-std::filesystem::path fresh_dir(const std::string& name);
 
 // Every file under `dir` (relative path -> contents), for byte-identity checks.
 std::vector<std::pair<std::string, std::string>> folder_contents(const std::filesystem::path& dir);

@@ -9,7 +9,6 @@
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/data/dataset.hpp"
 #include "actseq/data/dataset_stats.hpp"
-#include "actseq/pipeline/argoverse_export.hpp"
 #include "actseq/pipeline/dataset_build_argoverse.hpp"
 #include "dataset_build_fixtures.hpp"
 
@@ -21,11 +20,7 @@ using data::Action;
 
 class ArgoverseBuildTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root = test::fresh_dir("av1-input");
-    maps = test::write_argoverse_folder(root);
-  }
-  void TearDown() override { fs::remove_all(root); }
+  void SetUp() override { maps = test::write_argoverse_folder(root); }
 
   ArgoverseBuildOptions options(const std::string& out_name, unsigned threads = 2) {
     ArgoverseBuildOptions o;
@@ -37,7 +32,8 @@ class ArgoverseBuildTest : public ::testing::Test {
     return o;
   }
 
-  fs::path root;
+  test::ScratchDir scratch{"av1-input"};
+  fs::path root = scratch.path();
   fs::path maps;
 };
 
@@ -128,19 +124,11 @@ TEST_F(ArgoverseBuildTest, AFolderWithoutArgoverseFilesIsAnError) {
 }
 
 TEST(ArgoverseFileOrder, NumericNamesSortByValue) {
-  const fs::path dir = test::fresh_dir("order");
+  const test::ScratchDir dir("order");
   for (const char* name : {"10.csv", "2.csv", "1.csv", "b.csv", "a.csv", "notes.txt"}) std::ofstream(dir / name) << "x";
   std::vector<std::string> names;
   for (const fs::path& p : list_argoverse_files(dir)) names.push_back(p.filename().string());
   EXPECT_EQ(names, (std::vector<std::string>{"1.csv", "2.csv", "10.csv", "a.csv", "b.csv"}));
-  fs::remove_all(dir);
-}
-
-TEST(ArgoverseExport, CityCodesAreLettersOnly) {
-  EXPECT_EQ(argoverse_city_code("grid_town", 3), "GRIDTOWND");
-  EXPECT_EQ(argoverse_city_code("grid_town", 0), "GRIDTOWNA");
-  EXPECT_EQ(argoverse_city_code("x4", 26), "XBA");
-  EXPECT_EQ(argoverse_city_code("42", 1), "SUMOB");
 }
 
 }  // namespace

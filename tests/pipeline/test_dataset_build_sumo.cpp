@@ -8,12 +8,12 @@
 #include <sys/wait.h>
 
 #include <chrono>
-#include <iterator>
-#include <optional>
-#include <sstream>
 #include <fstream>
+#include <iterator>
 #include <map>
+#include <optional>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "actseq/core/atomic_file.hpp"
@@ -49,7 +49,8 @@ SumoBuildOptions small_build(const fs::path& out) {
 }
 
 TEST(SumoDatasetBuild, SplitsByRunWithTruthBesideTheLabels) {
-  const fs::path dir = test::fresh_dir("sumo-split");
+  const test::ScratchDir scratch("sumo-split");
+  const fs::path& dir = scratch.path();
   const SumoBuildReport report = build_sumo_dataset(small_build(dir / "out"));
   EXPECT_EQ(report.units, 3u);
   const data::DatasetReader dataset(dir / "out");
@@ -83,11 +84,11 @@ TEST(SumoDatasetBuild, SplitsByRunWithTruthBesideTheLabels) {
   EXPECT_GT(train.mined_out, 0u);
   EXPECT_EQ(train.windows, train.labelable + train.excluded);
   EXPECT_FALSE(fs::exists(dir / "out" / ".work"));  // runs and stage are removed once the dataset is final
-  fs::remove_all(dir);
 }
 
 TEST(SumoDatasetBuild, ResumeAfterAnInterruptionGivesTheSameBytesForAnyJobCount) {
-  const fs::path dir = test::fresh_dir("sumo-resume");
+  const test::ScratchDir scratch("sumo-resume");
+  const fs::path& dir = scratch.path();
   SumoBuildOptions clean = small_build(dir / "clean");
   clean.jobs = 2;
   clean.threads = 2;
@@ -119,13 +120,13 @@ TEST(SumoDatasetBuild, ResumeAfterAnInterruptionGivesTheSameBytesForAnyJobCount)
   SumoBuildOptions other = resumed;
   other.mining.cruise_keep_fraction = 0.5;
   EXPECT_THROW(build_sumo_dataset(other), ConfigError);
-  fs::remove_all(dir);
 }
 
 // A real kill: the build (and its `sim run` children, same process group) gets SIGKILL once the first run is
 // staged; the rerun of the same command finishes the dataset, byte-identical to an uninterrupted build.
 TEST(SumoDatasetBuild, CommandKilledMidwayResumesToTheSameDataset) {
-  const fs::path dir = test::fresh_dir("sumo-kill");
+  const test::ScratchDir scratch("sumo-kill");
+  const fs::path& dir = scratch.path();
   const auto command = [&](const fs::path& out, const std::string& jobs) {
     return std::vector<std::string>{ACTSEQ_BINARY, "dataset", "build",     "--sumo", "--scenario", kScenario.string(),
                                     "--duration",  "60",      "--split",   "1,1,1",  "--samples",  "1",
@@ -174,7 +175,6 @@ TEST(SumoDatasetBuild, CommandKilledMidwayResumesToTheSameDataset) {
     std::erase_if(*files_of, [](const auto& f) { return f.first == "build_report.json"; });
   EXPECT_EQ(a.size(), b.size());
   EXPECT_TRUE(a == b) << "the resumed dataset differs from the clean one";
-  fs::remove_all(dir);
 }
 
 // Parent pid and start time of a running process (nullopt once it is gone or a zombie, which runs no more).
@@ -276,7 +276,8 @@ TEST(SumoDatasetBuild, ASecondBuildIntoTheSameFolderIsToldWhichProcessIsBuilding
 }
 
 TEST(ArgoverseExport, WritesTheArgoverseLayoutThatTheArgoverseBuildReads) {
-  const fs::path dir = test::fresh_dir("export");
+  const test::ScratchDir scratch("export");
+  const fs::path& dir = scratch.path();
   ArgoverseExportOptions o;
   o.scenario = kScenario;
   o.out = dir / "av1";
@@ -320,7 +321,6 @@ TEST(ArgoverseExport, WritesTheArgoverseLayoutThatTheArgoverseBuildReads) {
   EXPECT_EQ(built.test_obs_files, report.files.at("test_obs"));
   const data::DatasetReader dataset(dir / "dataset");
   EXPECT_GT(dataset.size("train"), report.files.at("train") / 2);  // most windows are labelable
-  fs::remove_all(dir);
 }
 
 }  // namespace
