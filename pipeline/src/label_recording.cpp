@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/parallel_for.hpp"
 #include "actseq/core/staged_outputs.hpp"
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/labeler/label_io.hpp"
@@ -128,6 +129,7 @@ void LabelRecordingOptions::validate() const {
   require(tracks_path, "a tracks CSV");
   require(labels_path, "a labels output file");
   if (!plot_dir.empty() && !plot_track) throw ConfigError("label: a plot folder needs a plot function");
+  validate_thread_count(threads, "label threads");  // 65537 threads crashed inside TBB
   params.validate();
 }
 

@@ -144,6 +144,10 @@ TEST_F(LabelRecording, FocalNeedsAnAgentAndInputErrorsNameTheFile) {
   o.tracks_path = tracks_path;
   o.labels_path.clear();
   EXPECT_THROW(label_recording(o), ConfigError);
+  o.labels_path = dir / "labels.csv";
+  o.threads = 65537;
+  EXPECT_THROW(label_recording(o), ConfigError);
+  EXPECT_FALSE(fs::exists(dir / "labels.csv"));
 }
 
 }  // namespace

@@ -28,9 +28,9 @@ struct LabelRecordingOptions {
   PlotTrack plot_track;                // required with plot_dir
   labeler::LabelerParams params;
   labeler::AgentSelection agents = labeler::AgentSelection::focal;
-  unsigned threads = 0;  // 0: all cores; the output does not depend on it
+  unsigned threads = 0;  // 0: all cores, at most max_thread_count; the output does not depend on it
 
-  // ConfigError: a required path missing, plot_dir without plot_track, invalid params.
+  // ConfigError: a required path missing, plot_dir without plot_track, threads out of range, invalid params.
   void validate() const;
 };
 
