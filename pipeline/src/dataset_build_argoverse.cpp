@@ -6,13 +6,12 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
-#include <exception>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/parallel_for.hpp"
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/map/readers.hpp"
 
@@ -221,38 +220,21 @@ ArgoverseBuildReport build_argoverse_dataset(const ArgoverseBuildOptions& option
   std::uint64_t total_files = 0;
   for (const data::BuildUnit u : missing) total_files += units[u.value()].files.size();
   std::atomic<std::uint64_t> files_done{0}, samples_done{0};
-  std::mutex mutex;  // progress callback, report, first error
-  std::exception_ptr error;
-  std::atomic<bool> stop{false};
+  std::mutex mutex;  // progress callback and report
   const auto file_done = [&] {
     const std::uint64_t done = ++files_done;
     if (!progress) return;
     std::lock_guard lock(mutex);
     progress({"label", done, total_files, samples_done.load()});
   };
-  std::atomic<std::size_t> next{0};
-  const auto worker = [&] {
-    for (std::size_t i = next++; i < missing.size() && !stop; i = next++) {
-      try {
-        const UnitOutcome outcome = build_unit(writer, units[missing[i].value()], maps, options, file_done);
-        samples_done += outcome.samples;
-        std::lock_guard lock(mutex);
-        ++report.units_built;
-        report.file_errors.insert(report.file_errors.end(), outcome.file_errors.begin(), outcome.file_errors.end());
-      } catch (...) {
-        std::lock_guard lock(mutex);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
-  };
-  const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < std::min<std::size_t>(threads, std::max<std::size_t>(missing.size(), 1)); ++t)
-    pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  // Units are independent shards: any order gives the same folder; the first failing unit's error is thrown.
+  parallel_for(missing.size(), options.threads, [&](std::size_t i) {
+    const UnitOutcome outcome = build_unit(writer, units[missing[i].value()], maps, options, file_done);
+    samples_done += outcome.samples;
+    std::lock_guard lock(mutex);
+    ++report.units_built;
+    report.file_errors.insert(report.file_errors.end(), outcome.file_errors.begin(), outcome.file_errors.end());
+  });
   std::sort(report.file_errors.begin(), report.file_errors.end());
 
   if (progress) progress({"finalize", files_done.load(), total_files, samples_done.load()});
