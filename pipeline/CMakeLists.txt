@@ -1,10 +1,11 @@
 # Where the modules meet, in two targets.
 # actseq::pipeline needs no SUMO: dataset builds from Argoverse files and the build code every dataset build shares,
 # labeling of recordings, label plots, build reports (and, later, prediction evaluation).
+find_package(TBB REQUIRED)  # label_recording's streaming pipeline
 actseq_module(pipeline
-  SOURCES src/dataset_build.cpp src/dataset_build_argoverse.cpp
+  SOURCES src/dataset_build.cpp src/dataset_build_argoverse.cpp src/label_recording.cpp
   PUBLIC_DEPS actseq::labeler actseq::data nlohmann_json::nlohmann_json
-  PRIVATE_DEPS fmt::fmt Threads::Threads)
+  PRIVATE_DEPS fmt::fmt Threads::Threads TBB::tbb)
 
 # actseq::pipeline_sim runs SUMO: the labeler checked against SUMO truth, SUMO dataset builds, the Argoverse-layout
 # export (and, later, closed-loop replay). Its headers share pipeline/include; they need the sim module.

@@ -3,4 +3,5 @@ if(TARGET actseq::pipeline_sim)
 endif()
 if(TARGET actseq::pipeline)
   include(dataset_build.cmake)  # its SUMO part only with actseq::pipeline_sim
+  include(label_recording.cmake)
 endif()
