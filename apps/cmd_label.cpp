@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "actseq/core/error.hpp"
-#include "actseq/data/argoverse_csv.hpp"
-#include "actseq/labeler/label_io.hpp"
+#include "actseq/core/io_paths.hpp"
 #include "actseq/labeler/labeler.hpp"
-#include "actseq/map/readers.hpp"
+#include "actseq/pipeline/label_recording.hpp"
 #include "commands.hpp"
+#include "option_ranges.hpp"
 #include "plot_labels.hpp"
 
 namespace actseq::cli {
@@ -53,29 +53,32 @@ void run_label(const LabelOptions& options) {
   missing(options.map_path, "--map");
   missing(options.tracks_path, "--tracks");
   missing(options.out_path, "--out");
-  const labeler::AgentSelection agents =
-      options.agents == "all" ? labeler::AgentSelection::all : labeler::AgentSelection::focal;
+  // Before any work: no output may replace an input (--out equal to --tracks) or another output.
+  IoPaths()
+      .input_file("--map", options.map_path)
+      .input_file("--tracks", options.tracks_path)
+      .input_file("--config", options.config_path)
+      .output_file("--out", options.out_path)
+      .output_file("--summary", options.summary_path)
+      .output_folder("--plot", options.plot_dir, FolderWrite::files_into)
+      .check();
+  pipeline::LabelRecordingOptions run;
+  run.map_path = options.map_path;
+  run.tracks_path = options.tracks_path;
+  run.labels_path = options.out_path;
+  run.summary_path = options.summary_path;
+  run.plot_dir = options.plot_dir;
+  run.plot_track = plot_track_labels;
+  run.params = params;
+  run.agents = options.agents == "all" ? labeler::AgentSelection::all : labeler::AgentSelection::focal;
+  run.threads = options.threads;
+  const pipeline::LabelRecordingReport report = pipeline::label_recording(run);
 
-  const map::LoadedMap loaded = map::read_map(options.map_path);
-  const data::Scene scene = data::read_argoverse_csv(options.tracks_path);
-  const std::vector<labeler::TrackLabels> labels =
-      labeler::label_scene(loaded.graph, scene, params, agents, options.threads);
-
-  labeler::write_labels_csv(loaded.graph, labels, options.out_path);
-  if (!options.summary_path.empty()) labeler::write_summary_jsonl(labels, options.summary_path);
-  std::size_t plots = 0;
-  if (!options.plot_dir.empty()) plots = plot_scene_labels(loaded.graph, scene, labels, options.plot_dir);
-
-  std::size_t labelable = 0, steps = 0;
-  for (const auto& track : labels) {
-    labelable += track.labelable;
-    steps += track.steps.size();
-  }
-  fmt::print("labelled {} of {} track{} ({} steps) -> {}\n", labelable, labels.size(), labels.size() == 1 ? "" : "s",
-             steps, options.out_path);
-  if (!options.plot_dir.empty()) fmt::print("{} plot{} -> {}\n", plots, plots == 1 ? "" : "s", options.plot_dir);
-  for (const auto& track : labels)
-    if (!track.labelable) fmt::print("  not labelable: {}: {}\n", track.track_id, track.reason_detail);
+  fmt::print("labelled {} of {} track{} ({} steps) -> {}\n", report.labelable, report.tracks,
+             report.tracks == 1 ? "" : "s", report.steps, options.out_path);
+  if (!options.plot_dir.empty())
+    fmt::print("{} plot{} -> {}\n", report.plots, report.plots == 1 ? "" : "s", options.plot_dir);
+  for (const auto& track : report.not_labelable) fmt::print("  not labelable: {}: {}\n", track.track_id, track.reason);
 }
 
 }  // namespace
@@ -116,8 +119,10 @@ void register_label_command(CLI::App& app) {
   cmd->add_option("--plot", options->plot_dir,
                   "Folder for one PNG per track: lanes, raw and smoothed track, steps coloured by action, assigned "
                   "lanes highlighted");
-  cmd->add_option("--threads", options->threads, "Worker threads (0: all cores); the output does not depend on it")
-      ->default_val(0);
+  cmd->add_option("--threads", options->threads,
+                  "Worker threads (0: all cores, at most 1024); the output does not depend on it")
+      ->default_val(0)
+      ->check(threads_range());
   cmd->add_flag("--print-config", options->print_config,
                 "Print the effective parameters (defaults, --config, --set) as JSON and exit");
   cmd->footer(
