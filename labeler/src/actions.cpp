@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "actseq/labeler/lateral_fit.hpp"
 
@@ -76,6 +77,28 @@ std::pair<std::size_t, std::size_t> steps_near(const std::vector<double>& t, std
   return {lo, hi};
 }
 
+// Evidence that a lane change cut by the track's start or end leaves (or reaches) the lane, not in-lane drift: the
+// part of the fitted move inside the steps [lo, hi) covers actions.partial_min_share of the distance between the
+// lane centres, or partial_bend_min_share where the lane bends towards the offset's side (corner cutting).
+bool leaves_the_lane(const map::LaneGraph& graph, std::span<const KinematicState> states, const LanePath& path,
+                     const Lateral& l, std::size_t lo, std::size_t hi, const LateralFit& fit, bool arrival, int side,
+                     double lane_distance_m, const ActionParams& a) {
+  const double t_in = arrival ? l.t[lo] : std::max(fit.start_s, l.t[lo]);
+  const double t_out = arrival ? std::min(fit.end_s, l.t[hi - 1]) : l.t[hi - 1];
+  const double covered_m =
+      std::abs(fitted_offset(fit, a.lane_change_profile, t_out) - fitted_offset(fit, a.lane_change_profile, t_in));
+  const auto step_at = [&](double t) {
+    std::size_t k = lo;
+    while (k + 1 < hi && l.t[k] < t) ++k;
+    return k;
+  };
+  const auto lane_heading = [&](std::size_t k) { return graph.project(path.lanes[k], states[k].position).heading_rad; };
+  const double bend_deg = side * geometry::wrap_angle(lane_heading(step_at(t_out)) - lane_heading(step_at(t_in))) *
+                          180.0 / std::numbers::pi;
+  const double share = bend_deg > a.partial_bend_min_deg ? a.partial_bend_min_share : a.partial_min_share;
+  return covered_m >= share * lane_distance_m;
+}
+
 // A lane change cut by the start (arrival) or the end (departure) of the steps [lo, hi).
 std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::span<const KinematicState> states,
                                               const LanePath& path, const Lateral& l, std::size_t lo, std::size_t hi,
@@ -123,6 +146,7 @@ std::optional<LaneChange> partial_lane_change(const map::LaneGraph& graph, std::
     const double gain = keep_lane_cost(d, 0.0, a, params.smoother.measurement_sigma_m) - fit->cost_nats;
     const double lateral_speed = std::abs(fit->to_m - fit->from_m) / (fit->end_s - fit->start_s);
     if (gain < a.partial_min_gain_nats || lateral_speed < a.min_lateral_speed_mps) continue;
+    if (!leaves_the_lane(graph, states, path, l, lo, hi, *fit, arrival, side, std::abs(level), a)) continue;
     // Arriving from the neighbour on one side is a move towards the other side.
     const int direction = arrival ? -side : side;
     if (!best || gain > best->gain_nats) best = LaneChange{direction, std::nullopt, fit->start_s, fit->end_s, gain};

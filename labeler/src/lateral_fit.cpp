@@ -199,6 +199,12 @@ std::optional<LateralFit> fit_lateral_move(const LateralFitProblem& problem, con
   return grid_search(problem, params, noise_sigma_m, DirectSums(problem, params.lane_change_profile));
 }
 
+double fitted_offset(const LateralFit& fit, LateralProfile profile, double t_s) {
+  const double tau = std::clamp((t_s - fit.start_s) / (fit.end_s - fit.start_s), 0.0, 1.0);
+  const double g = profile == LateralProfile::cosine ? 0.5 * (1 - std::cos(std::numbers::pi * tau)) : tau;
+  return fit.from_m + (fit.to_m - fit.from_m) * g;
+}
+
 double keep_lane_cost(std::span<const double> offset_m, double level_m, const ActionParams& params,
                       double noise_sigma_m) {
   const double inv_r = 1.0 / (noise_sigma_m * noise_sigma_m);

@@ -59,6 +59,9 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("actions", "partial_min_gain_nats", p.actions.partial_min_gain_nats);
   visit("actions", "min_lateral_speed_mps", p.actions.min_lateral_speed_mps);
   visit("actions", "partial_min_offset_m", p.actions.partial_min_offset_m);
+  visit("actions", "partial_min_share", p.actions.partial_min_share);
+  visit("actions", "partial_bend_min_deg", p.actions.partial_bend_min_deg);
+  visit("actions", "partial_bend_min_share", p.actions.partial_bend_min_share);
   visit("track", "min_samples", p.track.min_samples);
   visit("track", "min_duration_s", p.track.min_duration_s);
 }
@@ -173,6 +176,12 @@ void ActionParams::validate() const {
   require_non_negative(partial_min_gain_nats, "actions.partial_min_gain_nats");
   require_non_negative(min_lateral_speed_mps, "actions.min_lateral_speed_mps");
   require_non_negative(partial_min_offset_m, "actions.partial_min_offset_m");
+  require(std::isfinite(partial_min_share) && partial_min_share >= 0 && partial_min_share <= 1,
+          "actions.partial_min_share", fmt::format("must be a share in [0, 1], got {}", partial_min_share));
+  require(std::isfinite(partial_bend_min_deg) && partial_bend_min_deg >= 0 && partial_bend_min_deg <= 180,
+          "actions.partial_bend_min_deg", fmt::format("must be an angle in [0, 180], got {}", partial_bend_min_deg));
+  require(std::isfinite(partial_bend_min_share) && partial_bend_min_share >= 0 && partial_bend_min_share <= 1,
+          "actions.partial_bend_min_share", fmt::format("must be a share in [0, 1], got {}", partial_bend_min_share));
   require_at_most(lane_level_sigma_m, 100, "actions.lane_level_sigma_m");
   require_at_most(yaw_lag_half_length_m, 100, "actions.yaw_lag_half_length_m");
   require_at_most(fit_coarse_step_s, 10, "actions.fit_coarse_step_s");

@@ -44,7 +44,9 @@ struct ExtractedActions {
 //   has no switch; it is labelled where the track starts or ends off its lane's centre (partial_min_offset_m,
 //   smoothed) towards an existing neighbour, moving sideways the right way (smoothed), and the fit of the move
 //   beats "keeps its lane" by
-//   partial_min_gain_nats at a lateral speed of at least min_lateral_speed_mps.
+//   partial_min_gain_nats at a lateral speed of at least min_lateral_speed_mps. And it must leave the lane, not
+//   wander in it: the fitted move's part inside the track covers partial_min_share of the distance between the
+//   lane centres (partial_bend_min_share where the lane bends towards the offset's side: corner cutting).
 // - A vehicle that barely moves needs no rule of its own: it keeps its lane (cruise), unless it moves sideways
 //   into the next lane (SUMO lets queued cars change lanes at walking pace), which is a lane change.
 std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGraph& graph,

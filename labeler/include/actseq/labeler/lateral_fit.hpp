@@ -38,6 +38,8 @@ struct LateralFit {
 // noise_sigma_m is the measurement noise of the offsets.
 std::optional<LateralFit> fit_lateral_move(const LateralFitProblem& problem, const ActionParams& params,
                                            double noise_sigma_m);
+// The fitted front's lateral offset at time t: from_m before the start, to_m after the end, the profile between.
+double fitted_offset(const LateralFit& fit, LateralProfile profile, double t_s);
 // Cost of "keeps its lane": one level around `level_m` (same prior) for all samples; comparable with cost_nats.
 double keep_lane_cost(std::span<const double> offset_m, double level_m, const ActionParams& params,
                       double noise_sigma_m);

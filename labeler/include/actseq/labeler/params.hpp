@@ -82,10 +82,20 @@ struct ActionParams {
   double fit_fine_step_s = 0.02;
   // A lane change cut by the start or end of the track (no lane switch in it, the vehicle arrives from or heads
   // to a neighbour lane) is labelled when the lateral fit beats "keeps its lane" by this many nats (log-likelihood
-  // ratio), moves at least min_lateral_speed_mps, and starts from an offset of at least partial_min_offset_m.
+  // ratio), moves at lane-change speed (min_lateral_speed_mps: 0.6 m/s, below SUMO's slowest, 3.2 m in 5 s;
+  // drivers drifting inside their lane move ~0.5 m/s; it was 0.35 before issue 9), and starts from an offset of at
+  // least partial_min_offset_m.
   double partial_min_gain_nats = 12.0;
-  double min_lateral_speed_mps = 0.35;
+  double min_lateral_speed_mps = 0.6;
   double partial_min_offset_m = 0.25;
+  // And it leaves the lane rather than wandering in it: the fitted move's part inside the track covers at least
+  // partial_min_share of the distance between the two lane centres (0.3: 1.05 m of a 3.5 m lane). Where the own
+  // lane bends towards the offset's side by more than partial_bend_min_deg over that part (corner cutting pulls
+  // cars to the inside), the share is partial_bend_min_share (0.5: the centre reaches the lane line). Shares in
+  // [0, 1], the angle in [0, 180]; shares 0 (and the speed 0.35) = the rule before issue 9.
+  double partial_min_share = 0.3;
+  double partial_bend_min_deg = 10.0;
+  double partial_bend_min_share = 0.5;
 
   void validate() const;
 };
