@@ -13,6 +13,7 @@
 #include "actseq/pipeline/labeler_check.hpp"
 #include "actseq/sim/run_batch.hpp"
 #include "actseq/sim/run_folder.hpp"
+#include "actseq/sim/scenario.hpp"
 #include "commands.hpp"
 #include "plot_labels.hpp"
 
@@ -33,6 +34,7 @@ struct CheckArgs {
   unsigned jobs = 2;
   unsigned threads = 0;
   std::size_t failure_pictures = 8;
+  bool no_driver_behaviour = false;
   std::string out;
 };
 
@@ -51,6 +53,9 @@ void run_check(const CheckArgs& args) {
   options.labeler =
       args.config_path.empty() ? labeler::LabelerParams{} : labeler::load_labeler_params(args.config_path);
   for (const auto& o : args.overrides) labeler::apply_param_override(options.labeler, o);
+  // The recording drives like people unless switched off (scenarios/README.md, "Driver behaviour").
+  options.reference_noise.driver = sim::read_scenario(args.scenario).driver_behaviour;
+  if (args.no_driver_behaviour) options.reference_noise.driver.enabled = false;
   options.validate();
 
   const fs::path out(args.out);
@@ -101,7 +106,8 @@ void register_check_labeler_command(CLI::App& app) {
   CLI::App* cmd = sim->add_subcommand(
       "check-labeler",
       "Measure the labeler against SUMO ground truth.\n"
-      "Simulates the scenario once per seed (parallel processes, noise-free), then for each noise level adds\n"
+      "Simulates the scenario once per seed (parallel processes, noise-free), adds driver behaviour SUMO lacks\n"
+      "(in-lane wander, corner cutting, tracks cut anywhere; --no-driver-behaviour), then for each noise level adds\n"
       "detector-like noise (white sigma, drifting bias scaled with it, 2% dropped samples; level 0 = clean),\n"
       "labels whole tracks and every 5 s window on its own (as Argoverse forces) and compares step by step.\n"
       "A truth-labelable window the labeler rejects counts as an error. Simulations are reused on a rerun.\n"
@@ -121,6 +127,8 @@ void register_check_labeler_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "Labeling threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--failure-pictures", args->failure_pictures, "Pictures of failing windows per noise level")
       ->capture_default_str();
+  cmd->add_flag("--no-driver-behaviour", args->no_driver_behaviour,
+                "Label SUMO's path as it is: no in-lane wander, corner cutting or cut tracks (the step-3 recording)");
   cmd->add_option("--out", args->out, "Output folder: report.json, report.md, confusion_*.png/csv, failures/, runs/")
       ->required();
   cmd->callback([args] { run_check(*args); });

@@ -265,6 +265,8 @@ void add_noise_options(CLI::App* cmd, sim::NoiseParams& noise) {
   cmd->add_option("--drop", noise.drop_probability, "Recording noise: probability that a sample is lost")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));
+  cmd->add_flag("!--no-driver-behaviour", noise.driver.enabled,
+                "Record SUMO's path as it is: no in-lane wander, corner cutting or cut tracks (scenarios/README.md)");
 }
 
 }  // namespace

@@ -237,6 +237,11 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
     report.vehicles += run.vehicles.size();
   }
   const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  // Driver behaviour belongs to the drivers, not the detector: one realistic path per run, noised per level.
+  std::vector<data::Scene> driven;
+  for (const auto& run : runs)
+    driven.push_back(sim::apply_driver_behaviour(run.noise_free_scene(), run.truth_lanes(), run.graph,
+                                                 options.reference_noise.driver, run.noise_seed));
 
   for (double sigma : options.noise_levels_m) {
     NoiseLevelReport level;
@@ -248,7 +253,7 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
     std::vector<std::vector<const data::Track*>> recorded(runs.size());
     for (std::size_t r = 0; r < runs.size(); ++r) {
       recordings.push_back(
-          sim::apply_noise(runs[r].noise_free_scene(), level.noise, level_seed(runs[r].noise_seed, sigma)));
+          sim::apply_noise(driven[r], level.noise, level_seed(runs[r].noise_seed, sigma)));
     }
     for (std::size_t r = 0; r < runs.size(); ++r) {
       std::unordered_map<std::string, const data::Track*> by_id;
@@ -367,7 +372,8 @@ nlohmann::json to_json(const LabelerCheckReport& report, const LabelerCheckOptio
     j["noise"] = {{"position_sigma_m", l.noise.position_sigma_m},
                   {"bias_sigma_m", l.noise.bias_sigma_m},
                   {"bias_time_constant_s", l.noise.bias_time_constant_s},
-                  {"drop_probability", l.noise.drop_probability}};
+                  {"drop_probability", l.noise.drop_probability},
+                  {"driver_behaviour", l.noise.driver.enabled}};  // scenarios/README.md, "Driver behaviour"
     j["boundary_error_s"] = {{"start", boundary_json(l.lane_change_boundaries_s.start)},
                              {"end", boundary_json(l.lane_change_boundaries_s.end)},
                              {"lane_changes_matched", l.lane_change_boundaries_s.matched},
@@ -400,8 +406,9 @@ std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOpti
   for (auto s : report.seeds) seeds += (seeds.empty() ? "" : ",") + std::to_string(s);
   std::string md = fmt::format(
       "# Labeler vs SUMO truth: {}\n\nSeeds {}; {} vehicles; 5 s windows every {} steps, each "
-      "labeled on its own. All scores in %.\n\n",
-      report.scenario, seeds, report.vehicles, options.window.stride_steps);
+      "labeled on its own; driver behaviour (wander, corner cutting, cut tracks) {}. All scores in %.\n\n",
+      report.scenario, seeds, report.vehicles, options.window.stride_steps,
+      options.reference_noise.driver.enabled ? "on" : "off");
   std::vector<std::vector<std::string>> rows;
   for (const auto& l : report.levels) {
     const auto& s = l.window_steps;

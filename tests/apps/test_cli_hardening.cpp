@@ -204,6 +204,21 @@ TEST(CliHardeningDataset, ArgoverseBuildFailingItsInputChecksLeavesNoFolder) {
   EXPECT_FALSE(fs::exists(dir / "ds"));
 }
 
+TEST(CliHardeningSim, RunOverAnOlderRunReplacesItWhole) {
+  const ScratchDir dir;
+  const std::string scenario = std::string(TEST_DATA_DIR) + "/../../scenarios/intersection4.json";
+  const std::string run = "sim run --quiet --duration 2 --scenario '" + scenario + "' --out " + q(dir / "run");
+  ASSERT_EQ(run_actseq(run).exit_code, 0);
+  write_text(dir / "run" / "sumo" / "stale.rou.xml", "from an older run\n");
+  const CliResult again = run_actseq(run + " --seed 3");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_TRUE(fs::exists(dir / "run" / "manifest.json"));
+  EXPECT_FALSE(fs::exists(dir / "run" / "sumo" / "stale.rou.xml"));  // sumo/ matches the manifest
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1u);  // no staged folder left beside it
+}
+
 // --- 4. numbers have limits --------------------------------------------------------------------------------------
 
 TEST_F(CliHardening, OutOfRangeNumbersAreUsageErrors) {
