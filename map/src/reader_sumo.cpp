@@ -154,6 +154,17 @@ class SumoNetReader {
   }
 
   void read_edges() {
+    // Counted first, so the lane records and id tables are allocated once instead of grown (a big net has 100k lanes).
+    std::size_t edge_count = 0, lane_count = 0;
+    for (const pugi::xml_node edge_node : xml().root().children("edge")) {
+      ++edge_count;
+      for ([[maybe_unused]] const pugi::xml_node lane_node : edge_node.children("lane")) ++lane_count;
+    }
+    edges_.reserve(edge_count);
+    edge_by_id_.reserve(edge_count);
+    lanes_.reserve(lane_count);
+    lanes_by_index_.reserve(lane_count);
+    lane_by_id_.reserve(lane_count);
     for (const pugi::xml_node edge_node : xml().root().children("edge")) {
       SumoEdge edge;
       const std::string_view edge_id = xml().required(edge_node, "id", "edge");

@@ -19,6 +19,18 @@ std::int64_t max_cells_for(const std::vector<Lane>& lanes) {
   return std::clamp<std::int64_t>(64 * segments, std::int64_t{1} << 16, std::int64_t{1} << 24);
 }
 
+// Morton code: the bits of x and y interleaved, so cells close in the plane are mostly close in the order.
+std::uint64_t z_order(std::uint32_t x, std::uint32_t y) {
+  const auto spread = [](std::uint64_t v) {
+    v = (v | (v << 16)) & 0x0000FFFF0000FFFFull;
+    v = (v | (v << 8)) & 0x00FF00FF00FF00FFull;
+    v = (v | (v << 4)) & 0x0F0F0F0F0F0F0F0Full;
+    v = (v | (v << 2)) & 0x3333333333333333ull;
+    return (v | (v << 1)) & 0x5555555555555555ull;
+  };
+  return spread(x) | (spread(y) << 1);
+}
+
 // The part of segment [a, b] with lo <= y <= hi, as parameters [t0, t1] (empty when t0 > t1).
 std::pair<double, double> clip_to_band(const geometry::Point& a, const geometry::Point& b, double lo, double hi) {
   const double dy = b.y() - a.y();
@@ -84,20 +96,58 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
   if (vertex_count > std::numeric_limits<std::uint32_t>::max())
     throw GeometryError(
         fmt::format("lane graph has {} centerline vertices; the spatial index holds at most 2^32", vertex_count));
+  // Lanes are stored in Z order of the cell of their first vertex: lanes close in space are close in memory, so a
+  // query far from the previous one touches a few cache lines rather than one per lane of the cell.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> storage_order(lanes.size());
+  for (std::uint32_t li = 0; li < lanes.size(); ++li) {
+    const geometry::Point start = lanes[li].centerline.front() - origin_;
+    const auto cx = static_cast<std::uint32_t>(
+        std::clamp<std::int64_t>(clamped_cell(start.x(), cell_m_, columns_), 0, columns_ - 1));
+    const auto cy =
+        static_cast<std::uint32_t>(std::clamp<std::int64_t>(clamped_cell(start.y(), cell_m_, rows_), 0, rows_ - 1));
+    storage_order[li] = {z_order(cx, cy), li};
+  }
+  std::sort(storage_order.begin(), storage_order.end());
   vertices_.reserve(vertex_count);
-  for (std::uint32_t li = 0; li < lanes.size(); ++li)
+  for (const auto& [z, li] : storage_order)
     for (const auto& p : lanes[li].centerline) vertices_.push_back({p.x(), p.y(), li});
 
-  // Pass 1 notes the cells of every segment, in segment order; pass 2 places the segments by cell (a counting sort),
-  // so every cell lists its segments in ascending order and the memory is the final index plus one key per entry.
+  // Pass 1 notes the cells of every segment, in segment order, and joins consecutive segments of a lane that share a
+  // cell into one piece (at most 255 segments); pass 2 places the pieces by cell (a counting sort), so every cell
+  // lists its pieces in storage order and the memory is the final index plus one cell key per piece.
   std::vector<std::uint32_t> keys;
-  std::vector<std::uint32_t> keys_per_segment(vertices_.size(), 0);
+  std::vector<std::uint32_t> firsts;
+  std::vector<std::uint8_t> lengths;
+  std::vector<std::uint32_t> last_keys, last_pieces;  // cells of the previous segment (ascending) and their pieces
+  std::vector<std::uint32_t> cell_keys, cell_pieces;
   for (std::size_t s = 0; s + 1 < vertices_.size(); ++s) {
-    if (vertices_[s].lane != vertices_[s + 1].lane) continue;
+    if (vertices_[s].lane != vertices_[s + 1].lane) {  // s is a lane's last vertex: the next segment starts a lane
+      last_keys.clear();
+      last_pieces.clear();
+      continue;
+    }
     const geometry::Point a(vertices_[s].x, vertices_[s].y), b(vertices_[s + 1].x, vertices_[s + 1].y);
-    const std::size_t before = keys.size();
-    for_each_cell_near(a, b, [&](std::int64_t key) { keys.push_back(static_cast<std::uint32_t>(key)); });
-    keys_per_segment[s] = static_cast<std::uint32_t>(keys.size() - before);
+    cell_keys.clear();
+    cell_pieces.clear();
+    for_each_cell_near(a, b, [&](std::int64_t cell) {
+      const auto key = static_cast<std::uint32_t>(cell);
+      // Cells come row by row, left to right, so last_keys is sorted: a binary search keeps long segments that touch
+      // many cells from costing (cells x cells) (found by fuzzing).
+      const auto found = std::lower_bound(last_keys.begin(), last_keys.end(), key);
+      std::size_t piece = keys.size();
+      if (found != last_keys.end() && *found == key && lengths[last_pieces[found - last_keys.begin()]] < 255) {
+        piece = last_pieces[found - last_keys.begin()];
+        ++lengths[piece];
+      } else {
+        keys.push_back(key);
+        firsts.push_back(static_cast<std::uint32_t>(s));
+        lengths.push_back(1);
+      }
+      cell_keys.push_back(key);
+      cell_pieces.push_back(static_cast<std::uint32_t>(piece));
+    });
+    std::swap(last_keys, cell_keys);
+    std::swap(last_pieces, cell_pieces);
   }
   if (keys.size() >= std::numeric_limits<std::uint32_t>::max())
     throw GeometryError(fmt::format("spatial index would need {} cell entries (at most 2^32): cell size {} m, pad {} m",
@@ -105,12 +155,14 @@ LaneSpatialIndex::LaneSpatialIndex(const std::vector<Lane>& lanes, double cell_m
   cell_begin_.assign(static_cast<std::size_t>(columns_ * rows_) + 1, 0);
   for (const std::uint32_t key : keys) ++cell_begin_[key + 1];
   for (std::size_t k = 1; k < cell_begin_.size(); ++k) cell_begin_[k] += cell_begin_[k - 1];
-  segments_.resize(keys.size());
+  piece_first_.resize(keys.size());
+  piece_length_.resize(keys.size());
   // cell_begin_[key] serves as the cell's write cursor, then every cursor sits at the next cell's start: shift back.
-  std::size_t next_key = 0;
-  for (std::size_t s = 0; s < keys_per_segment.size(); ++s)
-    for (std::uint32_t n = 0; n < keys_per_segment[s]; ++n)
-      segments_[cell_begin_[keys[next_key++]]++] = static_cast<std::uint32_t>(s);
+  for (std::size_t piece = 0; piece < keys.size(); ++piece) {
+    const std::uint32_t at = cell_begin_[keys[piece]]++;
+    piece_first_[at] = firsts[piece];
+    piece_length_[at] = lengths[piece];
+  }
   for (std::size_t k = cell_begin_.size() - 1; k > 0; --k) cell_begin_[k] = cell_begin_[k - 1];
   cell_begin_[0] = 0;
 }
@@ -119,6 +171,7 @@ void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, s
   out.clear();
   if (cell_begin_.empty() || !p.allFinite() || !(radius_m >= 0)) return;
   const double r2 = radius_m * radius_m;
+  const double r2_with_margin = r2 * (1 + 1e-9) + 1e-9;
   // Every lane point x within the radius is within pad_m of the cell of some point within (radius - pad) of p:
   // a query up to pad_m reads the one cell under p.
   const double extra = std::max(0.0, radius_m - pad_m_);
@@ -133,18 +186,29 @@ void LaneSpatialIndex::lanes_within(const geometry::Point& p, double radius_m, s
     for (auto cx = cx0; cx <= cx1; ++cx) {
       const auto key = static_cast<std::size_t>(cell_key(cx, cy));
       for (std::uint32_t k = cell_begin_[key]; k < cell_begin_[key + 1]; ++k) {
-        const Vertex& a = vertices_[segments_[k]];
-        const LaneIndex lane(a.lane);
-        // In one cell a lane's segments are adjacent, so the last entry is the only possible duplicate.
+        const Vertex* line = vertices_.data() + piece_first_[k];
+        const LaneIndex lane(line->lane);
+        // In one cell a lane's pieces are adjacent (stored together), so the last entry is the only possible
+        // duplicate.
         if (one_cell ? (!out.empty() && out.back() == lane) : std::find(out.begin(), out.end(), lane) != out.end())
           continue;
-        const Vertex& b = (&a)[1];
-        if (geometry::squared_distance_to_segment(p, geometry::Point(a.x, a.y), geometry::Point(b.x, b.y)) <= r2)
-          out.push_back(lane);
+        for (std::uint32_t segment = 0; segment < piece_length_[k]; ++segment) {
+          const Vertex& a = line[segment];
+          const Vertex& b = line[segment + 1];
+          // Cheap reject first: the segment's box is beyond the radius (by more than rounding could make up, so the
+          // exact test alone decides every segment near the radius).
+          const double dx = std::max({std::min(a.x, b.x) - p.x(), p.x() - std::max(a.x, b.x), 0.0});
+          const double dy = std::max({std::min(a.y, b.y) - p.y(), p.y() - std::max(a.y, b.y), 0.0});
+          if (dx * dx + dy * dy > r2_with_margin) continue;
+          if (geometry::squared_distance_to_segment(p, geometry::Point(a.x, a.y), geometry::Point(b.x, b.y)) <= r2) {
+            out.push_back(lane);
+            break;
+          }
+        }
       }
     }
   }
-  if (!one_cell) std::sort(out.begin(), out.end());
+  std::sort(out.begin(), out.end());  // storage order is not lane order (a cell yields a handful of lanes)
 }
 
 }  // namespace actseq::map

@@ -81,10 +81,10 @@ class LaneGraphBuilder {
   std::vector<LaneSpec> specs_;
 };
 
-// Grid of lane segments for radius queries (built once with the graph). Cells are padded: each lists every segment
-// within pad_m of it, so the common query (radius <= pad) reads one contiguous cell instead of a 3x3 block. A cell
-// holds 4-byte segment numbers and every vertex is stored once, so memory grows with the lanes' length, not with
-// their vertices times the cells they cross.
+// Grid of lane pieces for radius queries (built once with the graph). Cells are padded: each lists every piece of
+// lane within pad_m of it, so the common query (radius <= pad) reads one contiguous cell instead of a 3x3 block. A
+// piece costs 5 bytes (it names its segments) and every vertex is stored once, so memory grows with the lanes' length,
+// not with their vertices times the cells they cross.
 class LaneSpatialIndex {
  public:
   LaneSpatialIndex() = default;
@@ -109,9 +109,12 @@ class LaneSpatialIndex {
   geometry::Point origin_ = geometry::Point::Zero();
   std::int64_t columns_ = 0;
   std::int64_t rows_ = 0;
-  std::vector<std::uint32_t> cell_begin_;  // CSR layout: segments of cell k are [cell_begin_[k], cell_begin_[k+1])
-  std::vector<std::uint32_t> segments_;    // per cell in ascending order, so one lane's segments are adjacent
-  std::vector<Vertex> vertices_;           // every centerline, lane after lane
+  // CSR layout: the pieces of cell k are [cell_begin_[k], cell_begin_[k+1]). A piece is piece_length_ consecutive
+  // segments of one lane from segment piece_first_; a cell lists them in storage order, so one lane's are adjacent.
+  std::vector<std::uint32_t> cell_begin_;
+  std::vector<std::uint32_t> piece_first_;
+  std::vector<std::uint8_t> piece_length_;
+  std::vector<Vertex> vertices_;  // every centerline, whole lanes in Z order of their start (see build)
 };
 
 class LaneGraph {
