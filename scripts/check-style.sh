@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Style gate: clang-format (.clang-format) on every tracked C++ file; with --tidy also clang-tidy (.clang-tidy) at zero
+# warnings on the module and app sources, from a configured build's compile_commands.json (default build/release).
+# clang-tidy takes about 12 CPU seconds per source file here (~100 files: ~10 min on 2 cores), so CI runs the format
+# check and tidy is run on demand:  scripts/check-style.sh --tidy [BUILD_DIR] [FILE...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Tracked files that exist (a file deleted in the work tree but not yet in git is skipped).
+existing() { while read -r f; do [[ -f "$f" ]] && echo "$f"; done; }
+mapfile -t cxx_files < <(git ls-files '*.cpp' '*.hpp' '*.h' | existing)
+clang-format --dry-run -Werror "${cxx_files[@]}"
+echo "clang-format: ${#cxx_files[@]} files clean"
+
+[[ "${1:-}" == "--tidy" ]] || exit 0
+shift
+build_dir=${1:-build/release}
+[[ $# -gt 0 ]] && shift
+if [[ ! -f "$build_dir/compile_commands.json" ]]; then
+  echo "check-style: $build_dir/compile_commands.json not found (configure that build first)" >&2
+  exit 2
+fi
+if [[ $# -gt 0 ]]; then
+  tidy_files=("$@")
+else
+  mapfile -t tidy_files < <(git ls-files '*/src/*.cpp' 'apps/*.cpp' | existing)
+fi
+# Any warning fails the gate; each file's output is printed once it is done.
+printf '%s\n' "${tidy_files[@]}" |
+  xargs -P 2 -I{} clang-tidy -p "$build_dir" --quiet --warnings-as-errors='*' {}
+echo "clang-tidy: ${#tidy_files[@]} files clean"
