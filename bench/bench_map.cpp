@@ -1,9 +1,15 @@
-// Map benchmarks: load time of a SUMO 10x10 grid and of a >= 20,000-segment AV2-style city; lanes-within-5 m rate
-// for a few spatial index layouts and two query patterns.
+// Map benchmarks: load time of SUMO grids (and, for 10x10 / 30x30 / 60x60, the peak memory of a fresh process that
+// loads one) and of a >= 20,000-segment AV2-style city; lanes-within-5 m rate for a few spatial index layouts and two
+// query patterns.
 #include <benchmark/benchmark.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -44,6 +50,57 @@ const fs::path& sumo_grid() {
   }();
   return path;
 }
+
+// The grids of issue 13 (a 60x60 one is 35.7 MB with 90,976 lanes): 2 lanes per direction, no turnarounds.
+const fs::path& sumo_square_grid(std::int64_t n) {
+  static std::mutex mutex;
+  static std::map<std::int64_t, fs::path> paths;
+  const std::lock_guard lock(mutex);
+  auto& path = paths[n];
+  if (path.empty()) {
+    const fs::path p = bench_dir() / ("grid" + std::to_string(n) + "x" + std::to_string(n) + ".net.xml");
+    if (!fs::exists(p)) {
+      const std::string cmd = "SUMO_HOME=/usr/share/sumo netgenerate --grid --grid.number " + std::to_string(n) +
+                              " --default.lanenumber 2 --no-turnarounds --seed 1 -o " + p.string() +
+                              " > /dev/null 2>&1";
+      if (std::system(cmd.c_str()) != 0) throw std::runtime_error("netgenerate failed: " + cmd);
+    }
+    path = p;
+  }
+  return path;
+}
+
+// Peak resident memory (MiB) of a fresh process of this benchmark that loads `map` once (see main): the benchmark
+// process itself holds other maps, so its own high-water mark would say nothing.
+double peak_rss_of_one_load_mib(const fs::path& map) {
+  std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::string flag = "--load-map-once", path = map.string();
+  char* argv[] = {self.data(), flag.data(), path.data(), nullptr};
+  pid_t pid = 0;
+  if (posix_spawn(&pid, self.c_str(), nullptr, nullptr, argv, environ) != 0) return -1;
+  int status = 0;
+  rusage usage{};
+  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+  return static_cast<double>(usage.ru_maxrss) / 1024;  // Linux reports kilobytes
+}
+
+// Arg: grid size n (n x n junctions). Counters: lanes, time per lane (linear cost means it stays flat as n grows),
+// peak memory of one load in its own process.
+void BM_LoadSumoSquareGrid(benchmark::State& state) {
+  const fs::path& path = sumo_square_grid(state.range(0));
+  std::size_t lanes = 0;
+  for (auto _ : state) {
+    const LaneGraph graph = actseq::map::read_sumo_net(path);
+    lanes = graph.size();
+    benchmark::DoNotOptimize(lanes);
+  }
+  state.counters["lanes"] = static_cast<double>(lanes);
+  state.counters["time_per_lane"] = benchmark::Counter(
+      static_cast<double>(lanes), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["file_MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
+  state.counters["peak_rss_MiB"] = peak_rss_of_one_load_mib(path);
+}
+BENCHMARK(BM_LoadSumoSquareGrid)->ArgName("n")->Arg(10)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond);
 
 const fs::path& av2_city() {
   static const fs::path path = [] {
@@ -141,4 +198,19 @@ BENCHMARK(BM_LanesWithin5m)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// `bench_map --load-map-once MAP` loads MAP and exits (the child behind the peak_rss_MiB counter).
+int main(int argc, char** argv) {
+  if (argc == 3 && std::strcmp(argv[1], "--load-map-once") == 0) {
+    try {
+      return actseq::map::read_map(argv[2]).graph.empty() ? 1 : 0;
+    } catch (const std::exception& e) {
+      std::cerr << e.what() << "\n";
+      return 1;
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
