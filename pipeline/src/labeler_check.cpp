@@ -123,7 +123,7 @@ struct VehicleResult {
 };
 
 // Truth action of each recorded sample (recorded timestamps are the simulator's, a subset after drops).
-std::vector<Action> truth_for(const VehicleTruthSteps& truth, std::span<const data::TrackSample> samples,
+std::vector<Action> truth_for(const sim::VehicleTruthSteps& truth, std::span<const data::TrackSample> samples,
                               const std::unordered_map<long long, std::size_t>& index_by_ms) {
   std::vector<Action> out;
   out.reserve(samples.size());
