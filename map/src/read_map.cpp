@@ -7,7 +7,6 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
-#include "actseq/core/message.hpp"
 #include "actseq/map/readers.hpp"
 #include "reader_common.hpp"
 
@@ -115,8 +114,8 @@ MapFormat detect_format(std::string_view text, const std::string& source) {
                        "XML without a root element (the declaration, DOCTYPE or a comment is not closed, or no "
                        "element follows it): not a map");
     throw InputError(source, std::nullopt,
-                     fmt::format("XML root element {} is neither <net> (SUMO) nor <ArgoverseVectorMap> (Argoverse 1)",
-                                 quote_for_message(root)));
+                     fmt::format("XML root element <{}> is neither <net> (SUMO) nor <ArgoverseVectorMap> (Argoverse 1)",
+                                 root.substr(0, 80)));  // main escapes control bytes
   }
   if (text.front() == '{' && json_has_lane_segments(text)) return MapFormat::argoverse2;
   throw InputError(source, std::nullopt,

@@ -279,7 +279,7 @@ TEST_F(CliHardening, DoctypeGetsAClearMapMessage) {
              "<?xml version=\"1.0\"?>\n<!DOCTYPE x [<!ENTITY e \"v\">]>\n<osm version=\"0.6\"/>\n");
   const CliResult named = run_actseq("map info " + q(dir / "doctype.xml"));
   expect_one_error_line(named, 3);
-  EXPECT_NE(named.err.find("root element 'osm'"), std::string::npos) << named.err;
+  EXPECT_NE(named.err.find("root element <osm>"), std::string::npos) << named.err;
   write_text(dir / "open.xml", "<!DOCTYPE net [<!ENTITY e \"v\">\n");
   const CliResult open = run_actseq("map info " + q(dir / "open.xml"));
   expect_one_error_line(open, 3);
