@@ -2,25 +2,24 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
+#include "actseq/core/staged_outputs.hpp"
 #include "actseq/data/dataset_stats.hpp"
-#include "actseq/labeler/params.hpp"
 #include "actseq/pipeline/argoverse_export.hpp"
-#include "actseq/pipeline/dataset_build_argoverse.hpp"
-#include "actseq/pipeline/dataset_build_sumo.hpp"
+#include "actseq/pipeline/build_report.hpp"
+#include "actseq/pipeline/build_report_sumo.hpp"
 #include "commands.hpp"
+#include "labeler_options.hpp"
+#include "option_ranges.hpp"
 
 namespace actseq::cli {
 
@@ -45,8 +44,7 @@ struct BuildArgs {
   bool no_mining = false;
   sim::NoiseParams noise;
   double radius_m = 50.0;
-  std::string config_path;
-  std::vector<std::string> overrides;
+  LabelerParamOptions labeler;
   unsigned jobs = 2;
   unsigned threads = 0;
   std::string work;
@@ -103,37 +101,12 @@ pipeline::SampleParams sample_params(const BuildArgs& args) {
   pipeline::SampleParams p;
   p.window.stride_steps = args.stride_steps;
   p.neighbour_radius_m = args.radius_m;
-  p.labeler = args.config_path.empty() ? labeler::LabelerParams{} : labeler::load_labeler_params(args.config_path);
-  for (const std::string& o : args.overrides) labeler::apply_param_override(p.labeler, o);
+  p.labeler = args.labeler.params();
   p.validate();
   return p;
 }
 
-std::array<double, 3> load_average() {
-  std::array<double, 3> load{0, 0, 0};
-  if (::getloadavg(load.data(), 3) != 3) load = {0, 0, 0};
-  return load;
-}
-
-// OUT/build_report.json: time, peak memory and machine load of this session (not part of the dataset's hash).
-void write_build_report(const fs::path& out, nlohmann::json report, const std::array<double, 3>& load_start) {
-  const pipeline::PeakMemory memory = pipeline::peak_memory();
-  report["peak_rss_mib"] = {{"self", memory.self_mib}, {"largest_child", memory.children_mib}};
-  report["load_average_start"] = load_start;
-  report["load_average_end"] = load_average();
-  report["cores"] = ::sysconf(_SC_NPROCESSORS_ONLN);
-  write_file_atomically(out / "build_report.json", report.dump(2) + "\n");
-}
-
-void print_table(const fs::path& out) {
-  const data::DatasetReader reader(out);
-  const data::DatasetStats stats = data::compute_stats(reader);
-  data::write_stats(stats, out / "stats");
-  fmt::print("{}", data::format_stats_markdown(stats));
-}
-
 void build_argoverse(const BuildArgs& args) {
-  const auto load_start = load_average();
   pipeline::ArgoverseBuildOptions options;
   options.root = args.argoverse;
   options.maps_dir = args.maps;
@@ -143,12 +116,11 @@ void build_argoverse(const BuildArgs& args) {
   options.files_per_unit = args.files_per_unit;
   options.threads = args.threads;
   ProgressLine line(args.quiet, "files");
-  const pipeline::ArgoverseBuildReport report =
-      pipeline::build_argoverse_dataset(options, [&](const pipeline::BuildProgress& p) { line(p); });
+  const pipeline::ArgoverseBuildSession session =
+      pipeline::run_argoverse_build(options, [&](const pipeline::BuildProgress& p) { line(p); });
   line.finish();
+  const pipeline::ArgoverseBuildReport& report = session.build;
   for (const std::string& e : report.file_errors) std::fprintf(stderr, "dataset build: skipped %s\n", e.c_str());
-  std::uint64_t files = 0;
-  for (const auto& [split, n] : report.files_per_split) files += n;
   std::fprintf(
       stderr,
       "dataset build: %u units (%u built now), %llu files read in %.1f s (%.0f files/s), %llu samples written; "
@@ -156,23 +128,10 @@ void build_argoverse(const BuildArgs& args) {
       report.units, report.units_built, static_cast<unsigned long long>(report.files_read), report.seconds,
       report.seconds > 0 ? static_cast<double>(report.files_read) / report.seconds : 0.0,
       static_cast<unsigned long long>(report.samples_written), static_cast<unsigned long long>(report.test_obs_files));
-  write_build_report(args.out,
-                     {{"source", "argoverse1"},
-                      {"files", files},
-                      {"files_read", report.files_read},
-                      {"units", report.units},
-                      {"units_built", report.units_built},
-                      {"samples_written", report.samples_written},
-                      {"unreadable_files", report.file_errors.size()},
-                      {"test_obs_files_not_used", report.test_obs_files},
-                      {"threads", args.threads},
-                      {"seconds", report.seconds}},
-                     load_start);
-  print_table(args.out);
+  fmt::print("{}", data::format_stats_markdown(session.stats));
 }
 
 void build_sumo(const BuildArgs& args) {
-  const auto load_start = load_average();
   pipeline::SumoBuildOptions options;
   for (const std::string& s : args.scenarios) options.scenarios.push_back(s);
   options.train_samples = args.samples;
@@ -193,9 +152,10 @@ void build_sumo(const BuildArgs& args) {
   options.max_runs = args.max_runs;
   options.quiet = true;  // the progress line says what the simulations do
   ProgressLine line(args.quiet, "train samples");
-  const pipeline::SumoBuildReport report =
-      pipeline::build_sumo_dataset(options, [&](const pipeline::BuildProgress& p) { line(p); });
+  const pipeline::SumoBuildSession session =
+      pipeline::run_sumo_build(options, [&](const pipeline::BuildProgress& p) { line(p); });
   line.finish();
+  const pipeline::SumoBuildReport& report = session.build;
   if (report.already_built) {
     std::fprintf(stderr, "dataset build: %s already holds this build (%u runs); nothing to do\n", args.out.c_str(),
                  report.units);
@@ -205,26 +165,32 @@ void build_sumo(const BuildArgs& args) {
                  "(%.1f s waiting for simulations, %.1f s labeling)\n",
                  report.units, report.runs_labeled, static_cast<unsigned long long>(report.samples_written),
                  report.seconds, report.simulate_seconds, report.label_seconds);
-    write_build_report(args.out,
-                       {{"source", "sumo"},
-                        {"runs", report.units},
-                        {"runs_labeled", report.runs_labeled},
-                        {"runs_staged_beyond", report.runs_beyond},
-                        {"samples_written", report.samples_written},
-                        {"jobs", args.jobs},
-                        {"threads", args.threads},
-                        {"seconds", report.seconds},
-                        {"simulate_seconds", report.simulate_seconds},
-                        {"label_seconds", report.label_seconds}},
-                       load_start);
   }
-  print_table(args.out);
+  fmt::print("{}", data::format_stats_markdown(session.stats));
   fmt::print("\n{}", pipeline::format_mining_markdown(report.mining));
 }
 
-void run_build(const BuildArgs& args) {
-  if (args.argoverse.empty() == !args.sumo)
-    throw ConfigError("give exactly one source: --argoverse ROOT or --sumo --scenario FILE...");
+// Before any work: the dataset must not be written into (or over) what it is built from.
+void check_build_paths(const BuildArgs& args) {
+  IoPaths paths;
+  paths.input_folder("--argoverse", args.argoverse)
+      .input_folder("--maps", args.maps)
+      .input_file("--config", args.labeler.config_path);
+  for (const std::string& scenario : args.scenarios) paths.input_file("--scenario", scenario);
+  paths.output_folder("--out", args.out, FolderWrite::files_into)
+      .output_folder("--work", args.work, FolderWrite::files_into);
+  paths.check();
+}
+
+// True when `out` holds a shard: a build that failed before writing one leaves nothing worth resuming.
+bool holds_a_shard(const fs::path& out) {
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".bin" && it->path().filename().string().starts_with("shard-")) return true;
+  return false;
+}
+
+void run_build_from(const BuildArgs& args) {
   if (!args.argoverse.empty()) {
     if (args.maps.empty()) throw ConfigError("--argoverse needs --maps MAPDIR (the vector-map XML files)");
     build_argoverse(args);
@@ -232,6 +198,22 @@ void run_build(const BuildArgs& args) {
     if (args.scenarios.empty()) throw ConfigError("--sumo needs --scenario FILE...");
     if (args.samples == 0) throw ConfigError("--sumo needs --samples N (training samples to reach)");
     build_sumo(args);
+  }
+}
+
+void run_build(const BuildArgs& args) {
+  if (args.argoverse.empty() == !args.sumo)
+    throw ConfigError("give exactly one source: --argoverse ROOT or --sumo --scenario FILE...");
+  check_build_paths(args);
+  std::error_code ec;
+  const bool out_existed = fs::exists(args.out, ec);
+  try {
+    run_build_from(args);
+  } catch (...) {
+    // A failed first Argoverse attempt that wrote no shard leaves no folder, so the corrected rerun starts clean
+    // (a SUMO build keeps its folder: the simulations staged in it are worth resuming).
+    if (!args.argoverse.empty() && !out_existed && !holds_a_shard(args.out)) fs::remove_all(args.out, ec);
+    throw;
   }
 }
 
@@ -244,7 +226,15 @@ struct ExportArgs {
 void run_export(ExportArgs& args) {
   args.options.window.stride_steps = args.stride_steps;
   args.options.train_seeds = args.seeds;
+  const fs::path root = args.options.out;
+  IoPaths().input_file("--scenario", args.options.scenario).output_folder("--out", root, FolderWrite::replaced).check();
+  // Exported beside ROOT and swapped in whole: an export into an old one keeps none of its stale files (which
+  // the next dataset build would read), and a failed export leaves the old one as it was.
+  StagedOutputs outputs;
+  args.options.out = outputs.replacement_folder(root);
   const pipeline::ArgoverseExportReport report = pipeline::export_argoverse(args.options);
+  outputs.commit();
+  args.options.out = root;
   for (const auto& [split, files] : report.files)
     std::fprintf(stderr, "export-argoverse: %s: %llu files (%llu with an AGENT SUMO cannot label)\n", split.c_str(),
                  static_cast<unsigned long long>(files),
@@ -302,13 +292,18 @@ void register_dataset_build_commands(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
   build->add_option("--scenario", args->scenarios, "SUMO: scenario files (JSON)")->check(CLI::ExistingFile);
-  build->add_option("--samples", args->samples, "SUMO: training samples to reach");
-  build->add_option("--seed", args->seed, "SUMO: seed of run 0 (run r uses seed + r; also seeds the mining rule)")
-      ->capture_default_str();
-  build->add_option("--split", args->split, "SUMO: train,val,test runs per repeating cycle")
+  build->add_option("--samples", args->samples, "SUMO: training samples to reach (1 .. 1000000000)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+  build
+      ->add_option("--seed", args->seed,
+                   "SUMO: seed of run 0 (run r uses seed + r; also seeds the mining rule; 0 .. 4294967295)")
+      ->capture_default_str()
+      ->check(seed_range());
+  build->add_option("--split", args->split, "SUMO: train,val,test runs per repeating cycle (each 0 .. 1000)")
       ->delimiter(',')
       ->expected(3)
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint32_t{0}, std::uint32_t{1000}));
   build->add_option("--duration", args->duration_s, "SUMO: simulated seconds per run (default: the scenario's)")
       ->check(CLI::Range(1.0, 86400.0));
   build->add_option("--stride", args->stride_steps, "SUMO: steps between window starts of one vehicle (10 = 1 s)")
@@ -325,14 +320,18 @@ void register_dataset_build_commands(CLI::App& app) {
   build->add_option("--radius", args->radius_m, "Other agents kept within this distance of the target at t0 (0 = all)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10000.0));
-  build->add_option("--config", args->config_path, "Labeler parameters (JSON; see actseq label --print-config)");
-  build->add_option("--set", args->overrides, "Override one labeler parameter, e.g. --set lanes.use_heading=false");
-  build->add_option("--jobs", args->jobs, "SUMO: simulations at once (processes)")->capture_default_str();
-  build->add_option("--threads", args->threads, "Labeling threads (0 = all cores)")->capture_default_str();
+  add_labeler_param_options(*build, args->labeler);
+  build->add_option("--jobs", args->jobs, "SUMO: simulations at once (processes, 1 .. 64)")
+      ->capture_default_str()
+      ->check(jobs_range());
+  build->add_option("--threads", args->threads, "Labeling threads (0 = all cores, at most 1024)")
+      ->capture_default_str()
+      ->check(threads_range());
   build->add_option("--work", args->work, "SUMO: work folder for runs and staged shards (default OUT/.work)");
   build->add_flag("--keep-work", args->keep_work, "SUMO: keep the work folder after the build");
-  build->add_option("--max-runs", args->max_runs, "SUMO: give up after this many runs per scenario")
-      ->capture_default_str();
+  build->add_option("--max-runs", args->max_runs, "SUMO: give up after this many runs per scenario (1 .. 1000000)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint32_t{1}, std::uint32_t{1000000}));
   build->add_flag("--quiet", args->quiet, "No progress line");
   build->footer(
       "Examples:\n"
@@ -352,10 +351,18 @@ void register_dataset_build_commands(CLI::App& app) {
   export_cmd->add_option("--scenario", exp->options.scenario, "Scenario file (JSON)")
       ->required()
       ->check(CLI::ExistingFile);
-  export_cmd->add_option("--out", exp->options.out, "Root folder of the Argoverse layout")->required();
-  export_cmd->add_option("--seeds", exp->seeds, "Seeds of the train runs")->delimiter(',')->capture_default_str();
-  export_cmd->add_option("--val-seeds", exp->options.val_seeds, "Seeds of the val runs")->delimiter(',');
-  export_cmd->add_option("--test-seeds", exp->options.test_seeds, "Seeds of the test_obs runs")->delimiter(',');
+  export_cmd->add_option("--out", exp->options.out, "Root folder of the Argoverse layout (replaced as a whole)")
+      ->required();
+  export_cmd->add_option("--seeds", exp->seeds, "Seeds of the train runs (each 0 .. 4294967295, once in all splits)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(seed_range());
+  export_cmd->add_option("--val-seeds", exp->options.val_seeds, "Seeds of the val runs")
+      ->delimiter(',')
+      ->check(seed_range());
+  export_cmd->add_option("--test-seeds", exp->options.test_seeds, "Seeds of the test_obs runs")
+      ->delimiter(',')
+      ->check(seed_range());
   export_cmd->add_option("--duration", exp->options.duration_s, "Simulated seconds per run (default: the scenario's)")
       ->check(CLI::Range(1.0, 86400.0));
   export_cmd->add_option("--stride", exp->stride_steps, "Steps between window starts of one vehicle (50 = disjoint)")
@@ -365,10 +372,14 @@ void register_dataset_build_commands(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 10000.0));
   export_cmd
-      ->add_option("--max-files-per-run", exp->options.max_files_per_run, "At most this many files per run (0 = all)")
-      ->capture_default_str();
+      ->add_option("--max-files-per-run", exp->options.max_files_per_run,
+                   "At most this many files per run (0 = all; at most 100000000)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{0}, std::size_t{100000000}));
   add_noise_options(export_cmd, exp->options.noise);
-  export_cmd->add_option("--jobs", exp->options.jobs, "Simulations at once (processes)")->capture_default_str();
+  export_cmd->add_option("--jobs", exp->options.jobs, "Simulations at once (processes, 1 .. 64)")
+      ->capture_default_str()
+      ->check(jobs_range());
   export_cmd->add_flag("--keep-runs", exp->options.keep_runs, "Keep the simulation run folders (ROOT/.runs)");
   export_cmd->add_flag("--quiet", exp->options.quiet, "No simulation messages");
   export_cmd->footer(

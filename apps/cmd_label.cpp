@@ -11,10 +11,11 @@
 #include "actseq/core/error.hpp"
 #include "actseq/core/io_paths.hpp"
 #include "actseq/labeler/labeler.hpp"
+#include "actseq/pipeline/label_plots.hpp"
 #include "actseq/pipeline/label_recording.hpp"
 #include "commands.hpp"
+#include "labeler_options.hpp"
 #include "option_ranges.hpp"
-#include "plot_labels.hpp"
 
 namespace actseq::cli {
 
@@ -24,8 +25,7 @@ struct LabelOptions {
   std::string map_path;
   std::string tracks_path;
   std::string agents = "focal";
-  std::string config_path;
-  std::vector<std::string> overrides;
+  LabelerParamOptions labeler;
   std::string out_path;
   std::string summary_path;
   std::string plot_dir;
@@ -33,16 +33,8 @@ struct LabelOptions {
   bool print_config = false;
 };
 
-labeler::LabelerParams effective_params(const LabelOptions& options) {
-  labeler::LabelerParams params =
-      options.config_path.empty() ? labeler::LabelerParams{} : labeler::load_labeler_params(options.config_path);
-  for (const auto& assignment : options.overrides) labeler::apply_param_override(params, assignment);
-  params.validate();
-  return params;
-}
-
 void run_label(const LabelOptions& options) {
-  const labeler::LabelerParams params = effective_params(options);
+  const labeler::LabelerParams params = options.labeler.params();
   if (options.print_config) {
     std::cout << labeler::to_json(params).dump(2) << "\n";
     return;
@@ -57,7 +49,7 @@ void run_label(const LabelOptions& options) {
   IoPaths()
       .input_file("--map", options.map_path)
       .input_file("--tracks", options.tracks_path)
-      .input_file("--config", options.config_path)
+      .input_file("--config", options.labeler.config_path)
       .output_file("--out", options.out_path)
       .output_file("--summary", options.summary_path)
       .output_folder("--plot", options.plot_dir, FolderWrite::files_into)
@@ -68,7 +60,7 @@ void run_label(const LabelOptions& options) {
   run.labels_path = options.out_path;
   run.summary_path = options.summary_path;
   run.plot_dir = options.plot_dir;
-  run.plot_track = plot_track_labels;
+  run.plot_track = pipeline::plot_track_labels;
   run.params = params;
   run.agents = options.agents == "all" ? labeler::AgentSelection::all : labeler::AgentSelection::focal;
   run.threads = options.threads;
@@ -101,12 +93,7 @@ void register_label_command(CLI::App& app) {
                   "(track.min_duration_s)")
       ->check(CLI::IsMember({"focal", "all"}))
       ->default_val("focal");
-  cmd->add_option("--config", options->config_path,
-                  "Labeler parameters as JSON ({\"smoother\":{..},\"lanes\":{..},\"actions\":{..},\"track\":{..}}); "
-                  "missing keys keep their defaults (--print-config shows them all)");
-  cmd->add_option("--set", options->overrides,
-                  "Override one parameter after --config, e.g. --set lanes.use_heading=false --set "
-                  "actions.lane_change_profile=cosine (repeatable)");
+  add_labeler_param_options(*cmd, options->labeler);
   cmd->add_option(
       "--out", options->out_path,
       "labels CSV to write: TRACK_ID,TIMESTAMP,X,Y,VX,VY,LANE_ID,ACTION,CONFIDENCE, one row per step; X..VY "

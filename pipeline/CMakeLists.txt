@@ -3,9 +3,10 @@
 # labeling of recordings, label plots, build reports (and, later, prediction evaluation).
 find_package(TBB REQUIRED)  # label_recording's streaming pipeline
 actseq_module(pipeline
-  SOURCES src/dataset_build.cpp src/dataset_build_argoverse.cpp src/label_recording.cpp
+  SOURCES src/dataset_build.cpp src/dataset_build_argoverse.cpp src/label_recording.cpp src/label_plots.cpp
+          src/build_report.cpp
   PUBLIC_DEPS actseq::labeler actseq::data nlohmann_json::nlohmann_json
-  PRIVATE_DEPS fmt::fmt Threads::Threads TBB::tbb)
+  PRIVATE_DEPS actseq::render fmt::fmt Threads::Threads TBB::tbb)
 
 # actseq::pipeline_sim runs SUMO: the labeler checked against SUMO truth, SUMO dataset builds, the Argoverse-layout
 # export (and, later, closed-loop replay). Its headers share pipeline/include; they need the sim module.
@@ -15,5 +16,6 @@ if(NOT TARGET actseq::sim)
 endif()
 actseq_module(pipeline_sim
   SOURCES src/labeler_check.cpp src/dataset_build_sumo.cpp src/argoverse_export.cpp
+          src/labeler_check_study.cpp src/build_report_sumo.cpp
   PUBLIC_DEPS actseq::pipeline actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt Threads::Threads)

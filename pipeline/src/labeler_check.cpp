@@ -3,15 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <thread>
 #include <unordered_map>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/parallel_for.hpp"
 #include "actseq/eval/report.hpp"
 
 namespace actseq::pipeline {
@@ -36,116 +34,30 @@ sim::NoiseParams noise_at_level(const sim::NoiseParams& reference, double sigma_
   return p;
 }
 
-void StepScores::merge(const StepScores& other) {
-  confusion.merge(other.confusion);
-  for (std::size_t i = 0; i < rejected.size(); ++i) rejected[i] += other.rejected[i];
-}
-
-std::uint64_t StepScores::truth_steps() const {
-  std::uint64_t n = confusion.total();
-  for (auto r : rejected) n += r;
-  return n;
-}
-
-double StepScores::accuracy() const {
-  const std::uint64_t n = truth_steps();
-  if (n == 0) return 0.0;
-  return confusion.accuracy() * static_cast<double>(confusion.total()) / static_cast<double>(n);
-}
-
-std::optional<double> StepScores::precision(Action a) const { return confusion.precision(a); }
-
-std::optional<double> StepScores::recall(Action a) const {
-  const std::uint64_t truth = confusion.truth_count(a) + rejected[static_cast<std::size_t>(a)];
-  if (truth == 0) return std::nullopt;
-  return static_cast<double>(confusion.at(a, a)) / static_cast<double>(truth);
-}
-
-std::optional<double> StepScores::f1(Action a) const {
-  const auto p = precision(a), r = recall(a);
-  if (!p && !r) return std::nullopt;
-  const double pv = p.value_or(0), rv = r.value_or(0);
-  return pv + rv > 0 ? 2 * pv * rv / (pv + rv) : 0.0;
-}
-
-void WindowErrorAnatomy::merge(const WindowErrorAnatomy& o) {
-  lane_change_steps += o.lane_change_steps;
-  missed_in_changes_cut_at_start += o.missed_in_changes_cut_at_start;
-  missed_in_changes_cut_at_end += o.missed_in_changes_cut_at_end;
-  missed_in_complete_changes += o.missed_in_complete_changes;
-  extra_lane_change_steps += o.extra_lane_change_steps;
-  ordered_failures += o.ordered_failures;
-  ordered_failures_with_cut_maneuver += o.ordered_failures_with_cut_maneuver;
-}
-
-void UnitCounts::merge(const UnitCounts& o) {
-  candidates += o.candidates;
-  skipped += o.skipped;
-  truth_unlabelable += o.truth_unlabelable;
-  truth_labelable += o.truth_labelable;
-  rejected += o.rejected;
-  ordered_exact += o.ordered_exact;
-  for (const auto& [k, v] : o.rejected_reasons) rejected_reasons[k] += v;
-  for (const auto& [k, v] : o.skipped_reasons) skipped_reasons[k] += v;
-}
-
 namespace {
 
-// Adds one labelable window to the anatomy: a truth run of one action is cut when it holds the first or the last step.
-void add_to_anatomy(const std::vector<Action>& truth, const std::vector<Action>& predicted, bool ordered_exact,
-                    WindowErrorAnatomy& a) {
-  const std::size_t n = truth.size();
-  bool cut_maneuver = false;
-  for (const eval::ActionRun& run : eval::runs(truth)) {
-    const bool cut_at_start = run.begin == 0, cut_at_end = run.end == n;
-    if (run.action != Action::cruise && (cut_at_start || cut_at_end)) cut_maneuver = true;
-    if (!data::is_lane_change(run.action)) continue;
-    a.lane_change_steps += run.end - run.begin;
-    for (std::size_t i = run.begin; i < run.end; ++i)
-      if (predicted[i] != truth[i])
-        ++(cut_at_start ? a.missed_in_changes_cut_at_start
-                        : (cut_at_end ? a.missed_in_changes_cut_at_end : a.missed_in_complete_changes));
-  }
-  for (std::size_t i = 0; i < n; ++i)
-    if (data::is_lane_change(predicted[i]) && predicted[i] != truth[i]) ++a.extra_lane_change_steps;
-  if (!ordered_exact) {
-    ++a.ordered_failures;
-    if (cut_maneuver) ++a.ordered_failures_with_cut_maneuver;
-  }
-}
-
 struct VehicleResult {
-  StepScores window_steps, track_steps;
-  UnitCounts windows, tracks;
+  eval::StepScores window_steps, track_steps;
+  eval::UnitCounts windows, tracks;
   eval::BoundaryErrors boundaries;
-  WindowErrorAnatomy anatomy;
+  eval::WindowErrorAnatomy anatomy;
   std::vector<FailureExample> failures;
 };
 
-// Truth action of each recorded sample (recorded timestamps are the simulator's, a subset after drops).
-std::vector<Action> truth_for(const sim::VehicleTruthSteps& truth, std::span<const data::TrackSample> samples,
-                              const std::unordered_map<long long, std::size_t>& index_by_ms) {
-  std::vector<Action> out;
-  out.reserve(samples.size());
-  for (const auto& s : samples) {
-    const auto it = index_by_ms.find(std::llround(s.t_s * 1000));
-    if (it == index_by_ms.end()) throw Error(fmt::format("vehicle {}: recorded t={} has no truth", truth.id, s.t_s));
-    out.push_back(truth.actions[it->second]);
+// The labeler's labels of a unit scored against its truth: a refused unit rejects every truth step.
+void score(const std::vector<Action>& truth, const labeler::TrackLabels& labels, eval::StepScores& scores) {
+  if (!labels.labelable) {
+    scores.add_rejected(truth);
+    return;
   }
-  return out;
+  std::vector<std::optional<Action>> predicted;
+  predicted.reserve(labels.steps.size());
+  for (const auto& step : labels.steps) predicted.push_back(step.action);
+  scores.add(truth, predicted);
 }
 
-void score(const std::vector<Action>& truth, const labeler::TrackLabels& labels, StepScores& scores) {
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    if (labels.labelable && labels.steps[i].action)
-      scores.confusion.add(truth[i], *labels.steps[i].action);
-    else
-      ++scores.rejected[static_cast<std::size_t>(truth[i])];
-  }
-}
-
-VehicleResult evaluate_vehicle(const sim::TruthRun& run, const sim::VehicleTruthSteps& truth, const data::Track* recorded,
-                               const LabelerCheckOptions& options) {
+VehicleResult evaluate_vehicle(const sim::TruthRun& run, const sim::VehicleTruthSteps& truth,
+                               const data::Track* recorded, const LabelerCheckOptions& options) {
   VehicleResult r;
   r.tracks.candidates = 1;
   if (!recorded) {  // every sample dropped
@@ -153,16 +65,17 @@ VehicleResult evaluate_vehicle(const sim::TruthRun& run, const sim::VehicleTruth
     ++r.tracks.skipped_reasons["no samples recorded"];
     return r;
   }
-  std::unordered_map<long long, std::size_t> index_by_ms;
-  for (std::size_t i = 0; i < truth.samples.size(); ++i)
-    index_by_ms.emplace(std::llround(truth.samples[i].t_s * 1000), i);
+  // Only a labelable truth has actions to look up.
+  const std::optional<eval::TruthTimeline> timeline =
+      truth.labelable ? std::optional<eval::TruthTimeline>(std::in_place, truth.id, truth.samples, truth.actions)
+                      : std::nullopt;
 
   // Whole track.
   if (!truth.labelable) {
     ++r.tracks.truth_unlabelable;
   } else {
     const labeler::TrackLabels labels = labeler::label_track(run.graph, *recorded, options.labeler);
-    const std::vector<Action> t = truth_for(truth, recorded->samples, index_by_ms);
+    const std::vector<Action> t = timeline->actions_at(recorded->samples);
     ++r.tracks.truth_labelable;
     score(t, labels, r.track_steps);
     if (!labels.labelable) {
@@ -188,7 +101,7 @@ VehicleResult evaluate_vehicle(const sim::TruthRun& run, const sim::VehicleTruth
     const auto samples = data::window_samples(*recorded, t0, options.window);
     data::Track window{recorded->id, data::ObjectType::others, {samples.begin(), samples.end()}};
     const labeler::TrackLabels labels = labeler::label_track(run.graph, window, options.labeler);
-    std::vector<Action> t = truth_for(truth, window.samples, index_by_ms);
+    std::vector<Action> t = timeline->actions_at(window.samples);
     ++r.windows.truth_labelable;
     score(t, labels, r.window_steps);
     std::string failure;
@@ -210,7 +123,7 @@ VehicleResult evaluate_vehicle(const sim::TruthRun& run, const sim::VehicleTruth
       }
       eval::add_boundary_errors(t, predicted, Action::change_left, r.boundaries, times);
       eval::add_boundary_errors(t, predicted, Action::change_right, r.boundaries, times);
-      add_to_anatomy(t, predicted, exact, r.anatomy);
+      r.anatomy.add(t, predicted, exact);
     }
     if (!failure.empty() && r.failures.size() < 2)  // a few per vehicle; the report keeps a spread
       r.failures.push_back({failure, run.dir.filename().string(), std::move(window), labels, std::move(t)});
@@ -236,7 +149,6 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
     report.seeds.push_back(run.seed);
     report.vehicles += run.vehicles.size();
   }
-  const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   // Driver behaviour belongs to the drivers, not the detector: one realistic path per run, noised per level.
   std::vector<data::Scene> driven;
   for (const auto& run : runs)
@@ -252,8 +164,7 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
     std::vector<std::pair<std::size_t, std::size_t>> items;
     std::vector<std::vector<const data::Track*>> recorded(runs.size());
     for (std::size_t r = 0; r < runs.size(); ++r) {
-      recordings.push_back(
-          sim::apply_noise(driven[r], level.noise, level_seed(runs[r].noise_seed, sigma)));
+      recordings.push_back(sim::apply_noise(driven[r], level.noise, level_seed(runs[r].noise_seed, sigma)));
     }
     for (std::size_t r = 0; r < runs.size(); ++r) {
       std::unordered_map<std::string, const data::Track*> by_id;
@@ -264,26 +175,11 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
         items.emplace_back(r, v);
       }
     }
-    std::vector<VehicleResult> results(items.size());
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr error;
-    std::mutex error_mutex;
-    const auto worker = [&] {
-      for (std::size_t i = next++; i < items.size(); i = next++) {
-        try {
+    const std::vector<VehicleResult> results =
+        parallel_transform<VehicleResult>(items.size(), options.threads, [&](std::size_t i) {
           const auto [r, v] = items[i];
-          results[i] = evaluate_vehicle(runs[r], runs[r].vehicles[v], recorded[r][v], options);
-        } catch (...) {
-          std::lock_guard lock(error_mutex);
-          if (!error) error = std::current_exception();
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t + 1 < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
+          return evaluate_vehicle(runs[r], runs[r].vehicles[v], recorded[r][v], options);
+        });
 
     // Failure examples: round robin over vehicles so they are not all from one car.
     for (std::size_t round = 0; round < 2 && level.failures.size() < options.failure_examples; ++round)
@@ -294,11 +190,7 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
       level.track_steps.merge(r.track_steps);
       level.windows.merge(r.windows);
       level.tracks.merge(r.tracks);
-      auto& b = level.lane_change_boundaries_s;
-      b.start.insert(b.start.end(), r.boundaries.start.begin(), r.boundaries.start.end());
-      b.end.insert(b.end.end(), r.boundaries.end.begin(), r.boundaries.end.end());
-      b.matched += r.boundaries.matched;
-      b.missed += r.boundaries.missed;
+      level.lane_change_boundaries_s.merge(r.boundaries);
       level.anatomy.merge(r.anatomy);
     }
     if (progress)
@@ -315,7 +207,7 @@ nlohmann::json optional_number(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
-nlohmann::json per_class(const StepScores& s, std::optional<double> (StepScores::*metric)(Action) const) {
+nlohmann::json per_class(const eval::StepScores& s, std::optional<double> (eval::StepScores::*metric)(Action) const) {
   nlohmann::json out = nlohmann::json::object();
   for (Action a : data::all_actions) out[std::string(data::to_code(a))] = optional_number((s.*metric)(a));
   return out;
@@ -338,21 +230,21 @@ nlohmann::json boundary_json(const std::vector<double>& errors) {
 
 double fraction(std::uint64_t a, std::uint64_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; }
 
-nlohmann::json units_json(const UnitCounts& u) {
+nlohmann::json units_json(const eval::UnitCounts& u) {
   return {{"candidates", u.candidates},           {"skipped", u.skipped},
           {"skipped_reasons", u.skipped_reasons}, {"truth_unlabelable", u.truth_unlabelable},
           {"truth_labelable", u.truth_labelable}, {"rejected", u.rejected},
           {"ordered_exact", u.ordered_exact}};
 }
 
-nlohmann::json scores_json(const StepScores& s, const UnitCounts& u) {
+nlohmann::json scores_json(const eval::StepScores& s, const eval::UnitCounts& u) {
   return {{"per_step_accuracy", s.accuracy()},
           {"steps", s.truth_steps()},
-          {"precision", per_class(s, &StepScores::precision)},
-          {"recall", per_class(s, &StepScores::recall)},
-          {"f1", per_class(s, &StepScores::f1)},
-          {"ordered_exact_match", fraction(u.ordered_exact, u.truth_labelable)},
-          {"unlabelable", {{"fraction", fraction(u.rejected, u.truth_labelable)}, {"reasons", u.rejected_reasons}}},
+          {"precision", per_class(s, &eval::StepScores::precision)},
+          {"recall", per_class(s, &eval::StepScores::recall)},
+          {"f1", per_class(s, &eval::StepScores::f1)},
+          {"ordered_exact_match", u.ordered_exact_fraction()},
+          {"unlabelable", {{"fraction", u.rejected_fraction()}, {"reasons", u.rejected_reasons}}},
           {"counts", units_json(u)}};
 }
 
@@ -415,8 +307,8 @@ std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOpti
     const auto& u = l.windows;
     rows.push_back({fmt::format("{:.1f}", l.sigma_m), std::to_string(u.truth_labelable), pct(s.accuracy()),
                     pct(s.f1(Action::cruise)), pct(s.f1(Action::turn_left)), pct(s.f1(Action::turn_right)),
-                    pct(s.f1(Action::change_left)), pct(s.f1(Action::change_right)),
-                    pct(fraction(u.ordered_exact, u.truth_labelable)), pct(fraction(u.rejected, u.truth_labelable)),
+                    pct(s.f1(Action::change_left)), pct(s.f1(Action::change_right)), pct(u.ordered_exact_fraction()),
+                    pct(u.rejected_fraction()),
                     median_abs(l.lane_change_boundaries_s.start) + " / " + median_abs(l.lane_change_boundaries_s.end)});
   }
   md += "## 5 s windows\n\n";
@@ -429,8 +321,7 @@ std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOpti
     const auto& u = l.tracks;
     rows.push_back({fmt::format("{:.1f}", l.sigma_m), std::to_string(u.truth_labelable), pct(s.accuracy()),
                     pct(s.f1(Action::turn_left)), pct(s.f1(Action::turn_right)), pct(s.f1(Action::change_left)),
-                    pct(s.f1(Action::change_right)), pct(fraction(u.ordered_exact, u.truth_labelable)),
-                    pct(fraction(u.rejected, u.truth_labelable))});
+                    pct(s.f1(Action::change_right)), pct(u.ordered_exact_fraction()), pct(u.rejected_fraction())});
   }
   md += "\n## Whole tracks\n\n";
   md += eval::markdown_table(

@@ -6,3 +6,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/label.cmake)  # actseq label
 if(TARGET actseq::pipeline)
   include(${CMAKE_CURRENT_SOURCE_DIR}/hardening.cmake)  # issue #13: collisions, failed commands, ranges, messages
 endif()
+if(TARGET actseq::pipeline_sim)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/labeler_options.cmake)  # --config/--set of label, check-labeler, dataset build
+endif()

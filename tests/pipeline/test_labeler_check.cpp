@@ -16,16 +16,6 @@ namespace actseq::pipeline {
 namespace fs = std::filesystem;
 using data::Action;
 
-TEST(StepScores, RejectedStepsAreErrors) {
-  StepScores s;
-  s.confusion.add(Action::change_left, Action::change_left, 8);
-  s.rejected[static_cast<std::size_t>(Action::change_left)] = 2;
-  s.confusion.add(Action::cruise, Action::cruise, 90);
-  EXPECT_DOUBLE_EQ(s.accuracy(), 98.0 / 100.0);
-  EXPECT_DOUBLE_EQ(*s.precision(Action::change_left), 1.0);
-  EXPECT_DOUBLE_EQ(*s.recall(Action::change_left), 0.8);
-}
-
 TEST(NoiseLevels, ScaleBiasAndCleanLevelZero) {
   const sim::NoiseParams reference;  // 0.3 m, bias 0.2 m, 2 % drops
   const auto clean = noise_at_level(reference, 0.0);

@@ -1,20 +1,20 @@
 // The labeler measured against SUMO ground truth: whole tracks and Argoverse-like 5 s windows, per noise level.
 #pragma once
 
-#include <array>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
-#include <map>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
 #include "actseq/data/window.hpp"
+#include "actseq/eval/label_scores.hpp"
 #include "actseq/eval/metrics.hpp"
 #include "actseq/labeler/labeler.hpp"
+#include "actseq/sim/noise.hpp"
 #include "actseq/sim/run_batch.hpp"
 #include "actseq/sim/run_folder.hpp"
-#include "actseq/sim/noise.hpp"
 
 namespace actseq::pipeline {
 
@@ -33,48 +33,6 @@ struct LabelerCheckOptions {
 
 sim::NoiseParams noise_at_level(const sim::NoiseParams& reference, double sigma_m);
 
-// Step counts: `confusion` over steps both truth and labeler label; `rejected` counts truth-labelable steps the
-// labeler refused (per truth action). Rejected steps are errors: they lower accuracy and recall.
-struct StepScores {
-  eval::ConfusionMatrix confusion;
-  std::array<std::uint64_t, data::action_count> rejected{};
-
-  void merge(const StepScores& other);
-  std::uint64_t truth_steps() const;
-  double accuracy() const;
-  std::optional<double> precision(data::Action a) const;
-  std::optional<double> recall(data::Action a) const;
-  std::optional<double> f1(data::Action a) const;
-};
-
-// Counts of a unit (a window or a whole track) by outcome.
-struct UnitCounts {
-  std::uint64_t candidates = 0;         // windows cut (tracks: vehicles)
-  std::uint64_t skipped = 0;            // windows with a gap > max_gap or not covered (not measured)
-  std::uint64_t truth_unlabelable = 0;  // truth has no labels (u-turn, teleport): not measured
-  std::uint64_t truth_labelable = 0;
-  std::uint64_t rejected = 0;       // truth-labelable, labeler said not labelable
-  std::uint64_t ordered_exact = 0;  // truth-labelable and labeler's ordered sequence == truth's
-  std::map<std::string, std::uint64_t> rejected_reasons;
-  std::map<std::string, std::uint64_t> skipped_reasons;
-
-  void merge(const UnitCounts& other);
-};
-
-// Where the window errors come from: lane changes cut by the window's first or last step (the labeler sees only
-// part of the move, which near the end can be a few centimetres) against complete ones.
-struct WindowErrorAnatomy {
-  std::uint64_t lane_change_steps = 0;               // truth ll/lr steps in measured windows
-  std::uint64_t missed_in_changes_cut_at_start = 0;  // of those, labelled otherwise, in a change under way at step 0
-  std::uint64_t missed_in_changes_cut_at_end = 0;    // ... in a change still under way at the last step
-  std::uint64_t missed_in_complete_changes = 0;
-  std::uint64_t extra_lane_change_steps = 0;  // labelled ll/lr where truth is not that change
-  std::uint64_t ordered_failures = 0;         // labelable windows whose ordered sequence differs from truth's
-  std::uint64_t ordered_failures_with_cut_maneuver = 0;  // ... where a truth maneuver touches a window edge
-
-  void merge(const WindowErrorAnatomy& other);
-};
-
 // A window the labeler got wrong, with what is needed to draw it.
 struct FailureExample {
   std::string kind;    // "rejected" or "sequence"
@@ -87,12 +45,12 @@ struct FailureExample {
 struct NoiseLevelReport {
   double sigma_m = 0;
   sim::NoiseParams noise;
-  StepScores window_steps;
-  StepScores track_steps;
-  UnitCounts windows;
-  UnitCounts tracks;
+  eval::StepScores window_steps;
+  eval::StepScores track_steps;
+  eval::UnitCounts windows;
+  eval::UnitCounts tracks;
   eval::BoundaryErrors lane_change_boundaries_s;  // windows, ll and lr pooled, seconds (labeler - truth)
-  WindowErrorAnatomy anatomy;
+  eval::WindowErrorAnatomy anatomy;
   std::vector<FailureExample> failures;
 };
 
@@ -114,5 +72,19 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
 // boundary_error_s {median,p90} of |error| for lane-change starts and ends, unlabelable {fraction, reasons}.
 nlohmann::json to_json(const LabelerCheckReport& report, const LabelerCheckOptions& options);
 std::string to_markdown(const LabelerCheckReport& report, const LabelerCheckOptions& options);
+
+// What `actseq sim check-labeler` does: simulate, check, write the reports.
+struct LabelerCheckStudy {
+  sim::RunBatchOptions simulation;  // scenario, seeds, duration, processes at once
+  LabelerCheckOptions check;
+  std::filesystem::path out;  // report.json, report.md, confusion_noise_<s>.csv|png, failures/, runs/
+
+  void validate() const;  // throws ConfigError
+};
+
+// Simulates the seeds into OUT/runs (runs already there are reused), reads them back, checks the labeler and writes
+// OUT/report.json, OUT/report.md, a confusion matrix per noise level (CSV and PNG) and pictures of failing windows
+// (OUT/failures/noise_<s>/, file names give truth and labeler sequences). Deterministic for any jobs and threads.
+LabelerCheckReport run_labeler_check_study(const LabelerCheckStudy& study, const CheckProgress& progress = {});
 
 }  // namespace actseq::pipeline

@@ -1,17 +1,16 @@
-// Pictures of labelled tracks for `actseq label --plot`: lanes, raw and smoothed track, actions, assigned lanes.
+// Pictures of the labeler's output: one PNG per labelled track (lanes, raw and smoothed track, actions, lanes).
 #pragma once
 
 #include <filesystem>
 #include <span>
-#include <string>
 
 #include "actseq/data/track.hpp"
 #include "actseq/labeler/labeler.hpp"
 #include "actseq/map/lane_graph.hpp"
 
-namespace actseq::cli {
+namespace actseq::pipeline {
 
-// One PNG of `labels` (the labeller's output for `raw`), written atomically to `png`.
+// One PNG of `labels` (the labeler's output for `raw`), written atomically to `png`.
 void plot_track_labels(const map::LaneGraph& graph, const data::Track& raw, const labeler::TrackLabels& labels,
                        const std::filesystem::path& png);
 
@@ -20,4 +19,4 @@ void plot_track_labels(const map::LaneGraph& graph, const data::Track& raw, cons
 std::size_t plot_scene_labels(const map::LaneGraph& graph, const data::Scene& scene,
                               std::span<const labeler::TrackLabels> labels, const std::filesystem::path& dir);
 
-}  // namespace actseq::cli
+}  // namespace actseq::pipeline

@@ -1,0 +1,57 @@
+#include "actseq/pipeline/build_report.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/data/dataset.hpp"
+
+namespace actseq::pipeline {
+
+LoadAverage load_average() {
+  LoadAverage load{0, 0, 0};
+  if (::getloadavg(load.data(), 3) != 3) load = {0, 0, 0};
+  return load;
+}
+
+void write_build_report(const std::filesystem::path& out, nlohmann::json fields, const LoadAverage& load_at_start) {
+  const PeakMemory memory = peak_memory();
+  fields["peak_rss_mib"] = {{"self", memory.self_mib}, {"largest_child", memory.children_mib}};
+  fields["load_average_start"] = load_at_start;
+  fields["load_average_end"] = load_average();
+  fields["cores"] = ::sysconf(_SC_NPROCESSORS_ONLN);
+  write_file_atomically(out / "build_report.json", fields.dump(2) + "\n");
+}
+
+data::DatasetStats write_dataset_stats(const std::filesystem::path& out) {
+  const data::DatasetReader reader(out);
+  data::DatasetStats stats = data::compute_stats(reader);
+  data::write_stats(stats, out / "stats");
+  return stats;
+}
+
+ArgoverseBuildSession run_argoverse_build(const ArgoverseBuildOptions& options, const BuildProgressCallback& progress) {
+  const LoadAverage load_at_start = load_average();
+  ArgoverseBuildSession session;
+  session.build = build_argoverse_dataset(options, progress);
+  const ArgoverseBuildReport& report = session.build;
+  std::uint64_t files = 0;
+  for (const auto& [split, n] : report.files_per_split) files += n;
+  write_build_report(options.out,
+                     {{"source", "argoverse1"},
+                      {"files", files},
+                      {"files_read", report.files_read},
+                      {"units", report.units},
+                      {"units_built", report.units_built},
+                      {"samples_written", report.samples_written},
+                      {"unreadable_files", report.file_errors.size()},
+                      {"test_obs_files_not_used", report.test_obs_files},
+                      {"threads", options.threads},
+                      {"seconds", report.seconds}},
+                     load_at_start);
+  session.stats = write_dataset_stats(options.out);
+  return session;
+}
+
+}  // namespace actseq::pipeline
