@@ -154,7 +154,7 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
     const auto [seed, split_index] = runs[r];
     SplitOutput& split = splits[split_index];
     const sim::TruthRun run = sim::read_truth_run(dirs[r]);
-    const data::Scene recording = sim::apply_noise(run.noise_free_scene(), options.noise, run.noise_seed);
+    const data::Scene recording = run.recording(options.noise, run.noise_seed);
     const std::string city = argoverse_city_code(scenario.name, seed);
     const std::string map_name = fmt::format("pruned_argoverse_{}_{}_vector_map.xml", city, seed);
     map::write_argoverse1_xml(run.graph, options.out / "map_files" / map_name);

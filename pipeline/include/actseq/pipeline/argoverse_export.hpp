@@ -47,7 +47,7 @@ struct ArgoverseExportOptions {
   }();
   double radius_m = 50.0;
   std::size_t max_files_per_run = 0;  // 0: every window
-  std::filesystem::path work_dir;  // simulation runs; empty: ROOT/.runs
+  std::filesystem::path work_dir;     // simulation runs; empty: ROOT/.runs
   unsigned jobs = 2;
   bool keep_runs = false;
   bool quiet = false;
