@@ -15,7 +15,7 @@ if(NOT TARGET actseq::sim)
   return()
 endif()
 actseq_module(pipeline_sim
-  SOURCES src/labeler_check.cpp src/dataset_build_sumo.cpp src/argoverse_export.cpp
+  SOURCES src/labeler_check.cpp src/dataset_build_sumo.cpp src/sumo_run_plan.cpp src/argoverse_export.cpp
           src/labeler_check_study.cpp src/build_report_sumo.cpp
   PUBLIC_DEPS actseq::pipeline actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt Threads::Threads)

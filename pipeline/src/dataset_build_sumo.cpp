@@ -21,16 +21,6 @@ namespace actseq::pipeline {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void SplitPattern::validate() const {
-  if (train == 0) throw ConfigError("split pattern: at least one train run per cycle");
-  if (cycle() > 1000) throw ConfigError("split pattern: at most 1000 runs per cycle");
-}
-
-std::string SplitPattern::split_of_run(std::uint64_t run) const {
-  const std::uint64_t k = run % cycle();
-  return k < train ? "train" : k < train + val ? "val" : "test";
-}
-
 void SumoBuildOptions::validate() const {
   if (scenarios.empty()) throw ConfigError("no scenario given");
   for (const fs::path& s : scenarios)
@@ -92,15 +82,6 @@ MiningCounts mining_from_json(const json& j) {
   return c;
 }
 
-// Where a unit's run comes from.
-struct RunPlan {
-  data::BuildUnit unit;
-  std::size_t scenario = 0;
-  std::uint64_t run = 0;
-  std::uint64_t seed = 0;
-  std::string split;
-};
-
 // What a staged unit contributed (unit-info/unit-N.json).
 struct UnitInfo {
   std::string split;
@@ -123,7 +104,9 @@ std::string without_generator_comment(const std::string& net_xml) {
 class Build {
  public:
   Build(const SumoBuildOptions& options, const BuildProgressCallback& progress)
-      : options_(options), progress_(progress) {
+      : options_(options),
+        progress_(progress),
+        plan_(options.scenarios.size(), options.first_seed, options.split, options.max_runs, options.train_samples) {
     for (const fs::path& file : options_.scenarios) {
       const sim::Scenario scenario = sim::read_scenario(file);
       if (std::find(names_.begin(), names_.end(), scenario.name) != names_.end())
@@ -132,9 +115,6 @@ class Build {
       fingerprints_.push_back(data::to_hex(data::fnv1a64(read_file(file))));
     }
     work_ = options_.work_dir.empty() ? options_.out / ".work" : options_.work_dir;
-    round_units_ = options_.split.cycle() * static_cast<std::uint32_t>(names_.size());
-    const std::uint64_t rounds = (options_.max_runs + options_.split.cycle() - 1) / options_.split.cycle();
-    max_units_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(rounds * round_units_, 999999));
   }
 
   SumoBuildReport run() {
@@ -152,42 +132,41 @@ class Build {
     }
 
     data::DatasetBuildOptions stage_options;
-    stage_options.unit_count = max_units_;
+    stage_options.unit_count = plan_.max_units();
     stage_options.window = options_.sample.window;
     stage_options.parameters = stage_parameters;
     data::DatasetWriter stage(work_ / "stage", stage_options);
 
     std::vector<UnitInfo> infos;  // units 0 .. infos.size() - 1, in order
     std::uint64_t train_samples = 0;
-    std::uint32_t round = 0;
+    std::uint32_t cycle = 0;
     while (true) {
-      const std::uint32_t first = round * round_units_;
-      if (first + round_units_ > max_units_)
+      if (!plan_.has_cycle(cycle))
         throw ConfigError(
             fmt::format("{} train samples after {} runs per scenario, fewer than the {} asked for "
                         "(raise --max-runs or lower --samples)",
-                        train_samples, first / names_.size(), options_.train_samples));
-      std::vector<RunPlan> pending;
-      for (std::uint32_t u = first; u < first + round_units_; ++u) {
-        const RunPlan plan = plan_of(data::BuildUnit{u});
-        std::optional<UnitInfo> info = staged_info(stage, plan);
-        if (!info) pending.push_back(plan);
+                        train_samples, plan_.runs_per_scenario_before(cycle), options_.train_samples));
+      std::vector<SumoRun> pending;
+      for (const SumoRun& run : plan_.runs_of_cycle(cycle)) {
+        std::optional<UnitInfo> info = staged_info(stage, run);
+        if (!info) pending.push_back(run);
         infos.push_back(info.value_or(UnitInfo{}));
       }
-      if (!pending.empty()) build_round(stage, pending, infos, report, train_samples);
-      std::uint64_t round_train = 0;
-      for (std::uint32_t u = first; u < first + round_units_; ++u)
-        if (infos[u].split == "train") round_train += infos[u].samples;
-      train_samples += round_train;
-      if (train_samples >= options_.train_samples) break;
-      if (round_train == 0)
+      if (!pending.empty()) build_cycle(stage, pending, infos, report, train_samples);
+      std::uint64_t cycle_train = 0;
+      for (std::uint32_t u = cycle * plan_.units_per_cycle(); u < plan_.units_through(cycle); ++u)
+        if (infos[u].split == "train") cycle_train += infos[u].samples;
+      train_samples += cycle_train;
+      const CycleEnd end = plan_.after_cycle(train_samples, cycle_train);
+      if (end == CycleEnd::complete) break;
+      if (end == CycleEnd::no_train_samples)
         throw ConfigError(
             fmt::format("round {} of the scenarios gave no train samples: the build would never reach "
                         "{} (check the scenario durations and the mining rule)",
-                        round, options_.train_samples));
-      ++round;
+                        cycle, options_.train_samples));
+      ++cycle;
     }
-    const std::uint32_t unit_count = (round + 1) * round_units_;
+    const std::uint32_t unit_count = plan_.units_through(cycle);
 
     if (progress_) progress_({"finalize", train_samples, options_.train_samples, report.samples_written});
     data::DatasetBuildOptions final_options = stage_options;
@@ -195,7 +174,7 @@ class Build {
     final_options.parameters = final_parameters;
     data::DatasetWriter writer(options_.out, final_options);
     for (std::uint32_t u = 0; u < unit_count; ++u) {
-      const RunPlan plan = plan_of(data::BuildUnit{u});
+      const SumoRun plan = plan_.run_of(data::BuildUnit{u});
       writer.add_map_file(map_key(plan), work_ / "stage" / "maps" / map_key(plan));
       if (writer.has_unit(plan.unit)) continue;
       link_or_copy(work_ / "stage" / plan.split / shard_name(plan.unit),
@@ -204,7 +183,7 @@ class Build {
     report.manifest = writer.finalize();
     report.units = unit_count;
     for (std::uint32_t u = 0; u < unit_count; ++u) report.mining[infos[u].split].merge(infos[u].mining);
-    for (std::uint32_t u = unit_count; u < max_units_; ++u)
+    for (std::uint32_t u = unit_count; u < plan_.max_units(); ++u)
       if (fs::exists(work_ / "stage" / "unit-info" / info_name(data::BuildUnit{u}))) ++report.runs_beyond;
     json mining = json::object();
     for (const auto& [split, counts] : report.mining) mining[split] = to_json(counts);
@@ -282,26 +261,16 @@ class Build {
     return report;
   }
 
-  RunPlan plan_of(data::BuildUnit unit) const {
-    RunPlan plan;
-    plan.unit = unit;
-    plan.scenario = unit.value() % names_.size();
-    plan.run = unit.value() / names_.size();
-    plan.seed = options_.first_seed + plan.run;
-    plan.split = options_.split.split_of_run(plan.run);
-    return plan;
-  }
-
-  std::string map_key(const RunPlan& plan) const {
+  std::string map_key(const SumoRun& plan) const {
     return fmt::format("{}-seed-{}.net.xml", names_[plan.scenario], plan.seed);
   }
   static std::string info_name(data::BuildUnit unit) { return fmt::format("unit-{:06}.json", unit.value()); }
-  fs::path run_dir(const RunPlan& plan) const {
+  fs::path run_dir(const SumoRun& plan) const {
     return work_ / "runs" / names_[plan.scenario] / fmt::format("seed-{}", plan.seed);
   }
 
   // A unit is staged when its info file and a verifying shard exist (the info is written before the shard).
-  std::optional<UnitInfo> staged_info(data::DatasetWriter& stage, const RunPlan& plan) const {
+  std::optional<UnitInfo> staged_info(data::DatasetWriter& stage, const SumoRun& plan) const {
     const fs::path path = work_ / "stage" / "unit-info" / info_name(plan.unit);
     if (!fs::exists(path) || !stage.has_unit(plan.unit)) return std::nullopt;
     try {
@@ -315,7 +284,7 @@ class Build {
     }
   }
 
-  void build_round(data::DatasetWriter& stage, const std::vector<RunPlan>& pending, std::vector<UnitInfo>& infos,
+  void build_cycle(data::DatasetWriter& stage, const std::vector<SumoRun>& pending, std::vector<UnitInfo>& infos,
                    SumoBuildReport& report, std::uint64_t train_before) {
     const auto sim_start = std::chrono::steady_clock::now();
     for (std::size_t s = 0; s < names_.size(); ++s) {
@@ -324,7 +293,7 @@ class Build {
       batch.duration_s = options_.duration_s;
       batch.jobs = options_.jobs;
       batch.quiet = options_.quiet;
-      for (const RunPlan& plan : pending)
+      for (const SumoRun& plan : pending)
         if (plan.scenario == s) batch.seeds.push_back(plan.seed);
       if (batch.seeds.empty()) continue;
       if (progress_)
@@ -349,7 +318,7 @@ class Build {
     report.label_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - label_start).count();
   }
 
-  UnitInfo build_unit(data::DatasetWriter& stage, const RunPlan& plan) const {
+  UnitInfo build_unit(data::DatasetWriter& stage, const SumoRun& plan) const {
     const fs::path dir = run_dir(plan);
     const sim::TruthRun run = sim::read_truth_run(dir);
     const data::Scene recording = run.recording(options_.noise, run.noise_seed);
@@ -420,11 +389,10 @@ class Build {
 
   const SumoBuildOptions& options_;
   const BuildProgressCallback& progress_;
+  const SumoRunPlan plan_;
   std::vector<std::string> names_;
   std::vector<std::string> fingerprints_;
   fs::path work_;
-  std::uint32_t round_units_ = 0;
-  std::uint32_t max_units_ = 0;
 };
 
 std::string percent(std::uint64_t part, std::uint64_t whole) {

@@ -1,11 +1,12 @@
 // Dataset build from SUMO: scenarios over a fixed list of seeds until N training samples, split by simulation
 // run, labeled by the labeler on noisy recordings, with the SUMO truth labels stored beside them.
 //
-// Runs: run r of every scenario uses seed `first_seed + r`; its split follows the pattern (default 8 train, 1 val,
-// 1 test, repeating: run 0-7 train, 8 val, 9 test, 10-17 train, ...), so every scene (run) is in one split only.
-// Units: unit u is run u / S of scenario u % S (S scenarios). A round is one pattern cycle of every scenario;
-// the build stops at the end of the first round whose train samples reach N, so the dataset depends on the
-// options only: not on --jobs, --threads or interruptions.
+// Runs (sumo_run_plan.hpp, the pure plan of which runs exist and when the build stops): run r of every scenario
+// uses seed `first_seed + r`; its split follows the pattern (default 8 train, 1 val, 1 test, repeating: run 0-7
+// train, 8 val, 9 test, 10-17 train, ...), so every scene (run) is in one split only. A round (cycle) is one pattern
+// cycle of every scenario; the build stops at the end of the first round whose train samples reach N, so the
+// dataset depends on the options only: not on --jobs, --threads or interruptions. This file is the executor: it
+// simulates the plan's runs, labels them, stages their shards, resumes from the stage and finalizes the dataset.
 //
 // Per run: a noise-free simulation in a child process (sim::run_batch; libsumo is a singleton) -> the noise model on
 // the truth tracks (seeded by the run's noise seed) -> per vehicle, candidate windows with `window.stride_steps` ->
@@ -26,20 +27,10 @@
 
 #include "actseq/data/dataset.hpp"
 #include "actseq/pipeline/dataset_build.hpp"
+#include "actseq/pipeline/sumo_run_plan.hpp"
 #include "actseq/sim/noise.hpp"
 
 namespace actseq::pipeline {
-
-// Runs per split in one repeating cycle, in this order.
-struct SplitPattern {
-  std::uint32_t train = 8;
-  std::uint32_t val = 1;
-  std::uint32_t test = 1;
-
-  void validate() const;  // train >= 1
-  std::uint32_t cycle() const { return train + val + test; }
-  std::string split_of_run(std::uint64_t run) const;  // "train", "val" or "test"
-};
 
 struct SumoBuildOptions {
   std::vector<std::filesystem::path> scenarios;
