@@ -50,9 +50,14 @@ int main(int argc, char** argv) {
 #ifdef ACTSEQ_HAVE_SIM
   actseq::cli::register_sim_commands(app);
 #endif
-#ifdef ACTSEQ_HAVE_PIPELINE
+#ifdef ACTSEQ_HAVE_PIPELINE_SIM
   actseq::cli::register_check_labeler_command(app);
-  actseq::cli::register_dataset_build_commands(app);  // after dataset and sim: adds to both groups
+#endif
+#ifdef ACTSEQ_HAVE_PIPELINE
+  actseq::cli::register_dataset_build_commands(app);  // after dataset: adds to its group
+#endif
+#ifdef ACTSEQ_HAVE_PIPELINE_SIM
+  actseq::cli::register_export_argoverse_command(app);  // after sim and check-labeler: adds to the sim group
 #endif
   app.footer(kErrorFooter);
   try {

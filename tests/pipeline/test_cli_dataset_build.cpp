@@ -1,5 +1,5 @@
 // actseq dataset build through the built binary: the golden check on the committed SUMO export in Argoverse layout
-// (tests/fixtures/dataset_sumo_argoverse, see its README.md), and usage errors.
+// (tests/fixtures/dataset_sumo_argoverse, see its README.md, built in every build), and usage errors.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -36,11 +36,25 @@ TEST(CliDatasetBuild, NeedsExactlyOneSource) {
       run_actseq("dataset build --argoverse '" + kFixture + "' --out '" + (dir / "x").string() + "'");
   EXPECT_EQ(no_maps.exit_code, 2);
   EXPECT_NE(no_maps.err.find("--maps"), std::string::npos) << no_maps.err;
+#ifdef ACTSEQ_TEST_HAVE_SUMO
   const CliResult no_samples = run_actseq("dataset build --sumo --scenario '" + std::string(ACTSEQ_SCENARIO_DIR) +
                                           "/intersection4.json' --out '" + (dir / "x").string() + "'");
   EXPECT_EQ(no_samples.exit_code, 2);
   EXPECT_NE(no_samples.err.find("--samples"), std::string::npos) << no_samples.err;
+#endif
 }
+
+#ifndef ACTSEQ_TEST_HAVE_SUMO
+// A build without the SUMO harness still has dataset build; --sumo names the reason before any other complaint.
+TEST(CliDatasetBuild, SumoSourceSaysThisBuildHasNoSumoHarness) {
+  const ScratchDir dir;
+  const CliResult r = run_actseq("dataset build --sumo --scenario '" + std::string(ACTSEQ_SCENARIO_DIR) +
+                                 "/intersection4.json' --samples 10 --out '" + (dir / "x").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("built without the SUMO harness"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+}
+#endif
 
 }  // namespace
 }  // namespace actseq::test
