@@ -139,6 +139,9 @@ TEST(CliHardeningDataset, ArgoverseBuildIntoItsRootIsRefused) {
 }
 
 TEST(CliHardeningSim, RunFolderHoldingItsScenarioIsRefused) {
+#ifndef ACTSEQ_TEST_HAVE_SUMO
+  GTEST_SKIP() << "this build has no SUMO harness (no sim run)";
+#endif
   const ScratchDir dir;
   fs::copy_file(std::string(TEST_DATA_DIR) + "/../../scenarios/intersection4.json", dir / "scenario.json");
   const std::string before = slurp(dir / "scenario.json");
@@ -205,6 +208,9 @@ TEST(CliHardeningDataset, ArgoverseBuildFailingItsInputChecksLeavesNoFolder) {
 }
 
 TEST(CliHardeningSim, RunOverAnOlderRunReplacesItWhole) {
+#ifndef ACTSEQ_TEST_HAVE_SUMO
+  GTEST_SKIP() << "this build has no SUMO harness (no sim run)";
+#endif
   const ScratchDir dir;
   const std::string scenario = std::string(TEST_DATA_DIR) + "/../../scenarios/intersection4.json";
   const std::string run = "sim run --quiet --duration 2 --scenario '" + scenario + "' --out " + q(dir / "run");
@@ -292,12 +298,14 @@ TEST_F(CliHardening, DuplicateJsonKeysAreRefusedInConfigsAndScenarios) {
       run_actseq(label_inputs() + " --out " + q(dir / "l.csv") + " --config " + q(dir / "labeler.json"));
   expect_one_error_line(config, 3);
   EXPECT_NE(config.err.find("duplicate key 'candidate_radius_m' in 'lanes'"), std::string::npos) << config.err;
+#ifdef ACTSEQ_TEST_HAVE_SUMO  // scenarios are read by sim run only
   write_text(dir / "scenario.json", R"({"name": "a", "name": "b", "duration_s": 10})");
   const CliResult scenario =
       run_actseq("sim run --quiet --scenario " + q(dir / "scenario.json") + " --out " + q(dir / "run"));
   expect_one_error_line(scenario, 3);
   EXPECT_NE(scenario.err.find("duplicate key 'name'"), std::string::npos) << scenario.err;
   EXPECT_FALSE(fs::exists(dir / "run"));
+#endif
 }
 
 }  // namespace
