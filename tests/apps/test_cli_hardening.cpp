@@ -113,7 +113,7 @@ TEST(CliHardeningDataset, CheckWriteIntoTheDatasetIsRefused) {
   TempDir dir{"cli_harden_golden"};
   build_small_dataset(dir / "ds");
   const std::string manifest = slurp(dir / "ds" / "manifest.json");
-  for (const std::string& golden : {"manifest.json", "golden.json", "sub/golden.json"}) {
+  for (const char* golden : {"manifest.json", "golden.json", "sub/golden.json"}) {
     const CliResult r =
         run_actseq("dataset check " + q(dir / "ds") + " --golden " + q(dir / "ds" / golden) + " --write");
     expect_one_error_line(r, 2);
