@@ -58,7 +58,7 @@ std::string synthetic_av2_city(const SyntheticCityParams& params, std::size_t* l
   for (int i = 0; i < params.blocks; ++i) {
     for (int j = 0; j < params.blocks; ++j) {
       const Point node(i * L, j * L);
-      for (const Point dir : {Point(1, 0), Point(0, 1)}) {
+      for (const Point& dir : {Point(1, 0), Point(0, 1)}) {
         if ((dir.x() > 0 && i + 1 >= params.blocks) || (dir.y() > 0 && j + 1 >= params.blocks)) continue;
         for (const double sign : {1.0, -1.0}) {
           const Point travel = dir * sign;

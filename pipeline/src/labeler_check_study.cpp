@@ -18,7 +18,10 @@ namespace fs = std::filesystem;
 
 std::string sequence_slug(const std::vector<data::Action>& sequence) {
   std::string out;
-  for (auto a : sequence) out += (out.empty() ? "" : "-") + std::string(data::to_code(a));
+  for (auto a : sequence) {
+    if (!out.empty()) out += '-';
+    out += data::to_code(a);
+  }
   return out.empty() ? "none" : out;
 }
 

@@ -190,7 +190,9 @@ TEST(DriverBehaviour, CornerCutPullsTowardsTheInsideOfTheTurnAndIsZeroAtTheJunct
         continue;
       }
       EXPECT_GE(side * d[k], -1e-9) << "pulled towards the outside at sample " << k;
-      if (along < 0.05 || along > 0.95) EXPECT_LT(std::abs(d[k]), 0.2 * expected_peak) << "not ~0 at the ends";
+      if (along < 0.05 || along > 0.95) {
+        EXPECT_LT(std::abs(d[k]), 0.2 * expected_peak) << "not ~0 at the ends";
+      }
       peak = std::max(peak, side * d[k]);
     }
     EXPECT_NEAR(peak, expected_peak, 0.05 * expected_peak);
