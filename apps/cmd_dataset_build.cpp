@@ -102,14 +102,6 @@ void check_build_paths(const BuildArgs& args) {
   paths.check();
 }
 
-// True when `out` holds a shard: a build that failed before writing one leaves nothing worth resuming.
-bool holds_a_shard(const fs::path& out) {
-  std::error_code ec;
-  for (fs::recursive_directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().extension() == ".bin" && it->path().filename().string().starts_with("shard-")) return true;
-  return false;
-}
-
 void run_build_from(const BuildArgs& args) {
   if (!args.argoverse.empty()) {
     if (args.maps.empty()) throw ConfigError("--argoverse needs --maps MAPDIR (the vector-map XML files)");
@@ -127,16 +119,7 @@ void run_build(const BuildArgs& args) {
   if (args.argoverse.empty() == !args.sumo)
     throw ConfigError("give exactly one source: --argoverse ROOT or --sumo --scenario FILE...");
   check_build_paths(args);
-  std::error_code ec;
-  const bool out_existed = fs::exists(args.out, ec);
-  try {
-    run_build_from(args);
-  } catch (...) {
-    // A failed first Argoverse attempt that wrote no shard leaves no folder, so the corrected rerun starts clean
-    // (a SUMO build keeps its folder: the simulations staged in it are worth resuming).
-    if (!args.argoverse.empty() && !out_existed && !holds_a_shard(args.out)) fs::remove_all(args.out, ec);
-    throw;
-  }
+  run_build_from(args);
 }
 
 }  // namespace

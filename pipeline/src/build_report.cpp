@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <system_error>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/data/dataset.hpp"
@@ -31,10 +33,35 @@ data::DatasetStats write_dataset_stats(const std::filesystem::path& out) {
   return stats;
 }
 
+namespace {
+
+// True when `out` holds a shard: a build that failed before writing one leaves nothing worth resuming.
+bool holds_a_shard(const std::filesystem::path& out) {
+  std::error_code ec;
+  for (std::filesystem::recursive_directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".bin" && it->path().filename().string().starts_with("shard-")) return true;
+  return false;
+}
+
+// A failed first attempt that wrote no shard leaves no folder, so the corrected rerun starts clean.
+ArgoverseBuildReport build_or_leave_nothing(const ArgoverseBuildOptions& options,
+                                            const BuildProgressCallback& progress) {
+  std::error_code ec;
+  const bool out_existed = std::filesystem::exists(options.out, ec);
+  try {
+    return build_argoverse_dataset(options, progress);
+  } catch (...) {
+    if (!out_existed && !holds_a_shard(options.out)) std::filesystem::remove_all(options.out, ec);
+    throw;
+  }
+}
+
+}  // namespace
+
 ArgoverseBuildSession run_argoverse_build(const ArgoverseBuildOptions& options, const BuildProgressCallback& progress) {
   const LoadAverage load_at_start = load_average();
   ArgoverseBuildSession session;
-  session.build = build_argoverse_dataset(options, progress);
+  session.build = build_or_leave_nothing(options, progress);
   const ArgoverseBuildReport& report = session.build;
   std::uint64_t files = 0;
   for (const auto& [split, n] : report.files_per_split) files += n;
