@@ -5,6 +5,7 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
+#include <atomic>
 #include <cctype>
 #include <exception>
 #include <fstream>
@@ -70,16 +71,21 @@ LabelRecordingReport label_and_write(const LabelRecordingOptions& options, const
   std::string summary;
   LabelRecordingReport report;
 
+  // Errors are carried to the in-order writer instead of thrown inside the pipeline: a cancelled TBB pipeline
+  // destroys no piece still in flight (LeakSanitizer), and the writer sees the first failing track in file order.
   std::size_t next = 0;
+  std::atomic<bool> failed = false;
+  std::exception_ptr first_error;
   tbb::parallel_pipeline(
       max_live_pieces,
       tbb::make_filter<void,
                        std::size_t>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& control) -> std::size_t {
-        if (next == selected.size()) control.stop();
+        if (next == selected.size() || failed.load()) control.stop();
         return next++;
       }) & tbb::make_filter<std::size_t, LabelledPiece>(tbb::filter_mode::parallel, [&](std::size_t index) {
         LabelledPiece piece;
         piece.index = index;
+        if (failed.load()) return piece;  // written by nobody: the build has already failed
         try {
           data::Track& track = scene.tracks[selected[index]];
           const labeler::TrackLabels labels = labeler::label_track(graph, track, options.params);
@@ -97,7 +103,12 @@ LabelRecordingReport label_and_write(const LabelRecordingOptions& options, const
         }
         return piece;
       }) & tbb::make_filter<LabelledPiece, void>(tbb::filter_mode::serial_in_order, [&](LabelledPiece piece) {
-        if (piece.error) std::rethrow_exception(piece.error);
+        if (first_error) return;
+        if (piece.error) {
+          first_error = piece.error;
+          failed = true;
+          return;
+        }
         labels.write(piece.rows.data(), static_cast<std::streamsize>(piece.rows.size()));
         summary += piece.summary_line;
         ++report.tracks;
@@ -106,6 +117,7 @@ LabelRecordingReport label_and_write(const LabelRecordingOptions& options, const
         if (!plot_dir.empty()) ++report.plots;
         if (!piece.labelable) report.not_labelable.push_back({std::move(piece.track_id), std::move(piece.reason)});
       }));
+  if (first_error) std::rethrow_exception(first_error);
 
   labels.close();
   if (!labels) throw IoError(fmt::format("cannot write {}", labels_file.string()));

@@ -1,4 +1,5 @@
-// Run batches: parallel_for over the seeds, each worker forking one simulation child at a time and waiting for it.
+// Run batches: parallel_for over the seeds, each worker forking one simulation child at a time (one fork at a time
+// in the whole batch) and waiting for it.
 #include "actseq/sim/run_batch.hpp"
 
 #include <fmt/format.h>
@@ -82,9 +83,13 @@ std::vector<fs::path> run_batch(const RunBatchOptions& options, const fs::path& 
     }
     pending.push_back(i);
   }
-  std::mutex mutex;  // the progress lines
+  // A child inherits every lock that another thread holds at the fork (ASan's allocator lock deadlocked a child),
+  // so workers do all their own work under this mutex and release it only while they wait for their child: a fork
+  // then happens while every other worker is blocked in waitpid or on the mutex, holding nothing.
+  std::mutex mutex;
   std::size_t done = 0;
   parallel_for(pending.size(), options.jobs, [&](std::size_t k) {
+    std::unique_lock guard(mutex);
     const std::uint64_t seed = options.seeds[pending[k]];
     const fs::path& dir = dirs[pending[k]];
     const fs::path log = dir.string() + ".log";
@@ -94,11 +99,12 @@ std::vector<fs::path> run_batch(const RunBatchOptions& options, const fs::path& 
     fs::remove(error_file);
     const pid_t pid =
         fork_child([&] { return simulate_into(scenario, seed, options.duration_s, dir); }, log, error_file);
+    guard.unlock();
     const int status = wait_child(pid);
+    guard.lock();
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
       throw ExternalError(
           fmt::format("simulation of seed {} failed: {}", seed, why_child_failed(status, error_file, log)));
-    std::lock_guard guard(mutex);
     ++done;
     if (!options.quiet) std::cerr << fmt::format("sim: seed {} done ({}/{})\n", seed, done, pending.size());
   });
