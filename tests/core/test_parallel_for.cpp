@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -72,11 +73,22 @@ TEST(ParallelFor, TheLowestFailingIndexWinsForAnyThreadCount) {
 }
 
 TEST(ParallelFor, StopsHandingOutWorkAfterAFailure) {
+  // One thread runs in order: nothing after the failing index starts.
   std::atomic<std::size_t> started{0};
+  EXPECT_THROW(parallel_for(10000, 1,
+                            [&](std::size_t i) {
+                              ++started;
+                              if (i == 5) throw IoError("disk full");
+                            }),
+               IoError);
+  EXPECT_EQ(started.load(), 6u);
+  // Two threads: the other worker stops long before the end (its tasks take 1 s in all, the failure microseconds).
+  started = 0;
   EXPECT_THROW(parallel_for(10000, 2,
                             [&](std::size_t i) {
                               ++started;
                               if (i == 5) throw IoError("disk full");
+                              std::this_thread::sleep_for(std::chrono::microseconds(100));
                             }),
                IoError);
   EXPECT_LT(started.load(), 10000u);
