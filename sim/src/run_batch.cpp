@@ -1,19 +1,19 @@
-// Run batches: parallel_for over the seeds, each worker forking one simulation child at a time (one fork at a time
-// in the whole batch) and waiting for it.
+// Run batches: a process pool on the calling thread, up to `jobs` simulation children at once, each waited for by
+// the thread that forked it.
 #include "actseq/sim/run_batch.hpp"
 
 #include <fmt/format.h>
 #include <sys/wait.h>
 
+#include <cerrno>
 #include <iostream>
-#include <mutex>
+#include <map>
 #include <set>
 #include <string>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/core/folder_lock.hpp"
-#include "actseq/core/parallel_for.hpp"
 #include "actseq/sim/child_process.hpp"
 #include "actseq/sim/libsumo_simulator.hpp"
 #include "actseq/sim/run.hpp"
@@ -65,6 +65,25 @@ std::string why_child_failed(int status, const fs::path& error_file, const fs::p
   return fmt::format("{} (see {})", describe_wait_status(status), log.string());
 }
 
+fs::path log_path(const fs::path& dir) { return dir.string() + ".log"; }
+fs::path error_path(const fs::path& dir) { return dir.string() + ".error"; }
+
+// Which of `running` has ended (blocks until one has), found without reaping it so that wait_child() still does.
+// A child that is not ours (an embedding program's) or a failing waitid falls back to the oldest of ours.
+struct RunningChild {
+  std::size_t index;  // into the pending seeds
+  pid_t pid;
+};
+
+std::size_t index_of_next_to_end(const std::vector<RunningChild>& running) {
+  siginfo_t info{};
+  while (::waitid(P_ALL, 0, &info, WEXITED | WNOWAIT) != 0)
+    if (errno != EINTR) return 0;
+  for (std::size_t i = 0; i < running.size(); ++i)
+    if (running[i].pid == info.si_pid) return i;
+  return 0;
+}
+
 }  // namespace
 
 std::vector<fs::path> run_batch(const RunBatchOptions& options, const fs::path& work_dir) {
@@ -83,31 +102,46 @@ std::vector<fs::path> run_batch(const RunBatchOptions& options, const fs::path& 
     }
     pending.push_back(i);
   }
-  // A child inherits every lock that another thread holds at the fork (ASan's allocator lock deadlocked a child),
-  // so workers do all their own work under this mutex and release it only while they wait for their child: a fork
-  // then happens while every other worker is blocked in waitpid or on the mutex, holding nothing.
-  std::mutex mutex;
+  // A process pool driven by this one thread: no other thread of ours exists while it forks, so no child can
+  // inherit a lock held mid-operation (a thread pool forking from its workers hung children in ASan's allocator
+  // and thread registry, taken by a sibling thread starting or ending). The children's parent-death signal follows
+  // this thread, which outlives them all.
+  std::vector<RunningChild> running;
+  std::map<std::size_t, std::string> failures;  // by index into `pending`: the lowest is thrown
+  std::size_t next = 0;
   std::size_t done = 0;
-  parallel_for(pending.size(), options.jobs, [&](std::size_t k) {
-    std::unique_lock guard(mutex);
+  while (!running.empty() || (next < pending.size() && failures.empty())) {
+    while (running.size() < options.jobs && next < pending.size() && failures.empty()) {
+      const std::uint64_t seed = options.seeds[pending[next]];
+      const fs::path& dir = dirs[pending[next]];
+      fs::create_directories(dir);
+      fs::remove(log_path(dir));
+      fs::remove(error_path(dir));
+      try {
+        const pid_t pid = fork_child([&] { return simulate_into(scenario, seed, options.duration_s, dir); },
+                                     log_path(dir), error_path(dir));
+        running.push_back({next, pid});
+      } catch (const ExternalError& e) {  // fork refused: the children already running are still waited for
+        failures.emplace(next, fmt::format("simulation of seed {} failed: {}", seed, e.what()));
+      }
+      ++next;
+    }
+    if (running.empty()) break;
+    const auto finished = running.begin() + static_cast<std::ptrdiff_t>(index_of_next_to_end(running));
+    const std::size_t k = finished->index;
+    const int status = wait_child(finished->pid);
+    running.erase(finished);
     const std::uint64_t seed = options.seeds[pending[k]];
     const fs::path& dir = dirs[pending[k]];
-    const fs::path log = dir.string() + ".log";
-    const fs::path error_file = dir.string() + ".error";
-    fs::create_directories(dir);
-    fs::remove(log);
-    fs::remove(error_file);
-    const pid_t pid =
-        fork_child([&] { return simulate_into(scenario, seed, options.duration_s, dir); }, log, error_file);
-    guard.unlock();
-    const int status = wait_child(pid);
-    guard.lock();
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-      throw ExternalError(
-          fmt::format("simulation of seed {} failed: {}", seed, why_child_failed(status, error_file, log)));
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      failures.emplace(k, fmt::format("simulation of seed {} failed: {}", seed,
+                                      why_child_failed(status, error_path(dir), log_path(dir))));
+      continue;
+    }
     ++done;
     if (!options.quiet) std::cerr << fmt::format("sim: seed {} done ({}/{})\n", seed, done, pending.size());
-  });
+  }
+  if (!failures.empty()) throw ExternalError(failures.begin()->second);
   return dirs;
 }
 
