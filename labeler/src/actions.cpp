@@ -160,6 +160,86 @@ void label_extent(const Lateral& l, const LaneChange& change, std::size_t lo, st
     if (l.midpoint[k] > change.start_s && l.midpoint[k] < change.end_s) actions[k] = change_action(change.side);
 }
 
+// +1 left, -1 right, 0 for lanes that are no turn.
+int turn_side(map::TurnDirection turn) {
+  if (turn == map::TurnDirection::left) return 1;
+  if (turn == map::TurnDirection::right) return -1;
+  return 0;
+}
+
+// The step's lane was entered at its start from the lane before (not across from a neighbour).
+bool entered_at_start(TransitionKind into) {
+  using enum TransitionKind;
+  return into == successor || into == successor_of_successor || into == successor_of_left_neighbour ||
+         into == successor_of_right_neighbour;
+}
+// The lane of the step before was left at its end.
+bool left_at_end(TransitionKind into_next) {
+  using enum TransitionKind;
+  return into_next == successor || into_next == successor_of_successor || into_next == left_neighbour_of_successor ||
+         into_next == right_neighbour_of_successor;
+}
+
+// Heading change (radians, + = left) of a lane's centerline from arc length s0 to s1 (s0 <= s1). Each vertex's turn
+// is spread evenly between the middles of its two segments, so the share of a corner that a point has covered grows
+// with the point instead of jumping at the vertex (AV2 centerlines have only ~10 points).
+double lane_heading_change(const map::Lane& lane, double s0, double s1) {
+  const auto& line = lane.centerline;
+  const auto& arc = lane.arc_length_m;
+  double total = 0;
+  for (std::size_t i = 1; i + 1 < line.size(); ++i) {
+    const double from = 0.5 * (arc[i - 1] + arc[i]), to = 0.5 * (arc[i] + arc[i + 1]);
+    const double overlap = std::min(s1, to) - std::max(s0, from);
+    if (overlap <= 0 || to <= from) continue;
+    const double turn =
+        geometry::wrap_angle(geometry::heading(line[i], line[i + 1]) - geometry::heading(line[i - 1], line[i]));
+    total += turn * overlap / (to - from);
+  }
+  return total;
+}
+
+// Evidence that the vehicle turned on the run [lo, hi) of steps on turn lanes of one side (ActionParams::
+// turn_min_heading_deg): a whole turn lane covered, or the covered part of the lanes, or the vehicle's own yaw,
+// turning that way by the threshold. A lane's covered part starts at its start where the path entered it from the
+// lane before, else (the track's first step, or a lane entered from a neighbour) at the step's projection; likewise
+// at its end.
+bool turn_is_backed(const map::LaneGraph& graph, std::span<const KinematicState> states, const LanePath& path,
+                    std::size_t lo, std::size_t hi, int side, const LabelerParams& params) {
+  const double min_turn_rad = params.actions.turn_min_heading_deg * std::numbers::pi / 180.0;
+  if (min_turn_rad == 0) return true;
+  const std::size_t n = states.size();
+  double lane_turn_rad = 0;
+  for (std::size_t a = lo; a < hi;) {
+    std::size_t b = a + 1;
+    while (b < hi && path.lanes[b] == path.lanes[a]) ++b;
+    const map::Lane& lane = graph.lane(path.lanes[a]);
+    const bool from_start = a > 0 && entered_at_start(path.transitions[a]);
+    const bool to_end = b < n && left_at_end(path.transitions[b]);
+    if (from_start && to_end) return true;  // a whole turn lane, however short (few steps, little yaw)
+    const double s_in = from_start ? 0.0 : graph.project(lane.index, states[a].position).s_m;
+    const double s_out = to_end ? lane.length_m() : graph.project(lane.index, states[b - 1].position).s_m;
+    if (s_out > s_in) lane_turn_rad += lane_heading_change(lane, s_in, s_out);
+    a = b;
+  }
+  if (side * lane_turn_rad >= min_turn_rad) return true;
+  // The vehicle's yaw from the step before the run (its first label is for the interval from there) to the run's
+  // last step, over the steps fast enough for the velocity's direction to be the heading: the unwrapped heading
+  // averaged over up to kYawEndSteps steps at either end (a smoothed velocity is noisiest at a track's ends).
+  constexpr std::size_t kYawEndSteps = 3;
+  std::vector<double> headings;  // unwrapped, from the first fast step
+  for (std::size_t k = lo > 0 ? lo - 1 : lo; k < hi; ++k) {
+    if (states[k].speed_mps() < params.lanes.heading_full_speed_mps) continue;
+    const double heading = std::atan2(states[k].velocity.y(), states[k].velocity.x());
+    headings.push_back(headings.empty() ? heading : headings.back() + geometry::wrap_angle(heading - headings.back()));
+  }
+  const std::size_t m = std::min(kYawEndSteps, headings.size() / 2);
+  if (m == 0) return false;
+  double yaw_rad = 0;
+  for (std::size_t i = 0; i < m; ++i)
+    yaw_rad += (headings[headings.size() - 1 - i] - headings[i]) / static_cast<double>(m);
+  return side * yaw_rad >= min_turn_rad;
+}
+
 }  // namespace
 
 std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGraph& graph,
@@ -241,12 +321,17 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
     }
   }
 
-  // Turns from the lanes' turn annotation, where no lane change is going on.
-  for (std::size_t k = 0; k < n; ++k) {
-    if (out.actions[k] != data::Action::cruise) continue;
-    const map::TurnDirection turn = graph.lane(path.lanes[k]).turn;
-    if (turn == map::TurnDirection::left) out.actions[k] = data::Action::turn_left;
-    if (turn == map::TurnDirection::right) out.actions[k] = data::Action::turn_right;
+  // Turns from the lanes' turn annotation, where the vehicle's run on them backs a turn and no lane change is going on.
+  for (std::size_t lo = 0; lo < n;) {
+    const int side = turn_side(graph.lane(path.lanes[lo]).turn);
+    std::size_t hi = lo + 1;
+    while (hi < n && turn_side(graph.lane(path.lanes[hi]).turn) == side) ++hi;
+    if (side != 0 && turn_is_backed(graph, states, path, lo, hi, side, params)) {
+      for (std::size_t k = lo; k < hi; ++k)
+        if (out.actions[k] == data::Action::cruise)
+          out.actions[k] = side > 0 ? data::Action::turn_left : data::Action::turn_right;
+    }
+    lo = hi;
   }
   return out;
 }

@@ -6,5 +6,5 @@ actseq_test(test_labeler_units
   SOURCES test_params.cpp test_smoother.cpp test_lateral_fit.cpp test_lane_assignment.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)
 actseq_test(test_labeler_scenarios
-  SOURCES test_labeler_scenarios.cpp test_partial_changes.cpp
+  SOURCES test_labeler_scenarios.cpp test_partial_changes.cpp test_turn_evidence.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)

@@ -32,8 +32,11 @@ struct ExtractedActions {
 
 // The rules:
 // - A path with an unconnected transition (the paper's alpha) or on a u-turn lane is not labelable.
-// - Turns: every step whose lane has TurnDirection left / right is tl / tr, unless it is part of a lane change
-//   (lateral motion wins, as in the SUMO truth of DESIGN.md).
+// - Turns: a step whose lane has TurnDirection left / right is tl / tr, unless it is part of a lane change
+//   (lateral motion wins, as in the SUMO truth of DESIGN.md), and only where the turn is backed by what the vehicle
+//   covers (issue 9): its run of steps on turn lanes of that side covers a whole turn lane, or the covered part of
+//   the lanes or the vehicle's own yaw turns that way by actions.turn_min_heading_deg. A track seen first on a turn
+//   lane's straight tail, or last on its straight head, is cruise there.
 // - Lane changes: every transition with a neighbour link (direct or two links) is one. Its extent is the fitted
 //   lateral move (fit_lateral_move) between the old lane's level and the new one's, over the raw positions'
 //   offsets, with the move straddling the switch and the data limited to halfway to the next switch. The move is

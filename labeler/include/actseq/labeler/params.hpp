@@ -96,6 +96,14 @@ struct ActionParams {
   double partial_min_share = 0.3;
   double partial_bend_min_deg = 10.0;
   double partial_bend_min_share = 0.5;
+  // A step on a turn lane is tl / tr only where the turn is backed by what the vehicle covers (issue 9): on each run
+  // of consecutive steps on turn lanes of one direction, the lanes' heading change over the part of them the vehicle
+  // covers, or its own yaw change (smoothed velocity heading, only at lanes.heading_full_speed_mps and faster, where
+  // it can be trusted), reaches turn_min_heading_deg in the turn's direction; or the run covers a whole turn lane
+  // (entered at its start, left at its end), however short. A track that starts on a turn lane's straight tail, or
+  // ends on its straight head, or at successors fanning out of one point, never turned: cruise. In [0, 180] degrees;
+  // 0 = every step on a turn lane is a turn (the rule before issue 9).
+  double turn_min_heading_deg = 10.0;
 
   void validate() const;
 };
