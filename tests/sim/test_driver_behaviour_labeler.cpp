@@ -98,9 +98,7 @@ TEST(RealisticRecordingLabels, WanderOnlyLaneKeepingGetsNoLaneChange) {
 }
 
 TEST(RealisticRecordingLabels, WanderingLaneKeepingAtDetectorNoiseGetsNoLaneChange) {
-  // Fails with the labeler of 2026-12-16 15:55 UTC: 2-5 of 544 windows (seeds 22-24) get ll/lr from wander plus
-  // detector noise (none with the noise alone). Enable when the stricter partial-change rule of issue #9 lands.
-  GTEST_SKIP() << "issue #9 (class 3, partial lane change from in-lane drift): labeler not yet strict enough";
+  // With actions.partial_min_offset_m at 0.25 m (before issue #9), 5 of these 544 windows got ll/lr.
   const map::LaneGraph corridor = test::three_lane_corridor(0.3);
   const LaneKeeping keeping = lane_keeping(corridor, 40, 8);
   const data::Scene recording = make_recording(keeping.scene, keeping.lanes, corridor, strong_wander(), 22);

@@ -83,11 +83,13 @@ struct ActionParams {
   // A lane change cut by the start or end of the track (no lane switch in it, the vehicle arrives from or heads
   // to a neighbour lane) is labelled when the lateral fit beats "keeps its lane" by this many nats (log-likelihood
   // ratio), moves at lane-change speed (min_lateral_speed_mps: 0.6 m/s, below SUMO's slowest, 3.2 m in 5 s;
-  // drivers drifting inside their lane move ~0.5 m/s; it was 0.35 before issue 9), and starts from an offset of at
-  // least partial_min_offset_m.
+  // drivers drifting inside their lane move ~0.5 m/s; it was 0.35 before issue 9), and the track's edge is off
+  // the lane centre by at least partial_min_offset_m (smoothed). 0.9 m (0.25 before issue 9): in-lane wander of up
+  // to 0.5 m on a detector bias of ~0.2 m reaches ~0.7-0.9 m, and at 0.25 m 2-5 of 544 wander-only 5 s windows got
+  // ll/lr; at 0.9 m, on the realistic SUMO recordings, lane-change and turn F1 rose by 0.1-1.5 points.
   double partial_min_gain_nats = 12.0;
   double min_lateral_speed_mps = 0.6;
-  double partial_min_offset_m = 0.25;
+  double partial_min_offset_m = 0.9;
   // And it leaves the lane rather than wandering in it: the fitted move's part inside the track covers at least
   // partial_min_share of the distance between the two lane centres (0.3: 1.05 m of a 3.5 m lane). Where the own
   // lane bends towards the offset's side by more than partial_bend_min_deg over that part (corner cutting pulls
