@@ -29,6 +29,12 @@ void MapReadOptions::validate() const {
         av2_uturn_threshold_deg <= 180))
     throw ConfigError(fmt::format("Argoverse 2 turn thresholds must satisfy 0 < turn ({}) < u-turn ({}) <= 180 degrees",
                                   av2_turn_threshold_deg, av2_uturn_threshold_deg));
+  if (!(std::isfinite(av2_chain_max_connector_length_m) && av2_chain_max_connector_length_m >= 0))
+    throw ConfigError(fmt::format("Argoverse 2 chain connector length must be a finite number of metres >= 0, not {}",
+                                  av2_chain_max_connector_length_m));
+  if (!(av2_chain_min_own_deg >= 0 && av2_chain_min_own_deg < av2_turn_threshold_deg))
+    throw ConfigError(fmt::format("Argoverse 2 chain minimum own curve must satisfy 0 <= it ({}) < turn ({}) degrees",
+                                  av2_chain_min_own_deg, av2_turn_threshold_deg));
   if (av2_centerline_points < 2)
     throw ConfigError(fmt::format("Argoverse 2 centerline points must be at least 2, not {}", av2_centerline_points));
   if (!(std::isfinite(default_width_m) && default_width_m > 0))

@@ -125,8 +125,10 @@ class Argoverse2Reader {
 
     if (kept.empty()) fail(fmt::format("no VEHICLE or BUS lanes among the {} lane segments", segments->size()));
     std::vector<LaneSpec> specs;
+    specs.reserve(kept.size());
     for (const auto& [context, segment] : kept) specs.push_back(lane_spec(*segment, context, options));
     drop_opposite_neighbours(specs);
+    derive_turns_over_chains(specs, options);
 
     LaneGraphBuilder builder;
     for (LaneSpec& spec : specs) builder.add(std::move(spec));
@@ -249,6 +251,52 @@ class Argoverse2Reader {
     if (change_deg > options.av2_turn_threshold_deg) return TurnDirection::left;
     if (change_deg < -options.av2_turn_threshold_deg) return TurnDirection::right;
     return TurnDirection::none;
+  }
+
+  // Issue 9, class 4: AV2 sometimes draws a turn as a slightly curved junction lane and a strongly curved connector
+  // before or after it; the junction lane alone reads "straight" and the turn is lost. A junction lane that its own
+  // change leaves without a turn is judged over its chain (MapReadOptions::av2_chain_*): the connectors count only
+  // where nothing else could share them (single links both ways, no neighbours: on a road with neighbours a bend is
+  // the road's), where they are short, and where they curve the way the junction lane already does (a connector
+  // curving back is a lane straightening out, not more turn). Runs after drop_opposite_neighbours (AV2 links lanes
+  // across the centre line as neighbours; those are no neighbours here).
+  static void derive_turns_over_chains(std::vector<LaneSpec>& specs, const MapReadOptions& options) {
+    if (options.av2_chain_max_connector_length_m <= 0) return;
+    std::unordered_map<std::string, const LaneSpec*> by_id;
+    for (const LaneSpec& spec : specs) by_id.emplace(spec.external_id, &spec);
+    constexpr double deg_per_rad = 180.0 / std::numbers::pi;
+    const auto own_deg = [&](const LaneSpec& s) { return geometry::total_heading_change(s.centerline) * deg_per_rad; };
+    const auto first_heading = [](const LaneSpec& s) { return geometry::heading(s.centerline[0], s.centerline[1]); };
+    const auto last_heading = [](const LaneSpec& s) {
+      return geometry::heading(s.centerline[s.centerline.size() - 2], s.centerline.back());
+    };
+    // The only lane linked from `spec` that way, if it links back to `spec` only and may be part of a chain.
+    const auto connector = [&](const LaneSpec& spec, const std::vector<std::string>& links,
+                               bool after) -> const LaneSpec* {
+      if (links.size() != 1) return nullptr;
+      const auto it = by_id.find(links.front());
+      if (it == by_id.end() || it->second == &spec) return nullptr;
+      const LaneSpec& other = *it->second;
+      const auto& back_links = after ? other.predecessors : other.successors;
+      if (back_links.size() != 1 || back_links.front() != spec.external_id) return nullptr;
+      if (other.left_neighbour || other.right_neighbour) return nullptr;
+      if (geometry::polyline_length(other.centerline) > options.av2_chain_max_connector_length_m) return nullptr;
+      return &other;
+    };
+    for (LaneSpec& spec : specs) {
+      if (!spec.in_intersection || spec.turn != TurnDirection::none) continue;
+      const double own = own_deg(spec);
+      if (std::abs(own) < options.av2_chain_min_own_deg) continue;
+      const double side = own > 0 ? 1.0 : -1.0;
+      double chain_deg = own;
+      if (const LaneSpec* after = connector(spec, spec.successors, true); after && side * own_deg(*after) > 0)
+        chain_deg += own_deg(*after) + geometry::wrap_angle(first_heading(*after) - last_heading(spec)) * deg_per_rad;
+      if (const LaneSpec* before = connector(spec, spec.predecessors, false); before && side * own_deg(*before) > 0)
+        chain_deg += own_deg(*before) + geometry::wrap_angle(first_heading(spec) - last_heading(*before)) * deg_per_rad;
+      // (A chain never reads a turn it set: connectors count by their geometry, so the order of lanes is no matter.)
+      if (side * chain_deg > options.av2_turn_threshold_deg)
+        spec.turn = side > 0 ? TurnDirection::left : TurnDirection::right;
+    }
   }
 
   // AV2 also links lanes across the centre line as neighbours; a LaneGraph neighbour runs the same way.

@@ -112,6 +112,19 @@ TEST_F(TurnEvidence, ThresholdAppliesToTheCoveredPartNotToWholeTurnLanes) {
   EXPECT_EQ(ordered_with(*graph_, kFolder, "short_turn_in_the_middle", strict), "c,tr,c");
 }
 
+// Class 4 end to end: a car through site f of the junction chain map turns right on the slightly curved junction
+// lane (12, 15 degrees) whose connector after it carries most of the turn; the reader before issue 9 saw no turn.
+TEST(TurnEvidenceChain, TurnOverTheJunctionChainIsATurn) {
+  const std::filesystem::path folder = std::filesystem::path(TEST_DATA_DIR) / "av2_turn_chain";
+  const map::LaneGraph graph = map::read_argoverse2_json(folder / "log_map_archive_turn-chain____TST_city_4.json");
+  expect_ordered(graph, folder, "through_the_chain", {c, tr, c});
+  map::MapReadOptions no_chains;
+  no_chains.av2_chain_max_connector_length_m = 0;
+  const map::LaneGraph before =
+      map::read_argoverse2_json(folder / "log_map_archive_turn-chain____TST_city_4.json", no_chains);
+  EXPECT_EQ(ordered_with(before, folder, "through_the_chain", {}), "c");
+}
+
 TEST(TurnEvidenceParams, ThresholdIsValidatedAndReadFromJson) {
   LabelerParams p;
   p.actions.turn_min_heading_deg = -1;

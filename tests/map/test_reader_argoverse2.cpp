@@ -199,5 +199,77 @@ TEST(Argoverse2Reader, OutOfCropReferencesAreWarningsEvenUnderAStrictPolicy) {
               UnorderedElementsAre(HasSubstr("unknown successor id 41"), HasSubstr("unknown left neighbour id 42")));
 }
 
+// Issue 9, class 4: tests/fixtures/av2_turn_chain/ (make_fixtures.py), lanes 3.5 m wide, right turns curve to -y.
+//
+//   f  11 ==> 12 J (15 right) -> 13 connector (65 right, no neighbours) -> 14
+//   f2 21 ==> 22 connector (60 right, no neighbours) -> 23 J (15 right) -> 24
+//   g  31 / 35 ==> 32 / 36 J (15 right) -> 33 / 37 road bend (50 right, 33 and 37 are neighbours) -> 34 / 38
+//   h  41 ==> 42 J (15 right) -> 43 connector curving left (60) -> 44
+//   k  51 ==> 52 J (straight, 1 right) -> 53 connector (70 right, no neighbours) -> 54
+const std::filesystem::path kChainMap =
+    std::filesystem::path(TEST_DATA_DIR) / "av2_turn_chain" / "log_map_archive_turn-chain____TST_city_4.json";
+
+TurnDirection turn_of(const LaneGraph& graph, const char* id) { return graph.lane(*graph.find(id)).turn; }
+
+// (f) The junction lane alone curves 15 degrees (below the 30 degree threshold); with the connector after (or
+// before) it that carries the rest of the turn, it is a right turn. The connectors stay none (not in a junction).
+TEST(Argoverse2TurnChain, SlightJunctionCurvePlusStrongConnectorIsATurn) {
+  const LaneGraph graph = read_argoverse2_json(kChainMap);
+  EXPECT_EQ(turn_of(graph, "12"), TurnDirection::right);
+  EXPECT_EQ(turn_of(graph, "23"), TurnDirection::right);
+  EXPECT_EQ(turn_of(graph, "13"), TurnDirection::none);
+  EXPECT_EQ(turn_of(graph, "22"), TurnDirection::none);
+}
+
+// The options still decide: no chains (connector length 0) is the reader before issue 9, and the threshold applies
+// to the chain's change (about 75 degrees here) as it does to a lane's own.
+TEST(Argoverse2TurnChain, OptionsTurnItOffAndKeepTheThreshold) {
+  MapReadOptions no_chains;
+  no_chains.av2_chain_max_connector_length_m = 0;
+  EXPECT_EQ(turn_of(read_argoverse2_json(kChainMap, no_chains), "12"), TurnDirection::none);
+  MapReadOptions short_connectors;
+  short_connectors.av2_chain_max_connector_length_m = 10;  // connector 13 is 11.3 m long
+  EXPECT_EQ(turn_of(read_argoverse2_json(kChainMap, short_connectors), "12"), TurnDirection::none);
+  MapReadOptions strict;
+  strict.av2_turn_threshold_deg = 85;
+  EXPECT_EQ(turn_of(read_argoverse2_json(kChainMap, strict), "12"), TurnDirection::none);
+  MapReadOptions lenient;
+  lenient.av2_turn_threshold_deg = 60;
+  EXPECT_EQ(turn_of(read_argoverse2_json(kChainMap, lenient), "12"), TurnDirection::right);
+  MapReadOptions any_own_curve;  // the junction lane's own curve is what keeps k's road bend out of the chain
+  any_own_curve.av2_chain_min_own_deg = 0;
+  EXPECT_EQ(turn_of(read_argoverse2_json(kChainMap, any_own_curve), "52"), TurnDirection::right);
+  MapReadOptions bad;
+  bad.av2_chain_min_own_deg = 40;  // not below the turn threshold
+  EXPECT_THROW(read_argoverse2_json(kChainMap, bad), ConfigError);
+  bad = {};
+  bad.av2_chain_max_connector_length_m = -1;
+  EXPECT_THROW(read_argoverse2_json(kChainMap, bad), ConfigError);
+}
+
+// (g) A road with neighbours bending after the same slight junction curve is the road's bend, not a turn; nor is a
+// single-lane road's bend after a straight junction lane (the junction lane must curve that way itself).
+TEST(Argoverse2TurnChain, RoadBendAfterAJunctionStaysNone) {
+  const LaneGraph graph = read_argoverse2_json(kChainMap);
+  EXPECT_EQ(turn_of(graph, "32"), TurnDirection::none);
+  EXPECT_EQ(turn_of(graph, "36"), TurnDirection::none);
+  EXPECT_EQ(turn_of(graph, "52"), TurnDirection::none);
+}
+
+// (h) A connector curving the other way does not add up: 15 right and 60 left is neither a right nor a left turn.
+TEST(Argoverse2TurnChain, ConnectorCurvingTheOtherWayDoesNotCount) {
+  const LaneGraph graph = read_argoverse2_json(kChainMap);
+  EXPECT_EQ(turn_of(graph, "42"), TurnDirection::none);
+}
+
+// The chain only restores lost directions: the hand-made crop above keeps every turn it had.
+TEST(Argoverse2TurnChain, LanesThatAreTurnsOnTheirOwnKeepTheirTurn) {
+  const LaneGraph graph = read_argoverse2_json(kAv2Map);
+  EXPECT_EQ(turn_of(graph, "20"), TurnDirection::none);
+  EXPECT_EQ(turn_of(graph, "21"), TurnDirection::left);
+  EXPECT_EQ(turn_of(graph, "22"), TurnDirection::right);
+  EXPECT_EQ(turn_of(graph, "24"), TurnDirection::uturn);
+}
+
 }  // namespace
 }  // namespace actseq::map

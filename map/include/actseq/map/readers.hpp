@@ -21,6 +21,14 @@ struct MapReadOptions {
   // n = av2_centerline_points (a 90 degree corner reads 80 with the default 10 points).
   double av2_turn_threshold_deg = 30.0;
   double av2_uturn_threshold_deg = 150.0;
+  // AV2 sometimes draws part of a turn's curvature outside the junction lane (a slightly curved junction lane and a
+  // strongly curved connector after it, issue 9): a junction lane that curves by at least av2_chain_min_own_deg but
+  // stays below the threshold is judged over its chain, itself plus the lane directly before and after it where that
+  // lane is its only link that way (and links only to it), has no neighbours (a road with neighbours that bends is a
+  // road), is at most av2_chain_max_connector_length_m long and curves the same way. Past +-av2_turn_threshold_deg
+  // over the chain (joints included) it is a left / right turn, never a u-turn. 0 m = no chains (before issue 9).
+  double av2_chain_max_connector_length_m = 30.0;
+  double av2_chain_min_own_deg = 5.0;
   // Argoverse 2 centerline: boundaries are resampled to this many points (equal arc length) and averaged.
   std::size_t av2_centerline_points = 10;
   // Argoverse 1 has no widths; SUMO lanes without a width attribute use SUMO's default 3.2 m.
