@@ -248,16 +248,28 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
                                                              const LanePath& path, const LabelerParams& params) {
   const std::size_t n = states.size();
   for (std::size_t k = 1; k < n; ++k)
-    if (path.transitions[k] == TransitionKind::unconnected)
-      return NotLabelable{
-          NotLabelableReason::unconnected,
-          fmt::format("unconnected transition from lane {} to lane {} at t={:.2f} s (no edge in the "
-                      "lane graph: the paper's alpha)",
-                      graph.lane(path.lanes[k - 1]).external_id, graph.lane(path.lanes[k]).external_id, states[k].t_s)};
+    if (path.transitions[k] == TransitionKind::unconnected) {
+      // With the connected fallback on, what the best connected path does (why it does not explain the track).
+      const std::string connected =
+          path.connected_fallback ? fmt::format("; {}", path.connected_fallback->detail) : std::string();
+      return NotLabelable{NotLabelableReason::unconnected,
+                          fmt::format("unconnected transition from lane {} to lane {} at t={:.2f} s (no edge in the "
+                                      "lane graph: the paper's alpha){}",
+                                      graph.lane(path.lanes[k - 1]).external_id, graph.lane(path.lanes[k]).external_id,
+                                      states[k].t_s, connected)};
+    }
   for (std::size_t k = 0; k < n; ++k)
     if (graph.lane(path.lanes[k]).turn == map::TurnDirection::uturn)
       return NotLabelable{NotLabelableReason::uturn, fmt::format("u-turn: lane {} at t={:.2f} s",
                                                                  graph.lane(path.lanes[k]).external_id, states[k].t_s)};
+  // Wrong-way driving: predecessor links let a connected path run backwards along a lane chain.
+  if (const auto against = first_stretch_against_lanes(path, states, params.lanes))
+    return NotLabelable{
+        NotLabelableReason::unconnected,
+        fmt::format("unconnected transition: no lane sequence in the direction of travel explains the track (the "
+                    "path drives against lane {} for {:.1f} s from t={:.2f} s: wrong way)",
+                    graph.lane(path.lanes[against->first]).external_id,
+                    states[against->last].t_s - states[against->first].t_s, states[against->first].t_s)};
 
   ExtractedActions out;
   out.actions.assign(n, data::Action::cruise);

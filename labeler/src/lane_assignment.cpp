@@ -169,6 +169,7 @@ struct Candidates {
   std::vector<std::uint32_t> begin;
   std::vector<map::LaneIndex> lanes;
   std::vector<double> log_emission;
+  std::vector<double> distance_m, lane_heading_rad;  // the query point's projection (0 on bridged steps)
   std::vector<bool> off_map;  // step had no lane within the radius (its set is bridged, with no evidence)
   std::size_t first_on_map = 0;
 
@@ -219,7 +220,7 @@ std::variant<Candidates, NotLabelable> find_candidates(const map::LaneGraph& gra
                                                        const EmissionModel& emission) {
   const std::size_t n = states.size();
   std::vector<std::vector<map::LaneIndex>> near(n);
-  std::vector<std::vector<double>> near_emission(n);
+  std::vector<std::vector<double>> near_emission(n), near_distance(n), near_heading(n);
   Candidates c;
   c.off_map.assign(n, false);
   const std::vector<geometry::Point> query = lane_query_points(states, params);
@@ -236,6 +237,8 @@ std::variant<Candidates, NotLabelable> find_candidates(const map::LaneGraph& gra
       if (on_lane.distance_m > params.candidate_radius_m) continue;
       near[k].push_back(lane);
       near_emission[k].push_back(emission.log_probability(on_lane, states[k]));
+      near_distance[k].push_back(on_lane.distance_m);
+      near_heading[k].push_back(on_lane.heading_rad);
     }
     c.off_map[k] = near[k].empty();
   }
@@ -263,6 +266,8 @@ std::variant<Candidates, NotLabelable> find_candidates(const map::LaneGraph& gra
     if (!c.off_map[k]) continue;
     near[k] = k < c.first_on_map ? near[c.first_on_map] : near[k - 1];
     near_emission[k].assign(near[k].size(), 0.0);  // no evidence
+    near_distance[k].assign(near[k].size(), 0.0);
+    near_heading[k].assign(near[k].size(), 0.0);
   }
 
   c.begin.reserve(n + 1);
@@ -270,6 +275,8 @@ std::variant<Candidates, NotLabelable> find_candidates(const map::LaneGraph& gra
   for (std::size_t k = 0; k < n; ++k) {
     c.lanes.insert(c.lanes.end(), near[k].begin(), near[k].end());
     c.log_emission.insert(c.log_emission.end(), near_emission[k].begin(), near_emission[k].end());
+    c.distance_m.insert(c.distance_m.end(), near_distance[k].begin(), near_distance[k].end());
+    c.lane_heading_rad.insert(c.lane_heading_rad.end(), near_heading[k].begin(), near_heading[k].end());
     c.begin.push_back(static_cast<std::uint32_t>(c.lanes.size()));
   }
   return c;
@@ -335,8 +342,15 @@ Lattice connect(const map::LaneGraph& graph, std::span<const KinematicState> sta
   return lattice;
 }
 
-// Viterbi in the log domain (paper sec. III-B): the index of the chosen candidate of every step.
-std::vector<std::uint32_t> viterbi(const Lattice& lattice) {
+// The most likely path: the index of the chosen candidate of every step and its log-likelihood (-infinity when
+// every path has a transition of weight 0).
+struct BestPath {
+  std::vector<std::uint32_t> chosen;
+  double log_likelihood = kMinusInfinity;
+};
+
+// Viterbi in the log domain (paper sec. III-B).
+BestPath viterbi(const Lattice& lattice) {
   const Candidates& c = lattice.candidates;
   const std::size_t n = c.steps();
   std::vector<std::uint32_t> back(c.lanes.size(), 0);
@@ -361,10 +375,13 @@ std::vector<std::uint32_t> viterbi(const Lattice& lattice) {
     }
     delta.swap(next);
   }
-  std::vector<std::uint32_t> chosen(n, 0);
+  BestPath best;
+  std::vector<std::uint32_t>& chosen = best.chosen;
+  chosen.assign(n, 0);
   chosen[n - 1] = static_cast<std::uint32_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
+  best.log_likelihood = delta[chosen[n - 1]];
   for (std::size_t k = n - 1; k > 0; --k) chosen[k - 1] = back[c.begin[k] + chosen[k]];
-  return chosen;
+  return best;
 }
 
 // Scaled forward-backward (Rabiner 1989): the posterior of every candidate, up to a per-step factor.
@@ -426,8 +443,12 @@ LanePath make_path(const map::LaneGraph& graph, const TransitionModel& transitio
   path.confidence.resize(n);
   path.candidates.resize(n);
   path.off_map = c.off_map;
+  path.distance_m.resize(n);
+  path.lane_heading_rad.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     path.lanes[k] = c.lanes[c.begin[k] + chosen[k]];
+    path.distance_m[k] = c.distance_m[c.begin[k] + chosen[k]];
+    path.lane_heading_rad[k] = c.lane_heading_rad[c.begin[k] + chosen[k]];
     path.candidates[k] = static_cast<unsigned>(c.count(k));
     double total = 0, same_place = 0;
     for (std::size_t j = 0; j < c.count(k); ++j) {
@@ -445,7 +466,120 @@ LanePath make_path(const map::LaneGraph& graph, const TransitionModel& transitio
   return path;
 }
 
+// Step k's smoothed velocity, fast enough to be trusted, points more than 90 degrees off its lane's heading.
+bool against_its_lane(const LanePath& path, std::span<const KinematicState> states, const LaneAssignmentParams& params,
+                      std::size_t k) {
+  if (path.off_map[k]) return false;
+  const KinematicState& s = states[k];
+  if (s.speed_mps() < params.heading_full_speed_mps) return false;
+  const double h = path.lane_heading_rad[k];
+  return s.velocity.x() * std::cos(h) + s.velocity.y() * std::sin(h) < 0;
+}
+
+bool has_unconnected_transition(const LanePath& path) {
+  return std::find(path.transitions.begin(), path.transitions.end(), TransitionKind::unconnected) !=
+         path.transitions.end();
+}
+
+// A transition model without the paper's alpha: an unconnected direct option gets weight 0 (two links stay).
+class ConnectedOnly final : public TransitionModel {
+ public:
+  explicit ConnectedOnly(const TransitionModel& model) : model_(model) {}
+  TransitionOptions options(const map::LaneGraph& graph, map::LaneIndex from, map::LaneIndex to) const override {
+    TransitionOptions o = model_.options(graph, from, to);
+    if (o.direct.kind == TransitionKind::unconnected) o.direct.log_weight = kMinusInfinity;
+    return o;
+  }
+
+ private:
+  const TransitionModel& model_;
+};
+
+// Why a connected path does not explain the track (see assign_lanes), or nullopt when it stays within the bounds.
+std::optional<std::string> connected_path_problem(const map::LaneGraph& graph, std::span<const KinematicState> states,
+                                                  const LaneAssignmentParams& params, const LanePath& path) {
+  const std::size_t n = path.lanes.size();
+  const auto outside_m = [&](std::size_t k) {
+    return path.off_map[k] ? 0.0 : path.distance_m[k] - 0.5 * graph.lane(path.lanes[k]).width_m;
+  };
+  std::size_t farthest = 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if (outside_m(k) > outside_m(farthest)) farthest = k;
+  if (outside_m(farthest) > params.connected_max_outside_m)
+    return fmt::format("strays {:.1f} m outside lane {} at t={:.2f} s (lanes.connected_max_outside_m = {:g})",
+                       outside_m(farthest), graph.lane(path.lanes[farthest]).external_id, states[farthest].t_s,
+                       params.connected_max_outside_m);
+  for (std::size_t k = 0; k < n;) {
+    if (outside_m(k) <= 0) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    while (end < n && outside_m(end) > 0) ++end;
+    const double outside_s = states[end - 1].t_s - states[k].t_s;
+    if (outside_s > params.connected_max_outside_s)
+      return fmt::format(
+          "stays outside its lanes for {:.1f} s from t={:.2f} s (lane {}; "
+          "lanes.connected_max_outside_s = {:g})",
+          outside_s, states[k].t_s, graph.lane(path.lanes[k]).external_id, params.connected_max_outside_s);
+    k = end;
+  }
+  // However briefly (and whatever lanes.wrong_way_min_s): a turned-round vehicle explained by the lane it came on.
+  for (std::size_t k = 0; k < n; ++k)
+    if (against_its_lane(path, states, params, k))
+      return fmt::format("drives against lane {} at t={:.2f} s", graph.lane(path.lanes[k]).external_id, states[k].t_s);
+  return std::nullopt;
+}
+
+// The best fully connected path over the lattice, taken instead of `best` (whose path has an unconnected
+// transition) when it explains the track within the bounds.
+LanePath connected_fallback(const map::LaneGraph& graph, std::span<const KinematicState> states,
+                            const LaneAssignmentParams& params, const TransitionModel& transitions,
+                            const Lattice& lattice, double best_log_likelihood, LanePath best) {
+  const ConnectedOnly connected_only(transitions);
+  const Lattice connected = connect(graph, states, params, connected_only, lattice.candidates);
+  const BestPath found = viterbi(connected);
+  ConnectedFallback fallback;
+  fallback.log_likelihood_gap_nats = best_log_likelihood - found.log_likelihood;
+  if (found.log_likelihood == kMinusInfinity) {
+    fallback.detail = fmt::format("no connected lane sequence through the lanes within {:g} m explains the track",
+                                  params.candidate_radius_m);
+    best.connected_fallback = std::move(fallback);
+    return best;
+  }
+  LanePath path = make_path(graph, connected_only, connected, found.chosen, posteriors(connected));
+  if (auto problem = connected_path_problem(graph, states, params, path)) {
+    fallback.detail =
+        fmt::format("the best connected path ({:.1f} nats less likely) {}", fallback.log_likelihood_gap_nats, *problem);
+    best.connected_fallback = std::move(fallback);
+    return best;
+  }
+  fallback.accepted = true;
+  fallback.detail = fmt::format("the best connected path, {:.1f} nats less likely, stays within the bounds",
+                                fallback.log_likelihood_gap_nats);
+  path.connected_fallback = std::move(fallback);
+  return path;
+}
+
 }  // namespace
+
+std::optional<AgainstLane> first_stretch_against_lanes(const LanePath& path, std::span<const KinematicState> states,
+                                                       const LaneAssignmentParams& params) {
+  if (params.wrong_way_min_s <= 0) return std::nullopt;
+  const auto against = [&](std::size_t k) { return against_its_lane(path, states, params, k); };
+  const std::size_t n = path.lanes.size();
+  for (std::size_t k = 0; k < n;) {
+    if (!against(k)) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    while (end < n && against(end)) ++end;
+    if (states[end - 1].t_s - states[k].t_s >= params.wrong_way_min_s) return AgainstLane{k, end - 1};
+    k = end;
+  }
+  return std::nullopt;
+}
 
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
                                                   const LaneAssignmentParams& params) {
@@ -459,8 +593,11 @@ std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, s
   auto candidates = find_candidates(graph, states, params, emission);
   if (auto* failure = std::get_if<NotLabelable>(&candidates)) return std::move(*failure);
   const Lattice lattice = connect(graph, states, params, transitions, std::move(std::get<Candidates>(candidates)));
-  const std::vector<std::uint32_t> chosen = viterbi(lattice);
-  return make_path(graph, transitions, lattice, chosen, posteriors(lattice));
+  const BestPath best = viterbi(lattice);
+  LanePath path = make_path(graph, transitions, lattice, best.chosen, posteriors(lattice));
+  // Only tracks whose best path needs alpha pay for the fallback: a normal track costs what it did before.
+  if (!params.connected_fallback || !has_unconnected_transition(path)) return path;
+  return connected_fallback(graph, states, params, transitions, lattice, best.log_likelihood, std::move(path));
 }
 
 }  // namespace actseq::labeler

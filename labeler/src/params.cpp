@@ -49,6 +49,10 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("lanes", "lookahead_m", p.lanes.lookahead_m);
   visit("lanes", "lookahead_max_time_s", p.lanes.lookahead_max_time_s);
   visit("lanes", "max_off_map_steps", p.lanes.max_off_map_steps);
+  visit("lanes", "connected_fallback", p.lanes.connected_fallback);
+  visit("lanes", "connected_max_outside_m", p.lanes.connected_max_outside_m);
+  visit("lanes", "connected_max_outside_s", p.lanes.connected_max_outside_s);
+  visit("lanes", "wrong_way_min_s", p.lanes.wrong_way_min_s);
   visit("actions", "lane_change_profile", p.actions.lane_change_profile);
   visit("actions", "lane_change_min_duration_s", p.actions.lane_change_min_duration_s);
   visit("actions", "lane_change_max_duration_s", p.actions.lane_change_max_duration_s);
@@ -160,6 +164,12 @@ void LaneAssignmentParams::validate() const {
   require_at_most(lookahead_m, 1000, "lanes.lookahead_m");
   require_at_most(lookahead_max_time_s, 60, "lanes.lookahead_max_time_s");
   require_at_most(max_off_map_steps, 100000, "lanes.max_off_map_steps");
+  require_non_negative(connected_max_outside_m, "lanes.connected_max_outside_m");
+  require_non_negative(connected_max_outside_s, "lanes.connected_max_outside_s");
+  require_non_negative(wrong_way_min_s, "lanes.wrong_way_min_s");
+  require_at_most(connected_max_outside_m, 100, "lanes.connected_max_outside_m");
+  require_at_most(connected_max_outside_s, 3600, "lanes.connected_max_outside_s");
+  require_at_most(wrong_way_min_s, 3600, "lanes.wrong_way_min_s");
 }
 
 void ActionParams::validate() const {

@@ -8,3 +8,6 @@ actseq_test(test_labeler_units
 actseq_test(test_labeler_scenarios
   SOURCES test_labeler_scenarios.cpp test_partial_changes.cpp test_turn_evidence.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)
+actseq_test(test_labeler_connected_paths
+  SOURCES test_connected_paths.cpp
+  DEPS actseq::labeler actseq_labeler_fixtures)

@@ -93,6 +93,14 @@ double direction_weight(double speed_mps, const LaneAssignmentParams& params);
 std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> states,
                                                const LaneAssignmentParams& params);
 
+// What the connected fallback of assign_lanes found for a track whose best path needs the paper's alpha.
+struct ConnectedFallback {
+  bool accepted = false;  // the path is the best fully connected one, within the bounds of LaneAssignmentParams
+  // Log-likelihood of the best path minus the best connected one's (>= 0; infinite when there is none).
+  double log_likelihood_gap_nats = 0;
+  std::string detail;  // what the best connected path does: "the best connected path strays 2.8 m outside ..."
+};
+
 // The lane of every step and why the path is what it is.
 struct LanePath {
   std::vector<map::LaneIndex> lanes;        // one per step
@@ -100,7 +108,21 @@ struct LanePath {
   std::vector<double> confidence;           // see assign_lanes
   std::vector<unsigned> candidates;         // hidden states per step (after off-map bridging)
   std::vector<bool> off_map;                // step had no lane within the radius (bridged)
+  std::vector<double> distance_m;           // lane query point's distance to its lane (0 on bridged steps)
+  std::vector<double> lane_heading_rad;     // the lane's heading there (0 on bridged steps)
+  // Set when the best path had an unconnected transition and the fallback ran (lanes.connected_fallback).
+  std::optional<ConnectedFallback> connected_fallback;
 };
+
+// A stretch of steps [first, last] where the path drives against its lanes: the smoothed velocity, at
+// lanes.heading_full_speed_mps or faster (its direction can be trusted), points more than 90 degrees off the
+// lane's heading at every step, for at least lanes.wrong_way_min_s (t[last] - t[first]). Bridged steps end a
+// stretch. The first such stretch, or nullopt (always when wrong_way_min_s = 0).
+struct AgainstLane {
+  std::size_t first = 0, last = 0;
+};
+std::optional<AgainstLane> first_stretch_against_lanes(const LanePath& path, std::span<const KinematicState> states,
+                                                       const LaneAssignmentParams& params);
 
 // Viterbi over the lanes within params.candidate_radius_m of each step's lane_query_point (log domain), plus a scaled
 // forward-backward pass whose posterior gives the confidence of a step: the posterior probability of the chosen
@@ -108,8 +130,17 @@ struct LanePath {
 // split between them is no doubt about where the vehicle is). Steps with no lane nearby: runs of at most
 // params.max_off_map_steps copy the candidate set of the step before (after, at the start) with stay-only
 // transitions and no evidence; a longer run (or no lane near any step) is off_map, no states too_few_samples.
-// An unconnected transition in the best path is returned as a path (the caller decides; see label_track).
-// Three stages: the lattice (candidates, emissions, transition weights), Viterbi, forward-backward posteriors.
+// Connected fallback (lanes.connected_fallback; issue 9): when the best path has an unconnected transition, Viterbi
+// runs again over the same lattice with the unconnected transitions forbidden (two-link options stay), and its path
+// replaces the best one when it stays within the bounds: on no step is the query point more than
+// lanes.connected_max_outside_m outside its lane (beyond half its width), nor outside it for longer than
+// lanes.connected_max_outside_s in a row, and no step drives against its lane (as in first_stretch_against_lanes,
+// however briefly).
+// Its confidence then comes from the posteriors without alpha. Otherwise the best path is returned, unconnected
+// transition included (the caller decides; see label_track), with what the connected one did in
+// connected_fallback. Three stages: the lattice (candidates, emissions, transition weights), Viterbi,
+// forward-backward posteriors; the fallback redoes the weights and both passes, only for tracks whose best path
+// needs alpha.
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
                                                   const LaneAssignmentParams& params, const EmissionModel& emission,
                                                   const TransitionModel& transitions);

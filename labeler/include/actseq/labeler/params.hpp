@@ -59,6 +59,27 @@ struct LaneAssignmentParams {
   // Steps with no lane within candidate_radius_m: runs up to this long keep the lane of the steps around them
   // (a detector glitch); a longer run makes the track not labelable (off the map).
   int max_off_map_steps = 2;
+  // Alpha means "no connected lane sequence explains the track" (issue 9), not "one jump was cheaper than a few
+  // steps off the connected lane": when the best path needs an unconnected transition, the best fully connected
+  // path over the same candidates is taken instead if it keeps every step's lane query point within
+  // connected_max_outside_m beyond its lane's half width, leaves the lane for at most connected_max_outside_s in a
+  // row, and never drives against its lanes (wrong_way_min_s). 2 m: drivers cutting a corner or drifting between
+  // two overlapping lanes that fork from one predecessor run 2-3.5 m from the connected lane's centre (up to 1.75 m
+  // outside a 3.5 m lane), while a lane of a road with no link is 3.5 m or more away for as long as the vehicle
+  // drives on it; 2 s: a corner cut or a drift across a fork is outside the lane for about a second, the vehicle
+  // on an unlinked lane beside its own for the rest of the track. A per-step bound rather than a log-likelihood gap:
+  // the gap grows with track length, the bound means the same on a 5 s window and a whole track. The fallback runs
+  // only on tracks whose best path is unconnected (normal tracks cost the same). false = the paper's rule.
+  bool connected_fallback = true;
+  double connected_max_outside_m = 2.0;
+  double connected_max_outside_s = 2.0;
+  // A path that drives against its lanes (the smoothed velocity more than 90 degrees off the lane's heading, at
+  // heading_full_speed_mps or faster, for at least this long in a row) is not labelable: wrong-way driving, or a
+  // vehicle that turned round explained by the lane it came on (predecessor links let a path run backwards).
+  // Reason unconnected: no lane sequence in the direction of travel explains the track. 0 = no such check (the
+  // rule before issue 9, which labelled wrong-way driving cruise); the fallback refuses a path with any step against
+  // its lane either way.
+  double wrong_way_min_s = 0.5;
 
   void validate() const;
 };
