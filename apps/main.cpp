@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <new>
@@ -32,9 +33,8 @@ int report_error(std::string_view what, int exit_code, std::string_view kind = "
   return exit_code;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line behind main(): every error it can raise becomes one line and an exit code here.
+int run(int argc, char** argv) {
   CLI::App app{
       "actseq: action-sequence labels and predictions for vehicles in urban traffic.\n"
       "Labels trajectories with cruise (c), turn left/right (tl/tr) and lane change left/right (ll/lr)\n"
@@ -75,4 +75,15 @@ int main(int argc, char** argv) {
     return report_error(e.what(), kInternalExit, "internal error");
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (...) {  // only when reporting an error failed itself (e.g. out of memory while formatting it)
+    std::fputs("actseq: internal error: an error could not be reported\n", stderr);
+    return kInternalExit;
+  }
 }

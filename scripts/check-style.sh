@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Style gate: clang-format (.clang-format) on every tracked C++ file; with --tidy also clang-tidy (.clang-tidy) at zero
 # warnings on the module and app sources, from a configured build's compile_commands.json (default build/release).
-# clang-tidy takes about 12 CPU seconds per source file here (~100 files: ~10 min on 2 cores), so CI runs the format
-# check and tidy is run on demand:  scripts/check-style.sh --tidy [BUILD_DIR] [FILE...]
+# clang-tidy takes about 12 CPU seconds per source file here (~80 files: ~10 min on 2 cores); .ci/run runs the format
+# check first and tidy after the release build:  scripts/check-style.sh --tidy [BUILD_DIR] [FILE...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -68,7 +68,7 @@ fs::path StagedOutputs::new_folder_beside(const fs::path& target, Staged::Kind k
   if (!base.has_filename()) base = base.parent_path();
   create_parent(base);
   remove_stale_temporaries(base.has_parent_path() ? base.parent_path() : fs::path("."));
-  const fs::path temp = temporary_name_for(base);
+  fs::path temp = temporary_name_for(base);
   fs::create_directory(temp, ec);
   if (ec) throw IoError("cannot create folder " + temp.string() + ": " + ec.message());
   staged_.push_back({base, temp, kind});

@@ -197,7 +197,7 @@ ShardInfo verify_shard(const std::filesystem::path& path) {
 
 ShardInfo read_shard(const std::filesystem::path& path,
                      const std::function<void(const RecordLocation&, std::string_view record)>& on_record) {
-  const ShardInfo info = verify_shard(path);
+  ShardInfo info = verify_shard(path);
   const std::string source = path.string();
   std::ifstream in = open_for_reading(path);
   std::uint64_t offset = read_header(in, info.size_bytes, path).records_begin;

@@ -158,7 +158,7 @@ LabelRecordingReport label_recording(const LabelRecordingOptions& options) {
     auto [loaded, scene] = read_inputs(options);
     StagedOutputs outputs;
     // A few pieces per thread keep every thread busy while a long track holds up the in-order writer.
-    const auto max_live_pieces = static_cast<std::size_t>(4 * tbb::this_task_arena::max_concurrency());
+    const auto max_live_pieces = 4 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency());
     LabelRecordingReport report = label_and_write(options, loaded.graph, scene, outputs, max_live_pieces);
     outputs.commit();
     return report;

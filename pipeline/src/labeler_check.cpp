@@ -151,6 +151,7 @@ LabelerCheckReport check_labeler(const std::vector<sim::TruthRun>& runs, const L
   }
   // Driver behaviour belongs to the drivers, not the detector: one realistic path per run, noised per level.
   std::vector<data::Scene> driven;
+  driven.reserve(runs.size());
   for (const auto& run : runs)
     driven.push_back(sim::apply_driver_behaviour(run.noise_free_scene(), run.truth_lanes(), run.graph,
                                                  options.reference_noise.driver, run.noise_seed));

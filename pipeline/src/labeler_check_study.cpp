@@ -71,7 +71,7 @@ LabelerCheckReport run_labeler_check_study(const LabelerCheckStudy& study, const
   runs.reserve(dirs.size());
   for (const auto& d : dirs) runs.push_back(sim::read_truth_run(d));
   say("labeling tracks and 5 s windows");
-  const LabelerCheckReport report = check_labeler(runs, study.check, progress);
+  LabelerCheckReport report = check_labeler(runs, study.check, progress);
   write_report_files(report, study.check, runs, study.out);
   return report;
 }

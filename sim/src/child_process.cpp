@@ -126,7 +126,7 @@ std::string find_on_path(const std::string& program) {
   while (true) {
     const std::size_t colon = dirs.find(':');
     const std::string_view dir = dirs.substr(0, colon);
-    const std::string candidate = fmt::format("{}/{}", dir.empty() ? "." : dir, program);
+    std::string candidate = fmt::format("{}/{}", dir.empty() ? "." : dir, program);
     if (::access(candidate.c_str(), X_OK) == 0) return candidate;
     if (colon == std::string_view::npos) return "";
     dirs.remove_prefix(colon + 1);

@@ -155,7 +155,7 @@ std::filesystem::path build_random_trips(const Scenario& scenario, const RunDraw
   if (!std::filesystem::is_regular_file(script, ec))
     throw ExternalError(
         fmt::format("randomTrips.py not found at {} (Debian package sumo-tools; or set SUMO_HOME)", script.string()));
-  const std::filesystem::path routes = work_dir / "trips.rou.xml";
+  std::filesystem::path routes = work_dir / "trips.rou.xml";
   std::vector<std::string> command{
       "python3", script.string(), "--net-file", net_file.string(),
       // --validate routes every trip with duarouter: unroutable ones are dropped here, not in SUMO
@@ -183,7 +183,7 @@ std::filesystem::path build_network(const Scenario& scenario, const RunDraws& dr
   std::filesystem::create_directories(work_dir, ec);
   if (ec) throw IoError(fmt::format("cannot create {}: {}", work_dir.string(), ec.message()));
   detail::ensure_sumo_home();
-  const std::filesystem::path net_file = work_dir / "network.net.xml";
+  std::filesystem::path net_file = work_dir / "network.net.xml";
   run_network_tools(scenario.network, draws, work_dir, net_file);
   return net_file;
 }

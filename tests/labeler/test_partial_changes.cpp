@@ -77,13 +77,14 @@ std::string ordered_with(const map::LaneGraph& graph, const char* name, const La
   return data::format_sequence(label_track(graph, track, params).ordered);
 }
 
-// The fixtures reproduce the class: with the gates before issue 9 (speed 0.35 m/s, no share) the drift, the wander
-// and the corner cut are lane changes.
+// The fixtures reproduce the class: with the gates before issue 9 (speed 0.35 m/s, no share, edge offset 0.25 m) the
+// drift, the wander and the corner cut are lane changes.
 TEST_F(PartialChanges, TheGatesBeforeCalledThemLaneChanges) {
   LabelerParams before;
   before.actions.min_lateral_speed_mps = 0.35;
   before.actions.partial_min_share = 0;
   before.actions.partial_bend_min_share = 0;
+  before.actions.partial_min_offset_m = 0.25;
   EXPECT_EQ(ordered_with(*graph_, "drift_towards_the_line", before), "c,ll");
   EXPECT_EQ(ordered_with(*graph_, "wander_back_to_centre", before), "lr,c");
   EXPECT_EQ(ordered_with(*graph_, "cutting_the_bend", before), "c,ll");

@@ -12,14 +12,16 @@ namespace {
 
 Point rotate(const Point& p, double rotation_rad) { return Eigen::Rotation2Dd(rotation_rad) * p; }
 
-std::vector<Point> straight(Point a, Point b, double rotation_rad, int points = 11) {
+std::vector<Point> straight(const Point& a, const Point& b, double rotation_rad, int points = 11) {
   std::vector<Point> line;
+  line.reserve(static_cast<std::size_t>(points));
   for (int i = 0; i < points; ++i)
     line.push_back(rotate(a + (b - a) * (static_cast<double>(i) / (points - 1)), rotation_rad));
   return line;
 }
 
-std::vector<Point> cubic(Point p0, Point p1, Point p2, Point p3, double rotation_rad, int points = 16) {
+std::vector<Point> cubic(const Point& p0, const Point& p1, const Point& p2, const Point& p3, double rotation_rad,
+                         int points = 16) {
   std::vector<Point> line;
   for (int i = 0; i < points; ++i) {
     const double t = static_cast<double>(i) / (points - 1);

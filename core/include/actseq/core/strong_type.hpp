@@ -15,6 +15,7 @@ class StrongIndex {
   constexpr StrongIndex() = default;
   constexpr explicit StrongIndex(Rep value) : value_(value) {}
   constexpr Rep value() const { return value_; }
+  // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy flags the 0 of the defaulted <=>, a false positive
   constexpr auto operator<=>(const StrongIndex&) const = default;
   friend std::ostream& operator<<(std::ostream& os, StrongIndex i) { return os << i.value_; }
 
