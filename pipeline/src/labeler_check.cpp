@@ -17,6 +17,7 @@ namespace actseq::pipeline {
 using data::Action;
 
 void LabelerCheckOptions::validate() const {
+  validate_thread_count(threads, "labeling threads");  // before the simulations, not after minutes of them
   if (noise_levels_m.empty()) throw ConfigError("no noise levels given");
   for (double s : noise_levels_m)
     if (!(s >= 0 && std::isfinite(s))) throw ConfigError(fmt::format("noise level {} is not a sigma >= 0", s));

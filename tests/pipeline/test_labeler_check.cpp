@@ -7,6 +7,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/parallel_for.hpp"
 #include "actseq/pipeline/labeler_check.hpp"
 #include "actseq/sim/run_folder.hpp"
 #include "actseq/test/scratch_dir.hpp"
@@ -25,6 +26,19 @@ TEST(NoiseLevels, ScaleBiasAndCleanLevelZero) {
   const auto double_noise = noise_at_level(reference, 0.6);
   EXPECT_DOUBLE_EQ(double_noise.bias_sigma_m, 2 * reference.bias_sigma_m);
   EXPECT_EQ(double_noise.drop_probability, reference.drop_probability);
+}
+
+// A thread count over the limit is refused by the options' own check (the CLI runs it before any simulation).
+TEST(LabelerCheckOptionsValidate, RefusesAThreadCountOverTheLimit) {
+  LabelerCheckOptions options;
+  EXPECT_NO_THROW(options.validate());
+  options.threads = max_thread_count + 1;
+  try {
+    options.validate();
+    FAIL() << "threads over the limit accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("labeling threads"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ReadTruthRun, BrokenFolderNamesTheFile) {
