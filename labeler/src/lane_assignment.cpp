@@ -481,13 +481,19 @@ bool has_unconnected_transition(const LanePath& path) {
          path.transitions.end();
 }
 
-// A transition model without the paper's alpha: an unconnected direct option gets weight 0 (two links stay).
+// A transition model without the paper's alpha: an unconnected direct option gets weight 0 (two links stay). Nor
+// does it change lanes into or out of a junction lane: a vehicle cutting a corner across parallel turn lanes (SUMO's
+// internal lanes of a fan-out, AV2's dual turns) would otherwise get an ll and an lr in the junction for the price
+// of two neighbour weights, where the best path had only jumped.
 class ConnectedOnly final : public TransitionModel {
  public:
   explicit ConnectedOnly(const TransitionModel& model) : model_(model) {}
   TransitionOptions options(const map::LaneGraph& graph, map::LaneIndex from, map::LaneIndex to) const override {
     TransitionOptions o = model_.options(graph, from, to);
     if (o.direct.kind == TransitionKind::unconnected) o.direct.log_weight = kMinusInfinity;
+    const bool junction = graph.lane(from).in_intersection || graph.lane(to).in_intersection;
+    if (junction && lane_change_side(o.direct.kind) != 0) o.direct.log_weight = kMinusInfinity;
+    if (junction && o.two_hops && lane_change_side(o.two_hops->kind) != 0) o.two_hops->log_weight = kMinusInfinity;
     return o;
   }
 

@@ -131,14 +131,14 @@ std::optional<AgainstLane> first_stretch_against_lanes(const LanePath& path, std
 // params.max_off_map_steps copy the candidate set of the step before (after, at the start) with stay-only
 // transitions and no evidence; a longer run (or no lane near any step) is off_map, no states too_few_samples.
 // Connected fallback (lanes.connected_fallback; issue 9): when the best path has an unconnected transition, Viterbi
-// runs again over the same lattice with the unconnected transitions forbidden (two-link options stay), and its path
-// replaces the best one when it stays within the bounds: on no step is the query point more than
+// runs again over the same lattice with the unconnected transitions forbidden (two-link options stay; lane changes
+// into or out of a junction lane are forbidden too: across parallel turn lanes a corner cut is no lane change), and
+// its path replaces the best one when it stays within the bounds: on no step is the query point more than
 // lanes.connected_max_outside_m outside its lane (beyond half its width), nor outside it for longer than
 // lanes.connected_max_outside_s in a row, and no step drives against its lane (as in first_stretch_against_lanes,
-// however briefly).
-// Its confidence then comes from the posteriors without alpha. Otherwise the best path is returned, unconnected
-// transition included (the caller decides; see label_track), with what the connected one did in
-// connected_fallback. Three stages: the lattice (candidates, emissions, transition weights), Viterbi,
+// however briefly). Its confidence then comes from the posteriors without alpha. Otherwise the best path is
+// returned, unconnected transition included (the caller decides; see label_track), with what the connected one did
+// in connected_fallback. Three stages: the lattice (candidates, emissions, transition weights), Viterbi,
 // forward-backward posteriors; the fallback redoes the weights and both passes, only for tracks whose best path
 // needs alpha.
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
