@@ -1,6 +1,7 @@
 // Labeler failure class 2 of issue 9: a track whose best lane path needs the paper's alpha (an unconnected
 // transition) is labelled on the best fully connected path when that one stays within the bounds
-// (lanes.connected_max_outside_m / _s, never against its lanes): corner cuts and drifts across a fork. U-turns,
+// (lanes.connected_max_outside_m / _s, never against its lanes): corner cuts, late tight turns and drifts across a
+// fork. U-turns,
 // wrong-way driving and real jumps between roads with no link stay not labelable. Fixtures: hand-made Argoverse 2 log
 // maps and one Argoverse CSV per track (tests/fixtures/labeler_connected_paths/make_fixtures.py).
 #include <gtest/gtest.h>
@@ -21,7 +22,7 @@ namespace {
 
 const std::filesystem::path kFolder = std::filesystem::path(TEST_DATA_DIR) / "labeler_connected_paths";
 
-// The three maps of the fixtures (lane ids as in the JSON; drawings in make_fixtures.py):
+// The four maps of the fixtures (lane ids as in the JSON; drawings in make_fixtures.py):
 //
 // "junction": a 4-way intersection, one lane per direction, box |x|, |y| <= 12 m, no u-turn lanes.
 //
@@ -39,6 +40,15 @@ const std::filesystem::path kFolder = std::filesystem::path(TEST_DATA_DIR) / "la
 //
 //   y=0      P 11 =========> A 12 ============================> A2 13
 //   y=-3.5   x=0        x=60  \____ B 14 (x 60..120) =========> B2 15
+//
+// "dualturn": a dual left turn, approach lanes L0 71 and L1 72 (its left neighbour) turning on concentric arcs onto
+// X1 75 and X2 76 (neighbours): T0 73 (outer, radius 17.25 m) and T1 74 (inner, 13.75 m), no neighbours.
+//
+//              X2 76 ^  ^ X1 75
+//                    |  |
+//           T1 74  _/ _/  T0 73
+//   L1 72 ======> _/ _/
+//   L0 71 ======>___/
 //
 // "oneway": a one-way street, O1 41 (x 120 -> 60) -> O2 42 (x 60 -> 0), westbound along y = 0.
 std::filesystem::path map_file(const char* name) {
@@ -58,7 +68,7 @@ class ConnectedPaths : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     maps_ = new std::map<std::string, map::LaneGraph>();
-    for (const char* name : {"junction", "roads", "oneway"})
+    for (const char* name : {"junction", "roads", "dualturn", "oneway"})
       maps_->emplace(name, map::read_argoverse2_json(map_file(name)));
   }
   static void TearDownTestSuite() { delete maps_; }
@@ -96,12 +106,25 @@ std::map<std::string, map::LaneGraph>* ConnectedPaths::maps_ = nullptr;
 
 using Ids = std::vector<std::string>;
 
-// (a) A left turn from S_in onto W_out on an arc of 7 m instead of the lane's 13.75 m: 2.8 m inside the turn lane
-// 305 at mid-turn, then on the straight lane 307's line. The best path jumps from 304 (straight) to 307; the
-// connected one, S_in -> 305 -> W_out, is the turn.
-TEST_F(ConnectedPaths, CornerCutThroughALeftTurnIsATurnOnTheTurnLane) {
+// (a) On the outer lane of the dual left turn, cutting the corner: pulled up to 2.5 m towards the inside at mid-turn
+// (0.75 m from the inner turn lane's centre). The best path jumps from T0 to T1 and back; the connected one,
+// L0 -> T0 -> X1, is the turn (and, the fallback changing no lanes in the junction, no ll / lr from L0 to T1).
+TEST_F(ConnectedPaths, CornerCutOfADualLeftTurnIsATurnOnTheOwnTurnLane) {
   for (unsigned seed = 0; seed <= 5; ++seed) {
-    const TrackLabels labels = label("junction", "corner_cut_left", seed);
+    const TrackLabels labels = label("dualturn", "corner_cut_dual_left", seed);
+    ASSERT_TRUE(labels.labelable) << "seed " << seed << ": " << labels.reason_detail;
+    EXPECT_EQ(data::format_sequence(labels.ordered), "c,tl,c") << "seed " << seed;
+    EXPECT_EQ(lane_sequence("dualturn", labels), (Ids{"71", "73", "75"})) << "seed " << seed;
+    EXPECT_EQ(lanes_with("dualturn", labels, data::Action::turn_left), (Ids{"73"})) << "seed " << seed;
+  }
+}
+
+// A left turn from S_in onto W_out taken late and tight, on an arc of 7 m instead of the lane's 13.75 m: 2.8 m
+// outside the turn lane 305 at mid-turn, then on the straight lane 307's line. The best path jumps from 304
+// (straight) to 307; the connected one, S_in -> 305 -> W_out, is the turn.
+TEST_F(ConnectedPaths, LateTightLeftTurnIsATurnOnTheTurnLane) {
+  for (unsigned seed = 0; seed <= 5; ++seed) {
+    const TrackLabels labels = label("junction", "late_tight_turn_left", seed);
     ASSERT_TRUE(labels.labelable) << "seed " << seed << ": " << labels.reason_detail;
     EXPECT_EQ(data::format_sequence(labels.ordered), "c,tl,c") << "seed " << seed;
     EXPECT_EQ(lane_sequence("junction", labels), (Ids{"103", "305", "201"})) << "seed " << seed;
@@ -109,10 +132,11 @@ TEST_F(ConnectedPaths, CornerCutThroughALeftTurnIsATurnOnTheTurnLane) {
   }
 }
 
-// The right turn onto E_out on 4.5 m instead of 10.25 m (2.4 m inside lane 306, then on the straight lane 301's line).
-TEST_F(ConnectedPaths, CornerCutThroughARightTurnIsATurnOnTheTurnLane) {
+// The right turn onto E_out on 4.5 m instead of 10.25 m (2.4 m outside lane 306, then on the straight lane 301's
+// line).
+TEST_F(ConnectedPaths, LateTightRightTurnIsATurnOnTheTurnLane) {
   for (unsigned seed = 0; seed <= 5; ++seed) {
-    const TrackLabels labels = label("junction", "corner_cut_right", seed);
+    const TrackLabels labels = label("junction", "late_tight_turn_right", seed);
     ASSERT_TRUE(labels.labelable) << "seed " << seed << ": " << labels.reason_detail;
     EXPECT_EQ(data::format_sequence(labels.ordered), "c,tr,c") << "seed " << seed;
     EXPECT_EQ(lane_sequence("junction", labels), (Ids{"103", "306", "202"})) << "seed " << seed;
@@ -200,18 +224,21 @@ TEST_F(ConnectedPaths, JumpsBetweenRoadsWithNoLinkStayUnconnected) {
   EXPECT_FALSE(label("roads", "jump_to_a_road_6m_away", 0, far_out).labelable);
 }
 
-// (f) The paper's rule (connected_fallback = false): the corner cut is rejected at the jump from 304 to 307, as
-// before issue 9, and the detail says nothing about a connected path.
-TEST_F(ConnectedPaths, WithoutTheFallbackTheCornerCutIsRejectedAsBefore) {
+// (f) The paper's rule (connected_fallback = false): the corner cut is rejected at the jump from T0 to T1 and the
+// late turn at the one from 304 to 307, as before issue 9, and the detail says nothing about a connected path.
+TEST_F(ConnectedPaths, WithoutTheFallbackCornerCutsAreRejectedAsBefore) {
   LabelerParams paper;
   paper.lanes.connected_fallback = false;
-  const TrackLabels labels = label("junction", "corner_cut_left", 0, paper);
+  const TrackLabels labels = label("dualturn", "corner_cut_dual_left", 0, paper);
   EXPECT_FALSE(labels.labelable);
   EXPECT_EQ(labels.reason, NotLabelableReason::unconnected);
-  EXPECT_TRUE(labels.reason_detail.starts_with("unconnected transition from lane 304 to lane 307"))
+  EXPECT_TRUE(labels.reason_detail.starts_with("unconnected transition from lane 73 to lane 74"))
       << labels.reason_detail;
   EXPECT_EQ(labels.reason_detail.find("connected path"), std::string::npos) << labels.reason_detail;
   EXPECT_TRUE(labels.steps.front().lane.has_value());  // the best path's lanes stay as a diagnostic
+  const TrackLabels late = label("junction", "late_tight_turn_left", 0, paper);
+  EXPECT_FALSE(late.labelable);
+  EXPECT_TRUE(late.reason_detail.starts_with("unconnected transition from lane 304 to lane 307")) << late.reason_detail;
 }
 
 // A turn driven on the lane's centre never needed the fallback: same labels with it off.
