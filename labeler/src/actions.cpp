@@ -208,6 +208,9 @@ bool turn_is_backed(const map::LaneGraph& graph, std::span<const KinematicState>
   const double min_turn_rad = params.actions.turn_min_heading_deg * std::numbers::pi / 180.0;
   if (min_turn_rad == 0) return true;
   const std::size_t n = states.size();
+  double run_m = 0;  // the smoothed path over the run's intervals
+  for (std::size_t k = lo > 0 ? lo : lo + 1; k < hi; ++k) run_m += (states[k].position - states[k - 1].position).norm();
+  if (run_m < params.actions.turn_min_run_m) return true;  // too little of the lane to tell its straight ends
   double lane_turn_rad = 0;
   for (std::size_t a = lo; a < hi;) {
     std::size_t b = a + 1;

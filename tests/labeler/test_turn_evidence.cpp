@@ -26,9 +26,9 @@ constexpr Action c = Action::cruise, tl = Action::turn_left, tr = Action::turn_r
 //
 // Site 1, fan-out at (0, 0): 102, 104 and 106 all start where 101 ends.
 //                           ^ 105
-//                      104 /   left turn: 10 m straight head at +5 degrees, then radius 12 m
+//                      104 /   left turn: 12 m straight head at +5 degrees, then radius 12 m
 //   101 ==============> *===========> 102 (straight) ====> 103
-//                        \ 106         right turn: 6 m straight head at -5 degrees, then radius 9 m
+//                        \ 106         right turn: 12 m straight head at -5 degrees, then radius 9 m
 //                         v 107
 // Site 2, merge at (300, 0): the right turn 205 from the south ends in a 21 m straight tail, 4 degrees off 202,
 // that runs beside 202 into their common successor 203.
@@ -79,10 +79,10 @@ map::LaneGraph* TurnEvidence::graph_ = nullptr;
 // (a) Seen first 5 m into the right turn's straight tail: the turn happened before the track began.
 TEST_F(TurnEvidence, StartOnAStraightTailIsCruise) { expect("start_on_a_straight_tail", {c}); }
 
-// (b) Seen last 7 m into the left turn's straight head, before it curves: the vehicle has not turned (yet).
+// (b) Seen last 9 m into the left turn's straight head, before it curves: the vehicle has not turned (yet).
 TEST_F(TurnEvidence, EndOnAStraightHeadIsCruise) { expect("end_on_a_straight_head", {c}); }
 
-// (c) Straight on, 0.9 m right of the straight lane's centre, seen last 5 m past the point the three successors fan
+// (c) Straight on, 0.9 m right of the straight lane's centre, seen last 9 m past the point the three successors fan
 // out of: the right turn's head is nearer than the straight lane, but nothing turned.
 TEST_F(TurnEvidence, EndAtAFanOutIsCruise) { expect("end_at_a_fan_out", {c}); }
 
@@ -114,6 +114,15 @@ TEST_F(TurnEvidence, ThresholdAppliesToTheCoveredPartNotToWholeTurnLanes) {
 
 // Class 4 end to end: a car through site f of the junction chain map turns right on the slightly curved junction
 // lane (12, 15 degrees) whose connector after it carries most of the turn; the reader before issue 9 saw no turn.
+// A run shorter than actions.turn_min_run_m at the track's edge keeps the lanes' label (too little of the lane to
+// tell its straight end from the turn): the straight head of (b) is 9 m.
+TEST_F(TurnEvidence, ShortRunsKeepTheLanesLabel) {
+  LabelerParams long_runs_only;
+  long_runs_only.actions.turn_min_run_m = 15;
+  EXPECT_EQ(ordered_with(*graph_, kFolder, "end_on_a_straight_head", long_runs_only), "c,tl");
+  EXPECT_EQ(ordered_with(*graph_, kFolder, "start_on_a_straight_tail", long_runs_only), "c");  // 19 m of tail
+}
+
 TEST(TurnEvidenceChain, TurnOverTheJunctionChainIsATurn) {
   const std::filesystem::path folder = std::filesystem::path(TEST_DATA_DIR) / "av2_turn_chain";
   const map::LaneGraph graph = map::read_argoverse2_json(folder / "log_map_archive_turn-chain____TST_city_4.json");

@@ -35,7 +35,8 @@ struct ExtractedActions {
 // - Turns: a step whose lane has TurnDirection left / right is tl / tr, unless it is part of a lane change
 //   (lateral motion wins, as in the SUMO truth of DESIGN.md), and only where the turn is backed by what the vehicle
 //   covers (issue 9): its run of steps on turn lanes of that side covers a whole turn lane, or the covered part of
-//   the lanes or the vehicle's own yaw turns that way by actions.turn_min_heading_deg. A track seen first on a turn
+//   the lanes or the vehicle's own yaw turns that way by actions.turn_min_heading_deg, or the vehicle covers less
+//   than actions.turn_min_run_m of it (too little to judge: the lanes' label stays). A track seen first on a turn
 //   lane's straight tail, or last on its straight head, is cruise there.
 // - Lane changes: every transition with a neighbour link (direct or two links) is one. Its extent is the fitted
 //   lateral move (fit_lateral_move) between the old lane's level and the new one's, over the raw positions'

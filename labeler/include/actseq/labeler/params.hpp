@@ -127,6 +127,12 @@ struct ActionParams {
   // ends on its straight head, or at successors fanning out of one point, never turned: cruise. In [0, 180] degrees;
   // 0 = every step on a turn lane is a turn (the rule before issue 9).
   double turn_min_heading_deg = 10.0;
+  // Runs the vehicle covers less than turn_min_run_m of (its smoothed path) keep the lanes' label: too little of the
+  // lane to tell its straight ends from the turn. The SUMO truth calls every step on a turn's internal lane a turn,
+  // straight ends included, and 5 s windows cut there all the time: on the realistic recordings (0.3 m, seeds 1-2,
+  // 300 s) window F1 tl / tr fell by up to 2.8 / 1.9 points at 4 m, 1.5 / 1.5 at 6 m (irregular's long straight
+  // junction lanes), 0 at 8 m, against no evidence rule. 0 = every run needs its evidence.
+  double turn_min_run_m = 6.0;
 
   void validate() const;
 };
