@@ -145,6 +145,9 @@ TEST(TurnEvidenceParams, ThresholdIsValidatedAndReadFromJson) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("actions.turn_min_heading_deg"), std::string::npos) << e.what();
   }
+  p = {};
+  p.actions.turn_min_run_m = -2;
+  EXPECT_THROW(p.validate(), ConfigError);
   EXPECT_EQ(labeler_params_from_json(nlohmann::json::parse(R"({"actions": {"turn_min_heading_deg": 20}})"))
                 .actions.turn_min_heading_deg,
             20);
