@@ -113,10 +113,10 @@ std::vector<std::uint8_t> encode_png(const Canvas& canvas) {
   bool ok = false;
   try {
     ok = cv::imencode(".png", detail::image_of(canvas), bytes);
-  } catch (const cv::Exception& e) {
-    throw IoError(std::string("PNG encoding failed: ") + e.what());
+  } catch (const cv::Exception& e) {  // OpenCV is an external engine: exit code 7, as in actseq --help
+    throw ExternalError(std::string("OpenCV could not encode the PNG: ") + e.what());
   }
-  if (!ok) throw IoError("PNG encoding failed");
+  if (!ok) throw ExternalError("OpenCV could not encode the PNG");
   return bytes;
 }
 
