@@ -27,6 +27,11 @@ std::optional<NotLabelable> sample_problem(const data::Track& track, const Track
       return NotLabelable{
           timestamps_not_increasing,
           fmt::format("timestamps do not increase at sample {} ({} after {})", i, s[i].t_s, s[i - 1].t_s)};
+    if (i > 0 && s[i].t_s - s[i - 1].t_s > params.max_gap_s)
+      return NotLabelable{gap_too_long,
+                          fmt::format("gap too long: {:g} s between samples {} and {} (t={} and {}; "
+                                      "track.max_gap_s is {:g} s)",
+                                      s[i].t_s - s[i - 1].t_s, i - 1, i, s[i - 1].t_s, s[i].t_s, params.max_gap_s)};
   }
   if (track.duration_s() < params.min_duration_s)
     return NotLabelable{too_short,

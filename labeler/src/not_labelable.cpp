@@ -18,6 +18,8 @@ std::string_view to_string(NotLabelableReason reason) {
       return "unconnected transition";
     case NotLabelableReason::uturn:
       return "u-turn";
+    case NotLabelableReason::gap_too_long:
+      return "gap too long";
   }
   return "?";
 }

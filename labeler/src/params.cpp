@@ -70,6 +70,7 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("actions", "turn_min_run_m", p.actions.turn_min_run_m);
   visit("track", "min_samples", p.track.min_samples);
   visit("track", "min_duration_s", p.track.min_duration_s);
+  visit("track", "max_gap_s", p.track.max_gap_s);
 }
 
 void require(bool ok, std::string_view key, const std::string& what) {
@@ -211,6 +212,8 @@ void TrackParams::validate() const {
   require_non_negative(min_duration_s, "track.min_duration_s");
   require_at_most(min_samples, 1000000, "track.min_samples");
   require_at_most(min_duration_s, 86400, "track.min_duration_s");
+  require_positive(max_gap_s, "track.max_gap_s");
+  require_at_most(max_gap_s, 86400, "track.max_gap_s");
 }
 
 void LabelerParams::validate() const {

@@ -374,6 +374,17 @@ TEST(LabelTrack, EachFailureHasItsTypedReason) {
   data::Track far = test::drive(g, {{"a"}, 10, 10, 3});
   for (auto& s : far.samples) s.y_m -= 30;
   expect_reason(far, NotLabelableReason::off_map, "off the map");
+  // A 10-year gap was labelled straight through; a 4 s gap (under track.max_gap_s, 5 s) still is, unless the limit
+  // is lowered.
+  data::Track gap = test::drive(g, {{"a", "b"}, 10, 10, 3});
+  for (std::size_t i = 15; i < gap.samples.size(); ++i) gap.samples[i].t_s += 10.0 * 365 * 86400;
+  expect_reason(gap, NotLabelableReason::gap_too_long, "gap too long");
+  data::Track short_gap = test::drive(g, {{"a", "b"}, 10, 10, 8});
+  short_gap.samples.erase(short_gap.samples.begin() + 10, short_gap.samples.begin() + 49);  // t0+0.9 s to t0+4.9 s
+  EXPECT_TRUE(label_track(g, short_gap, params).labelable);
+  LabelerParams strict = params;
+  strict.track.max_gap_s = 3.0;
+  EXPECT_EQ(label_track(g, short_gap, strict).reason, NotLabelableReason::gap_too_long);
 
   const auto with_uturns = test::four_way_intersection(true);
   test::DriveSpec uturn{{"W_in", "W>W", "W_out"}, 70, 5, 10};

@@ -141,6 +141,10 @@ struct ActionParams {
 struct TrackParams {
   int min_samples = 2;
   double min_duration_s = 1.0;
+  // Two consecutive samples further apart than this make the track not labelable: the step across the gap would
+  // get one label for maneuvers nobody saw (a 10-year gap was labelled straight through before). 5 s, the length of
+  // an Argoverse 1 file, changes nothing on Argoverse or on the SUMO recordings (their drops are 0.1-0.5 s).
+  double max_gap_s = 5.0;
 
   void validate() const;
 };
