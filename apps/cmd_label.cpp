@@ -71,6 +71,8 @@ void run_label(const LabelOptions& options) {
   if (!options.plot_dir.empty())
     fmt::print("{} plot{} -> {}\n", report.plots, report.plots == 1 ? "" : "s", options.plot_dir);
   for (const auto& track : report.not_labelable) fmt::print("  not labelable: {}: {}\n", track.track_id, track.reason);
+  for (const auto& track : report.map_cut)
+    fmt::print("  cut at the map's edge: {}: {}\n", track.track_id, track.detail);
 }
 
 }  // namespace
@@ -84,7 +86,9 @@ void register_label_command(CLI::App& app) {
       "5 m, Viterbi) -> action extraction (turns from the lanes' turn direction, lane changes from neighbour\n"
       "transitions, their extent fitted to the lateral motion). A track whose lane path needs an unconnected\n"
       "transition, uses a u-turn lane, leaves the map, or is too short is not labelable: it gets no actions and\n"
-      "a reason, never a guess.");
+      "a reason, never a guess. A track that leaves the map's edge (an Argoverse log map is a crop) only at its\n"
+      "start or end can have its part on the map labelled instead: parameter track.label_on_map_part = true (the cut\n"
+      "steps get no lane and no action; the summary's map_cut and the output say where the cut is).");
   cmd->add_option("--map", options->map_path, "Lane graph: SUMO .net.xml, Argoverse 1 XML or Argoverse 2 JSON");
   cmd->add_option("--tracks", options->tracks_path,
                   "Argoverse 1 forecasting CSV (TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME)");
@@ -98,11 +102,12 @@ void register_label_command(CLI::App& app) {
       "--out", options->out_path,
       "labels CSV to write: TRACK_ID,TIMESTAMP,X,Y,VX,VY,LANE_ID,ACTION,CONFIDENCE, one row per step; X..VY "
       "smoothed; LANE_ID the assigned lane's id (kept on unlabelable tracks as a diagnostic); ACTION empty "
-      "on unlabelable tracks; CONFIDENCE the posterior probability of the assigned lane (with its "
+      "on unlabelable tracks and on the steps cut off a track with track.label_on_map_part; CONFIDENCE the posterior "
+      "probability of the assigned lane (with its "
       "direct successors/predecessors)");
   cmd->add_option("--summary", options->summary_path,
                   "JSON Lines, one per track: {\"track_id\",\"labelable\",\"reason\",\"ordered\":[\"c\",\"ll\",\"c\"],"
-                  "\"steps\"}");
+                  "\"steps\"}, and \"map_cut\" on a track whose off-map start or end was cut");
   cmd->add_option("--plot", options->plot_dir,
                   "Folder for one PNG per track: lanes, raw and smoothed track, steps coloured by action, assigned "
                   "lanes highlighted");

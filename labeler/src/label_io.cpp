@@ -80,12 +80,19 @@ void write_labels_csv(const map::LaneGraph& graph, std::span<const TrackLabels> 
 std::string summary_jsonl_line(const TrackLabels& track) {
   nlohmann::json ordered = nlohmann::json::array();
   for (data::Action a : track.ordered) ordered.push_back(std::string(data::to_code(a)));
-  const nlohmann::json line = {
-      {"track_id", track.track_id},
-      {"labelable", track.labelable},
-      {"reason", track.labelable ? nlohmann::json(nullptr) : nlohmann::json(track.reason_detail)},
-      {"ordered", ordered},
-      {"steps", track.steps.size()}};
+  nlohmann::json line = {{"track_id", track.track_id},
+                         {"labelable", track.labelable},
+                         {"reason", track.labelable ? nlohmann::json(nullptr) : nlohmann::json(track.reason_detail)},
+                         {"ordered", ordered},
+                         {"steps", track.steps.size()}};
+  if (track.map_cut) {  // only on a cut track: the lines of every other track keep their bytes
+    const MapCut& cut = *track.map_cut;
+    line["map_cut"] = {{"first_step", cut.first_step},
+                       {"end_step", cut.end_step},
+                       {"cut_at_start", cut.cut_at_start},
+                       {"cut_at_end", cut.cut_at_end},
+                       {"detail", cut.detail}};
+  }
   return line.dump() + '\n';
 }
 

@@ -71,6 +71,7 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("track", "min_samples", p.track.min_samples);
   visit("track", "min_duration_s", p.track.min_duration_s);
   visit("track", "max_gap_s", p.track.max_gap_s);
+  visit("track", "label_on_map_part", p.track.label_on_map_part);
 }
 
 void require(bool ok, std::string_view key, const std::string& what) {

@@ -67,6 +67,10 @@ LabeledWindow WindowSampler::label(std::size_t target, double t0_s) const {
     out.excluded = std::string(labeler::to_string(*labels.reason));
     return out;
   }
+  if (!labeler::every_step_labelled(labels)) {  // a window cut at the map's edge (track.label_on_map_part)
+    out.excluded = "off the map (cut)";         // a sample's 30 future labels need every step
+    return out;
+  }
   std::vector<double> times;
   std::vector<Action> actions;
   times.reserve(samples.size());

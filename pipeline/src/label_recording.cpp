@@ -32,7 +32,8 @@ struct LabelledPiece {
   bool labelable = false;
   std::size_t steps = 0;
   std::string track_id, reason;
-  std::exception_ptr error;  // rethrown in file order, so the error does not depend on the threads
+  std::optional<std::string> map_cut;  // the cut's detail on a track whose off-map start or end was cut
+  std::exception_ptr error;            // rethrown in file order, so the error does not depend on the threads
 };
 
 // Reads the map and the tracks side by side (each is one thread's work); a map error wins, as if read first.
@@ -97,6 +98,7 @@ LabelRecordingReport label_and_write(const LabelRecordingOptions& options, const
           piece.steps = labels.steps.size();
           piece.track_id = labels.track_id;
           piece.reason = labels.reason_detail;
+          if (labels.map_cut) piece.map_cut = labels.map_cut->detail;
           track.samples = {};  // each selected track is labelled once: its samples are not needed again
         } catch (...) {
           piece.error = std::current_exception();
@@ -115,6 +117,7 @@ LabelRecordingReport label_and_write(const LabelRecordingOptions& options, const
         report.labelable += piece.labelable;
         report.steps += piece.steps;
         if (!plot_dir.empty()) ++report.plots;
+        if (piece.map_cut) report.map_cut.push_back({piece.track_id, std::move(*piece.map_cut)});
         if (!piece.labelable) report.not_labelable.push_back({std::move(piece.track_id), std::move(piece.reason)});
       }));
   if (first_error) std::rethrow_exception(first_error);

@@ -110,6 +110,10 @@ VehicleResult evaluate_vehicle(const sim::TruthRun& run, const sim::VehicleTruth
       ++r.windows.rejected;
       ++r.windows.rejected_reasons[std::string(labeler::to_string(*labels.reason))];
       failure = "rejected";
+    } else if (!labeler::every_step_labelled(labels)) {  // cut at the map's edge: its ordered sequence is a part's
+      ++r.windows.rejected;
+      ++r.windows.rejected_reasons["off the map (cut)"];
+      failure = "rejected";
     } else {
       const bool exact = labels.ordered == data::ordered_sequence(t);
       if (exact)

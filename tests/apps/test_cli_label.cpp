@@ -194,5 +194,51 @@ TEST_F(CliLabel, AbsurdCoordinateAndSecondAgentAreRefusedWithTheirLine) {
   }
 }
 
+// Issue 9: a track that drives 30 m past an Argoverse 2 log map's crop edge (tests/fixtures/labeler_map_cut). By
+// default it is not labelable; with --set track.label_on_map_part=true its 105 steps on the map are labelled
+// (c, ll, c), the 26 cut steps have empty LANE_ID and ACTION cells, and the summary and the output say where the cut
+// is.
+TEST(CliLabelMapCut, OnMapPartIsLabelledAndTheCutReported) {
+  const ScratchDir dir;
+  const std::filesystem::path fixtures = std::filesystem::path(TEST_DATA_DIR) / "labeler_map_cut";
+  const std::string inputs = "label --map '" + (fixtures / "log_map_archive_map-cut____TST_city_5.json").string() +
+                             "' --tracks '" + (fixtures / "leaves_the_map.csv").string() + "'";
+  const auto out = dir / "labels.csv";
+  const auto summary = dir / "summary.jsonl";
+  const std::string outputs = " --out '" + out.string() + "' --summary '" + summary.string() + "'";
+
+  const CliResult by_default = run_actseq(inputs + outputs);
+  ASSERT_EQ(by_default.exit_code, 0) << by_default.err;
+  EXPECT_NE(by_default.out.find("labelled 0 of 1 track"), std::string::npos) << by_default.out;
+  EXPECT_NE(by_default.out.find("not labelable: leaves_the_map: off the map"), std::string::npos) << by_default.out;
+  EXPECT_FALSE(nlohmann::json::parse(slurp(summary)).contains("map_cut"));
+
+  const CliResult cut = run_actseq(inputs + " --set track.label_on_map_part=true" + outputs);
+  ASSERT_EQ(cut.exit_code, 0) << cut.err;
+  EXPECT_NE(cut.out.find("labelled 1 of 1 track"), std::string::npos) << cut.out;
+  EXPECT_NE(cut.out.find("cut at the map's edge: leaves_the_map: labelled the part on the map, steps 0-104 of 131"),
+            std::string::npos)
+      << cut.out;
+  const auto rows = csv_rows(slurp(out));
+  ASSERT_EQ(rows.size(), 132u);  // header + 131 steps
+  std::vector<data::Action> labelled;
+  for (std::size_t step = 0; step < 131; ++step) {
+    const std::vector<std::string>& row = rows[step + 1];
+    ASSERT_EQ(row.size(), 9u) << "step " << step;
+    EXPECT_EQ(row[6].empty(), step >= 105) << "LANE_ID of step " << step;
+    EXPECT_EQ(row[7].empty(), step >= 105) << "ACTION of step " << step;
+    if (!row[7].empty()) labelled.push_back(data::parse_action(row[7]).value());
+  }
+  EXPECT_EQ(data::format_sequence(data::ordered_sequence(labelled)), "c,ll,c");
+  const nlohmann::json line = nlohmann::json::parse(slurp(summary));
+  EXPECT_TRUE(line.at("labelable").get<bool>());
+  EXPECT_EQ(line.at("ordered"), nlohmann::json({"c", "ll", "c"}));
+  ASSERT_TRUE(line.contains("map_cut")) << line.dump();
+  EXPECT_EQ(line["map_cut"].at("first_step"), 0);
+  EXPECT_EQ(line["map_cut"].at("end_step"), 105);
+  EXPECT_EQ(line["map_cut"].at("cut_at_start"), 0);
+  EXPECT_EQ(line["map_cut"].at("cut_at_end"), 26);
+}
+
 }  // namespace
 }  // namespace actseq::test

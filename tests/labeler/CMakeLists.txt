@@ -11,3 +11,6 @@ actseq_test(test_labeler_scenarios
 actseq_test(test_labeler_connected_paths
   SOURCES test_connected_paths.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)
+actseq_test(test_labeler_map_cut
+  SOURCES test_map_cut.cpp
+  DEPS actseq::labeler actseq_labeler_fixtures)

@@ -52,9 +52,11 @@ TEST(LabelerParams, JsonRoundTripKeepsEveryValue) {
   p.actions.lane_change_profile = LateralProfile::cosine;
   p.smoother.jerk_psd_m2ps5 = 1.25;
   p.lanes.max_off_map_steps = 4;
+  p.track.label_on_map_part = true;
   const LabelerParams back = labeler_params_from_json(to_json(p));
   EXPECT_EQ(to_json(back), to_json(p));
   EXPECT_FALSE(back.lanes.use_heading);
+  EXPECT_TRUE(back.track.label_on_map_part);
   EXPECT_EQ(back.actions.lane_change_profile, LateralProfile::cosine);
 }
 

@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 
+#include "actseq/data/argoverse_csv.hpp"
+#include "actseq/map/readers.hpp"
 #include "actseq/pipeline/dataset_build.hpp"
 #include "actseq/test/map_builders.hpp"
 #include "dataset_build_fixtures.hpp"
@@ -94,6 +97,21 @@ TEST_F(WindowSamplerTest, GapsAndOffMapWindowsAreExcludedWithAReason) {
   for (auto& s : off.tracks[0].samples) s.y_m += 40;
   const WindowSampler off_map(graph, off, "s", "m.xml", params);
   EXPECT_EQ(off_map.label(0, 101.9).excluded.value_or(""), "off the map");
+}
+
+// Issue 9: with track.label_on_map_part a window that runs past an Argoverse 2 log map's crop edge gets labels on its
+// part on the map only; a sample needs all 30 future labels, so the window is excluded, with its own reason.
+TEST_F(WindowSamplerTest, WindowCutAtTheMapsEdgeIsExcluded) {
+  const std::filesystem::path fixtures = std::filesystem::path(TEST_DATA_DIR) / "labeler_map_cut";
+  const map::LaneGraph cropped = map::read_argoverse2_json(fixtures / "log_map_archive_map-cut____TST_city_5.json");
+  const data::Scene scene = data::read_argoverse_csv(fixtures / "leaves_the_map.csv");  // on the map to step 104
+  params.labeler.track.label_on_map_part = true;
+  const WindowSampler sampler(cropped, scene, "s", "m.json", params);
+  EXPECT_FALSE(sampler.label(0, 1003.9).excluded);                                 // steps 20-69: on the map
+  EXPECT_EQ(sampler.label(0, 1010.0).excluded.value_or(""), "off the map (cut)");  // steps 81-130
+  params.labeler.track.label_on_map_part = false;
+  const WindowSampler by_default(cropped, scene, "s", "m.json", params);
+  EXPECT_EQ(by_default.label(0, 1010.0).excluded.value_or(""), "off the map");
 }
 
 TEST(MiningRule, KeepsEveryManeuverAndTheSeededFractionOfCruise) {

@@ -23,6 +23,19 @@ struct LabeledStep {
   double confidence = 0;               // LanePath::confidence (0 where there is no lane)
 };
 
+// Where a track that leaves the log map's crop edge was cut (track.label_on_map_part): steps [first_step, end_step)
+// are labelled as a track of their own; the cut_at_start steps before them and the cut_at_end steps after them have
+// no lane and no action.
+struct MapCut {
+  std::size_t first_step = 0;
+  std::size_t end_step = 0;  // one past the last labelled step
+  std::size_t cut_at_start = 0;
+  std::size_t cut_at_end = 0;
+  // For people: "labelled the part on the map, steps 0-104 of 131 (t=1000.00-1010.40 s); cut 26 steps at the end
+  // (no lane within 5 m)"
+  std::string detail;
+};
+
 struct TrackLabels {
   std::string track_id;
   data::ObjectType type = data::ObjectType::others;
@@ -30,16 +43,23 @@ struct TrackLabels {
   std::optional<NotLabelableReason> reason;  // why not labelable (nullopt when labelable): what tables count
   std::string reason_detail;                 // the same for people, with ids and times (empty when labelable)
   std::vector<LabeledStep> steps;            // one per sample; empty when the samples could not be smoothed
-  std::vector<data::Action> ordered;         // ordered sequence (c, ll, c), empty when not labelable
+  std::vector<data::Action> ordered;  // ordered sequence (c, ll, c) of the labelled steps; empty when not labelable
+  std::optional<MapCut> map_cut;      // set on a labelable track whose off-map start and/or end was cut
   std::vector<LaneChange> lane_changes;
   std::size_t hmm_states = 0;      // candidate lanes summed over the steps (HMM size)
   std::size_t max_hmm_states = 0;  // largest candidate set of one step
 };
 
+// Labelable with an action on every step: what a consumer that needs every step labelled (a dataset window, a
+// labeler check) takes; false on a track whose off-map start or end was cut (map_cut).
+bool every_step_labelled(const TrackLabels& labels);
+
 // Never throws on bad samples: too few samples (< track.min_samples), too short (< track.min_duration_s),
 // non-finite values or non-increasing timestamps, off the map, an unconnected or u-turn path all give
-// labelable = false and a reason. `params` must be valid (validate()). The HMM's emission and transition models
-// are the paper's (LateralHeadingEmission and GraphTransitionModel of params.lanes) unless given.
+// labelable = false and a reason; with track.label_on_map_part, a track off the map only at its start and/or end
+// (longer than lanes.max_off_map_steps) gets the labels of its part on the map and a map_cut. `params` must be valid
+// (validate()). The HMM's emission and transition models are the paper's (LateralHeadingEmission and
+// GraphTransitionModel of params.lanes) unless given.
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params);
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params,
                         const EmissionModel& emission, const TransitionModel& transitions);

@@ -145,6 +145,12 @@ struct TrackParams {
   // get one label for maneuvers nobody saw (a 10-year gap was labelled straight through before). 5 s, the length of
   // an Argoverse 1 file, changes nothing on Argoverse or on the SUMO recordings (their drops are 0.1-0.5 s).
   double max_gap_s = 5.0;
+  // A track that leaves an Argoverse log map's crop edge (the lane map ends, the road goes on) has a run of steps
+  // with no lane within lanes.candidate_radius_m longer than lanes.max_off_map_steps at its start and/or end. false
+  // (the paper's rule): the whole track is not labelable (off the map). true: the on-map part is labelled as a track
+  // of its own (smoothed with the whole track), the cut steps get no lane and no action, and TrackLabels::map_cut
+  // says where the cut is. Off the map in the middle, or an on-map part shorter than min_duration_s, stays off_map.
+  bool label_on_map_part = false;
 
   void validate() const;
 };

@@ -39,12 +39,19 @@ struct NotLabelableTrack {
   std::string reason;  // TrackLabels::reason_detail
 };
 
+// A labelled track whose off-map start or end was cut (track.label_on_map_part).
+struct MapCutTrack {
+  std::string track_id;
+  std::string detail;  // TrackLabels::map_cut's
+};
+
 struct LabelRecordingReport {
   std::size_t tracks = 0;                        // labelled (selected) tracks
   std::size_t labelable = 0;                     // of those
   std::size_t steps = 0;                         // rows of the labels CSV
   std::size_t plots = 0;                         // PNG files written
   std::vector<NotLabelableTrack> not_labelable;  // in file order
+  std::vector<MapCutTrack> map_cut;              // of the labelable ones, in file order
 };
 
 // "<index, 4 digits>_<track id with characters other than [A-Za-z0-9._-] as _>.png"; index counts labelled tracks.
