@@ -264,7 +264,13 @@ TEST(SumoDatasetBuild, ASecondBuildIntoTheSameFolderIsToldWhichProcessIsBuilding
   const test::ScratchDir scratch("sumo-lock");
   const pid_t first = start_build(scratch / "out");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(scratch / "out" / ".lock") && std::chrono::steady_clock::now() < deadline)
+  // Until the lock file holds the first build's pid (it is created, locked, then written: under load a second
+  // build started in between was told "pid (unknown)").
+  const auto lock_holds_a_pid = [&] {
+    std::error_code ec;
+    return fs::file_size(scratch / "out" / ".lock", ec) > 0 && !ec;
+  };
+  while (!lock_holds_a_pid() && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const test::CliResult second =
       test::run_actseq("dataset build --sumo --scenario " + kScenario.string() +
