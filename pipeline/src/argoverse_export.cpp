@@ -148,13 +148,16 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
   for (const auto& [seed, split] : runs) batch.seeds.push_back(seed);
   const std::vector<fs::path> dirs = sim::run_batch(batch, work);
 
+  sim::NoiseParams noise = options.noise;  // the scenario's drivers, switched off with the export's flag
+  noise.driver = scenario.driver_behaviour;
+  noise.driver.enabled = noise.driver.enabled && options.noise.driver.enabled;
   ArgoverseExportReport report;
   nlohmann::json runs_json = nlohmann::json::array();
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const auto [seed, split_index] = runs[r];
     SplitOutput& split = splits[split_index];
     const sim::TruthRun run = sim::read_truth_run(dirs[r]);
-    const data::Scene recording = run.recording(options.noise, run.noise_seed);
+    const data::Scene recording = run.recording(noise, run.noise_seed);
     const std::string city = argoverse_city_code(scenario.name, seed);
     const std::string map_name = fmt::format("pruned_argoverse_{}_{}_vector_map.xml", city, seed);
     map::write_argoverse1_xml(run.graph, options.out / "map_files" / map_name);

@@ -112,6 +112,8 @@ class Build {
       if (std::find(names_.begin(), names_.end(), scenario.name) != names_.end())
         throw ConfigError(fmt::format("two scenarios are named '{}' (runs would share scene names)", scenario.name));
       names_.push_back(scenario.name);
+      drivers_.push_back(scenario.driver_behaviour);
+      drivers_.back().enabled = drivers_.back().enabled && options_.noise.driver.enabled;
       fingerprints_.push_back(data::to_hex(data::fnv1a64(read_file(file))));
     }
     work_ = options_.work_dir.empty() ? options_.out / ".work" : options_.work_dir;
@@ -321,7 +323,9 @@ class Build {
   UnitInfo build_unit(data::DatasetWriter& stage, const SumoRun& plan) const {
     const fs::path dir = run_dir(plan);
     const sim::TruthRun run = sim::read_truth_run(dir);
-    const data::Scene recording = run.recording(options_.noise, run.noise_seed);
+    sim::NoiseParams noise = options_.noise;
+    noise.driver = drivers_[plan.scenario];
+    const data::Scene recording = run.recording(noise, run.noise_seed);
     const std::string scene_name = fmt::format("{}/seed-{}", names_[plan.scenario], plan.seed);
     stage.add_map(map_key(plan), without_generator_comment(read_file(dir / "map.net.xml")));
 
@@ -391,6 +395,7 @@ class Build {
   const BuildProgressCallback& progress_;
   const SumoRunPlan plan_;
   std::vector<std::string> names_;
+  std::vector<sim::DriverBehaviourParams> drivers_;  // per scenario: its driver_behaviour, off with the build's switch
   std::vector<std::string> fingerprints_;
   fs::path work_;
 };

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -84,6 +85,38 @@ TEST(SumoDatasetBuild, SplitsByRunWithTruthBesideTheLabels) {
   EXPECT_GT(train.mined_out, 0u);
   EXPECT_EQ(train.windows, train.labelable + train.excluded);
   EXPECT_FALSE(fs::exists(dir / "out" / ".work"));  // runs and stage are removed once the dataset is final
+}
+
+// The scenario's own driver_behaviour object decides the recording's drivers, as in `sim run`: a scenario that
+// switches it off gives the dataset of --no-driver-behaviour (it gave the default one, the object ignored).
+TEST(SumoDatasetBuild, TheScenariosDriverBehaviourIsTheRecordings) {
+  const test::ScratchDir scratch("sumo-drivers");
+  const fs::path& dir = scratch.path();
+  fs::copy(kScenario.parent_path() / "networks", dir / "networks", fs::copy_options::recursive);
+  nlohmann::json scenario = nlohmann::json::parse(read_file(kScenario));
+  scenario["driver_behaviour"] = {{"enabled", false}};
+  write_file_atomically(dir / "no_drivers.json", scenario.dump(2));
+
+  SumoBuildOptions by_scenario = small_build(dir / "by_scenario");
+  by_scenario.scenarios = {dir / "no_drivers.json"};
+  build_sumo_dataset(by_scenario);
+  SumoBuildOptions by_switch = small_build(dir / "by_switch");
+  by_switch.noise.driver.enabled = false;
+  build_sumo_dataset(by_switch);
+  build_sumo_dataset(small_build(dir / "default"));
+
+  // The samples (shards, index, maps, mining), not the files that name the scenario file or hold times.
+  const auto samples_of = [](const fs::path& out) {
+    auto files = test::folder_contents(out);
+    std::erase_if(files, [](const auto& f) {
+      return f.first == "build_report.json" || f.first == "manifest.json" || f.first == "build.json";
+    });
+    return files;
+  };
+  const auto by_scenario_samples = samples_of(dir / "by_scenario");
+  ASSERT_GT(by_scenario_samples.size(), 3u);
+  EXPECT_TRUE(by_scenario_samples == samples_of(dir / "by_switch"));  // (EXPECT_EQ would print megabytes)
+  EXPECT_FALSE(by_scenario_samples == samples_of(dir / "default"));
 }
 
 TEST(SumoDatasetBuild, ResumeAfterAnInterruptionGivesTheSameBytesForAnyJobCount) {

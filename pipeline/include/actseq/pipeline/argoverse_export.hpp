@@ -39,7 +39,7 @@ struct ArgoverseExportOptions {
   std::vector<std::uint64_t> val_seeds;
   std::vector<std::uint64_t> test_seeds;  // test_obs
   std::optional<double> duration_s;
-  sim::NoiseParams noise;
+  sim::NoiseParams noise;  // of noise.driver only `enabled`: the parameters are the scenario's driver_behaviour
   data::WindowSpec window = [] {
     data::WindowSpec w;
     w.stride_steps = 50;

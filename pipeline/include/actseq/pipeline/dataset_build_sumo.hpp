@@ -38,8 +38,10 @@ struct SumoBuildOptions {
   std::uint64_t first_seed = 1;
   SplitPattern split;
   std::optional<double> duration_s;  // default: each scenario's
-  sim::NoiseParams noise;            // recording noise (DESIGN.md's detector model)
-  SampleParams sample;               // window.stride_steps = the stride of windows per vehicle
+  // Recording noise (DESIGN.md's detector model). Of noise.driver only `enabled` is read: the driver behaviour's
+  // parameters are each scenario's own `driver_behaviour` (its defaults where it has none), as in `sim run`.
+  sim::NoiseParams noise;
+  SampleParams sample;  // window.stride_steps = the stride of windows per vehicle
   MiningRule mining;
   std::filesystem::path out;       // locked while the build runs (FolderLock): a second build into it is refused
   std::filesystem::path work_dir;  // empty: OUT/.work
