@@ -268,9 +268,9 @@ std::variant<ExtractedActions, NotLabelable> extract_actions(const map::LaneGrap
   // Wrong-way driving: predecessor links let a connected path run backwards along a lane chain.
   if (const auto against = first_stretch_against_lanes(path, states, params.lanes))
     return NotLabelable{
-        NotLabelableReason::unconnected,
-        fmt::format("unconnected transition: no lane sequence in the direction of travel explains the track (the "
-                    "path drives against lane {} for {:.1f} s from t={:.2f} s: wrong way)",
+        NotLabelableReason::wrong_way,
+        fmt::format("wrong way: no lane sequence in the direction of travel explains the track (the path drives "
+                    "against lane {} for {:.1f} s from t={:.2f} s)",
                     graph.lane(path.lanes[against->first]).external_id,
                     states[against->last].t_s - states[against->first].t_s, states[against->first].t_s)};
 

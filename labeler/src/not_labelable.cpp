@@ -20,6 +20,8 @@ std::string_view to_string(NotLabelableReason reason) {
       return "u-turn";
     case NotLabelableReason::gap_too_long:
       return "gap too long";
+    case NotLabelableReason::wrong_way:
+      return "wrong way";
   }
   return "?";
 }

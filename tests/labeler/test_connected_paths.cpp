@@ -181,11 +181,11 @@ TEST_F(ConnectedPaths, WrongWayOnAOneWayStreetIsNotLabelable) {
   for (unsigned seed = 0; seed <= 5; ++seed) {
     const TrackLabels labels = label("oneway", "wrong_way_on_a_one_way_street", seed);
     EXPECT_FALSE(labels.labelable) << "seed " << seed;
-    EXPECT_EQ(labels.reason, NotLabelableReason::unconnected) << labels.reason_detail;
-    EXPECT_TRUE(labels.reason_detail.starts_with("unconnected transition: no lane sequence in the direction of travel"))
+    EXPECT_EQ(labels.reason, NotLabelableReason::wrong_way) << labels.reason_detail;
+    EXPECT_EQ(to_string(NotLabelableReason::wrong_way), "wrong way");
+    EXPECT_TRUE(labels.reason_detail.starts_with("wrong way: no lane sequence in the direction of travel"))
         << labels.reason_detail;
     EXPECT_NE(labels.reason_detail.find("drives against lane 42"), std::string::npos) << labels.reason_detail;
-    EXPECT_NE(labels.reason_detail.find("wrong way"), std::string::npos) << labels.reason_detail;
   }
   LabelerParams before;
   before.lanes.wrong_way_min_s = 0;

@@ -16,12 +16,13 @@ enum class NotLabelableReason : unsigned char {
   unconnected,                // the best lane path needs the paper's alpha: no edge in the lane graph
   uturn,                      // the lane path uses a u-turn lane
   gap_too_long,               // two samples further apart than track.max_gap_s
+  wrong_way,                  // the path drives against its lanes for lanes.wrong_way_min_s
 };
-inline constexpr std::size_t not_labelable_reason_count = 8;
+inline constexpr std::size_t not_labelable_reason_count = 9;
 
 // The category a table counts, the words the detail opens with: "too few samples", "non-finite value",
-// "timestamps do not increase", "too short", "off the map", "unconnected transition", "u-turn", "gap too long".
-// (Reports and dataset statistics key their counts by these strings: changing one changes their bytes.)
+// "timestamps do not increase", "too short", "off the map", "unconnected transition", "u-turn", "gap too long",
+// "wrong way". (Reports and dataset statistics key their counts by these strings: changing one changes their bytes.)
 std::string_view to_string(NotLabelableReason reason);
 
 struct NotLabelable {

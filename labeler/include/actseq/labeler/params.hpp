@@ -76,7 +76,7 @@ struct LaneAssignmentParams {
   // A path that drives against its lanes (the smoothed velocity more than 90 degrees off the lane's heading, at
   // heading_full_speed_mps or faster, for at least this long in a row) is not labelable: wrong-way driving, or a
   // vehicle that turned round explained by the lane it came on (predecessor links let a path run backwards).
-  // Reason unconnected: no lane sequence in the direction of travel explains the track. 0 = no such check (the
+  // Reason wrong_way: no lane sequence in the direction of travel explains the track. 0 = no such check (the
   // rule before issue 9, which labelled wrong-way driving cruise); the fallback refuses a path with any step against
   // its lane either way.
   double wrong_way_min_s = 0.5;
