@@ -41,7 +41,7 @@ TEST(LaneSpatialIndex, FarOutlierVertexBuildsQuicklyAndStaysExact) {
   LaneGraphBuilder builder;
   for (int i = 0; i < 20; ++i) {
     LaneSpec spec;
-    spec.external_id = "l" + std::to_string(i);
+    spec.external_id = std::string("l").append(std::to_string(i));  // not "l" + ...: GCC 12's false -Wrestrict
     spec.centerline = {{0.0, 4.0 * i}, {50.0, 4.0 * i + 1}, {100.0, 4.0 * i}};
     builder.add(std::move(spec));
   }

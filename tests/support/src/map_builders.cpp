@@ -57,7 +57,7 @@ map::LaneGraph three_lane_corridor(double rotation_rad) {
       const bool first = part[0] == 'a';
       auto spec = lane(std::string(part) + std::to_string(k),
                        straight({first ? 0.0 : 100.0, y}, {first ? 100.0 : 200.0, y}, rotation_rad, 21));
-      if (first) spec.successors = {"b" + std::to_string(k)};
+      if (first) spec.successors = {std::string("b").append(std::to_string(k))};  // not "b" + ...: GCC 12 -Wrestrict
       if (k < 2) spec.left_neighbour = std::string(part) + std::to_string(k + 1);
       if (k > 0) spec.right_neighbour = std::string(part) + std::to_string(k - 1);
       builder.add(std::move(spec));
