@@ -466,6 +466,28 @@ LanePath make_path(const map::LaneGraph& graph, const TransitionModel& transitio
   return path;
 }
 
+struct StepRun {
+  std::size_t first = 0, last = 0;
+};
+// The first maximal run of steps [first, last] where `inside(k)` holds whose duration (t[last] - t[first]) passes
+// `long_enough`, or nullopt: the run scan shared by the fallback's "outside its lanes too long" and wrong-way rules.
+template <typename Inside, typename LongEnough>
+std::optional<StepRun> first_run_lasting(std::span<const KinematicState> states, Inside inside,
+                                         LongEnough long_enough) {
+  const std::size_t n = states.size();
+  for (std::size_t k = 0; k < n;) {
+    if (!inside(k)) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    while (end < n && inside(end)) ++end;
+    if (long_enough(states[end - 1].t_s - states[k].t_s)) return StepRun{k, end - 1};
+    k = end;
+  }
+  return std::nullopt;
+}
+
 // Step k's smoothed velocity, fast enough to be trusted, points more than 90 degrees off its lane's heading.
 bool against_its_lane(const LanePath& path, std::span<const KinematicState> states, const LaneAssignmentParams& params,
                       std::size_t k) {
@@ -515,21 +537,14 @@ std::optional<std::string> connected_path_problem(const map::LaneGraph& graph, s
     return fmt::format("strays {:.1f} m outside lane {} at t={:.2f} s (lanes.connected_max_outside_m = {:g})",
                        outside_m(farthest), graph.lane(path.lanes[farthest]).external_id, states[farthest].t_s,
                        params.connected_max_outside_m);
-  for (std::size_t k = 0; k < n;) {
-    if (outside_m(k) <= 0) {
-      ++k;
-      continue;
-    }
-    std::size_t end = k;
-    while (end < n && outside_m(end) > 0) ++end;
-    const double outside_s = states[end - 1].t_s - states[k].t_s;
-    if (outside_s > params.connected_max_outside_s)
-      return fmt::format(
-          "stays outside its lanes for {:.1f} s from t={:.2f} s (lane {}; "
-          "lanes.connected_max_outside_s = {:g})",
-          outside_s, states[k].t_s, graph.lane(path.lanes[k]).external_id, params.connected_max_outside_s);
-    k = end;
-  }
+  if (const auto run = first_run_lasting(
+          states, [&](std::size_t k) { return outside_m(k) > 0; },
+          [&](double duration_s) { return duration_s > params.connected_max_outside_s; }))
+    return fmt::format(
+        "stays outside its lanes for {:.1f} s from t={:.2f} s (lane {}; "
+        "lanes.connected_max_outside_s = {:g})",
+        states[run->last].t_s - states[run->first].t_s, states[run->first].t_s,
+        graph.lane(path.lanes[run->first]).external_id, params.connected_max_outside_s);
   // However briefly (and whatever lanes.wrong_way_min_s): a turned-round vehicle explained by the lane it came on.
   for (std::size_t k = 0; k < n; ++k)
     if (against_its_lane(path, states, params, k))
@@ -572,19 +587,11 @@ LanePath connected_fallback(const map::LaneGraph& graph, std::span<const Kinemat
 std::optional<AgainstLane> first_stretch_against_lanes(const LanePath& path, std::span<const KinematicState> states,
                                                        const LaneAssignmentParams& params) {
   if (params.wrong_way_min_s <= 0) return std::nullopt;
-  const auto against = [&](std::size_t k) { return against_its_lane(path, states, params, k); };
-  const std::size_t n = path.lanes.size();
-  for (std::size_t k = 0; k < n;) {
-    if (!against(k)) {
-      ++k;
-      continue;
-    }
-    std::size_t end = k;
-    while (end < n && against(end)) ++end;
-    if (states[end - 1].t_s - states[k].t_s >= params.wrong_way_min_s) return AgainstLane{k, end - 1};
-    k = end;
-  }
-  return std::nullopt;
+  const auto run = first_run_lasting(
+      states, [&](std::size_t k) { return against_its_lane(path, states, params, k); },
+      [&](double duration_s) { return duration_s >= params.wrong_way_min_s; });
+  if (!run) return std::nullopt;
+  return AgainstLane{run->first, run->last};
 }
 
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
