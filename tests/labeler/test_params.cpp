@@ -1,6 +1,7 @@
 // Labeler parameters: the paper's defaults, validation naming the key, JSON config files and --set overrides.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -44,6 +45,14 @@ TEST(LabelerParams, ValidationNamesTheBadKey) {
   p = {};
   p.actions.yaw_lag_half_length_m = -0.5;
   EXPECT_NE(config_error([&] { p.validate(); }).find("actions.yaw_lag_half_length_m"), std::string::npos);
+  for (const double gap_s : {0.0, -1.0, 1e9, std::nan("")}) {  // positive, at most a day
+    p = {};
+    p.track.max_gap_s = gap_s;
+    EXPECT_NE(config_error([&] { p.validate(); }).find("track.max_gap_s"), std::string::npos) << gap_s;
+  }
+  p = {};
+  p.track.max_gap_s = 86400;
+  EXPECT_NO_THROW(p.validate());
 }
 
 TEST(LabelerParams, JsonRoundTripKeepsEveryValue) {
