@@ -1,0 +1,21 @@
+# Two targets (DESIGN.md "Layout"): actseq::predictor (rasterizer, batch loader, k-NN, ordered-sequence decoding,
+# predictions file; no LibTorch, so the sanitizer build covers it) and actseq::predictor_torch (the network and
+# the trainer: the only target that includes <torch/torch.h>).
+set(actseq_predictor_sources
+)
+actseq_module(predictor
+  SOURCES ${actseq_predictor_sources}
+  PUBLIC_DEPS actseq::core actseq::map actseq::data
+  PRIVATE_DEPS fmt::fmt Threads::Threads)
+
+if(ACTSEQ_WITH_TORCH)
+  find_package(Torch REQUIRED)
+  set(actseq_predictor_torch_sources
+  )
+  if(actseq_predictor_torch_sources)
+    actseq_module(predictor_torch
+      SOURCES ${actseq_predictor_torch_sources}
+      PUBLIC_DEPS actseq::predictor ${TORCH_LIBRARIES}
+      PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+  endif()
+endif()
