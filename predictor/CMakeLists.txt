@@ -2,7 +2,7 @@
 # predictions file; no LibTorch, so the sanitizer build covers it) and actseq::predictor_torch (the network and
 # the trainer: the only target that includes <torch/torch.h>).
 set(actseq_predictor_sources
-  src/ordered_sequences.cpp  # h-eval: decoding, predictions file, baselines
+  src/ordered_sequences.cpp src/predictions.cpp  # h-eval: decoding, predictions file, baselines
 )
 actseq_module(predictor
   SOURCES ${actseq_predictor_sources}
