@@ -2,6 +2,7 @@
 # predictions file; no LibTorch, so the sanitizer build covers it) and actseq::predictor_torch (the network and
 # the trainer: the only target that includes <torch/torch.h>).
 set(actseq_predictor_sources
+  src/raster.cpp src/batch_loader.cpp src/sampling.cpp  # h-raster: rasterizer, map cache, loader, sampling
   src/ordered_sequences.cpp src/predictions.cpp  # h-eval: decoding, predictions file, baselines
 )
 actseq_module(predictor

@@ -1,0 +1,248 @@
+// Drawing a sample's 35 input layers (conventions in raster.hpp) and the per-dataset cache of lane graphs.
+#include "actseq/predictor/raster.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <numbers>
+#include <vector>
+
+#include "actseq/core/error.hpp"
+#include "actseq/map/readers.hpp"
+
+namespace actseq::predictor {
+
+namespace {
+
+// Below this speed the velocity's direction is noise; below this displacement so is the track's.
+constexpr double kMinHeadingSpeedMps = 0.5;
+constexpr double kMinHeadingDisplacementM = 0.5;
+// Centerlines are walked in steps of at most this many pixels, so a 1 px line has no gaps.
+constexpr double kLineStepPx = 0.5;
+
+// Map-frame offsets (relative to the origin) -> fractional pixel coordinates (column u, row w).
+struct PixelTransform {
+  double cos_a = 1;
+  double sin_a = 0;
+  double pixels_per_metre = 1;
+  double half_px = 0;  // resolution / 2
+
+  double column(double x, double y) const { return (cos_a * x - sin_a * y) * pixels_per_metre + half_px; }
+  double row(double x, double y) const { return half_px - (sin_a * x + cos_a * y) * pixels_per_metre; }
+  double rotated_x(double x, double y) const { return cos_a * x - sin_a * y; }
+  double rotated_y(double x, double y) const { return sin_a * x + cos_a * y; }
+};
+
+// Liang-Barsky: clips the segment to [0, size] x [0, size]; false when nothing of it is inside.
+bool clip_to_square(double& u0, double& w0, double& u1, double& w1, double size) {
+  double t0 = 0;
+  double t1 = 1;
+  const double du = u1 - u0;
+  const double dw = w1 - w0;
+  const std::array<double, 4> p = {-du, du, -dw, dw};
+  const std::array<double, 4> q = {u0, size - u0, w0, size - w0};
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (p[k] == 0) {
+      if (q[k] < 0) return false;  // parallel to this edge and outside it
+      continue;
+    }
+    const double t = q[k] / p[k];
+    if (p[k] < 0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  const double start_u = u0;
+  const double start_w = w0;
+  u0 = start_u + t0 * du;
+  w0 = start_w + t0 * dw;
+  u1 = start_u + t1 * du;
+  w1 = start_w + t1 * dw;
+  return true;
+}
+
+// Sets to 1 every pixel the segment passes through, walked in sub-pixel steps (already clipped to the square).
+void draw_segment(float* layer, int resolution, double u0, double w0, double u1, double w1) {
+  const double length = std::hypot(u1 - u0, w1 - w0);
+  const auto steps = static_cast<int>(std::ceil(length / kLineStepPx));
+  const int last = resolution - 1;
+  for (int i = 0; i <= steps; ++i) {
+    const double t = steps == 0 ? 0.0 : static_cast<double>(i) / steps;
+    // A clipped end lies on the far border (u == resolution): it belongs to the last pixel.
+    const int col = std::min(last, static_cast<int>(u0 + t * (u1 - u0)));
+    const int row = std::min(last, static_cast<int>(w0 + t * (w1 - w0)));
+    layer[static_cast<std::size_t>(row) * static_cast<std::size_t>(resolution) + static_cast<std::size_t>(col)] = 1.0F;
+  }
+}
+
+void check_sample(const data::Sample& sample) {
+  if (sample.target >= sample.agents.size())
+    throw InputError(fmt::format("sample {}: target index {} out of range ({} agents)", data::sample_id(sample),
+                                 sample.target, sample.agents.size()));
+  for (const data::AgentHistory& agent : sample.agents)
+    if (agent.observed.size() != raster_observed_steps)
+      throw InputError(fmt::format("sample {}: agent {} has {} observed steps, the raster needs {}",
+                                   data::sample_id(sample), agent.id, agent.observed.size(), raster_observed_steps));
+}
+
+}  // namespace
+
+std::string_view to_string(RasterChannel channel) {
+  switch (channel) {
+    case RasterChannel::lanes:
+      return "lanes";
+    case RasterChannel::target:
+      return "target";
+    case RasterChannel::target_vx:
+      return "target vx";
+    case RasterChannel::target_vy:
+      return "target vy";
+    case RasterChannel::others:
+      return "others";
+    case RasterChannel::others_vx:
+      return "others vx";
+    case RasterChannel::others_vy:
+      return "others vy";
+  }
+  return "?";
+}
+
+void RasterSpec::validate() const {
+  if (resolution_px < 8 || resolution_px > 512)
+    throw ConfigError(fmt::format("raster.resolution_px must be in 8..512 (got {})", resolution_px));
+  if (!std::isfinite(extent_m) || extent_m <= 0)
+    throw ConfigError(fmt::format("raster.extent_m must be finite and > 0 (got {})", extent_m));
+  if (!std::isfinite(velocity_scale_mps) || velocity_scale_mps <= 0)
+    throw ConfigError(fmt::format("raster.velocity_scale_mps must be finite and > 0 (got {})", velocity_scale_mps));
+}
+
+std::size_t RasterSpec::pixels_per_layer() const {
+  const auto side = static_cast<std::size_t>(resolution_px);
+  return side * side;
+}
+std::size_t RasterSpec::floats_per_frame() const { return raster_channels_per_frame * pixels_per_layer(); }
+std::size_t RasterSpec::floats_per_sample() const { return raster_frame_count * floats_per_frame(); }
+
+std::size_t layer_offset(const RasterSpec& spec, std::size_t frame, RasterChannel channel) {
+  return frame * spec.floats_per_frame() + static_cast<std::size_t>(channel) * spec.pixels_per_layer();
+}
+
+double target_heading_rad(const data::Sample& sample) {
+  if (sample.target >= sample.agents.size() || sample.agents[sample.target].observed.empty()) return 0.0;
+  const data::AgentHistory& target = sample.agents[sample.target];
+  const std::optional<data::AgentState>& now = target.observed.back();
+  if (!now) return 0.0;
+  const double vx = now->vx_mps;
+  const double vy = now->vy_mps;
+  if (std::hypot(vx, vy) >= kMinHeadingSpeedMps) return std::atan2(vy, vx);
+  const auto first = std::find_if(target.observed.begin(), target.observed.end(),
+                                  [](const std::optional<data::AgentState>& s) { return s.has_value(); });
+  const double dx = static_cast<double>(now->x_m) - (*first)->x_m;
+  const double dy = static_cast<double>(now->y_m) - (*first)->y_m;
+  if (std::hypot(dx, dy) >= kMinHeadingDisplacementM) return std::atan2(dy, dx);
+  return 0.0;
+}
+
+Rasterizer::Rasterizer(RasterSpec spec) : spec_(spec) { spec_.validate(); }
+
+void Rasterizer::render(const data::Sample& sample, const map::LaneGraph* lanes, double rotation_rad,
+                        std::span<float> out) const {
+  if (out.size() != spec_.floats_per_sample())
+    throw ConfigError(
+        fmt::format("raster buffer has {} floats, a sample needs {}", out.size(), spec_.floats_per_sample()));
+  if (!std::isfinite(rotation_rad))
+    throw ConfigError(fmt::format("raster rotation must be finite (got {})", rotation_rad));
+  check_sample(sample);
+  std::fill(out.begin(), out.end(), 0.0F);
+
+  const int resolution = spec_.resolution_px;
+  const double size_px = resolution;
+  const double angle = std::numbers::pi / 2 - target_heading_rad(sample) + rotation_rad;
+  const PixelTransform transform{std::cos(angle), std::sin(angle), resolution / spec_.extent_m, size_px / 2};
+  const std::size_t side = static_cast<std::size_t>(resolution);
+
+  if (spec_.groups.map && lanes != nullptr) {
+    thread_local std::vector<map::LaneIndex> lane_ids;  // reused: no allocation per sample
+    const double half_diagonal_m = spec_.extent_m / 2 * std::numbers::sqrt2 + spec_.metres_per_pixel();
+    lanes->lanes_within(geometry::Point(sample.origin_x_m, sample.origin_y_m), half_diagonal_m, lane_ids);
+    float* layer = out.data() + layer_offset(spec_, 0, RasterChannel::lanes);
+    for (const map::LaneIndex id : lane_ids) {
+      const std::vector<geometry::Point>& line = lanes->lane(id).centerline;
+      double u_prev = 0;
+      double w_prev = 0;
+      for (std::size_t k = 0; k < line.size(); ++k) {
+        const double x = line[k].x() - sample.origin_x_m;
+        const double y = line[k].y() - sample.origin_y_m;
+        const double u = transform.column(x, y);
+        const double w = transform.row(x, y);
+        if (k > 0) {
+          double u0 = u_prev;
+          double w0 = w_prev;
+          double u1 = u;
+          double w1 = w;
+          if (clip_to_square(u0, w0, u1, w1, size_px)) draw_segment(layer, resolution, u0, w0, u1, w1);
+        }
+        u_prev = u;
+        w_prev = w;
+      }
+    }
+    for (std::size_t frame = 1; frame < raster_frame_count; ++frame)
+      std::copy_n(layer, spec_.pixels_per_layer(), out.data() + layer_offset(spec_, frame, RasterChannel::lanes));
+  }
+
+  const double inverse_scale = 1.0 / spec_.velocity_scale_mps;
+  for (std::size_t a = 0; a < sample.agents.size(); ++a) {
+    const bool is_target = a == sample.target;
+    if (is_target ? !spec_.groups.target : !spec_.groups.social) continue;
+    const RasterChannel indicator = is_target ? RasterChannel::target : RasterChannel::others;
+    const RasterChannel vx_layer = is_target ? RasterChannel::target_vx : RasterChannel::others_vx;
+    const RasterChannel vy_layer = is_target ? RasterChannel::target_vy : RasterChannel::others_vy;
+    const std::vector<std::optional<data::AgentState>>& observed = sample.agents[a].observed;
+    for (std::size_t frame = 0; frame < raster_frame_count; ++frame) {
+      const std::optional<data::AgentState>& state = observed[raster_frame_steps[frame]];
+      if (!state) continue;
+      const double u = transform.column(state->x_m, state->y_m);
+      const double w = transform.row(state->x_m, state->y_m);
+      if (!(u >= 0 && u < size_px && w >= 0 && w < size_px)) continue;  // outside the square (or not finite)
+      const std::size_t pixel = static_cast<std::size_t>(w) * side + static_cast<std::size_t>(u);
+      out[layer_offset(spec_, frame, indicator) + pixel] = 1.0F;
+      out[layer_offset(spec_, frame, vx_layer) + pixel] =
+          static_cast<float>(transform.rotated_x(state->vx_mps, state->vy_mps) * inverse_scale);
+      out[layer_offset(spec_, frame, vy_layer) + pixel] =
+          static_cast<float>(transform.rotated_y(state->vx_mps, state->vy_mps) * inverse_scale);
+    }
+  }
+}
+
+struct MapCache::Entry {
+  std::once_flag once;
+  std::shared_ptr<const map::LaneGraph> graph;
+  std::exception_ptr error;  // the read's failure, thrown again on every get of the key
+};
+
+MapCache::MapCache(const data::DatasetReader& dataset) : dataset_(dataset) {}
+
+std::shared_ptr<const map::LaneGraph> MapCache::get(const std::string& key) {
+  std::shared_ptr<Entry> entry;
+  {
+    const std::lock_guard lock(mutex_);
+    std::shared_ptr<Entry>& slot = entries_[key];
+    if (!slot) slot = std::make_shared<Entry>();
+    entry = slot;
+  }
+  // Read outside the cache's lock: threads needing other maps do not wait for this one.
+  std::call_once(entry->once, [&] {
+    try {
+      entry->graph = std::make_shared<const map::LaneGraph>(map::read_map(dataset_.map_path(key)).graph);
+    } catch (...) {
+      entry->error = std::current_exception();
+    }
+  });
+  if (entry->error) std::rethrow_exception(entry->error);
+  return entry->graph;
+}
+
+}  // namespace actseq::predictor
