@@ -3,7 +3,7 @@
 # the trainer: the only target that includes <torch/torch.h>).
 set(actseq_predictor_sources
   src/raster.cpp src/batch_loader.cpp src/sampling.cpp  # h-raster: rasterizer, map cache, loader, sampling
-  src/ordered_sequences.cpp src/predictions.cpp  # h-eval: decoding, predictions file, baselines
+  src/ordered_sequences.cpp src/predictions.cpp src/baselines.cpp  # h-eval: decoding, predictions file, baselines
 )
 actseq_module(predictor
   SOURCES ${actseq_predictor_sources}
