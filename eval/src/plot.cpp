@@ -1,0 +1,93 @@
+#include "plot.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string_view>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+
+namespace actseq::eval::plot {
+
+namespace {
+
+constexpr int kWidth = 720, kHeight = 600;
+constexpr int kLeft = 70, kRight = 200, kTop = 50, kBottom = 60;  // the legend sits right of the axes
+const cv::Scalar kInk(0, 0, 0), kGrid(225, 225, 225), kMuted(110, 110, 110);
+constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
+
+cv::Point to_pixel(const cv::Point2d& p) {
+  const double w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
+  const double x = std::clamp(p.x, 0.0, 1.0), y = std::clamp(p.y, 0.0, 1.0);
+  return {kLeft + static_cast<int>(std::lround(x * w)), kTop + static_cast<int>(std::lround((1 - y) * h))};
+}
+
+void text(cv::Mat& image, std::string_view s, cv::Point at, double scale, const cv::Scalar& colour, int thickness = 1) {
+  cv::putText(image, std::string(s), at, kFont, scale, colour, thickness, cv::LINE_AA);
+}
+
+}  // namespace
+
+cv::Scalar class_colour(std::size_t class_index) {
+  static const cv::Scalar colours[] = {{120, 120, 120}, {200, 110, 30}, {30, 140, 240}, {60, 160, 60}, {50, 50, 210}};
+  return colours[class_index % 5];
+}
+
+cv::Mat draw(const UnitSquarePlot& plot) {
+  cv::Mat image(kHeight, kWidth, CV_8UC3, cv::Scalar(255, 255, 255));
+  text(image, plot.title, {kLeft, 30}, 0.65, kInk, 2);
+  for (int i = 0; i <= 10; ++i) {  // grid and ticks every 0.1
+    const double v = i / 10.0;
+    cv::line(image, to_pixel({v, 0}), to_pixel({v, 1}), kGrid, 1);
+    cv::line(image, to_pixel({0, v}), to_pixel({1, v}), kGrid, 1);
+    if (i % 2 == 0) {
+      const std::string label = fmt::format("{:.1f}", v);
+      text(image, label, to_pixel({v, 0}) + cv::Point(-12, 20), 0.42, kMuted);
+      text(image, label, to_pixel({0, v}) + cv::Point(-34, 5), 0.42, kMuted);
+    }
+  }
+  cv::rectangle(image, to_pixel({0, 1}), to_pixel({1, 0}), kInk, 1);
+  text(image, plot.x_label, {kLeft + (kWidth - kLeft - kRight) / 2 - 40, kHeight - 15}, 0.5, kInk);
+  // The y label reads bottom to top: drawn on its own strip, then rotated into place.
+  cv::Mat strip(24, kHeight - kTop - kBottom, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(strip, plot.y_label, {strip.cols / 2 - 40, 17}, kFont, 0.5, kInk, 1, cv::LINE_AA);
+  cv::Mat rotated;
+  cv::rotate(strip, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+  rotated.copyTo(image(cv::Rect(4, kTop, rotated.cols, rotated.rows)));
+  if (plot.diagonal) {
+    for (int i = 0; i < 20; i += 2)
+      cv::line(image, to_pixel({i / 20.0, i / 20.0}), to_pixel({(i + 1) / 20.0, (i + 1) / 20.0}), kMuted, 1,
+               cv::LINE_AA);
+  }
+  int legend_y = kTop + 10;
+  for (const Series& s : plot.series) {
+    std::vector<cv::Point> pixels;
+    pixels.reserve(s.points.size());
+    for (const cv::Point2d& p : s.points) pixels.push_back(to_pixel(p));
+    if (pixels.size() >= 2) cv::polylines(image, pixels, false, s.colour, 2, cv::LINE_AA);
+    if (s.markers)
+      for (const cv::Point& p : pixels) cv::circle(image, p, 4, s.colour, cv::FILLED, cv::LINE_AA);
+    const int x = kWidth - kRight + 15;
+    cv::line(image, {x, legend_y - 4}, {x + 22, legend_y - 4}, s.colour, 3, cv::LINE_AA);
+    text(image, s.label, {x + 28, legend_y}, 0.45, kInk);
+    legend_y += 24;
+  }
+  return image;
+}
+
+void write_png(const cv::Mat& image, const std::filesystem::path& path) {
+  std::vector<uchar> png;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", image, png);
+  } catch (const cv::Exception& e) {
+    throw ExternalError(fmt::format("OpenCV could not encode {}: {}", path.string(), e.what()));
+  }
+  if (!ok) throw ExternalError("OpenCV could not encode " + path.string());
+  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+}  // namespace actseq::eval::plot
