@@ -26,3 +26,9 @@ if(TARGET actseq::labeler)
   add_executable(bench_labeler bench_labeler.cpp)
   target_link_libraries(bench_labeler PRIVATE actseq::labeler fmt::fmt TBB::tbb actseq_build_options)
 endif()
+
+# Rasterizer and batch loader throughput on a dataset folder (--dataset=DIR or ACTSEQ_BENCH_DATASET; skipped without).
+if(TARGET actseq::predictor)
+  add_executable(bench_raster bench_raster.cpp)
+  target_link_libraries(bench_raster PRIVATE actseq::predictor benchmark::benchmark actseq_build_options)
+endif()

@@ -80,6 +80,32 @@ Sample DatasetReader::get(std::string_view split, std::size_t i) const {
                        fmt::format("{} (record at offset {})", path.string(), e[i].location.offset));
 }
 
+struct ShardStreams::Open {
+  std::map<std::uint32_t, std::ifstream> streams;  // by shard ordinal
+};
+ShardStreams::ShardStreams() : open_(std::make_unique<Open>()) {}
+ShardStreams::~ShardStreams() = default;
+ShardStreams::ShardStreams(ShardStreams&&) noexcept = default;
+ShardStreams& ShardStreams::operator=(ShardStreams&&) noexcept = default;
+
+Sample DatasetReader::get(std::string_view split, std::size_t i, ShardStreams& streams) const {
+  constexpr std::size_t kMaxOpenShards = 16;  // file descriptors per thread
+  const std::vector<IndexEntry>& e = entries(split);
+  if (i >= e.size())
+    throw ConfigError(fmt::format("sample {} of split '{}' out of range ({} samples)", i, split, e.size()));
+  const fs::path path = shard_path(e[i].shard);
+  std::map<std::uint32_t, std::ifstream>& open = streams.open_->streams;
+  auto it = open.find(e[i].shard);
+  if (it == open.end()) {
+    if (open.size() >= kMaxOpenShards) open.clear();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError("cannot open shard " + path.string());
+    it = open.emplace(e[i].shard, std::move(in)).first;
+  }
+  return decode_sample(read_record(it->second, path, e[i].location),
+                       fmt::format("{} (record at offset {})", path.string(), e[i].location.offset));
+}
+
 WeightClass DatasetReader::weight_class(std::string_view split, std::size_t i) const {
   const std::vector<IndexEntry>& e = entries(split);
   if (i >= e.size())

@@ -238,6 +238,11 @@ ShardInfo read_shard(const std::filesystem::path& path,
 
 std::string read_record(const std::filesystem::path& path, const RecordLocation& location) {
   std::ifstream in = open_for_reading(path);
+  return read_record(in, path, location);
+}
+
+std::string read_record(std::ifstream& in, const std::filesystem::path& path, const RecordLocation& location) {
+  in.clear();  // a stream reused after a failed read
   std::string record = read_exactly(in, location.offset, location.length, path);
   if (fnv1a64(record) != location.hash)
     throw InputError(

@@ -2,6 +2,9 @@
 #include "actseq/predictor/batch_loader.hpp"
 
 #include <fmt/format.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include <chrono>
 #include <cmath>
@@ -23,6 +26,22 @@ std::uint64_t splitmix64(std::uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
   return x ^ (x >> 31);
+}
+
+// Fresh memory costs a page fault per page on first touch; in 2 MB pages a batch takes 512 times fewer (on the
+// 2-core VM 147 MB went from 0.5-1 s to about 15 ms). Advice only: where the kernel says no, nothing changes.
+void advise_huge_pages(void* data, std::size_t bytes) {
+#ifdef __linux__
+  constexpr std::size_t kHugePage = 2U << 20U;
+  const std::size_t misalignment = reinterpret_cast<std::uintptr_t>(data) % kHugePage;
+  const std::size_t skip = misalignment == 0 ? 0 : kHugePage - misalignment;
+  if (bytes <= skip) return;
+  const std::size_t length = (bytes - skip) / kHugePage * kHugePage;
+  if (length > 0) ::madvise(static_cast<char*>(data) + skip, length, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
 }
 
 const std::vector<data::Action>& labels_of(const data::Sample& sample, LabelSource source) {
@@ -81,43 +100,54 @@ BatchLoader::~BatchLoader() {
   for (std::thread& worker : workers_) worker.join();
 }
 
-Batch BatchLoader::make_batch(std::size_t batch, std::optional<std::string>& last_map_key,
-                              std::shared_ptr<const map::LaneGraph>& last_map, double& read_s, double& render_s) const {
+Batch BatchLoader::make_batch(std::size_t batch, WorkerState& worker) {
   const std::size_t begin = batch * options_.batch_size;
   const std::size_t end = std::min(order_.size(), begin + options_.batch_size);
   const std::size_t floats = rasterizer_.spec().floats_per_sample();
   Batch out;
+  {
+    const std::lock_guard lock(mutex_);
+    if (!spare_.empty()) {
+      out = std::move(spare_.back());
+      spare_.pop_back();
+    }
+  }
   out.size = end - begin;
-  out.inputs.resize(out.size * floats);
+  if (out.inputs.capacity() < out.size * floats) {
+    out.inputs.clear();
+    out.inputs.reserve(out.size * floats);
+    advise_huge_pages(out.inputs.data(), out.size * floats * sizeof(float));
+  }
+  out.inputs.resize(out.size * floats);  // render writes every float: old values need no clearing
+  out.labels.clear();
   out.labels.reserve(out.size * label_steps);
   out.samples.assign(order_.begin() + static_cast<std::ptrdiff_t>(begin),
                      order_.begin() + static_cast<std::ptrdiff_t>(end));
   for (std::size_t k = begin; k < end; ++k) {
     const Clock::time_point read_start = Clock::now();
-    const data::Sample sample = dataset_.get(split_, order_[k]);
+    const data::Sample sample = dataset_.get(split_, order_[k], worker.shards);
     const std::vector<data::Action>& labels = labels_of(sample, options_.labels);
     if (labels.size() != label_steps)
       throw InputError(fmt::format("sample {} has {} future labels, the predictor needs {}", data::sample_id(sample),
                                    labels.size(), label_steps));
     for (const data::Action action : labels) out.labels.push_back(static_cast<std::int64_t>(action));
-    if (last_map_key != sample.map_key) {  // consecutive samples mostly share a map: skip the cache's lock
-      last_map = maps_.get(sample.map_key);
-      last_map_key = sample.map_key;
+    if (worker.map_key != sample.map_key) {  // consecutive samples mostly share a map: skip the cache's lock
+      worker.map = maps_.get(sample.map_key);
+      worker.map_key = sample.map_key;
     }
     const Clock::time_point render_start = Clock::now();
-    read_s += std::chrono::duration<double>(render_start - read_start).count();
+    worker.read_s += std::chrono::duration<double>(render_start - read_start).count();
     const double rotation =
         options_.augment ? augmentation_rotation_rad(options_.seed, k, options_.max_rotation_deg) : 0.0;
-    rasterizer_.render(sample, last_map.get(), rotation,
+    rasterizer_.render(sample, worker.map.get(), rotation,
                        std::span<float>(out.inputs).subspan((k - begin) * floats, floats));
-    render_s += seconds_since(render_start);
+    worker.render_s += seconds_since(render_start);
   }
   return out;
 }
 
 void BatchLoader::work() {
-  std::optional<std::string> last_map_key;
-  std::shared_ptr<const map::LaneGraph> last_map;
+  WorkerState worker;
   for (;;) {
     std::size_t batch = 0;
     {
@@ -129,19 +159,19 @@ void BatchLoader::work() {
       if (stopping_ || next_to_claim_ >= batch_count_) return;
       batch = next_to_claim_++;
     }
-    double read_s = 0;
-    double render_s = 0;
+    worker.read_s = 0;
+    worker.render_s = 0;
     std::optional<Batch> result;
     std::exception_ptr error;
     try {
-      result = make_batch(batch, last_map_key, last_map, read_s, render_s);
+      result = make_batch(batch, worker);
     } catch (...) {
       error = std::current_exception();
     }
     {
       const std::lock_guard lock(mutex_);
-      read_s_ += read_s;
-      render_s_ += render_s;
+      read_s_ += worker.read_s;
+      render_s_ += worker.render_s;
       if (error)
         failed_.emplace(batch, error);
       else
@@ -171,6 +201,11 @@ std::optional<Batch> BatchLoader::next() {
   lock.unlock();
   slot_free_.notify_all();
   return std::move(node.mapped());
+}
+
+void BatchLoader::recycle(Batch batch) {
+  const std::lock_guard lock(mutex_);
+  if (spare_.size() <= options_.queue_batches) spare_.push_back(std::move(batch));
 }
 
 double BatchLoader::wait_seconds() const {

@@ -138,6 +138,32 @@ TEST_F(BatchLoaderTest, PositionsBeyondTheSplitAndBadOptionsAreConfigErrors) {
   EXPECT_THROW(BatchLoader(*reader_, "train", RasterSpec{}, {0}, zero_batch, *maps_), ConfigError);
 }
 
+TEST_F(BatchLoaderTest, ReadingThroughOpenShardsGivesTheSamplesOfPlainReads) {
+  data::ShardStreams shards;  // what each worker keeps
+  for (const std::size_t i : {3, 0, 9, 3, 5}) EXPECT_EQ(reader_->get("train", i, shards), reader_->get("train", i));
+  EXPECT_THROW(reader_->get("train", 10, shards), ConfigError);
+  EXPECT_EQ(reader_->get("train", 4, shards), reader_->get("train", 4));  // still usable after an error
+}
+
+TEST_F(BatchLoaderTest, RecycledBatchesComeBackFilledAfresh) {
+  LoaderOptions options;
+  options.batch_size = 3;
+  const RasterSpec spec{.resolution_px = 16};
+  const std::vector<std::size_t> order = {0, 1, 2, 3, 4, 5, 6};
+  const std::vector<Batch> fresh = all_batches(order, options, spec);
+  BatchLoader loader(*reader_, "train", spec, order, options, *maps_);
+  for (std::size_t b = 0; b < fresh.size(); ++b) {
+    std::optional<Batch> batch = loader.next();
+    ASSERT_TRUE(batch.has_value());
+    EXPECT_EQ(batch->inputs, fresh[b].inputs) << "batch " << b;
+    EXPECT_EQ(batch->labels, fresh[b].labels) << "batch " << b;
+    EXPECT_EQ(batch->samples, fresh[b].samples) << "batch " << b;
+    std::fill(batch->inputs.begin(), batch->inputs.end(), 9.0F);  // garbage the next fill must overwrite
+    loader.recycle(std::move(*batch));
+  }
+  EXPECT_FALSE(loader.next().has_value());
+}
+
 TEST_F(BatchLoaderTest, AnEmptyOrderGivesNoBatches) {
   EXPECT_TRUE(all_batches({}, LoaderOptions{}, RasterSpec{.resolution_px = 16}).empty());
 }

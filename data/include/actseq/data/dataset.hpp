@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -157,6 +158,22 @@ class DatasetWriter {
   std::vector<std::string> discarded_;
 };
 
+// Shard files kept open for one reading thread's DatasetReader::get calls: a random read then opens no file (on the
+// 2-core VM a SUMO sample's read took 17 us, 12 us with its shard open). Not thread-safe: one per thread. Keeps up
+// to 16 shards open.
+class ShardStreams {
+ public:
+  ShardStreams();
+  ~ShardStreams();
+  ShardStreams(ShardStreams&&) noexcept;
+  ShardStreams& operator=(ShardStreams&&) noexcept;
+
+ private:
+  friend class DatasetReader;
+  struct Open;
+  std::unique_ptr<Open> open_;
+};
+
 // Read side: opening checks the manifest (format version, index checksum, shard and map sizes) without
 // reading the shards; records are verified against their hash as they are read. Thread-safe: const methods
 // open their own file streams.
@@ -172,6 +189,8 @@ class DatasetReader {
 
   // Random access by position within a split (0 .. size - 1).
   Sample get(std::string_view split, std::size_t i) const;
+  // The same through `streams` (one per thread), which keep the shards open between reads.
+  Sample get(std::string_view split, std::size_t i, ShardStreams& streams) const;
   WeightClass weight_class(std::string_view split, std::size_t i) const;
   // One weight per sample of the split, for a weighted random sampler.
   std::vector<double> sampling_weights(std::string_view split, const SamplingWeights& weights = {}) const;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <iosfwd>
 #include <map>
 #include <memory>
 #include <string>
@@ -93,5 +94,7 @@ ShardInfo read_shard(const std::filesystem::path& path,
 
 // One record by location (random access); throws InputError naming file and offset when its hash differs.
 std::string read_record(const std::filesystem::path& path, const RecordLocation& location);
+// The same from a stream open on the shard at `path` (readers that keep shards open: no open per record).
+std::string read_record(std::ifstream& in, const std::filesystem::path& path, const RecordLocation& location);
 
 }  // namespace actseq::data

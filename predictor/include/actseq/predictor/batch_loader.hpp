@@ -66,6 +66,10 @@ class BatchLoader {
 
   // The next batch in order; nullopt after the last.
   std::optional<Batch> next();
+  // Hands a batch's buffers back for the workers to fill again (optional, but do it once the batch is consumed):
+  // memory touched for the first time is slow (page faults: 0.5-1 s per 147 MB batch on the 2-core VM), memory
+  // written before is not (7 ms). Keeps at most queue_batches + 1 spare batches.
+  void recycle(Batch batch);
   std::size_t batch_count() const { return batch_count_; }
   double wait_seconds() const;  // total time next() was blocked waiting for a batch
   // Worker time summed over the workers so far: reading samples (DatasetReader::get) and drawing them.
@@ -74,8 +78,15 @@ class BatchLoader {
 
  private:
   void work();
-  Batch make_batch(std::size_t batch, std::optional<std::string>& last_map_key,
-                   std::shared_ptr<const map::LaneGraph>& last_map, double& read_s, double& render_s) const;
+  // What one worker keeps between batches: its open shards and the map of its last sample.
+  struct WorkerState {
+    data::ShardStreams shards;
+    std::optional<std::string> map_key;
+    std::shared_ptr<const map::LaneGraph> map;
+    double read_s = 0;
+    double render_s = 0;
+  };
+  Batch make_batch(std::size_t batch, WorkerState& worker);
 
   const data::DatasetReader& dataset_;
   std::string split_;
@@ -92,6 +103,7 @@ class BatchLoader {
   std::size_t next_to_deliver_ = 0;
   std::map<std::size_t, Batch> finished_;
   std::map<std::size_t, std::exception_ptr> failed_;
+  std::vector<Batch> spare_;            // recycled batches, their buffers reused by make_batch
   std::exception_ptr delivered_error_;  // once next() has thrown, it throws this again
   bool stopping_ = false;
   double wait_s_ = 0;
