@@ -14,7 +14,7 @@ if(TARGET actseq::sim)
   list(APPEND actseq_cli_defs ACTSEQ_HAVE_SIM=1)
 endif()
 if(TARGET actseq::pipeline)  # dataset build from Argoverse files needs no SUMO
-  list(APPEND actseq_cli_sources cmd_dataset_build.cpp)
+  list(APPEND actseq_cli_sources cmd_dataset_build.cpp cmd_eval.cpp)  # eval, baseline: prediction evaluation
   list(APPEND actseq_cli_deps actseq::pipeline)
   list(APPEND actseq_cli_defs ACTSEQ_HAVE_PIPELINE=1)
 endif()

@@ -1,11 +1,11 @@
 # Where the modules meet, in two targets.
 # actseq::pipeline needs no SUMO: dataset builds from Argoverse files and the build code every dataset build shares,
-# labeling of recordings, label plots, build reports (and, later, prediction evaluation).
+# labeling of recordings, label plots, build reports, prediction evaluation (eval, baselines).
 find_package(TBB REQUIRED)  # label_recording's streaming pipeline
 actseq_module(pipeline
   SOURCES src/dataset_build.cpp src/dataset_build_argoverse.cpp src/label_recording.cpp src/label_plots.cpp
-          src/build_report.cpp
-  PUBLIC_DEPS actseq::labeler actseq::data nlohmann_json::nlohmann_json
+          src/build_report.cpp src/prediction_eval.cpp
+  PUBLIC_DEPS actseq::labeler actseq::data actseq::eval actseq::predictor nlohmann_json::nlohmann_json
   PRIVATE_DEPS actseq::render fmt::fmt Threads::Threads TBB::tbb)
 
 # actseq::pipeline_sim runs SUMO: the labeler checked against SUMO truth, SUMO dataset builds, the Argoverse-layout

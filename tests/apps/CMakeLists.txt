@@ -5,6 +5,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/dataset.cmake)  # actseq dataset stats | che
 include(${CMAKE_CURRENT_SOURCE_DIR}/label.cmake)  # actseq label
 if(TARGET actseq::pipeline)
   include(${CMAKE_CURRENT_SOURCE_DIR}/hardening.cmake)  # issue #13: collisions, failed commands, ranges, messages
+  include(${CMAKE_CURRENT_SOURCE_DIR}/eval.cmake)  # actseq baseline | eval
 endif()
 if(TARGET actseq::pipeline_sim)
   include(${CMAKE_CURRENT_SOURCE_DIR}/labeler_options.cmake)  # --config/--set of label, check-labeler, dataset build

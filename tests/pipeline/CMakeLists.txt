@@ -4,4 +4,5 @@ endif()
 if(TARGET actseq::pipeline)
   include(dataset_build.cmake)  # its SUMO part only with actseq::pipeline_sim
   include(label_recording.cmake)
+  include(prediction_eval.cmake)
 endif()

@@ -1,0 +1,83 @@
+// `actseq eval` and `actseq baseline`: predictions of one dataset split (read from a predictions file, or made now
+// by a baseline) scored against the split's automatic labels or SUMO truth, and the evaluation folder:
+//
+//   OUT/metrics.json        mean_ap, ap{c,tl,tr,ll,lr}, top1, top2, top3, per_sequence{seq: {count, top1, top2,
+//                           top3}}, ece{c,...}, mean_ece, and what was scored (dataset, hash, split, source, truth)
+//   OUT/report.md           Table II row (AP per class, mAP) and Table III (top-N per sequence with >= 10 samples)
+//   OUT/sequences.csv       top-N per truth sequence, every sequence
+//   OUT/pr_curves.png/.csv, OUT/reliability.png + calibration.csv, OUT/confusion_top1.png/.csv,
+//   OUT/confusion_top2.png/.csv
+//   OUT/predictions.bin     the scored predictions, when a baseline made them (so they can be scored again)
+//
+// All of OUT is staged and swapped in at the end: a failed evaluation leaves an older OUT untouched.
+// Accuracies and AP are fractions in metrics.json, percent in report.md.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "actseq/data/dataset.hpp"
+#include "actseq/eval/prediction_metrics.hpp"
+#include "actseq/predictor/predictions.hpp"
+
+namespace actseq::pipeline {
+
+enum class EvalTruth { automatic, sumo };  // the labeler's future labels, or the simulator's (SUMO datasets)
+
+// A baseline fitted on a training split (predictor/baselines.hpp).
+struct BaselineSpec {
+  enum class Kind { random, knn };
+  Kind kind = Kind::knn;
+  std::size_t k = 9;                    // k-NN only
+  std::filesystem::path train_dataset;  // its `train_split` is fitted
+  std::string train_split = "train";
+  void validate() const;  // ConfigError for a bad k or an empty training dataset path
+};
+
+// Fits the baseline and predicts every sample of `split` (threads: 0 = all cores).
+predictor::Predictions run_baseline(const BaselineSpec& spec, const data::DatasetReader& reader,
+                                    const std::string& split, unsigned threads = 0);
+
+// Hand-made ordered sequences (the paper's annotated test set): CSV "SAMPLE_ID,ORDERED", e.g.
+// "run-3/veh12@104.500,c;ll;c" (data::sample_id; actions separated by ';'); an optional header line
+// "SAMPLE_ID,ORDERED" (any case); blank lines skipped. InputError naming the file and line for a malformed line,
+// an unknown action, an action repeated next to itself, or a sample id given twice.
+std::map<std::string, eval::ActionSequence> read_ordered_truth(const std::filesystem::path& path);
+
+struct PredictionEvalOptions {
+  std::string split = "test";
+  EvalTruth truth = EvalTruth::automatic;
+  std::optional<std::filesystem::path> ordered_truth;  // top-N over these samples only, against these sequences
+  unsigned threads = 0;
+  void validate() const;
+};
+
+struct PredictionEvalResult {
+  std::string source;  // the predictions' model or baseline
+  std::size_t samples = 0;
+  std::size_t sequences_scored = 0;  // the ordered-truth samples, or every sample
+  eval::StepMetrics steps;
+  eval::SequenceMetrics sequences;
+};
+
+// Scores `predictions` against `reader`'s split. ConfigError when the predictions are of another dataset (content
+// hash) or split, do not cover every sample of the split exactly once, or have other steps than the dataset; when
+// SUMO truth is asked of a dataset (or a sample) without it; InputError (file and line) when the ordered truth
+// names a sample that is not in the split.
+PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, const predictor::Predictions& predictions,
+                                          const PredictionEvalOptions& options);
+
+nlohmann::json metrics_json(const PredictionEvalResult& result, const data::DatasetReader& reader,
+                            const PredictionEvalOptions& options);
+
+// Writes the folder above into `out` (staged, swapped in whole). `made_predictions`: written as predictions.bin.
+void write_prediction_eval(const PredictionEvalResult& result, const data::DatasetReader& reader,
+                           const PredictionEvalOptions& options, const std::filesystem::path& out,
+                           const predictor::Predictions* made_predictions = nullptr);
+
+}  // namespace actseq::pipeline

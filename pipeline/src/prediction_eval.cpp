@@ -1,0 +1,260 @@
+#include "actseq/pipeline/prediction_eval.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <unordered_map>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/core/message.hpp"
+#include "actseq/core/parallel_for.hpp"
+#include "actseq/core/parse.hpp"
+#include "actseq/core/staged_outputs.hpp"
+#include "actseq/eval/prediction_report.hpp"
+#include "actseq/predictor/baselines.hpp"
+#include "actseq/predictor/ordered_sequences.hpp"
+
+namespace actseq::pipeline {
+
+namespace {
+
+std::string_view truth_name(EvalTruth truth) { return truth == EvalTruth::sumo ? "sumo" : "auto"; }
+
+nlohmann::json optional_number(std::optional<double> v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json top_n(const eval::TopNCounts& c) {
+  return {{"count", c.count}, {"top1", c.accuracy(1)}, {"top2", c.accuracy(2)}, {"top3", c.accuracy(3)}};
+}
+
+std::string lowercase(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+}  // namespace
+
+void BaselineSpec::validate() const {
+  if (kind == Kind::knn) predictor::KnnParams{k, 0}.validate();
+  if (train_dataset.empty()) throw ConfigError("baseline: no training dataset (--train)");
+  if (!data::valid_split_name(train_split))
+    throw ConfigError(fmt::format("baseline: {} is not a split name", quote_for_message(train_split)));
+}
+
+predictor::Predictions run_baseline(const BaselineSpec& spec, const data::DatasetReader& reader,
+                                    const std::string& split, unsigned threads) {
+  spec.validate();
+  const data::DatasetReader train(spec.train_dataset);
+  if (train.manifest().build.window.future_steps != reader.manifest().build.window.future_steps)
+    throw ConfigError(fmt::format("baseline: the training dataset {} has {} future steps, {} has {}",
+                                  spec.train_dataset.string(), train.manifest().build.window.future_steps,
+                                  reader.root().string(), reader.manifest().build.window.future_steps));
+  if (spec.kind == BaselineSpec::Kind::random)
+    return predictor::predict_split(predictor::RandomBaseline::fit(train, spec.train_split), reader, split, threads);
+  const predictor::KnnBaseline knn = predictor::KnnBaseline::fit(train, spec.train_split, {spec.k, threads});
+  return predictor::predict_split(knn, reader, split, threads);
+}
+
+std::map<std::string, eval::ActionSequence> read_ordered_truth(const std::filesystem::path& path) {
+  const std::string text = read_file(path);
+  std::map<std::string, eval::ActionSequence> out;
+  std::size_t start = 0;
+  for (long line = 1; start < text.size(); ++line) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view row = trim(std::string_view(text).substr(start, end - start));
+    start = end + 1;
+    if (row.empty()) continue;
+    const auto fail = [&](const std::string& what) { return InputError(path.string(), line, what); };
+    // The id may hold anything but a line break; the sequence never holds a comma: split at the last one.
+    const std::size_t comma = row.rfind(',');
+    if (comma == std::string_view::npos) throw fail("expected SAMPLE_ID,ORDERED (no comma)");
+    const std::string id(trim(row.substr(0, comma)));
+    const std::string_view ordered = trim(row.substr(comma + 1));
+    if (line == 1 && lowercase(id) == "sample_id" && lowercase(ordered) == "ordered") continue;
+    if (id.empty()) throw fail("empty sample id");
+    eval::ActionSequence sequence;
+    std::size_t from = 0;
+    while (from <= ordered.size()) {
+      const std::size_t semicolon = std::min(ordered.find(';', from), ordered.size());
+      const std::string_view code = trim(ordered.substr(from, semicolon - from));
+      const auto action = data::parse_action(code);
+      if (!action)
+        throw fail(fmt::format("sample {}: {} is not an action (c, tl, tr, ll, lr; separated by ';')",
+                               quote_for_message(id), quote_for_message(code)));
+      if (!sequence.empty() && sequence.back() == *action)
+        throw fail(fmt::format("sample {}: {} follows itself (an ordered sequence lists each maneuver once)",
+                               quote_for_message(id), quote_for_message(code)));
+      sequence.push_back(*action);
+      from = semicolon + 1;
+    }
+    if (!out.emplace(id, std::move(sequence)).second)
+      throw fail(fmt::format("sample {} is given twice", quote_for_message(id)));
+  }
+  return out;
+}
+
+void PredictionEvalOptions::validate() const {
+  if (!data::valid_split_name(split))
+    throw ConfigError(fmt::format("{} is not a split name", quote_for_message(split)));
+  validate_thread_count(threads, "--threads");
+}
+
+PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, const predictor::Predictions& predictions,
+                                          const PredictionEvalOptions& options) {
+  options.validate();
+  const std::string& split = options.split;
+  const std::string dataset = reader.root().string();
+  const std::size_t n = reader.size(split);
+  const std::size_t steps = reader.manifest().build.window.future_steps;
+  const predictor::PredictionsHeader& header = predictions.header;
+  if (header.dataset_content_hash != reader.manifest().content_hash)
+    throw ConfigError(fmt::format("the predictions ({}) are of dataset {}, {} is {}: predict on this dataset again",
+                                  header.source, data::to_hex(header.dataset_content_hash), dataset,
+                                  data::to_hex(reader.manifest().content_hash)));
+  if (header.split != split)
+    throw ConfigError(
+        fmt::format("the predictions ({}) are of split '{}', not '{}'", header.source, header.split, split));
+  if (header.steps != steps)
+    throw ConfigError(fmt::format("the predictions have {} steps, the dataset {}", header.steps, steps));
+  // Positions strictly increase (the file guarantees it): n of them ending at n - 1 are exactly 0 .. n - 1.
+  if (predictions.size() != n || (n > 0 && predictions.positions.back() != n - 1))
+    throw ConfigError(
+        fmt::format("the predictions cover {} samples of split '{}', which has {}: every sample needs one",
+                    predictions.size(), split, n));
+
+  std::optional<std::map<std::string, eval::ActionSequence>> hand;
+  if (options.ordered_truth) hand = read_ordered_truth(*options.ordered_truth);
+
+  std::vector<data::Action> truth;
+  truth.reserve(n * steps);
+  std::vector<eval::ActionSequence> truth_sequences;
+  std::vector<std::size_t> scored_positions;  // samples whose ordered sequence is scored
+  std::unordered_map<std::string, std::size_t> found;
+  std::size_t position = 0;
+  reader.for_each(split, [&](const data::Sample& s) {
+    if (options.truth == EvalTruth::sumo && !s.truth_labels)
+      throw ConfigError(
+          position == 0 ? fmt::format("--truth sumo: dataset {} has no SUMO truth labels (its first "
+                                      "sample in '{}', {}, has none)",
+                                      dataset, split, data::sample_id(s))
+                        : fmt::format("--truth sumo: sample {} of {} has no SUMO truth", data::sample_id(s), dataset));
+    const std::vector<data::Action>& labels = options.truth == EvalTruth::sumo ? *s.truth_labels : s.future_labels;
+    truth.insert(truth.end(), labels.begin(), labels.end());
+    if (!hand) {
+      truth_sequences.push_back(data::ordered_sequence(labels));
+      scored_positions.push_back(position);
+    } else if (const auto it = hand->find(data::sample_id(s)); it != hand->end()) {
+      truth_sequences.push_back(it->second);
+      scored_positions.push_back(position);
+      found.emplace(it->first, position);
+    }
+    ++position;
+  });
+  if (hand && found.size() != hand->size()) {
+    for (const auto& [id, sequence] : *hand)
+      if (!found.contains(id))
+        throw InputError(options.ordered_truth->string(), std::nullopt,
+                         fmt::format("sample {} is not in split '{}' of {}", quote_for_message(id), split, dataset));
+  }
+
+  PredictionEvalResult out;
+  out.source = header.source;
+  out.samples = n;
+  out.sequences_scored = scored_positions.size();
+  out.steps = eval::score_steps({predictions.probabilities, steps}, truth);
+  const auto ranked = parallel_transform<std::vector<eval::ActionSequence>>(
+      scored_positions.size(), options.threads, [&](std::size_t i) {
+        std::vector<eval::ActionSequence> sequences;
+        for (predictor::ScoredSequence& s :
+             predictor::most_likely_sequences(predictions.row(scored_positions[i]), eval::kTopRanks))
+          sequences.push_back(std::move(s.actions));
+        return sequences;
+      });
+  out.sequences = eval::score_sequences(truth_sequences, ranked);
+  return out;
+}
+
+nlohmann::json metrics_json(const PredictionEvalResult& result, const data::DatasetReader& reader,
+                            const PredictionEvalOptions& options) {
+  nlohmann::json ap = nlohmann::json::object(), ece = nlohmann::json::object(), positives = nlohmann::json::object();
+  for (std::size_t c = 0; c < data::action_count; ++c) {
+    const std::string code(data::to_code(data::all_actions[c]));
+    ap[code] = optional_number(result.steps.classes[c].ap);
+    ece[code] = result.steps.classes[c].ece;
+    positives[code] = result.steps.classes[c].positives;
+  }
+  nlohmann::json per_sequence = nlohmann::json::object();
+  for (const auto& [name, counts] : result.sequences.per_sequence) per_sequence[name] = top_n(counts);
+  return {{"dataset", reader.root().string()},
+          {"content_hash", data::to_hex(reader.manifest().content_hash)},
+          {"split", options.split},
+          {"source", result.source},
+          {"truth", truth_name(options.truth)},
+          {"ordered_truth", options.ordered_truth ? nlohmann::json(options.ordered_truth->string()) : nlohmann::json()},
+          {"samples", result.samples},
+          {"pairs", result.steps.pairs},
+          {"positives", positives},
+          {"mean_ap", optional_number(result.steps.mean_ap)},
+          {"ap_classes", result.steps.ap_classes},
+          {"ap", ap},
+          {"sequences_scored", result.sequences_scored},
+          {"top1", result.sequences.total.accuracy(1)},
+          {"top2", result.sequences.total.accuracy(2)},
+          {"top3", result.sequences.total.accuracy(3)},
+          {"per_sequence", per_sequence},
+          {"ece", ece},
+          {"mean_ece", result.steps.mean_ece}};
+}
+
+void write_prediction_eval(const PredictionEvalResult& result, const data::DatasetReader& reader,
+                           const PredictionEvalOptions& options, const std::filesystem::path& out,
+                           const predictor::Predictions* made_predictions) {
+  StagedOutputs outputs;
+  const std::filesystem::path dir = outputs.replacement_folder(out);
+  const std::string what = fmt::format("{} on {} ({} truth)", result.source, options.split, truth_name(options.truth));
+  write_file_atomically(dir / "metrics.json", metrics_json(result, reader, options).dump(2) + "\n");
+
+  std::string sequences = "sequence,count,top1,top2,top3\n";
+  for (const auto& [name, counts] : result.sequences.table(0))
+    sequences += fmt::format("\"{}\",{},{},{},{}\n", name, counts.count, counts.accuracy(1), counts.accuracy(2),
+                             counts.accuracy(3));
+  write_file_atomically(dir / "sequences.csv", sequences);
+  eval::write_pr_curves(result.steps, dir / "pr_curves.png", dir / "pr_curves.csv", "Precision-recall, " + what);
+  eval::write_reliability(result.steps, dir / "reliability.png", dir / "calibration.csv", "Reliability, " + what);
+  eval::write_sequence_confusion(result.sequences.top1, dir / "confusion_top1.png", dir / "confusion_top1.csv",
+                                 "Top-1 ordered sequences, " + what);
+  eval::write_sequence_confusion(result.sequences.top2, dir / "confusion_top2.png", dir / "confusion_top2.csv",
+                                 "Top-2 ordered sequences, " + what);
+  if (made_predictions) predictor::write_predictions(*made_predictions, dir / "predictions.bin");
+
+  std::string report = fmt::format("# Evaluation of {}\n\n", result.source);
+  report +=
+      fmt::format("Dataset `{}` (content hash {}), split `{}`: {} samples, {} (sample, step) pairs; truth: {}{}.\n\n",
+                  reader.root().string(), data::to_hex(reader.manifest().content_hash), options.split, result.samples,
+                  result.steps.pairs, options.truth == EvalTruth::sumo ? "SUMO ground truth" : "automatic labels",
+                  options.ordered_truth ? fmt::format("; ordered sequences from {} ({} samples)",
+                                                      options.ordered_truth->string(), result.sequences_scored)
+                                        : "");
+  report += "## Per-step AP (Table II), in %\n\n";
+  report += eval::ap_table_markdown({{result.source, &result.steps}});
+  report += fmt::format(
+      "\nmAP is the unweighted mean over the {} classes that occur in the truth. Expected calibration error "
+      "(10 bins) per class:",
+      result.steps.ap_classes);
+  for (std::size_t c = 0; c < data::action_count; ++c)
+    report += fmt::format(" {} {:.3f}{}", data::to_code(data::all_actions[c]), result.steps.classes[c].ece,
+                          c + 1 < data::action_count ? "," : ".\n\n");
+  report += "## Top-N ordered sequences (Table III), accuracy in %\n\n";
+  report += eval::sequence_table_markdown(result.sequences, 10);
+  report +=
+      "\nSequences with at least 10 samples, by count (all of them in sequences.csv). Truth with more than two "
+      "actions is always a miss.\n\nFigures: pr_curves.png, reliability.png, confusion_top1.png, confusion_top2.png "
+      "(CSV beside each).\n";
+  write_file_atomically(dir / "report.md", report);
+  outputs.commit();
+}
+
+}  // namespace actseq::pipeline

@@ -1,0 +1,4 @@
+# actseq baseline | eval through the built binary, on a tiny dataset built in the test.
+actseq_test(test_cli_eval SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_eval.cpp DEPS actseq::data nlohmann_json::nlohmann_json
+            LABELS cli)
+add_dependencies(test_cli_eval actseq)

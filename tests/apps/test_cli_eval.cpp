@@ -1,0 +1,107 @@
+// actseq baseline | eval end to end through the built binary, on a tiny dataset whose nearest neighbours are known.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "actseq/test/prediction_samples.hpp"
+#include "cli_runner.hpp"
+
+namespace actseq::test {
+namespace {
+
+namespace fs = std::filesystem;
+using data::Action;
+
+class CliEval : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // Train: 0.5 m/step cruising, 1.0 m/step turning left. Test: 0.6 (cruise) and 1.1 m/step (turning left), with
+    // SUMO truth that differs on the second (a lane change the labeler missed).
+    std::vector<data::Sample> test = {straight_target("test", 5, 0.6, 0.4, future_with(Action::cruise, 0, 0)),
+                                      straight_target("test", 6, 1.1, 2.0, future_with(Action::turn_left, 0, 30))};
+    test[0].truth_labels = test[0].future_labels;
+    test[1].truth_labels = future_with(Action::change_left, 0, 30);
+    write_prediction_dataset(ds(), {{"train",
+                                     {straight_target("train", 1, 0.5, 0.0, future_with(Action::cruise, 0, 0)),
+                                      straight_target("train", 2, 1.0, 1.0, future_with(Action::turn_left, 0, 30))}},
+                                    {"test", test}});
+  }
+  fs::path ds() const { return dir_ / "ds"; }
+  std::string at(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
+  ScratchDir dir_{"cli_eval"};
+};
+
+nlohmann::json metrics(const fs::path& out) { return nlohmann::json::parse(slurp(out / "metrics.json")); }
+
+TEST_F(CliEval, BaselinePredictionsFileThenEval) {
+  const std::string data = "--data '" + ds().string() + "' --train '" + ds().string() + "'";
+  const CliResult b = run_actseq("baseline --baseline knn --k 1 " + data + " --split test --out " + at("knn.bin"));
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.out.find("knn-1 predictions of 2 samples"), std::string::npos) << b.out;
+
+  const CliResult e =
+      run_actseq("eval --data '" + ds().string() + "' --predictions " + at("knn.bin") + " --out " + at("eval"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_NE(e.out.find("knn-1 on test (2 samples, auto truth): mAP 100.0 %, top-1 100.0 %"), std::string::npos)
+      << e.out;
+  const nlohmann::json m = metrics(dir_ / "eval");
+  for (const char* key : {"mean_ap", "ap", "top1", "top2", "top3", "per_sequence", "ece"})
+    EXPECT_TRUE(m.contains(key)) << key;
+  EXPECT_EQ(m["ap"].size(), 5u);
+  EXPECT_DOUBLE_EQ(m["per_sequence"]["tl"]["top1"].get<double>(), 1.0);
+  EXPECT_TRUE(fs::exists(dir_ / "eval/report.md"));
+  EXPECT_EQ(png_size(dir_ / "eval/pr_curves.png").first, 720u);
+
+  // Against SUMO truth the same predictions miss the lane change.
+  const CliResult sumo = run_actseq("eval --data '" + ds().string() + "' --predictions " + at("knn.bin") +
+                                    " --truth sumo --out " + at("eval-sumo"));
+  ASSERT_EQ(sumo.exit_code, 0) << sumo.err;
+  const nlohmann::json s = metrics(dir_ / "eval-sumo");
+  EXPECT_LT(s["mean_ap"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(s["per_sequence"]["ll"]["top1"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(s["top1"].get<double>(), 0.5);
+}
+
+TEST_F(CliEval, BaselineRunInsideEvalKeepsItsPredictions) {
+  const CliResult e = run_actseq("eval --data '" + ds().string() + "' --baseline random --train '" + ds().string() +
+                                 "' --out " + at("random"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_TRUE(fs::exists(dir_ / "random/predictions.bin"));
+  EXPECT_EQ(metrics(dir_ / "random")["source"], "random");
+  EXPECT_DOUBLE_EQ(metrics(dir_ / "random")["ap"]["tl"].get<double>(), 0.5);  // one of two test samples turns
+}
+
+TEST_F(CliEval, WrongUseIsOneLineAndExitTwo) {
+  const std::string data = "--data '" + ds().string() + "'";
+  CliResult r = run_actseq("eval " + data + " --out " + at("x"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("give exactly one of --predictions FILE or --baseline"), std::string::npos) << r.err;
+  r = run_actseq("eval " + data + " --baseline knn --out " + at("x"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--baseline needs --train"), std::string::npos) << r.err;
+  r = run_actseq("baseline --baseline random --k 5 " + data + " --train '" + ds().string() + "' --out " + at("r.bin"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--k is for --baseline knn"), std::string::npos) << r.err;
+  // Predictions of the training split given for the test split.
+  ASSERT_EQ(run_actseq("baseline --baseline random " + data + " --train '" + ds().string() + "' --split train --out " +
+                       at("train.bin"))
+                .exit_code,
+            0);
+  r = run_actseq("eval " + data + " --predictions " + at("train.bin") + " --out " + at("x"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("of split 'train', not 'test'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err_lines().size(), 1u);
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
+  // A damaged predictions file: exit 3, the file named.
+  std::string bytes = slurp(dir_ / "train.bin");
+  bytes.resize(bytes.size() - 9);
+  { std::ofstream(dir_ / "cut.bin", std::ios::binary) << bytes; }
+  r = run_actseq("eval " + data + " --split train --predictions " + at("cut.bin") + " --out " + at("x"));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("cut.bin"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace actseq::test

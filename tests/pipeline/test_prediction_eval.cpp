@@ -1,0 +1,182 @@
+// The prediction evaluation pipeline: predictions checked against the dataset they claim, the two truths, hand-made
+// ordered sequences, and the evaluation folder.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/pipeline/prediction_eval.hpp"
+#include "actseq/test/prediction_samples.hpp"
+#include "actseq/test/scratch_dir.hpp"
+
+namespace actseq::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using data::Action;
+using test::future_with;
+using test::straight_target;
+
+template <typename Exception>
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const Exception& e) {
+    return e.what();
+  }
+  return "(no error of that type)";
+}
+
+// Test split: (0) c,ll,c whose SUMO truth is c,ll; (1) tl,c with truth tl,c; (2) cruise with truth c,lr.
+std::vector<data::Sample> test_samples() {
+  std::vector<data::Sample> s = {straight_target("test-a", 0, 1.0, 0.0, future_with(Action::change_left, 10, 10)),
+                                 straight_target("test-a", 1, 1.2, 0.5, future_with(Action::turn_left, 0, 12)),
+                                 straight_target("test-b", 2, 0.7, 1.0, future_with(Action::cruise, 0, 0))};
+  s[0].truth_labels = future_with(Action::change_left, 10, 20);
+  s[1].truth_labels = s[1].future_labels;
+  s[2].truth_labels = future_with(Action::change_right, 25, 5);
+  return s;
+}
+
+std::vector<data::Sample> train_samples() {
+  return {straight_target("train", 10, 0.5, 0.0, future_with(Action::cruise, 0, 0)),
+          straight_target("train", 11, 1.0, 0.0, future_with(Action::turn_left, 0, 30))};
+}
+
+// One-hot predictions of each test sample's automatic labels: right at every step.
+predictor::Predictions perfect(const data::DatasetReader& reader, const std::string& split = "test") {
+  predictor::Predictions p;
+  p.header = {reader.manifest().content_hash, split, "oracle", 30};
+  reader.for_each(split, [&](const data::Sample& s) {
+    p.positions.push_back(p.positions.size());
+    for (const Action a : s.future_labels)
+      for (const Action c : data::all_actions) p.probabilities.push_back(a == c ? 1.0f : 0.0f);
+  });
+  return p;
+}
+
+class PredictionEval : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    test::write_prediction_dataset(dir_.path() / "ds", {{"train", train_samples()}, {"test", test_samples()}});
+  }
+  fs::path ds() const { return dir_.path() / "ds"; }
+  test::ScratchDir dir_{"prediction_eval"};
+};
+
+TEST_F(PredictionEval, PerfectPredictionsAgainstTheAutomaticLabels) {
+  const data::DatasetReader reader(ds());
+  const PredictionEvalResult r = evaluate_predictions(reader, perfect(reader), {});
+  EXPECT_EQ(r.samples, 3u);
+  EXPECT_DOUBLE_EQ(*r.steps.mean_ap, 1.0);
+  EXPECT_EQ(r.steps.ap_classes, 3u);  // c, tl, ll occur
+  // c,ll,c has three actions: a miss even when every step is right.
+  EXPECT_DOUBLE_EQ(r.sequences.total.accuracy(1), 2.0 / 3);
+  EXPECT_DOUBLE_EQ(r.sequences.per_sequence.at("tl,c").accuracy(1), 1.0);
+  EXPECT_DOUBLE_EQ(r.sequences.per_sequence.at("c,ll,c").accuracy(3), 0.0);
+
+  const nlohmann::json j = metrics_json(r, reader, {});
+  for (const char* key : {"mean_ap", "ap", "top1", "top2", "top3", "per_sequence", "ece", "mean_ece"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* code : {"c", "tl", "tr", "ll", "lr"}) {
+    EXPECT_TRUE(j["ap"].contains(code)) << code;
+    EXPECT_TRUE(j["ece"].contains(code)) << code;
+  }
+  EXPECT_TRUE(j["ap"]["tr"].is_null());  // never in the truth
+  EXPECT_EQ(j["per_sequence"]["c"]["count"], 1);
+  EXPECT_EQ(j["truth"], "auto");
+}
+
+TEST_F(PredictionEval, SumoTruthScoresWhereTheLabelsDiffer) {
+  const data::DatasetReader reader(ds());
+  PredictionEvalOptions sumo;
+  sumo.truth = EvalTruth::sumo;
+  const PredictionEvalResult r = evaluate_predictions(reader, perfect(reader), sumo);
+  // The labeler missed steps 20-29 of sample 0's change and all of sample 2's: lr now occurs, never predicted.
+  EXPECT_EQ(r.steps.ap_classes, 4u);
+  EXPECT_LT(*r.steps.mean_ap, 0.9);
+  EXPECT_EQ(r.sequences.per_sequence.count("c,ll"), 1u);
+  EXPECT_EQ(r.sequences.per_sequence.count("c,ll,c"), 0u);
+  EXPECT_DOUBLE_EQ(r.sequences.per_sequence.at("c,lr").accuracy(3), 0.0);
+  EXPECT_EQ(metrics_json(r, reader, sumo)["truth"], "sumo");
+
+  // A dataset without SUMO truth: an error, not automatic labels in disguise.
+  test::write_prediction_dataset(dir_.path() / "plain",
+                                 {{"test", {straight_target("p", 1, 1.0, 0.0, future_with(Action::cruise, 0, 0))}}});
+  const data::DatasetReader plain(dir_.path() / "plain");
+  EXPECT_NE(error_of<ConfigError>([&] {
+              evaluate_predictions(plain, perfect(plain), sumo);
+            }).find("has no SUMO truth labels"),
+            std::string::npos);
+}
+
+TEST_F(PredictionEval, PredictionsOfAnotherDatasetSplitOrSizeAreRefused) {
+  const data::DatasetReader reader(ds());
+  predictor::Predictions p = perfect(reader);
+  p.header.dataset_content_hash ^= 1;
+  EXPECT_NE(error_of<ConfigError>([&] { evaluate_predictions(reader, p, {}); }).find("predict on this dataset again"),
+            std::string::npos);
+  p = perfect(reader, "train");
+  PredictionEvalOptions on_train;
+  EXPECT_NE(
+      error_of<ConfigError>([&] { evaluate_predictions(reader, p, on_train); }).find("of split 'train', not 'test'"),
+      std::string::npos);
+  p = perfect(reader);
+  p.positions.pop_back();
+  p.probabilities.resize(2 * 150);
+  EXPECT_NE(error_of<ConfigError>([&] { evaluate_predictions(reader, p, {}); }).find("cover 2 samples"),
+            std::string::npos);
+}
+
+TEST_F(PredictionEval, HandMadeOrderedSequencesAreScoredInsteadOfTheLabels) {
+  const data::DatasetReader reader(ds());
+  write_file_atomically(dir_ / "ordered.csv",
+                        "SAMPLE_ID,ORDERED\ntest-a/car-0@10.000,c;ll\n\ntest-b/car-2@12.000, c \n");
+  PredictionEvalOptions options;
+  options.ordered_truth = dir_ / "ordered.csv";
+  const PredictionEvalResult r = evaluate_predictions(reader, perfect(reader), options);
+  EXPECT_EQ(r.sequences_scored, 2u);
+  EXPECT_EQ(r.sequences.total.count, 2u);
+  // Sample 0 is predicted c,ll,c: every one- or two-block candidate scores 0, so its top 3 are the first in class
+  // order (c; c,tl; c,tr) and the annotated c,ll is missed. Sample 2's c is found.
+  EXPECT_DOUBLE_EQ(r.sequences.per_sequence.at("c,ll").accuracy(3), 0.0);
+  EXPECT_DOUBLE_EQ(r.sequences.per_sequence.at("c").accuracy(1), 1.0);
+  EXPECT_EQ(r.steps.pairs, 90u);  // AP still over every sample
+
+  const auto error_for = [&](const std::string& csv) {
+    write_file_atomically(dir_ / "bad.csv", csv);
+    options.ordered_truth = dir_ / "bad.csv";
+    return error_of<InputError>([&] { evaluate_predictions(reader, perfect(reader), options); });
+  };
+  EXPECT_NE(
+      error_for("test-a/car-0@10.000,c;xx\n").find("bad.csv:1: sample 'test-a/car-0@10.000': 'xx' is not an action"),
+      std::string::npos);
+  EXPECT_NE(error_for("sample_id,ordered\ntest-a/car-0@10.000,c;c\n").find("bad.csv:2:"), std::string::npos);
+  EXPECT_NE(error_for("a,c\na,tl\n").find("bad.csv:2: sample 'a' is given twice"), std::string::npos);
+  EXPECT_NE(error_for("just one field\n").find("no comma"), std::string::npos);
+  EXPECT_NE(error_for("nowhere/car@1.000,c\n").find("'nowhere/car@1.000' is not in split 'test'"), std::string::npos);
+}
+
+TEST_F(PredictionEval, TheEvaluationFolderReplacesAnOlderOne) {
+  const data::DatasetReader reader(ds());
+  const fs::path out = dir_ / "eval";
+  fs::create_directories(out);
+  write_file_atomically(out / "stale.txt", "from an older evaluation");
+  const predictor::Predictions p = run_baseline({BaselineSpec::Kind::knn, 1, ds(), "train"}, reader, "test", 1);
+  EXPECT_EQ(p.header.source, "knn-1");
+  write_prediction_eval(evaluate_predictions(reader, p, {}), reader, {}, out, &p);
+  EXPECT_FALSE(fs::exists(out / "stale.txt"));
+  for (const char* file : {"metrics.json", "report.md", "sequences.csv", "pr_curves.png", "pr_curves.csv",
+                           "reliability.png", "calibration.csv", "confusion_top1.png", "confusion_top1.csv",
+                           "confusion_top2.png", "confusion_top2.csv", "predictions.bin"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  EXPECT_EQ(predictor::read_predictions(out / "predictions.bin").probabilities, p.probabilities);
+  const std::string report = read_file(out / "report.md");
+  EXPECT_NE(report.find("| knn-1 |"), std::string::npos);
+  EXPECT_NE(report.find("| total | 3 |"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace actseq::pipeline
