@@ -8,6 +8,7 @@ namespace actseq::cli {
 void register_map_commands(CLI::App& app);              // cmd_map.cpp: map info, map render
 void register_tracks_commands(CLI::App& app);           // cmd_tracks.cpp: tracks info
 void register_dataset_commands(CLI::App& app);          // cmd_dataset.cpp: dataset stats, dataset check
+void register_raster_command(CLI::App& app);            // cmd_raster.cpp: raster
 void register_label_command(CLI::App& app);             // cmd_label.cpp: label
 void register_sim_commands(CLI::App& app);              // cmd_sim.cpp: sim run, ...
 void register_check_labeler_command(CLI::App& app);     // cmd_check_labeler.cpp: sim check-labeler (after sim)

@@ -44,6 +44,9 @@ int run(int argc, char** argv) {
   actseq::cli::register_map_commands(app);
   actseq::cli::register_tracks_commands(app);
   actseq::cli::register_dataset_commands(app);
+#ifdef ACTSEQ_HAVE_RASTER
+  actseq::cli::register_raster_command(app);
+#endif
 #ifdef ACTSEQ_HAVE_LABELER
   actseq::cli::register_label_command(app);
 #endif
