@@ -21,7 +21,7 @@ namespace actseq::cli {
 
 namespace {
 
-// --baseline knn|random [--k K] --train DS [--train-split S], shared by both commands.
+// --baseline knn|random [--k K] --train DS [--train-split S] | --baseline map, shared by both commands.
 struct BaselineArgs {
   std::string kind;  // empty: no baseline asked for
   std::optional<std::size_t> k;
@@ -30,9 +30,9 @@ struct BaselineArgs {
 
   void add_to(CLI::App& cmd, bool required) {
     auto* option = cmd.add_option("--baseline", kind,
-                                  "Baseline to run: knn (the paper's k-NN) or random (the "
-                                  "training split's class shares)")
-                       ->check(CLI::IsMember({"knn", "random"}));
+                                  "Baseline to run: knn (the paper's k-NN), random (the training split's class "
+                                  "shares) or map (lane-graph rules, no training)")
+                       ->check(CLI::IsMember({"knn", "random", "map"}));
     if (required) option->required();
     cmd.add_option("--k", k, "Neighbours of the k-NN baseline (default 9; the paper: 9, 50, 100)")
         ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
@@ -41,10 +41,14 @@ struct BaselineArgs {
   }
 
   pipeline::BaselineSpec spec() const {
-    if (train.empty()) throw ConfigError("--baseline needs --train DS (the dataset it is fitted on)");
+    if (kind == "map" && !train.empty()) throw ConfigError("--baseline map learns nothing: it takes no --train");
+    if (kind != "map" && train.empty())
+      throw ConfigError(fmt::format("--baseline {} needs --train DS (the dataset it is fitted on)", kind));
     if (k && kind != "knn") throw ConfigError("--k is for --baseline knn");
     pipeline::BaselineSpec s;
-    s.kind = kind == "random" ? pipeline::BaselineSpec::Kind::random : pipeline::BaselineSpec::Kind::knn;
+    s.kind = kind == "random" ? pipeline::BaselineSpec::Kind::random
+             : kind == "map"  ? pipeline::BaselineSpec::Kind::map
+                              : pipeline::BaselineSpec::Kind::knn;
     s.k = k.value_or(9);
     s.train_dataset = train;
     s.train_split = train_split;
@@ -75,7 +79,7 @@ struct BaselineCommandArgs {
 void run_eval(const EvalArgs& args) {
   // Where the predictions come from: exactly one source. (The network's `--model MODEL_DIR` joins here.)
   const int sources = (args.predictions.empty() ? 0 : 1) + (args.baseline.kind.empty() ? 0 : 1);
-  if (sources != 1) throw ConfigError("give exactly one of --predictions FILE or --baseline knn|random");
+  if (sources != 1) throw ConfigError("give exactly one of --predictions FILE or --baseline knn|random|map");
   IoPaths()
       .input_folder("--data", args.data)
       .input_folder("--train", args.baseline.train)
@@ -155,8 +159,8 @@ void register_eval_commands(CLI::App& app) {
   auto base = std::make_shared<BaselineCommandArgs>();
   CLI::App* base_cmd = app.add_subcommand(
       "baseline",
-      "Fit a baseline (k-NN or random) on a training split and write its predictions of a dataset split as a "
-      "predictions file, for actseq eval --predictions.");
+      "Run a baseline (k-NN or random, fitted on a training split; or the map heuristic) and write its predictions "
+      "of a dataset split as a predictions file, for actseq eval --predictions.");
   base->baseline.add_to(*base_cmd, true);
   base_cmd->add_option("--data", base->data, "Dataset folder to predict")->required();
   base_cmd->add_option("--split", base->split, "Split to predict (default test)");

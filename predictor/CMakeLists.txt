@@ -4,6 +4,7 @@
 set(actseq_predictor_sources
   src/raster.cpp src/batch_loader.cpp src/sampling.cpp  # h-raster: rasterizer, map cache, loader, sampling
   src/ordered_sequences.cpp src/predictions.cpp src/baselines.cpp  # h-eval: decoding, predictions file, baselines
+  src/map_heuristic.cpp
 )
 actseq_module(predictor
   SOURCES ${actseq_predictor_sources}

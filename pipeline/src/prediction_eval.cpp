@@ -14,6 +14,7 @@
 #include "actseq/core/staged_outputs.hpp"
 #include "actseq/eval/prediction_report.hpp"
 #include "actseq/predictor/baselines.hpp"
+#include "actseq/predictor/map_heuristic.hpp"
 #include "actseq/predictor/ordered_sequences.hpp"
 
 namespace actseq::pipeline {
@@ -38,6 +39,10 @@ std::string lowercase(std::string_view s) {
 
 void BaselineSpec::validate() const {
   if (kind == Kind::knn) predictor::KnnParams{k, 0}.validate();
+  if (kind == Kind::map) {
+    if (!train_dataset.empty()) throw ConfigError("baseline: the map heuristic learns nothing: no --train");
+    return;
+  }
   if (train_dataset.empty()) throw ConfigError("baseline: no training dataset (--train)");
   if (!data::valid_split_name(train_split))
     throw ConfigError(fmt::format("baseline: {} is not a split name", quote_for_message(train_split)));
@@ -46,6 +51,8 @@ void BaselineSpec::validate() const {
 predictor::Predictions run_baseline(const BaselineSpec& spec, const data::DatasetReader& reader,
                                     const std::string& split, unsigned threads) {
   spec.validate();
+  if (spec.kind == BaselineSpec::Kind::map)
+    return predictor::predict_split(predictor::MapHeuristicBaseline(reader), reader, split, threads);
   const data::DatasetReader train(spec.train_dataset);
   if (train.manifest().build.window.future_steps != reader.manifest().build.window.future_steps)
     throw ConfigError(fmt::format("baseline: the training dataset {} has {} future steps, {} has {}",

@@ -12,7 +12,6 @@ namespace actseq::predictor {
 
 namespace {
 
-using data::Action;
 using data::action_count;
 
 // Class-order key of a candidate: a single action sorts before the pairs it begins.

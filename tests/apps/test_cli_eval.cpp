@@ -5,6 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "actseq/map/readers.hpp"
+#include "actseq/test/map_builders.hpp"
 #include "actseq/test/prediction_samples.hpp"
 #include "cli_runner.hpp"
 
@@ -29,7 +31,11 @@ class CliEval : public ::testing::Test {
                                     {"test", test}});
   }
   fs::path ds() const { return dir_ / "ds"; }
-  std::string at(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
+  std::string at(const std::string& name) const {  // quoted for the shell; append: GCC 12's false -Wrestrict
+    std::string quoted = "'";
+    quoted.append((dir_ / name).string()).append("'");
+    return quoted;
+  }
   ScratchDir dir_{"cli_eval"};
 };
 
@@ -73,6 +79,28 @@ TEST_F(CliEval, BaselineRunInsideEvalKeepsItsPredictions) {
   EXPECT_DOUBLE_EQ(metrics(dir_ / "random")["ap"]["tl"].get<double>(), 0.5);  // one of two test samples turns
 }
 
+TEST_F(CliEval, MapHeuristicReadsTheDatasetsMapAndNeedsNoTraining) {
+  // three_lane_corridor (map_builders.hpp) as the dataset's map: a car on the middle lane moving left at 1.5 m/s,
+  // 0.5 m left of its centre, reaches the left lane's centre in 2 s; its labels say exactly that. A second car keeps
+  // its lane.
+  std::vector<Action> labels = future_with(Action::change_left, 0, 20);
+  write_prediction_dataset(dir_ / "corridor",
+                           {{"test",
+                             {moving_target(1, 50, 4.0, 10, 1.5, labels),
+                              moving_target(2, 60, 0, 10, 0, future_with(Action::cruise, 0, 0))}}},
+                           map::format_argoverse1_xml(three_lane_corridor()));
+  const CliResult e = run_actseq("eval --data " + at("corridor") + " --baseline map --out " + at("map"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const nlohmann::json m = metrics(dir_ / "map");
+  EXPECT_EQ(m["source"], "map");
+  EXPECT_DOUBLE_EQ(m["mean_ap"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(m["per_sequence"]["ll,c"]["top1"].get<double>(), 1.0);
+  const CliResult r = run_actseq("eval --data " + at("corridor") + " --baseline map --train " + at("corridor") +
+                                 " --out " + at("map2"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--baseline map learns nothing"), std::string::npos) << r.err;
+}
+
 TEST_F(CliEval, WrongUseIsOneLineAndExitTwo) {
   const std::string data = "--data '" + ds().string() + "'";
   CliResult r = run_actseq("eval " + data + " --out " + at("x"));
@@ -80,7 +108,7 @@ TEST_F(CliEval, WrongUseIsOneLineAndExitTwo) {
   EXPECT_NE(r.err.find("give exactly one of --predictions FILE or --baseline"), std::string::npos) << r.err;
   r = run_actseq("eval " + data + " --baseline knn --out " + at("x"));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--baseline needs --train"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--baseline knn needs --train"), std::string::npos) << r.err;
   r = run_actseq("baseline --baseline random --k 5 " + data + " --train '" + ds().string() + "' --out " + at("r.bin"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--k is for --baseline knn"), std::string::npos) << r.err;

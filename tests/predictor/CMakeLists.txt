@@ -1,3 +1,4 @@
 # Tests of actseq::predictor (also in the sanitizer build) and, with LibTorch, of actseq::predictor_torch.
-actseq_test(test_predictor_baselines SOURCES test_ordered_sequences.cpp test_predictions_file.cpp test_baselines.cpp DEPS actseq::predictor)
+actseq_test(test_predictor_baselines SOURCES test_ordered_sequences.cpp test_predictions_file.cpp test_baselines.cpp
+            test_map_heuristic.cpp DEPS actseq::predictor)
 actseq_test(test_predictor_raster SOURCES test_raster.cpp test_batch_loader.cpp test_sampling.cpp DEPS actseq::predictor)

@@ -29,17 +29,18 @@ namespace actseq::pipeline {
 
 enum class EvalTruth { automatic, sumo };  // the labeler's future labels, or the simulator's (SUMO datasets)
 
-// A baseline fitted on a training split (predictor/baselines.hpp).
+// A baseline: random and k-NN are fitted on a training split (predictor/baselines.hpp); the map heuristic
+// (predictor/map_heuristic.hpp) learns nothing and reads the maps of the dataset it predicts.
 struct BaselineSpec {
-  enum class Kind { random, knn };
+  enum class Kind { random, knn, map };
   Kind kind = Kind::knn;
   std::size_t k = 9;                    // k-NN only
-  std::filesystem::path train_dataset;  // its `train_split` is fitted
+  std::filesystem::path train_dataset;  // random, k-NN: its `train_split` is fitted
   std::string train_split = "train";
-  void validate() const;  // ConfigError for a bad k or an empty training dataset path
+  void validate() const;  // ConfigError for a bad k, or a missing (random, k-NN) or needless (map) training dataset
 };
 
-// Fits the baseline and predicts every sample of `split` (threads: 0 = all cores).
+// Fits the baseline (random, k-NN) and predicts every sample of `split` (threads: 0 = all cores).
 predictor::Predictions run_baseline(const BaselineSpec& spec, const data::DatasetReader& reader,
                                     const std::string& split, unsigned threads = 0);
 

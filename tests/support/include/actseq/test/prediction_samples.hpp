@@ -47,18 +47,35 @@ inline data::Sample straight_target(const std::string& scene, int number, double
   return s;
 }
 
-// A dataset with one unit per split, in the order given (a map stand-in under maps/stand-in.xml).
+// A target at (x, y) in the map frame at t0 (the sample's origin), with constant velocity (vx, vy) over its 2 s of
+// history: for the map heuristic, which looks at where on the lane graph it is and where it is heading.
+inline data::Sample moving_target(int number, double x, double y, double vx, double vy,
+                                  std::vector<data::Action> labels) {
+  data::Sample s = straight_target("scene", number, 1.0, 0.0, std::move(labels));
+  s.origin_x_m = x;
+  s.origin_y_m = y;
+  for (std::size_t k = 0; k < 20; ++k) {
+    const double back_s = 0.1 * static_cast<double>(19 - k);
+    s.agents[0].observed[k] = data::AgentState{static_cast<float>(-vx * back_s), static_cast<float>(-vy * back_s),
+                                               static_cast<float>(vx), static_cast<float>(vy)};
+  }
+  return s;
+}
+
+// A dataset with one unit per split, in the order given; maps/stand-in.xml holds `map` (by default no map at all,
+// which only the baselines that ignore maps can work with).
 struct SplitSamples {
   std::string split;
   std::vector<data::Sample> samples;
 };
 inline data::Manifest write_prediction_dataset(const std::filesystem::path& root,
-                                               const std::vector<SplitSamples>& splits) {
+                                               const std::vector<SplitSamples>& splits,
+                                               const std::string& map = "<map>no lanes</map>\n") {
   data::DatasetBuildOptions options;
   options.unit_count = static_cast<std::uint32_t>(splits.size());
   options.parameters = {{"source", "prediction test samples"}};
   data::DatasetWriter writer(root, options);
-  writer.add_map("stand-in.xml", "<map>no lanes: the baselines need none</map>\n");
+  writer.add_map("stand-in.xml", map);
   for (std::size_t u = 0; u < splits.size(); ++u)
     writer.write_unit(data::BuildUnit{static_cast<std::uint32_t>(u)}, splits[u].split, splits[u].samples);
   return writer.finalize();
