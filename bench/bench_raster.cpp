@@ -74,7 +74,8 @@ void BM_Render(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   double agents = 0;
   for (const actseq::data::Sample& s : f.samples) agents += static_cast<double>(s.agents.size());
-  state.counters["agents_per_sample"] = agents / static_cast<double>(f.samples.size());
+  state.counters["agents_per_sample"] =
+      benchmark::Counter(agents / static_cast<double>(f.samples.size()), benchmark::Counter::kAvgThreads);
 }
 BENCHMARK(BM_Render)
     ->ArgNames({"px", "map"})
@@ -83,6 +84,8 @@ BENCHMARK(BM_Render)
     ->Args({64, 1})
     ->Args({128, 0})
     ->Unit(benchmark::kMicrosecond);
+// Two threads drawing at once, each into its own buffer: how the two cores scale without the loader.
+BENCHMARK(BM_Render)->ArgNames({"px", "map"})->Args({128, 1})->Args({64, 1})->Threads(2)->UseRealTime();
 
 // DatasetReader::get: open the shard, read and check one record, decode it.
 void BM_ReadSample(benchmark::State& state) {
