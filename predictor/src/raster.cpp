@@ -19,6 +19,8 @@ namespace {
 // Below this speed the velocity's direction is noise; below this displacement so is the track's.
 constexpr double kMinHeadingSpeedMps = 0.5;
 constexpr double kMinHeadingDisplacementM = 0.5;
+// A standing target takes the direction of the nearest lane within this distance (the labeler's candidate radius).
+constexpr double kHeadingLaneRadiusM = 5.0;
 // Centerlines are walked in steps of at most this many pixels, so a 1 px line has no gaps.
 constexpr double kLineStepPx = 0.5;
 
@@ -130,7 +132,7 @@ std::size_t layer_offset(const RasterSpec& spec, std::size_t frame, RasterChanne
   return frame * spec.floats_per_frame() + static_cast<std::size_t>(channel) * spec.pixels_per_layer();
 }
 
-double target_heading_rad(const data::Sample& sample) {
+double target_heading_rad(const data::Sample& sample, const map::LaneGraph* lanes) {
   if (sample.target >= sample.agents.size() || sample.agents[sample.target].observed.empty()) return 0.0;
   const data::AgentHistory& target = sample.agents[sample.target];
   const std::optional<data::AgentState>& now = target.observed.back();
@@ -143,7 +145,16 @@ double target_heading_rad(const data::Sample& sample) {
   const double dx = static_cast<double>(now->x_m) - (*first)->x_m;
   const double dy = static_cast<double>(now->y_m) - (*first)->y_m;
   if (std::hypot(dx, dy) >= kMinHeadingDisplacementM) return std::atan2(dy, dx);
-  return 0.0;
+  if (lanes == nullptr) return 0.0;
+  thread_local std::vector<map::LaneIndex> nearby;  // reused: no allocation per sample
+  const geometry::Point position(sample.origin_x_m + now->x_m, sample.origin_y_m + now->y_m);
+  lanes->lanes_within(position, kHeadingLaneRadiusM, nearby);
+  std::optional<geometry::Projection> nearest;  // ties: the lower lane index (nearby is ascending)
+  for (const map::LaneIndex id : nearby) {
+    const geometry::Projection p = lanes->project(id, position);
+    if (!nearest || p.distance_m < nearest->distance_m) nearest = p;
+  }
+  return nearest ? nearest->heading_rad : 0.0;
 }
 
 Rasterizer::Rasterizer(RasterSpec spec) : spec_(spec) { spec_.validate(); }
@@ -160,7 +171,8 @@ void Rasterizer::render(const data::Sample& sample, const map::LaneGraph* lanes,
 
   const int resolution = spec_.resolution_px;
   const double size_px = resolution;
-  const double angle = std::numbers::pi / 2 - target_heading_rad(sample) + rotation_rad;
+  const map::LaneGraph* map_for_heading = spec_.groups.map ? lanes : nullptr;
+  const double angle = std::numbers::pi / 2 - target_heading_rad(sample, map_for_heading) + rotation_rad;
   const PixelTransform transform{std::cos(angle), std::sin(angle), resolution / spec_.extent_m, size_px / 2};
   const std::size_t side = static_cast<std::size_t>(resolution);
 

@@ -113,6 +113,34 @@ TEST(Raster, HeadingOfASlowTargetComesFromItsDisplacementAndOfAStandingOneIsZero
   EXPECT_NEAR(target_heading_rad(target_only_sample("west", -8.0F, 0.0F)), std::numbers::pi, 1e-9);
 }
 
+// The corridor turned by 30 degrees; a car waits on lane a1 (3.5 m left of a0), 50 m along it.
+TEST(Raster, AStandingTargetTakesTheDirectionOfTheNearestLaneWhenTheMapIsOn) {
+  const double turn = std::numbers::pi / 6;
+  const map::LaneGraph corridor = test::three_lane_corridor(turn);
+  const double x = 50.0 * std::cos(turn) - 3.4 * std::sin(turn);  // (50, 3.4) turned: 0.1 m right of lane a1
+  const double y = 50.0 * std::sin(turn) + 3.4 * std::cos(turn);
+  const data::Sample waiting = target_only_sample("wait", 0.0F, 0.0F, x, y);
+  EXPECT_EQ(target_heading_rad(waiting), 0.0);  // no map: the map frame's +x
+  EXPECT_NEAR(target_heading_rad(waiting, &corridor), turn, 1e-9);
+  data::Sample far_from_lanes = waiting;
+  far_from_lanes.origin_y_m += 20;  // 20 m off the corridor: no lane within 5 m
+  EXPECT_EQ(target_heading_rad(far_from_lanes, &corridor), 0.0);
+
+  // In the raster the lanes then run straight up: lane a1 0.1 m left of the target (column 63), a0 3.4 m right.
+  RasterSpec spec;
+  const std::vector<float> out = render(waiting, &corridor, 0.0, spec);
+  for (const int row : {0, 40, 127}) {
+    EXPECT_EQ(at(out, spec, 4, RasterChannel::lanes, row, 63), 1.0F) << "row " << row;
+    EXPECT_EQ(at(out, spec, 4, RasterChannel::lanes, row, 72), 1.0F) << "row " << row;  // 64 + 3.4 * 2.56 = 72.7
+  }
+  // With the map group off the orientation must not come from the map either (an ablation without the map).
+  spec.groups.map = false;
+  data::Sample with_neighbour = waiting;
+  with_neighbour.agents.push_back(other_agent("ahead", 10.0F, 0.0F, 0.0F, 0.0F));  // 10 m along the map's +x
+  const std::vector<float> no_map = render(with_neighbour, &corridor, 0.0, spec);
+  EXPECT_EQ(lit_pixels(no_map, spec, 4, RasterChannel::others), (std::vector<std::pair<int, int>>{{38, 64}}));
+}
+
 TEST(Raster, AgentsAbsentAtAStepOrOutsideTheSquareAreNotDrawn) {
   data::Sample s = target_only_sample("east", 10.0F, 0.0F);
   s.agents.push_back(other_agent("late", 10.0F, 3.0F, 0.0F, 0.0F, 10));  // present from step 10 on

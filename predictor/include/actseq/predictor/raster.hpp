@@ -10,7 +10,9 @@
 //   (res / 2, res / 2).
 // - The target's heading at t0: the direction of its smoothed velocity at t0; below 0.5 m/s (a standing car's
 //   velocity direction is noise) the direction of its observed displacement (step 0 -> t0) if that is at least
-//   0.5 m; else 0 rad (the map frame's +x points up).
+//   0.5 m; else (7 % of the SUMO step-6 training samples: cars waiting at junctions) the direction of the nearest
+//   lane centerline within 5 m of the target, when there is a map and the map group is on (an ablation without
+//   the map must not see it through the orientation either); else 0 rad (the map frame's +x points up).
 // - Indicator layers (target, others): 1 in the one pixel containing the agent (the paper's one-hot layer).
 // - Velocity layers: the agent's velocity rotated into the raster frame like its position, divided by
 //   velocity_scale_mps, in the same pixel (0 elsewhere): a car driving straight ahead at 10 m/s reads
@@ -82,8 +84,9 @@ struct RasterSpec {
 // Offset of layer (frame, channel) in a sample's buffer, in floats.
 std::size_t layer_offset(const RasterSpec& spec, std::size_t frame, RasterChannel channel);
 
-// The target's heading at t0 in the map frame (radians from +x, counter-clockwise), by the rule above.
-double target_heading_rad(const data::Sample& sample);
+// The target's heading at t0 in the map frame (radians from +x, counter-clockwise), by the rule above; `lanes`
+// null: no lane fallback.
+double target_heading_rad(const data::Sample& sample, const map::LaneGraph* lanes = nullptr);
 
 class Rasterizer {
  public:
