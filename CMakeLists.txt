@@ -21,6 +21,9 @@ find_package(pugixml REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+if(ACTSEQ_WITH_TORCH)  # here, not in predictor/: imported targets are visible only below the find_package call
+  find_package(Torch REQUIRED)
+endif()
 
 if(ACTSEQ_BUILD_TESTS)
   enable_testing()

@@ -15,5 +15,6 @@ void register_check_labeler_command(CLI::App& app);     // cmd_check_labeler.cpp
 void register_dataset_build_commands(CLI::App& app);    // cmd_dataset_build.cpp: dataset build (after dataset)
 void register_export_argoverse_command(CLI::App& app);  // cmd_dataset_build_sumo.cpp: sim export-argoverse
 void register_eval_commands(CLI::App& app);             // cmd_eval.cpp: eval, baseline
+void register_train_commands(CLI::App& app);            // cmd_train.cpp: train, predict
 
 }  // namespace actseq::cli

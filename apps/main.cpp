@@ -60,6 +60,9 @@ int run(int argc, char** argv) {
   actseq::cli::register_dataset_build_commands(app);  // after dataset: adds to its group
   actseq::cli::register_eval_commands(app);
 #endif
+#ifdef ACTSEQ_HAVE_PIPELINE_TORCH
+  actseq::cli::register_train_commands(app);
+#endif
 #ifdef ACTSEQ_HAVE_PIPELINE_SIM
   actseq::cli::register_export_argoverse_command(app);  // after sim and check-labeler: adds to the sim group
 #endif

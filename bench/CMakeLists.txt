@@ -32,3 +32,9 @@ if(TARGET actseq::predictor)
   add_executable(bench_raster bench_raster.cpp)
   target_link_libraries(bench_raster PRIVATE actseq::predictor benchmark::benchmark actseq_build_options)
 endif()
+
+# The step-7 spike: training and inference speed of candidate networks on this CPU (results/predictor_spike.md).
+if(TARGET actseq::predictor_torch)
+  add_executable(spike_predictor spike_predictor.cpp)
+  target_link_libraries(spike_predictor PRIVATE actseq::predictor_torch fmt::fmt actseq_build_options)
+endif()

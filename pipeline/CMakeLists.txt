@@ -8,6 +8,14 @@ actseq_module(pipeline
   PUBLIC_DEPS actseq::labeler actseq::data actseq::eval actseq::predictor nlohmann_json::nlohmann_json
   PRIVATE_DEPS actseq::render fmt::fmt Threads::Threads TBB::tbb)
 
+# actseq::pipeline_torch trains and runs the network (LibTorch): `actseq train`, `actseq predict`.
+if(TARGET actseq::predictor_torch)
+  actseq_module(pipeline_torch
+    SOURCES src/train_model.cpp
+    PUBLIC_DEPS actseq::pipeline actseq::predictor_torch actseq::eval actseq::data
+    PRIVATE_DEPS actseq::render fmt::fmt nlohmann_json::nlohmann_json)
+endif()
+
 # actseq::pipeline_sim runs SUMO: the labeler checked against SUMO truth, SUMO dataset builds, the Argoverse-layout
 # export (and, later, closed-loop replay). Its headers share pipeline/include; they need the sim module.
 if(NOT TARGET actseq::sim)

@@ -5,15 +5,17 @@ set(actseq_predictor_sources
   src/raster.cpp src/batch_loader.cpp src/sampling.cpp  # h-raster: rasterizer, map cache, loader, sampling
   src/ordered_sequences.cpp src/predictions.cpp src/baselines.cpp  # h-eval: decoding, predictions file, baselines
   src/map_heuristic.cpp
+  src/model_config.cpp
 )
 actseq_module(predictor
   SOURCES ${actseq_predictor_sources}
   PUBLIC_DEPS actseq::core actseq::map actseq::data
-  PRIVATE_DEPS fmt::fmt Threads::Threads)
+  PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 
 if(ACTSEQ_WITH_TORCH)
-  find_package(Torch REQUIRED)
   set(actseq_predictor_torch_sources
+    src/action_net.cpp
+    src/model_files.cpp
   )
   if(actseq_predictor_torch_sources)
     actseq_module(predictor_torch

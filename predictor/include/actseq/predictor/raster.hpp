@@ -65,6 +65,7 @@ struct InputGroups {
   bool target = true;  // target, target_vx, target_vy
   bool social = true;  // others, others_vx, others_vy
   bool map = true;     // lanes
+  bool operator==(const InputGroups&) const = default;
 };
 
 struct RasterSpec {

@@ -1,0 +1,160 @@
+// actseq train / actseq predict: the action-sequence network trained on a dataset, and its predictions.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "actseq/core/error.hpp"
+#include "actseq/pipeline/train_model.hpp"
+#include "commands.hpp"
+#include "option_ranges.hpp"
+
+namespace actseq::cli {
+
+namespace {
+
+std::string clock_text(double seconds) {
+  const auto s = static_cast<long>(seconds + 0.5);
+  return fmt::format("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60);
+}
+
+// One line, rewritten in place on a terminal, one line per report otherwise (a log file stays readable).
+void print_progress(const pipeline::TrainProgress& p) {
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  if (p.validating) {
+    fmt::print(stderr, "{}epoch {}/{}: {} samples, loss {:.4f}, {:.0f} samples/s; validating...\n",
+               terminal ? "\r" : "", p.epoch, p.epochs, p.samples_done, p.loss, p.samples_per_s);
+    return;
+  }
+  constexpr int kBar = 24;
+  const double share =
+      static_cast<double>(p.samples_done) / static_cast<double>(std::max<std::size_t>(p.epoch_samples, 1));
+  const int filled = static_cast<int>(share * kBar);
+  fmt::print(stderr, "{}epoch {}/{} [{}{}] {}/{} loss {:.4f} {:.0f} samples/s ETA {}{}", terminal ? "\r" : "", p.epoch,
+             p.epochs, std::string(static_cast<std::size_t>(filled), '='),
+             std::string(static_cast<std::size_t>(kBar - filled), ' '), p.samples_done, p.epoch_samples, p.loss,
+             p.samples_per_s, clock_text(p.eta_s), terminal ? "" : "\n");
+}
+
+struct TrainCliOptions {
+  std::string dataset;
+  std::string config;
+  std::string out;
+  bool resume = false;
+  std::uint64_t seed = 1;
+  unsigned threads = 2;
+  std::size_t epochs = 0;
+  std::size_t epoch_samples = 0;
+  double max_minutes = 0;
+  std::string labels = "auto";
+};
+
+void run_train(const TrainCliOptions& cli) {
+  pipeline::TrainOptions options;
+  options.dataset = cli.dataset;
+  options.config = cli.config;
+  options.out = cli.out;
+  options.resume = cli.resume;
+  options.seed = cli.seed;
+  options.threads = cli.threads;
+  if (cli.epochs > 0) options.epochs = cli.epochs;
+  if (cli.epoch_samples > 0) options.epoch_samples = cli.epoch_samples;
+  if (cli.max_minutes > 0) options.max_minutes = cli.max_minutes;
+  options.labels = cli.labels == "sumo" ? predictor::LabelSource::truth : predictor::LabelSource::automatic;
+  options.progress = print_progress;
+  options.epoch_finished = [](const pipeline::EpochRecord& r) {
+    fmt::print(
+        "epoch {}: train loss {:.4f}, val loss {:.4f}, val mAP {:.3f} (c {:.3f} tl {:.3f} tr {:.3f} ll {:.3f} "
+        "lr {:.3f}), {:.0f} samples/s, data wait {:.1f} %, {:.0f} s\n",
+        r.epoch, r.train_loss, r.val_loss, r.val_mean_ap, r.val_ap[0], r.val_ap[1], r.val_ap[2], r.val_ap[3],
+        r.val_ap[4], r.samples_per_s, 100 * r.data_wait_share, r.seconds);
+    std::fflush(stdout);
+  };
+  const pipeline::TrainResult result = pipeline::train_model(options);
+  fmt::print("trained {} epoch(s) in {} into {} ({} epochs in the folder)\n", result.epochs_run,
+             clock_text(result.train_seconds), cli.out, result.history.size());
+}
+
+struct PredictCliOptions {
+  std::string model;
+  std::string dataset;
+  std::string split = "test";
+  std::string out;
+  unsigned threads = 2;
+};
+
+void run_predict(const PredictCliOptions& cli) {
+  pipeline::PredictOptions options;
+  options.model = cli.model;
+  options.dataset = cli.dataset;
+  options.split = cli.split;
+  options.out = cli.out;
+  options.threads = cli.threads;
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  std::size_t last_reported = 0;
+  options.progress = [&](std::size_t done, std::size_t total) {
+    if (done != total && done - last_reported < 5000) return;
+    last_reported = done;
+    fmt::print(stderr, "{}predict: {}/{} samples{}", terminal ? "\r" : "", done, total,
+               terminal && done != total ? "" : "\n");
+  };
+  const std::size_t count = pipeline::predict_dataset(options);
+  fmt::print("wrote {} ({} samples of split {}, 30 steps x 5 classes each)\n", cli.out, count, cli.split);
+}
+
+}  // namespace
+
+void register_train_commands(CLI::App& app) {
+  auto train = std::make_shared<TrainCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "train",
+      "Train the action-sequence network on a dataset: Adam, step decay (the config's learning rate, halved every "
+      "lr_halve_every epochs), a fixed number of samples per epoch drawn by the paper's weighted sampling (x3 with a "
+      "turn, x10 with a lane change in the horizon), per-step cross entropy, validation mAP after every epoch. Each "
+      "epoch ends with checkpoint.pt, weights.pt, log.csv, curves.png and model.json written atomically; --resume "
+      "continues a killed run with the same result.");
+  cmd->add_option("--data", train->dataset, "Dataset folder (train and val splits)")->required();
+  cmd->add_option("--config", train->config,
+                  "Model and training configuration (configs/cpu.json, configs/paper.json); optional with --resume");
+  cmd->add_option("--out", train->out, "Model folder to create (or to continue with --resume)")->required();
+  cmd->add_flag("--resume", train->resume, "Continue the training in --out from its last checkpoint");
+  cmd->add_option("--seed", train->seed, "Seed of initialisation, sampling, augmentation and dropout")
+      ->check(seed_range())
+      ->capture_default_str();
+  cmd->add_option("--threads", train->threads, "LibTorch threads")->check(CLI::Range(1U, 256U))->capture_default_str();
+  cmd->add_option("--epochs", train->epochs, "Override training.epochs")->check(CLI::Range(1, 10000));
+  cmd->add_option("--epoch-samples", train->epoch_samples, "Override training.epoch_samples")
+      ->check(CLI::Range(1, 100000000));
+  cmd->add_option("--max-minutes", train->max_minutes,
+                  "Stop at the end of the first epoch that ends after this much time (a fixed budget)")
+      ->check(CLI::Range(0.0, 100000.0));
+  cmd->add_option("--labels", train->labels, "Labels to learn: auto (the labeler's) or sumo (simulator truth)")
+      ->check(CLI::IsMember({"auto", "sumo"}))
+      ->capture_default_str();
+  cmd->footer(
+      "Example:\n  actseq train --data out/dataset-step6 --config configs/cpu.json --out out/models/cpu\n"
+      "  actseq train --data out/dataset-step6 --out out/models/cpu --resume   # after a kill");
+  cmd->callback([train] { run_train(*train); });
+
+  auto predict = std::make_shared<PredictCliOptions>();
+  CLI::App* pcmd = app.add_subcommand(
+      "predict",
+      "Per-step action probabilities (30 steps x 5 classes) of every sample of a dataset split from a trained model, "
+      "into a predictions file (predictor/predictions.hpp documents the format; actseq eval reads it).");
+  pcmd->add_option("--model", predict->model, "Model folder (config.json + weights.pt), e.g. results/models/cpu")
+      ->required();
+  pcmd->add_option("--data", predict->dataset, "Dataset folder")->required();
+  pcmd->add_option("--split", predict->split, "Split to predict")->capture_default_str();
+  pcmd->add_option("--out", predict->out, "Predictions file to write (preds.bin)")->required();
+  pcmd->add_option("--threads", predict->threads, "LibTorch threads")
+      ->check(CLI::Range(1U, 256U))
+      ->capture_default_str();
+  pcmd->footer(
+      "Example:\n  actseq predict --model results/models/cpu --data out/dataset-step6 --split test --out preds.bin");
+  pcmd->callback([predict] { run_predict(*predict); });
+}
+
+}  // namespace actseq::cli
