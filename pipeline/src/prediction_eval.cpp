@@ -38,7 +38,7 @@ std::string lowercase(std::string_view s) {
 }  // namespace
 
 void BaselineSpec::validate() const {
-  if (kind == Kind::knn) predictor::KnnParams{k, 0}.validate();
+  if (kind == Kind::knn) predictor::KnnParams{k}.validate();
   if (kind == Kind::map) {
     if (!train_dataset.empty()) throw ConfigError("baseline: the map heuristic learns nothing: no --train");
     return;
@@ -60,7 +60,7 @@ predictor::Predictions run_baseline(const BaselineSpec& spec, const data::Datase
                                   reader.root().string(), reader.manifest().build.window.future_steps));
   if (spec.kind == BaselineSpec::Kind::random)
     return predictor::predict_split(predictor::RandomBaseline::fit(train, spec.train_split), reader, split, threads);
-  const predictor::KnnBaseline knn = predictor::KnnBaseline::fit(train, spec.train_split, {spec.k, threads});
+  const predictor::KnnBaseline knn = predictor::KnnBaseline::fit(train, spec.train_split, {spec.k});
   return predictor::predict_split(knn, reader, split, threads);
 }
 

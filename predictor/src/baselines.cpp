@@ -94,7 +94,6 @@ void RandomBaseline::predict(const data::Sample& /*sample*/, std::span<float> ou
 
 void KnnParams::validate() const {
   if (k < 1 || k > 100'000) throw ConfigError(fmt::format("k-NN: k = {} (1 to 100000)", k));
-  validate_thread_count(threads);
 }
 
 std::vector<float> knn_feature(const data::Sample& sample) {

@@ -54,10 +54,10 @@ TEST(KnnBaseline, NearestSpeedsDecideThePerStepMean) {
                    {"test", {straight_target("test-a", 9, 1.1, -2.0, future_with(Action::cruise, 0, 0))}}});
   const data::DatasetReader reader(dir.path());
   // 1.1 m/step: nearest 1.0 (turn left from step 10), then 1.5 (change left throughout), then 0.5.
-  const KnnBaseline one = KnnBaseline::fit(reader, "train", {1, 1});
+  const KnnBaseline one = KnnBaseline::fit(reader, "train", {1});
   EXPECT_EQ(one.training_size(), 4u);
   EXPECT_EQ(one.neighbours(knn_feature(reader.get("test", 0))), (std::vector<std::size_t>{1}));
-  const KnnBaseline two = KnnBaseline::fit(reader, "train", {2, 1});
+  const KnnBaseline two = KnnBaseline::fit(reader, "train", {2});
   EXPECT_EQ(two.name(), "knn-2");
   const Predictions p = predict_split(two, reader, "test", 2);
   ASSERT_EQ(p.size(), 1u);
@@ -69,7 +69,7 @@ TEST(KnnBaseline, NearestSpeedsDecideThePerStepMean) {
   EXPECT_FLOAT_EQ(at(p.row(0), 12, Action::turn_left), 0.5f);
   EXPECT_FLOAT_EQ(at(p.row(0), 12, Action::cruise), 0.0f);
   EXPECT_FALSE(probability_problem(p.row(0), 30));
-  EXPECT_THROW(KnnBaseline::fit(reader, "train", {5, 1}), ConfigError);  // fewer samples than k
+  EXPECT_THROW(KnnBaseline::fit(reader, "train", {5}), ConfigError);  // fewer samples than k
 }
 
 TEST(KnnBaseline, EqualDistancesGoToTheLowerTrainingPosition) {
@@ -81,12 +81,12 @@ TEST(KnnBaseline, EqualDistancesGoToTheLowerTrainingPosition) {
     labels.insert(labels.end(), 30, a);
   const std::vector<float> query = {2, 0};
   for (std::size_t k = 1; k <= 4; ++k) {
-    const KnnBaseline knn(features, 2, labels, 30, {k, 1});
+    const KnnBaseline knn(features, 2, labels, 30, {k});
     std::vector<std::size_t> expected(k);
     std::iota(expected.begin(), expected.end(), 0u);
     EXPECT_EQ(knn.neighbours(query), expected) << "k = " << k;
   }
-  const KnnBaseline five(features, 2, labels, 30, {5, 1});
+  const KnnBaseline five(features, 2, labels, 30, {5});
   EXPECT_EQ(five.neighbours(query), (std::vector<std::size_t>{0, 1, 2, 3, 4}));
 }
 
@@ -99,7 +99,7 @@ TEST(KnnBaseline, KdTreeAgreesWithBruteForceIncludingTies) {
   for (float& v : features) v = static_cast<float>(coordinate(rng));
   const std::vector<Action> labels(n * 30, Action::cruise);
   for (const std::size_t k : {1u, 9u, 50u}) {
-    const KnnBaseline knn(features, dim, labels, 30, {k, 1});
+    const KnnBaseline knn(features, dim, labels, 30, {k});
     for (int q = 0; q < 50; ++q) {
       std::vector<float> query(dim);
       for (float& v : query) v = static_cast<float>(coordinate(rng));
@@ -126,7 +126,7 @@ TEST(KnnBaseline, PredictionsDoNotDependOnTheThreadCount) {
     test.push_back(straight_target("test", 100 + i, 0.25 + 0.07 * i, -0.2 * i, future_with(Action::cruise, 0, 0)));
   test::write_prediction_dataset(dir.path(), {{"train", train}, {"test", test}});
   const data::DatasetReader reader(dir.path());
-  const KnnBaseline knn = KnnBaseline::fit(reader, "train", {9, 2});
+  const KnnBaseline knn = KnnBaseline::fit(reader, "train", {9});
   const Predictions one = predict_split(knn, reader, "test", 1);
   const Predictions two = predict_split(knn, reader, "test", 2);
   EXPECT_EQ(one.probabilities, two.probabilities);

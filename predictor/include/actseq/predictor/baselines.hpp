@@ -60,7 +60,6 @@ class RandomBaseline final : public SamplePredictor {
 
 struct KnnParams {
   std::size_t k = 9;      // the paper: 9, 50, 100
-  unsigned threads = 0;   // for reading the training split (0 = all cores)
   void validate() const;  // ConfigError unless 1 <= k <= 100000
 };
 
