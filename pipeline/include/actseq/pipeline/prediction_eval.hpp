@@ -10,7 +10,8 @@
 //   OUT/predictions.bin     the scored predictions, when a baseline made them (so they can be scored again)
 //
 // All of OUT is staged and swapped in at the end: a failed evaluation leaves an older OUT untouched.
-// Accuracies and AP are fractions in metrics.json, percent in report.md.
+// Accuracies and AP are fractions in metrics.json (an AP is null for a class that never occurs in the truth; mean_ap
+// averages the others), percent in report.md.
 #pragma once
 
 #include <cstddef>
