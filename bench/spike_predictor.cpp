@@ -13,8 +13,10 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "actseq/core/atomic_file.hpp"
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_config.hpp"
 
@@ -63,6 +65,9 @@ ModelConfig cpu_family(int resolution, int stem_stride, int width) {
   c.layers.push_back(conv3d(4 * width));
   if (size > 4) c.layers.push_back(pool);
   c.hidden = {256};
+  c.training.epoch_samples = 20000;  // the quality runs: 3 epochs of 20,000 samples, 4,000 validation samples
+  c.training.epochs = 3;
+  c.training.validation_samples = 4000;
   c.validate();
   return c;
 }
@@ -121,28 +126,44 @@ int main(int argc, char** argv) {
   double seconds = 8;
   std::string only;
   std::string paper = "configs/paper.json";
+  std::string write_configs;  // a folder: write each candidate's config (for the quality runs) and stop
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--threads") threads = std::atoi(argv[i + 1]);
     if (flag == "--seconds") seconds = std::atof(argv[i + 1]);
     if (flag == "--only") only = argv[i + 1];
     if (flag == "--paper") paper = argv[i + 1];
+    if (flag == "--write-configs") write_configs = argv[i + 1];
+    if (flag == "--mkldnn") at::globalContext().setUserEnabledMkldnn(std::string(argv[i + 1]) == "on");
   }
   torch::set_num_threads(threads);
   torch::manual_seed(1);
 
   std::vector<Candidate> candidates;
   candidates.push_back({actseq::predictor::read_model_config(paper), 32, false});
-  for (int resolution : {64, 96}) {
-    for (int stride : {2, 4}) {
-      for (int width : {8, 16, 32}) candidates.push_back({cpu_family(resolution, stride, width), 64, false});
-    }
+  for (const auto& [resolution, stride, width] : std::vector<std::tuple<int, int, int>>{{64, 2, 8},
+                                                                                        {64, 2, 16},
+                                                                                        {64, 4, 8},
+                                                                                        {64, 4, 16},
+                                                                                        {64, 4, 32},
+                                                                                        {96, 4, 8},
+                                                                                        {96, 4, 16},
+                                                                                        {128, 4, 8},
+                                                                                        {128, 4, 16}}) {
+    candidates.push_back({cpu_family(resolution, stride, width), 64, false});
   }
-  candidates.push_back({cpu_family(128, 4, 16), 64, false});
-  for (std::size_t batch : {32, 128}) candidates.push_back({cpu_family(64, 2, 16), batch, false});
+  for (std::size_t batch : {32, 128}) candidates.push_back({cpu_family(64, 4, 16), batch, false});
 
-  std::cout << fmt::format("torch threads {}, mkldnn {}, {} s per training measurement\n\n", at::get_num_threads(),
-                           at::hasMKLDNN() ? "yes" : "no", seconds);
+  if (!write_configs.empty()) {
+    for (const Candidate& candidate : candidates) {
+      actseq::write_file_atomically(write_configs + "/" + candidate.config.name + ".json",
+                                    actseq::predictor::format_model_config(candidate.config));
+    }
+    return 0;
+  }
+  std::cout << fmt::format("torch threads {}, mkldnn available {}, used {}, {} s per training measurement\n\n",
+                           at::get_num_threads(), at::hasMKLDNN() ? "yes" : "no",
+                           at::globalContext().userEnabledMkldnn() ? "yes" : "no", seconds);
   std::cout << "| candidate | batch | parameters | train samples/s | infer 50 ms (median) | p95 |\n";
   std::cout << "|:--|--:|--:|--:|--:|--:|\n";
   for (const Candidate& candidate : candidates) {

@@ -1,0 +1,270 @@
+// The LibTorch network and its training: shapes per configuration, learning on a tiny batch, weight files
+// (round trip, damaged files, Python's torch.load), and train/resume/predict end to end on a tiny dataset.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/pipeline/train_model.hpp"
+#include "actseq/predictor/action_net.hpp"
+#include "actseq/predictor/model_files.hpp"
+#include "actseq/predictor/predictions.hpp"
+#include "actseq/test/scratch_dir.hpp"
+#include "raster_test_data.hpp"
+
+namespace actseq::predictor {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kTinyConfig = R"({
+  "name": "tiny",
+  "raster": {"resolution_px": 16, "extent_m": 50},
+  "layers": [{"type": "conv2d", "channels": 4, "kernel": 3, "stride": 2},
+             {"type": "conv3d", "channels": 4, "kernel": 3, "kernel_t": 3},
+             {"type": "maxpool2d"},
+             {"type": "conv3d", "channels": 8, "kernel": 3, "kernel_t": 3}],
+  "hidden": [16],
+  "training": {"batch_size": 8, "epochs": 2, "epoch_samples": 24, "learning_rate": 0.001, "loader_workers": 2}
+})";
+
+ModelConfig tiny() { return parse_model_config(kTinyConfig, "tiny"); }
+
+torch::Tensor input_for(const ModelConfig& c, std::int64_t batch, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  return torch::rand({batch, 5, 7, c.resolution_px, c.resolution_px});
+}
+
+torch::Tensor eval_output(ActionNet& net, const torch::Tensor& input) {
+  net->eval();
+  torch::NoGradGuard no_grad;
+  return net->forward(input);
+}
+
+TEST(ActionNet, EveryConfigurationMapsFiveFramesToThirtyStepsOfFiveClasses) {
+  std::vector<ModelConfig> configs = {tiny(), read_model_config(std::string(ACTSEQ_SOURCE_DIR) + "/configs/cpu.json"),
+                                      read_model_config(std::string(ACTSEQ_SOURCE_DIR) + "/configs/paper.json")};
+  for (const ModelConfig& c : configs) {
+    ActionNet net(c);
+    const torch::Tensor out = eval_output(net, input_for(c, 2, 1));
+    EXPECT_EQ(out.sizes(), (std::vector<std::int64_t>{2, 30, 5})) << c.name;
+    EXPECT_TRUE(torch::isfinite(out).all().item<bool>()) << c.name;
+    EXPECT_GT(net->parameter_count(), 0) << c.name;
+  }
+}
+
+TEST(ActionNet, AFewAdamStepsOnATinyBatchLowerTheLoss) {
+  torch::manual_seed(3);
+  ActionNet net(tiny());
+  const torch::Tensor input = input_for(net->config(), 8, 4);
+  const torch::Tensor labels = torch::randint(0, 5, {8, 30}, torch::kLong);
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-2));
+  auto loss_now = [&] {
+    return torch::nn::functional::cross_entropy(net->forward(input).reshape({-1, 5}), labels.reshape({-1}));
+  };
+  net->train();
+  const double first = loss_now().item<double>();
+  for (int i = 0; i < 40; ++i) {
+    adam.zero_grad();
+    torch::Tensor loss = loss_now();
+    loss.backward();
+    adam.step();
+  }
+  EXPECT_LT(loss_now().item<double>(), 0.7 * first);
+}
+
+TEST(ModelFiles, WeightsRoundTripGiveIdenticalOutputs) {
+  test::ScratchDir dir("weights");
+  torch::manual_seed(5);
+  ActionNet trained(tiny());
+  torch::manual_seed(6);
+  ActionNet other(tiny());
+  const torch::Tensor input = input_for(tiny(), 3, 7);
+  ASSERT_FALSE(torch::equal(eval_output(trained, input), eval_output(other, input)));  // the check below can fail
+  save_weights(trained, dir / "weights.pt");
+  load_weights(other, dir / "weights.pt");
+  EXPECT_TRUE(torch::equal(eval_output(trained, input), eval_output(other, input)));
+}
+
+void expect_input_error(ActionNet& net, const fs::path& path, const std::string& needle) {
+  try {
+    load_weights(net, path);
+    FAIL() << "accepted " << path;
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
+    EXPECT_NE(what.find(needle), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
+  }
+}
+
+TEST(ModelFiles, TruncatedForeignAndMismatchedWeightsAreOneLineErrors) {
+  test::ScratchDir dir("bad_weights");
+  ActionNet net(tiny());
+  save_weights(net, dir / "weights.pt");
+  const std::string bytes = read_file(dir / "weights.pt");
+  write_file_atomically(dir / "truncated.pt", bytes.substr(0, bytes.size() / 2));
+  expect_input_error(net, dir / "truncated.pt", "truncated or damaged");
+  write_file_atomically(dir / "text.pt", "this is not a weights file\n");
+  expect_input_error(net, dir / "text.pt", "not a weights file");
+
+  ModelConfig wider = tiny();
+  wider.layers[0].channels = 6;  // same names, other shapes
+  ActionNet wide(wider);
+  expect_input_error(wide, dir / "weights.pt", "tensor \"layer0.weight\" is [4, 7, 3, 3]");
+  ModelConfig deeper = tiny();
+  deeper.hidden = {16, 16};  // a tensor the file lacks
+  ActionNet deep(deeper);
+  expect_input_error(deep, dir / "weights.pt", "has no tensor \"hidden");
+}
+
+TEST(ModelFiles, PythonsTorchLoadReadsTheStateDict) {
+  test::ScratchDir dir("python_load");
+  torch::manual_seed(8);
+  ActionNet net(tiny());
+  save_weights(net, dir / "weights.pt");
+  double expected = 0;
+  for (const auto& item : net->named_parameters()) expected += item.value().sum().item<double>();
+  const std::string script = dir.path().string() + "/load.py";
+  std::ofstream(script) << "import sys, torch\n"
+                           "state = torch.load(sys.argv[1])\n"
+                           "assert isinstance(state, dict), type(state)\n"
+                           "assert tuple(state['layer0.weight'].shape) == (4, 7, 3, 3)\n"
+                           "print(len(state), sum(float(v.sum()) for k, v in state.items() if 'running' not in k "
+                           "and 'num_batches' not in k))\n";
+  const std::string command =
+      std::string(PYTHON3_EXECUTABLE) + " " + script + " " + (dir / "weights.pt").string() + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char line[512] = {};
+  std::string output;
+  while (fgets(line, sizeof line, pipe) != nullptr) output += line;
+  ASSERT_EQ(pclose(pipe), 0) << output;
+  std::size_t tensors = 0;
+  double sum = 0;
+  ASSERT_EQ(std::sscanf(output.c_str(), "%zu %lf", &tensors, &sum), 2) << output;
+  EXPECT_EQ(tensors, net->named_parameters().size() + net->named_buffers().size());
+  EXPECT_NEAR(sum, expected, 1e-3 * (1 + std::abs(expected)));
+}
+
+// Training end to end on ten corridor samples (train) and four (val).
+class TrainModelTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::vector<data::Sample> train;
+    std::vector<data::Sample> val;
+    for (int i = 0; i < 14; ++i) {
+      data::Sample s =
+          test::target_only_sample("scene-" + std::to_string(i), 6.0F + static_cast<float>(i), 0.0F, 40.0 + 8 * i, 0.5);
+      s.agents.push_back(test::other_agent("other", 8.0F, 3.5F, 9.0F, 0.0F, 0));
+      if (i % 3 == 0) {
+        for (std::size_t k = 10; k < 30; ++k) s.future_labels[k] = data::Action::change_left;
+      }
+      (i < 10 ? train : val).push_back(std::move(s));
+    }
+    data::DatasetBuildOptions options;
+    options.unit_count = 2;
+    data::DatasetWriter writer(data_.path(), options);
+    writer.add_map("corridor.xml", map::format_argoverse1_xml(test::three_lane_corridor()));
+    writer.write_unit(data::BuildUnit(0), "train", train);
+    writer.write_unit(data::BuildUnit(1), "val", val);
+    writer.finalize();
+    write_file_atomically(dir_ / "tiny.json", kTinyConfig);
+  }
+
+  pipeline::TrainOptions options(const fs::path& out) const {
+    pipeline::TrainOptions o;
+    o.dataset = data_.path();
+    o.config = dir_ / "tiny.json";
+    o.out = out;
+    o.seed = 11;
+    return o;
+  }
+
+  test::ScratchDir data_{"train_data"};
+  test::ScratchDir dir_{"train_out"};
+};
+
+std::map<std::string, torch::Tensor> weights_of(const fs::path& model) {
+  ActionNet net(read_model_config(model / "config.json"));
+  load_weights(net, model / "weights.pt");
+  std::map<std::string, torch::Tensor> state;
+  for (const auto& item : net->named_parameters()) state[item.key()] = item.value().clone();
+  for (const auto& item : net->named_buffers()) state[item.key()] = item.value().clone();
+  return state;
+}
+
+TEST_F(TrainModelTest, ResumingAfterAnEpochGivesTheWeightsOfAnUninterruptedRun) {
+  const pipeline::TrainResult whole = pipeline::train_model(options(dir_ / "whole"));
+  ASSERT_EQ(whole.history.size(), 2U);
+  for (const char* file : {"config.json", "weights.pt", "checkpoint.pt", "log.csv", "curves.png", "model.json"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "whole" / file)) << file;
+  }
+
+  pipeline::TrainOptions first = options(dir_ / "split");
+  first.epochs = 1;  // a run killed after its first epoch
+  pipeline::train_model(first);
+  pipeline::TrainOptions rest = options(dir_ / "split");
+  rest.resume = true;
+  rest.config.clear();  // the folder's config.json, with epochs from the file: 2
+  rest.epochs = 2;
+  const pipeline::TrainResult resumed = pipeline::train_model(rest);
+  EXPECT_EQ(resumed.epochs_run, 1U);
+  ASSERT_EQ(resumed.history.size(), 2U);
+  EXPECT_DOUBLE_EQ(resumed.history[1].train_loss, whole.history[1].train_loss);
+
+  const auto a = weights_of(dir_ / "whole");
+  const auto b = weights_of(dir_ / "split");
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
+
+  // A different seed gives different weights: the equality above is not trivially true.
+  pipeline::TrainOptions other = options(dir_ / "other");
+  other.seed = 12;
+  pipeline::train_model(other);
+  EXPECT_FALSE(torch::equal(a.at("output.weight"), weights_of(dir_ / "other").at("output.weight")));
+}
+
+TEST_F(TrainModelTest, RefusesToOverwriteAModelOrResumeWithAnotherConfig) {
+  pipeline::TrainOptions o = options(dir_ / "model");
+  o.epochs = 1;
+  pipeline::train_model(o);
+  EXPECT_THROW(pipeline::train_model(o), ConfigError);  // no --resume: the model stays
+  ModelConfig changed = tiny();
+  changed.hidden = {32};
+  write_file_atomically(dir_ / "changed.json", format_model_config(changed));
+  pipeline::TrainOptions resume = o;
+  resume.resume = true;
+  resume.config = dir_ / "changed.json";
+  EXPECT_THROW(pipeline::train_model(resume), ConfigError);
+  pipeline::TrainOptions missing = options(dir_ / "empty");
+  missing.resume = true;
+  EXPECT_THROW(pipeline::train_model(missing), ConfigError);  // nothing to resume
+  pipeline::TrainOptions inside = options(data_ / "model");
+  EXPECT_THROW(pipeline::train_model(inside), ConfigError);  // an output inside the dataset
+}
+
+TEST_F(TrainModelTest, PredictWritesOneDistributionPerStepForEverySample) {
+  pipeline::TrainOptions o = options(dir_ / "model");
+  o.epochs = 1;
+  pipeline::train_model(o);
+  pipeline::PredictOptions p;
+  p.model = dir_ / "model";
+  p.dataset = data_.path();
+  p.split = "val";
+  p.out = dir_ / "preds.bin";
+  EXPECT_EQ(pipeline::predict_dataset(p), 4U);
+  const Predictions predictions = read_predictions(dir_ / "preds.bin");  // checks every row is a distribution
+  EXPECT_EQ(predictions.size(), 4U);
+  EXPECT_EQ(predictions.header.split, "val");
+  EXPECT_EQ(predictions.header.source, "model:tiny");
+  EXPECT_EQ(predictions.positions.back(), 3U);
+}
+
+}  // namespace
+}  // namespace actseq::predictor
