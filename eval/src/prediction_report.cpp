@@ -117,9 +117,9 @@ void write_sequence_confusion(const SequenceConfusion& matrix, const std::filesy
       cv::rectangle(image, r, cv::Scalar(255, shade, shade), cv::FILLED);
       cv::rectangle(image, r, cv::Scalar(180, 180, 180), 1);
       const cv::Scalar ink = v > 0.55 ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0);
-      if (v > 0)
-        cv::putText(image, fmt::format("{:.0f}", 100 * v), {r.x + 14, r.y + cell / 2 + 5}, font, 0.45, ink, 1,
-                    cv::LINE_AA);
+      if (v > 0)  // a rare confusion reads "<1", not "0"
+        cv::putText(image, v < 0.005 ? std::string("<1") : fmt::format("{:.0f}", 100 * v),
+                    {r.x + 14, r.y + cell / 2 + 5}, font, 0.45, ink, 1, cv::LINE_AA);
     }
   }
   cv::putText(image, fmt::format("truth: sequences with >= {} samples", min_count), {10, top + side * cell + 32}, font,
