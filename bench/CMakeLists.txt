@@ -38,3 +38,9 @@ if(TARGET actseq::predictor_torch)
   add_executable(spike_predictor spike_predictor.cpp)
   target_link_libraries(spike_predictor PRIVATE actseq::predictor_torch fmt::fmt actseq_build_options)
 endif()
+
+# Whole-scene inference: 50 vehicles' rasters + one forward pass of a trained model (results/bench_predictor.md).
+if(TARGET actseq::predictor_torch)
+  add_executable(bench_predictor_scene bench_predictor_scene.cpp)
+  target_link_libraries(bench_predictor_scene PRIVATE actseq::predictor_torch fmt::fmt actseq_build_options)
+endif()
