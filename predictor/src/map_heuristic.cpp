@@ -116,7 +116,7 @@ void map_heuristic_predict(const data::Sample& sample, const map::LaneGraph& lan
   const std::size_t steps = out.size() / action_count;
   const data::AgentHistory& target = sample.target_agent();
   const geometry::Point position(sample.origin_x_m, sample.origin_y_m);
-  const double heading = target_heading_rad(sample);
+  const double heading = target_heading_rad(sample, &lanes);
   StepTable table(steps, std::array<double, action_count>{});
 
   const std::optional<LanePosition> on = current_lane(lanes, position, heading, params);

@@ -91,6 +91,16 @@ TEST(MapHeuristic, OnATurnLaneTheTurnIsNow) {
   EXPECT_NEAR(p(row, 29, Action::cruise), kSure, 1e-6);  // on N_out by then
 }
 
+TEST(MapHeuristic, AStandingCarTakesItsLanesDirection) {
+  // Waiting halfway through the left turn, on a map turned by 1.5 rad: its velocity says nothing about its heading,
+  // the lane it stands on does (the raster's heading rule), so it is still turning left.
+  const map::LaneGraph lanes = test::four_way_intersection(false, 1.5);
+  const geometry::Point at = lanes.lane(*lanes.find("W>N")).centerline[7];
+  const auto row = predict(moving(at.x(), at.y(), 0, 0), lanes);
+  EXPECT_NEAR(p(row, 0, Action::turn_left), kSure, 1e-6);
+  EXPECT_NEAR(p(row, 29, Action::turn_left), kSure, 1e-6);
+}
+
 TEST(MapHeuristic, NoLaneNearbyIsCruiseAndBadParametersAreRefused) {
   const auto row = predict(moving(500, 500, 10, 0), test::three_lane_corridor());
   EXPECT_NEAR(p(row, 10, Action::cruise), kSure, 1e-6);

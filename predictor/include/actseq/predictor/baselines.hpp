@@ -5,10 +5,10 @@
 //   sample (its AP per class is the class's share: what ranking by chance gives).
 // - k-NN (the paper's adaptation of Argoverse's nearest-neighbour forecaster; k = 9, 50, 100): the feature of a
 //   sample is its target's observed positions relative to t0, in the target's frame at t0 (x ahead along
-//   target_heading_rad, the raster's heading rule; y to the left), flattened (x0, y0, x1, y1, ...); Euclidean
-//   distance in a KD-tree (nanoflann); the prediction is the per-step mean of the k nearest training samples'
-//   future labels. Neighbours at equal distance are taken in training-position order, so the result never
-//   depends on the tree's traversal or the thread count.
+//   target_heading_rad, the raster's heading rule without its lane fallback: k-NN reads no map; y to the left),
+//   flattened (x0, y0, x1, y1, ...); Euclidean distance in a KD-tree (nanoflann); the prediction is the per-step mean
+//   of the k nearest training samples' future labels. Neighbours at equal distance are taken in training-position
+//   order, so the result never depends on the tree's traversal or the thread count.
 #pragma once
 
 #include <array>

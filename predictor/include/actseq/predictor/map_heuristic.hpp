@@ -5,7 +5,8 @@
 //
 // Per sample:
 // 1. Current lane: among lanes within lane_search_radius_m of the target at t0 whose direction is within
-//    max_heading_difference_rad of its heading (target_heading_rad), the one minimising |lateral offset| +
+//    max_heading_difference_rad of its heading (target_heading_rad with the lanes: a standing car takes the nearest
+//    lane's direction), the one minimising |lateral offset| +
 //    heading_weight_m_per_rad x |heading difference| (equal costs: the lower lane index).
 // 2. Lateral velocity v_lat (positive to the left) = the mean over the last lateral_velocity_steps observed steps of
 //    the smoothed velocity projected on the lane's left normal; offset d likewise positive to the left.
