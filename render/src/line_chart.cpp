@@ -110,6 +110,19 @@ void draw_panel(cv::Mat panel, const LineChart& chart) {
   put_text(panel, chart.y_label, {4, kTop - 8}, 0.4);
   if (!has_data) put_text(panel, "no data", {kLeft + plot_w / 2 - 30, kTop + plot_h / 2}, 0.6);
 
+  // The legend goes in the top or bottom right corner, whichever fewer points fall into.
+  std::size_t top_right = 0;
+  std::size_t bottom_right = 0;
+  for (const ChartSeries& s : chart.series) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      const cv::Point2d p = to_px(s.x[i], s.y[i]);
+      if (p.x < kLeft + plot_w - 160) continue;
+      (p.y < kTop + plot_h / 2.0 ? top_right : bottom_right) += 1;
+    }
+  }
+  const int legend_top =
+      bottom_right < top_right ? kTop + plot_h - 10 - 18 * static_cast<int>(chart.series.size()) : kTop;
   const std::vector<Colour> colours = {palette::blue,   palette::vermillion,     palette::bluish_green,
                                        palette::orange, palette::reddish_purple, palette::sky_blue};
   for (std::size_t k = 0; k < chart.series.size(); ++k) {
@@ -124,7 +137,7 @@ void draw_panel(cv::Mat panel, const LineChart& chart) {
     if (points.size() >= 2) cv::polylines(panel, points, false, colour, 2, cv::LINE_AA);
     for (const cv::Point& p : points) cv::circle(panel, p, 3, colour, cv::FILLED, cv::LINE_AA);
     // Legend, top right inside the plot.
-    const int y = kTop + 18 + static_cast<int>(k) * 18;
+    const int y = legend_top + 18 + static_cast<int>(k) * 18;
     cv::line(panel, {kLeft + plot_w - 150, y - 4}, {kLeft + plot_w - 128, y - 4}, colour, 2, cv::LINE_AA);
     put_text(panel, s.name, {kLeft + plot_w - 122, y}, 0.42);
   }
