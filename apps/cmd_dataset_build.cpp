@@ -139,7 +139,8 @@ void register_dataset_build_commands(CLI::App& app) {
 #ifdef ACTSEQ_HAVE_PIPELINE_SIM
       "    labeler's; stops at the first cycle end with N train samples.\n"
 #else
-      "    labeler's; stops at the first cycle end with N train samples. Not in this build (ACTSEQ_WITH_SUMO=OFF).\n"
+      "    labeler's; stops at the first cycle end with N train samples. Run by actseq-sim (ACTSEQ_WITH_SUMO=ON):\n"
+      "    `actseq dataset build --sumo --help` lists its options.\n"
 #endif
       "Windows that are not labelable are counted by reason (`actseq dataset stats`). Deterministic: the same\n"
       "options give the same bytes for any --threads / --jobs; a killed build resumes where it stopped.\n"
@@ -150,9 +151,9 @@ void register_dataset_build_commands(CLI::App& app) {
   args->sumo_args = make_sumo_build_args();
   build->add_flag("--sumo", args->sumo, "Build from SUMO simulations");
 #else
-  // Said before CLI11 refuses the SUMO options this build does not declare, so the reason comes first.
+  // actseq hands --sumo over to actseq-sim before parsing (handover.hpp); this says why if it ever gets here.
   build->add_flag_callback(
-      "--sumo", [] { throw ConfigError(kNoSumoHarness); }, "Build from SUMO simulations (not in this build)");
+      "--sumo", [] { throw ConfigError(kNoSumoHarness); }, "Build from SUMO simulations (run by actseq-sim)");
 #endif
   build
       ->add_option("--maps", args->maps,

@@ -14,6 +14,7 @@
 #include "actseq/sim/run.hpp"
 #include "actseq/sim/scenario.hpp"
 #include "commands.hpp"
+#include "handover.hpp"
 #include "option_ranges.hpp"
 
 namespace actseq::cli {
@@ -98,7 +99,7 @@ void run_command(const SimRunArgs& args) {
 }  // namespace
 
 void register_sim_commands(CLI::App& app) {
-  CLI::App* sim = app.add_subcommand("sim", "SUMO simulation: recordings with known ground-truth actions");
+  CLI::App* sim = app.add_subcommand("sim", kSimDescription);
   sim->require_subcommand(1);
 
   auto args = std::make_shared<SimRunArgs>();

@@ -10,6 +10,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/pipeline/train_model.hpp"
 #include "commands.hpp"
+#include "handover.hpp"
 #include "option_ranges.hpp"
 
 namespace actseq::cli {
@@ -109,13 +110,7 @@ void run_predict(const PredictCliOptions& cli) {
 
 void register_train_commands(CLI::App& app) {
   auto train = std::make_shared<TrainCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "train",
-      "Train the action-sequence network on a dataset: Adam, step decay (the config's learning rate, halved every "
-      "lr_halve_every epochs), a fixed number of samples per epoch drawn by the paper's weighted sampling (x3 with a "
-      "turn, x10 with a lane change in the horizon), per-step cross entropy, validation mAP after every epoch. Each "
-      "epoch ends with checkpoint.pt, weights.pt, log.csv, curves.png and model.json written atomically; --resume "
-      "continues a killed run with the same result.");
+  CLI::App* cmd = app.add_subcommand("train", kTrainDescription);
   cmd->add_option("--data", train->dataset, "Dataset folder (train and val splits)")->required();
   cmd->add_option("--config", train->config,
                   "Model and training configuration (configs/cpu.json, configs/paper.json); optional with --resume");
@@ -140,10 +135,7 @@ void register_train_commands(CLI::App& app) {
   cmd->callback([train] { run_train(*train); });
 
   auto predict = std::make_shared<PredictCliOptions>();
-  CLI::App* pcmd = app.add_subcommand(
-      "predict",
-      "Per-step action probabilities (30 steps x 5 classes) of every sample of a dataset split from a trained model, "
-      "into a predictions file (predictor/predictions.hpp documents the format; actseq eval reads it).");
+  CLI::App* pcmd = app.add_subcommand("predict", kPredictDescription);
   pcmd->add_option("--model", predict->model, "Model folder (config.json + weights.pt), e.g. results/models/cpu")
       ->required();
   pcmd->add_option("--data", predict->dataset, "Dataset folder")->required();

@@ -11,6 +11,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
 #include "commands.hpp"
+#include "handover.hpp"
 
 namespace {
 
@@ -35,12 +36,28 @@ int report_error(std::string_view what, int exit_code, std::string_view kind = "
 
 // The command line behind main(): every error it can raise becomes one line and an exit code here.
 int run(int argc, char** argv) {
+#if !defined(ACTSEQ_CLI_SIM_BINARY) && !defined(ACTSEQ_CLI_TORCH_BINARY)
+  try {
+    actseq::cli::hand_over_heavy_command(argc, argv);  // returns only for a light command
+  } catch (const actseq::Error& e) {
+    return report_error(e.what(), e.exit_code());
+  }
+#endif
   CLI::App app{
       "actseq: action-sequence labels and predictions for vehicles in urban traffic.\n"
       "Labels trajectories with cruise (c), turn left/right (tl/tr) and lane change left/right (ll/lr)\n"
       "from an HD lane graph, and measures the labeler against SUMO ground truth."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "actseq 0.1.0");
+#if defined(ACTSEQ_CLI_SIM_BINARY)  // actseq-sim: the SUMO commands, handed over by actseq (handover.hpp)
+  actseq::cli::register_dataset_commands(app);
+  actseq::cli::register_sim_commands(app);
+  actseq::cli::register_check_labeler_command(app);
+  actseq::cli::register_dataset_build_commands(app);    // after dataset: adds to its group
+  actseq::cli::register_export_argoverse_command(app);  // after sim and check-labeler: adds to the sim group
+#elif defined(ACTSEQ_CLI_TORCH_BINARY)                  // actseq-torch: the LibTorch commands
+  actseq::cli::register_train_commands(app);
+#else  // the light actseq: links neither libsumo nor LibTorch, lists the heavy commands and hands them over
   actseq::cli::register_map_commands(app);
   actseq::cli::register_tracks_commands(app);
   actseq::cli::register_dataset_commands(app);
@@ -50,21 +67,12 @@ int run(int argc, char** argv) {
 #ifdef ACTSEQ_HAVE_LABELER
   actseq::cli::register_label_command(app);
 #endif
-#ifdef ACTSEQ_HAVE_SIM
-  actseq::cli::register_sim_commands(app);
-#endif
-#ifdef ACTSEQ_HAVE_PIPELINE_SIM
-  actseq::cli::register_check_labeler_command(app);
-#endif
+  actseq::cli::register_sim_handover(app, argc, argv);
 #ifdef ACTSEQ_HAVE_PIPELINE
   actseq::cli::register_dataset_build_commands(app);  // after dataset: adds to its group
   actseq::cli::register_eval_commands(app);
 #endif
-#ifdef ACTSEQ_HAVE_PIPELINE_TORCH
-  actseq::cli::register_train_commands(app);
-#endif
-#ifdef ACTSEQ_HAVE_PIPELINE_SIM
-  actseq::cli::register_export_argoverse_command(app);  // after sim and check-labeler: adds to the sim group
+  actseq::cli::register_torch_handover(app, argc, argv);
 #endif
   app.footer(kErrorFooter);
   try {
