@@ -24,6 +24,9 @@ SCEN = os.path.join(scratch, "intersection4.json")
 shutil.copy(os.path.join(fix, "pruned_argoverse_PIT_90001_vector_map.xml"), MAP)
 shutil.copy(os.path.join(fix, "scene_PIT.csv"), CSV)
 shutil.copy(os.path.join(REPO, "scenarios/intersection4.json"), SCEN)
+for heavy in ("actseq-sim", "actseq-torch"):  # actseq hands sim / train / predict to these, found beside itself
+    if os.path.exists(os.path.join(os.path.dirname(BINARY), heavy)):
+        shutil.copy(os.path.join(os.path.dirname(BINARY), heavy), os.path.join(scratch, heavy))
 BINARY = shutil.copy(BINARY, os.path.join(scratch, "actseq"))  # a rebuild meanwhile cannot pull it away
 shutil.copytree(os.path.join(REPO, "scenarios/networks"), os.path.join(scratch, "networks"), dirs_exist_ok=True)
 AV_ROOT = os.path.join(scratch, "av"); os.makedirs(os.path.join(AV_ROOT, "train/data"))

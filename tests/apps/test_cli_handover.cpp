@@ -120,10 +120,15 @@ TEST(CliHandover, TrainAndPredictRunInActseqTorch) {
   ASSERT_EQ(bad_option.err_lines().size(), 1U) << bad_option.err;
   EXPECT_NE(bad_option.err.find("--no-such-option"), std::string::npos) << bad_option.err;
 
-  const ScratchDir dir;  // a model folder that is not there: the heavy binary's file-system code 6
-  const CliResult no_model = run_actseq("predict --model '" + (dir / "none").string() + "' --data '" +
-                                        (dir / "none").string() + "' --out '" + (dir / "p.bin").string() + "'");
-  EXPECT_EQ(no_model.exit_code, 6) << no_model.err;
+  // Folders that are not there: whatever actseq-torch answers (3 or 6, not usage), actseq answers the same.
+  const ScratchDir dir;
+  const std::string arguments = "predict --model '" + (dir / "none").string() + "' --data '" + (dir / "none").string() +
+                                "' --out '" + (dir / "p.bin").string() + "'";
+  const CliResult through_actseq = run_actseq(arguments);
+  const CliResult direct = run_binary(ACTSEQ_TEST_TORCH_BINARY, arguments);
+  EXPECT_GT(direct.exit_code, 2) << direct.err;
+  EXPECT_EQ(through_actseq.exit_code, direct.exit_code) << through_actseq.err;
+  EXPECT_EQ(through_actseq.err, direct.err);
 }
 #endif
 
