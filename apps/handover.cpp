@@ -62,8 +62,10 @@ const HeavyBinary* heavy_binary_for(int argc, char** argv) {
 std::string command_words(int argc, char** argv) {
   const std::string_view group = argv[1];
   if (group == "dataset") return "dataset build --sumo";
-  if (argc >= 3 && argv[2][0] != '-') return fmt::format("{} {}", group, quote_for_message(argv[2], 40));
-  return std::string(group);
+  if (argc < 3 || argv[2][0] == '-' || argv[2][0] == '\0') return std::string(group);
+  const std::string_view sub = argv[2];
+  const bool plain_word = sub.size() <= 40 && sub.find_first_not_of("abcdefghijklmnopqrstuvwxyz-") == sub.npos;
+  return fmt::format("{} {}", group, plain_word ? std::string(sub) : quote_for_message(sub, 40));  // else escaped
 }
 
 [[noreturn]] void exec_heavy(const HeavyBinary& heavy, int argc, char** argv) {
