@@ -19,13 +19,14 @@ dest=${3:-results/prediction}
 work=out/study-prediction
 python=/usr/bin/python3
 [ -f "$dataset/manifest.json" ] || { echo "no dataset at $dataset: scripts/train_pretrained.sh builds it" >&2; exit 2; }
+mkdir -p "$work/eval"
 if [ -z "${ACTSEQ:-}" ]; then  # the numbers must come from the code of this commit: build (or check) actseq
-  [ -f build/release/build.ninja ] || cmake --preset release > /dev/null
-  cmake --build --preset release --target actseq > /dev/null
+  build_log=$work/build.log
+  { [ -f build/release/build.ninja ] || cmake --preset release; cmake --build --preset release --target actseq; } \
+    > "$build_log" 2>&1 || { tail -30 "$build_log" >&2; echo "actseq did not build ($build_log)" >&2; exit 1; }
 fi
 actseq=${ACTSEQ:-./build/release/apps/actseq}
 [ -x "$actseq" ] || { echo "no actseq binary at $actseq" >&2; exit 2; }
-mkdir -p "$work/eval"
 commit=$(git describe --always --dirty 2>/dev/null || echo unknown)
 
 methods=(random knn-9 knn-50 knn-100 map)
