@@ -390,36 +390,42 @@ TrainResult train_model(const TrainOptions& options) {
   return result;
 }
 
+predictor::Predictions predict_split(const fs::path& model, const data::DatasetReader& dataset,
+                                     const std::string& split, unsigned threads, std::size_t batch_size,
+                                     const std::function<void(std::size_t, std::size_t)>& progress) {
+  const ModelConfig config = predictor::read_model_config(model / "config.json");
+  const std::size_t count = dataset.size(split);  // ConfigError naming the known splits
+  torch::set_num_threads(static_cast<int>(threads));
+  ActionNet net(config);
+  predictor::load_weights(net, model / "weights.pt");
+  predictor::MapCache maps(dataset);
+  std::vector<std::size_t> positions(count);
+  std::iota(positions.begin(), positions.end(), std::size_t{0});
+  Inference inference = infer(net, dataset, split, config, positions, maps, predictor::LabelSource::automatic,
+                              batch_size, 1, [&](std::size_t done) {
+                                if (progress) progress(done, count);
+                              });
+  predictor::Predictions predictions;
+  predictions.header.dataset_content_hash = dataset.manifest().content_hash;
+  predictions.header.split = split;
+  predictions.header.source = "model:" + config.name;
+  predictions.positions.resize(count);
+  std::iota(predictions.positions.begin(), predictions.positions.end(), std::uint64_t{0});
+  predictions.probabilities = std::move(inference.probabilities);
+  return predictions;
+}
+
 std::size_t predict_dataset(const PredictOptions& options) {
   IoPaths paths;
   paths.input_folder("--model", options.model);
   paths.input_folder("--data", options.dataset);
   paths.output_file("--out", options.out);
   paths.check();
-  const ModelConfig config = predictor::read_model_config(options.model / "config.json");
   const data::DatasetReader dataset(options.dataset);
-  const std::size_t count = dataset.size(options.split);  // ConfigError naming the known splits
-  torch::set_num_threads(static_cast<int>(options.threads));
-  ActionNet net(config);
-  predictor::load_weights(net, options.model / "weights.pt");
-  predictor::MapCache maps(dataset);
-  std::vector<std::size_t> positions(count);
-  std::iota(positions.begin(), positions.end(), std::size_t{0});
-  const Inference inference = infer(net, dataset, options.split, config, positions, maps,
-                                    predictor::LabelSource::automatic, options.batch_size, 1, [&](std::size_t done) {
-                                      if (options.progress) options.progress(done, count);
-                                    });
-  predictor::PredictionsHeader header;
-  header.dataset_content_hash = dataset.manifest().content_hash;
-  header.split = options.split;
-  header.source = "model:" + config.name;
-  predictor::PredictionsWriter writer(options.out, header, count);
-  const std::size_t row = predictor::future_step_count * data::action_count;
-  for (std::size_t i = 0; i < count; ++i) {
-    writer.add(i, std::span<const float>(inference.probabilities.data() + i * row, row));
-  }
-  writer.commit();
-  return count;
+  const predictor::Predictions predictions =
+      predict_split(options.model, dataset, options.split, options.threads, options.batch_size, options.progress);
+  predictor::write_predictions(predictions, options.out);
+  return predictions.size();
 }
 
 }  // namespace actseq::pipeline

@@ -19,8 +19,10 @@
 #include <string>
 #include <vector>
 
+#include "actseq/data/dataset.hpp"
 #include "actseq/predictor/batch_loader.hpp"
 #include "actseq/predictor/model_config.hpp"
+#include "actseq/predictor/predictions.hpp"
 
 namespace actseq::pipeline {
 
@@ -87,5 +89,10 @@ struct PredictOptions {
 
 // Probabilities for every sample of the split, in order, written atomically. Returns the sample count.
 std::size_t predict_dataset(const PredictOptions& options);
+
+// The same in memory (for `actseq eval --model`): source "model:<config name>", the dataset's content hash.
+predictor::Predictions predict_split(const std::filesystem::path& model, const data::DatasetReader& dataset,
+                                     const std::string& split, unsigned threads = 2, std::size_t batch_size = 64,
+                                     const std::function<void(std::size_t done, std::size_t total)>& progress = {});
 
 }  // namespace actseq::pipeline
