@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 # The CLI is thin: one cmd_*.cpp per command group; groups appear as their modules are built. `actseq` links
 # neither libsumo nor LibTorch (start-up 0.3 s -> ms): it execv()s actseq-sim for sim and dataset build --sumo and
-# actseq-torch for train and predict, found beside itself (handover.cpp). Building actseq builds both.
+# actseq-torch for train, predict and eval --model, found beside itself (handover.cpp). Building actseq builds both.
 set(actseq_cli_base_deps actseq::core actseq::map actseq::data CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 set(actseq_cli_sources main.cpp handover.cpp cmd_map.cpp cmd_tracks.cpp cmd_dataset.cpp)
 set(actseq_cli_deps ${actseq_cli_base_deps})
@@ -37,10 +37,10 @@ if(TARGET actseq::pipeline_sim)  # actseq-sim: sim run, check-labeler, export-ar
   target_compile_definitions(actseq PRIVATE ACTSEQ_HAVE_SIM_BINARY=1)
   add_dependencies(actseq actseq-sim)
 endif()
-if(TARGET actseq::pipeline_torch)  # actseq-torch: train, predict (the network, LibTorch)
-  add_executable(actseq-torch main.cpp cmd_train.cpp)
+if(TARGET actseq::pipeline_torch)  # actseq-torch: train, predict, eval --model (the network, LibTorch)
+  add_executable(actseq-torch main.cpp cmd_train.cpp cmd_eval.cpp)
   target_link_libraries(actseq-torch PRIVATE ${actseq_cli_base_deps} actseq::pipeline_torch actseq_build_options)
-  target_compile_definitions(actseq-torch PRIVATE ACTSEQ_CLI_TORCH_BINARY=1)
+  target_compile_definitions(actseq-torch PRIVATE ACTSEQ_CLI_TORCH_BINARY=1 ACTSEQ_HAVE_PIPELINE_TORCH=1)
   target_compile_definitions(actseq PRIVATE ACTSEQ_HAVE_TORCH_BINARY=1)
   add_dependencies(actseq actseq-torch)
 endif()

@@ -1,5 +1,5 @@
 // actseq eval | baseline: score predictions of a dataset split (the paper's Tables II and III), and write a
-// baseline's predictions file.
+// baseline's predictions file. actseq-torch compiles it too, for eval --model (the network predicts the split).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +16,10 @@
 #include "actseq/predictor/predictions.hpp"
 #include "commands.hpp"
 #include "option_ranges.hpp"
+#ifdef ACTSEQ_HAVE_PIPELINE_TORCH
+#include "actseq/pipeline/train_model.hpp"
+#include "predict_progress.hpp"
+#endif
 
 namespace actseq::cli {
 
@@ -62,6 +66,7 @@ struct EvalArgs {
   std::string split = "test";
   std::string predictions;
   BaselineArgs baseline;
+  std::string model;
   std::string truth = "auto";
   std::string ordered_truth;
   unsigned threads = 0;
@@ -77,12 +82,19 @@ struct BaselineCommandArgs {
 };
 
 void run_eval(const EvalArgs& args) {
-  // Where the predictions come from: exactly one source. (The network's `--model MODEL_DIR` joins here.)
-  const int sources = (args.predictions.empty() ? 0 : 1) + (args.baseline.kind.empty() ? 0 : 1);
-  if (sources != 1) throw ConfigError("give exactly one of --predictions FILE or --baseline knn|random|map");
+  // Where the predictions come from: exactly one source.
+  const int sources =
+      (args.predictions.empty() ? 0 : 1) + (args.baseline.kind.empty() ? 0 : 1) + (args.model.empty() ? 0 : 1);
+  if (sources != 1)
+    throw ConfigError("give exactly one of --predictions FILE, --baseline knn|random|map or --model MODEL_DIR");
+#ifndef ACTSEQ_HAVE_PIPELINE_TORCH
+  // The light actseq hands `eval --model` to actseq-torch before parsing (handover.cpp); this is the backstop.
+  if (!args.model.empty()) throw ConfigError("eval --model is run by actseq-torch, not by this binary");
+#endif
   IoPaths()
       .input_folder("--data", args.data)
       .input_folder("--train", args.baseline.train)
+      .input_folder("--model", args.model)
       .input_file("--predictions", args.predictions)
       .input_file("--ordered-truth", args.ordered_truth)
       .output_folder("--out", args.out, FolderWrite::replaced)
@@ -99,6 +111,11 @@ void run_eval(const EvalArgs& args) {
   predictor::Predictions read;
   if (!args.baseline.kind.empty()) {
     made = pipeline::run_baseline(args.baseline.spec(), reader, args.split, args.threads);
+#ifdef ACTSEQ_HAVE_PIPELINE_TORCH
+  } else if (!args.model.empty()) {
+    made = pipeline::predict_split(args.model, reader, args.split, resolve_thread_count(args.threads),
+                                   pipeline::PredictOptions{}.batch_size, predict_progress_printer());
+#endif
   } else {
     read = predictor::read_predictions(args.predictions);
   }
@@ -131,7 +148,7 @@ void run_baseline_command(const BaselineCommandArgs& args) {
 
 }  // namespace
 
-void register_eval_commands(CLI::App& app) {
+void register_eval_command(CLI::App& app) {
   auto eval_args = std::make_shared<EvalArgs>();
   CLI::App* eval_cmd = app.add_subcommand(
       "eval",
@@ -144,6 +161,10 @@ void register_eval_commands(CLI::App& app) {
   eval_cmd->add_option("--predictions", eval_args->predictions,
                        "Predictions file of that split (actseq predict, actseq baseline)");
   eval_args->baseline.add_to(*eval_cmd, false);
+  // Listed by the light actseq too, which hands `eval --model` over to actseq-torch: one help text for both.
+  eval_cmd->add_option("--model", eval_args->model,
+                       "Model folder (config.json + weights.pt, actseq train): the network predicts the split "
+                       "(LibTorch; run by actseq-torch)");
   eval_cmd
       ->add_option("--truth", eval_args->truth,
                    "Truth to score against: auto (the automatic labels, default) or sumo (the simulator's; "
@@ -155,7 +176,9 @@ void register_eval_commands(CLI::App& app) {
   eval_cmd->add_option("--threads", eval_args->threads, "Threads (0 = all cores)")->check(threads_range());
   eval_cmd->add_option("--out", eval_args->out, "Output folder")->required();
   eval_cmd->callback([eval_args] { run_eval(*eval_args); });
+}
 
+void register_baseline_command(CLI::App& app) {
   auto base = std::make_shared<BaselineCommandArgs>();
   CLI::App* base_cmd = app.add_subcommand(
       "baseline",

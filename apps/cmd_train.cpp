@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,13 +13,14 @@
 #include "commands.hpp"
 #include "handover.hpp"
 #include "option_ranges.hpp"
+#include "predict_progress.hpp"
 
 namespace actseq::cli {
 
 namespace {
 
 std::string clock_text(double seconds) {
-  const auto s = static_cast<long>(seconds + 0.5);
+  const long s = std::lround(seconds);
   return fmt::format("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60);
 }
 
@@ -94,14 +96,7 @@ void run_predict(const PredictCliOptions& cli) {
   options.split = cli.split;
   options.out = cli.out;
   options.threads = cli.threads;
-  const bool terminal = isatty(fileno(stderr)) != 0;
-  std::size_t last_reported = 0;
-  options.progress = [&](std::size_t done, std::size_t total) {
-    if (done != total && done - last_reported < 5000) return;
-    last_reported = done;
-    fmt::print(stderr, "{}predict: {}/{} samples{}", terminal ? "\r" : "", done, total,
-               terminal && done != total ? "" : "\n");
-  };
+  options.progress = predict_progress_printer();
   const std::size_t count = pipeline::predict_dataset(options);
   fmt::print("wrote {} ({} samples of split {}, 30 steps x 5 classes each)\n", cli.out, count, cli.split);
 }

@@ -14,7 +14,8 @@ void register_sim_commands(CLI::App& app);              // cmd_sim.cpp: sim run,
 void register_check_labeler_command(CLI::App& app);     // cmd_check_labeler.cpp: sim check-labeler (after sim)
 void register_dataset_build_commands(CLI::App& app);    // cmd_dataset_build.cpp: dataset build (after dataset)
 void register_export_argoverse_command(CLI::App& app);  // cmd_dataset_build_sumo.cpp: sim export-argoverse
-void register_eval_commands(CLI::App& app);             // cmd_eval.cpp: eval, baseline
+void register_eval_command(CLI::App& app);              // cmd_eval.cpp: eval (actseq-torch: with --model)
+void register_baseline_command(CLI::App& app);          // cmd_eval.cpp: baseline
 void register_train_commands(CLI::App& app);            // cmd_train.cpp: train, predict
 
 }  // namespace actseq::cli

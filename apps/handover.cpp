@@ -42,19 +42,25 @@ constexpr HeavyBinary kTorchBinary{"actseq-torch", kTorchConfigured,
                                    "this actseq was built without LibTorch (ACTSEQ_WITH_TORCH=OFF)",
                                    "-DACTSEQ_WITH_TORCH=ON"};
 
+// Whether argv[first...] holds the option `name` ("--sumo", "--sumo=..."), up to a "--".
+bool has_option(int argc, char** argv, int first, std::string_view name) {
+  for (int i = first; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--") break;  // what follows is a value, not an option
+    if (arg == name || (arg.starts_with(name) && arg.substr(name.size()).starts_with('='))) return true;
+  }
+  return false;
+}
+
 // The heavy binary that runs argv's command, or null for a light command.
 const HeavyBinary* heavy_binary_for(int argc, char** argv) {
   if (argc < 2) return nullptr;
   const std::string_view group = argv[1];
   if (group == "sim") return &kSimBinary;
   if (group == "train" || group == "predict") return &kTorchBinary;
-  if (group == "dataset" && argc >= 3 && std::string_view(argv[2]) == "build") {
-    for (int i = 3; i < argc; ++i) {
-      const std::string_view arg = argv[i];
-      if (arg == "--") break;  // what follows is a value, not an option
-      if (arg == "--sumo" || arg.starts_with("--sumo=")) return &kSimBinary;
-    }
-  }
+  if (group == "eval" && has_option(argc, argv, 2, "--model")) return &kTorchBinary;
+  if (group == "dataset" && argc >= 3 && std::string_view(argv[2]) == "build" && has_option(argc, argv, 3, "--sumo"))
+    return &kSimBinary;
   return nullptr;
 }
 
@@ -62,6 +68,7 @@ const HeavyBinary* heavy_binary_for(int argc, char** argv) {
 std::string command_words(int argc, char** argv) {
   const std::string_view group = argv[1];
   if (group == "dataset") return "dataset build --sumo";
+  if (group == "eval") return "eval --model";
   if (argc < 3 || argv[2][0] == '-' || argv[2][0] == '\0') return std::string(group);
   const std::string_view sub = argv[2];
   const bool plain_word = sub.size() <= 40 && sub.find_first_not_of("abcdefghijklmnopqrstuvwxyz-") == sub.npos;

@@ -18,9 +18,9 @@ inline constexpr const char* kPredictDescription =
     "Per-step action probabilities (30 steps x 5 classes) of every sample of a dataset split from a trained model, "
     "into a predictions file (predictor/predictions.hpp documents the format; actseq eval reads it).";
 
-// If argv names a command of a heavy binary (sim ..., train, predict, dataset build --sumo), execv()s that binary
-// from the folder of /proc/self/exe with the same argv and never returns; throws ConfigError (exit code 2) naming
-// what to build when it is missing. Returns normally for the light commands.
+// If argv names a command of a heavy binary (sim ..., train, predict, eval --model, dataset build --sumo), execv()s
+// that binary from the folder of /proc/self/exe with the same argv and never returns; throws ConfigError (exit code
+// 2) naming what to build when it is missing. Returns normally for the light commands (eval without --model too).
 void hand_over_heavy_command(int argc, char** argv);
 
 // Entries for `actseq --help`: sim (after label), train and predict (after eval). Parsing never reaches them

@@ -57,6 +57,7 @@ int run(int argc, char** argv) {
   actseq::cli::register_export_argoverse_command(app);  // after sim and check-labeler: adds to the sim group
 #elif defined(ACTSEQ_CLI_TORCH_BINARY)                  // actseq-torch: the LibTorch commands
   actseq::cli::register_train_commands(app);
+  actseq::cli::register_eval_command(app);  // for eval --model; the light actseq runs the other sources
 #else  // the light actseq: links neither libsumo nor LibTorch, lists the heavy commands and hands them over
   actseq::cli::register_map_commands(app);
   actseq::cli::register_tracks_commands(app);
@@ -70,7 +71,8 @@ int run(int argc, char** argv) {
   actseq::cli::register_sim_handover(app, argc, argv);
 #ifdef ACTSEQ_HAVE_PIPELINE
   actseq::cli::register_dataset_build_commands(app);  // after dataset: adds to its group
-  actseq::cli::register_eval_commands(app);
+  actseq::cli::register_eval_command(app);
+  actseq::cli::register_baseline_command(app);
 #endif
   actseq::cli::register_torch_handover(app, argc, argv);
 #endif

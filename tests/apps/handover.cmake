@@ -1,4 +1,5 @@
-# The light actseq hands sim/train/predict over to actseq-sim / actseq-torch (apps/handover.cpp); runs the binaries.
+# The light actseq hands sim/train/predict/eval --model over to actseq-sim / actseq-torch (apps/handover.cpp);
+# runs the binaries.
 actseq_test(test_cli_handover SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_handover.cpp LABELS cli)
 add_dependencies(test_cli_handover actseq)
 if(TARGET actseq-sim)

@@ -1,4 +1,5 @@
-// actseq baseline | eval end to end through the built binary, on a tiny dataset whose nearest neighbours are known.
+// actseq baseline | eval end to end through the built binary, on a tiny dataset whose nearest neighbours are known;
+// eval --model (run by actseq-torch) with a tiny network trained here.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -105,7 +106,9 @@ TEST_F(CliEval, WrongUseIsOneLineAndExitTwo) {
   const std::string data = "--data '" + ds().string() + "'";
   CliResult r = run_actseq("eval " + data + " --out " + at("x"));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("give exactly one of --predictions FILE or --baseline"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give exactly one of --predictions FILE, --baseline knn|random|map or --model MODEL_DIR"),
+            std::string::npos)
+      << r.err;
   r = run_actseq("eval " + data + " --baseline knn --out " + at("x"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--baseline knn needs --train"), std::string::npos) << r.err;
@@ -130,6 +133,63 @@ TEST_F(CliEval, WrongUseIsOneLineAndExitTwo) {
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("cut.bin"), std::string::npos) << r.err;
 }
+
+#ifdef ACTSEQ_TEST_TORCH_BINARY  // eval --model: the light actseq hands it to actseq-torch
+// tests/predictor/test_action_net.cpp's tiny network: trains on 16 samples in about a second.
+constexpr const char* kTinyConfig = R"({
+  "name": "tiny",
+  "raster": {"resolution_px": 16, "extent_m": 50},
+  "layers": [{"type": "conv2d", "channels": 4, "kernel": 3, "stride": 2},
+             {"type": "conv3d", "channels": 4, "kernel": 3, "kernel_t": 3},
+             {"type": "maxpool2d"},
+             {"type": "conv3d", "channels": 8, "kernel": 3, "kernel_t": 3}],
+  "hidden": [16],
+  "training": {"batch_size": 8, "epochs": 1, "epoch_samples": 16, "learning_rate": 0.001, "loader_workers": 1}
+})";
+
+TEST_F(CliEval, ModelPredictsInsideEvalAsPredictThenEvalDoes) {
+  // Cars on the corridor's lanes (map_builders.hpp), every third changing lane to the left.
+  std::vector<data::Sample> train, val, test;
+  for (int i = 0; i < 16; ++i) {
+    const bool changes = i % 3 == 0;
+    data::Sample s =
+        moving_target(i, 20.0 + 9.0 * i, 3.5 * (i % 2), 8.0 + i % 4, changes ? 1.5 : 0.0,
+                      changes ? future_with(Action::change_left, 5, 20) : future_with(Action::cruise, 0, 0));
+    s.scene = i < 8 ? "train" : i < 12 ? "val" : "test";  // splits must not share scenes
+    (i < 8 ? train : i < 12 ? val : test).push_back(std::move(s));
+  }
+  write_prediction_dataset(dir_ / "corridor", {{"train", train}, {"val", val}, {"test", test}},
+                           map::format_argoverse1_xml(three_lane_corridor()));
+  std::ofstream(dir_ / "tiny.json") << kTinyConfig;
+  const std::string data = "--data " + at("corridor");
+  const CliResult trained =
+      run_actseq("train " + data + " --config " + at("tiny.json") + " --out " + at("model") + " --threads 1");
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+
+  ASSERT_EQ(run_actseq("predict --model " + at("model") + " " + data + " --threads 1 --out " + at("p.bin")).exit_code,
+            0);
+  const CliResult from_file = run_actseq("eval " + data + " --predictions " + at("p.bin") + " --out " + at("file"));
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+
+  const CliResult from_model =
+      run_actseq("eval " + data + " --model " + at("model") + " --threads 1 --out " + at("model-eval"));
+  ASSERT_EQ(from_model.exit_code, 0) << from_model.err;
+  EXPECT_NE(from_model.err.find("predict: 4/4 samples"), std::string::npos) << from_model.err;
+  EXPECT_EQ(from_model.out.rfind("model:tiny on test (4 samples, auto truth): mAP ", 0), 0U) << from_model.out;
+  const nlohmann::json m = metrics(dir_ / "model-eval");
+  EXPECT_EQ(m["source"], "model:tiny");
+  EXPECT_TRUE(m["mean_ap"].is_number()) << m.dump();
+  // The same probabilities, hence the same numbers, as actseq predict then eval --predictions; kept as a file.
+  EXPECT_EQ(m, metrics(dir_ / "file"));
+  EXPECT_EQ(slurp(dir_ / "model-eval/predictions.bin"), slurp(dir_ / "p.bin"));
+
+  const CliResult both = run_actseq("eval " + data + " --model " + at("model") + " --baseline map --out " + at("x"));
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_EQ(both.err_lines().size(), 1U) << both.err;
+  EXPECT_NE(both.err.find("give exactly one of"), std::string::npos) << both.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
+}
+#endif
 
 }  // namespace
 }  // namespace actseq::test

@@ -1,5 +1,6 @@
 // The light actseq and its heavy siblings: actseq links neither libsumo nor LibTorch, lists the heavy commands in
-// its help, and hands them over (execv) to actseq-sim / actseq-torch, whose help, output and exit codes come back.
+// its help, and hands them over (execv) to actseq-sim / actseq-torch (eval only with --model), whose help, output
+// and exit codes come back.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -129,6 +130,19 @@ TEST(CliHandover, TrainAndPredictRunInActseqTorch) {
   EXPECT_GT(direct.exit_code, 2) << direct.err;
   EXPECT_EQ(through_actseq.exit_code, direct.exit_code) << through_actseq.err;
   EXPECT_EQ(through_actseq.err, direct.err);
+
+  // eval stays light unless --model; its help is the same text in both binaries, --model included.
+  const CliResult light_eval_help = run_actseq("eval --help");
+  EXPECT_EQ(light_eval_help.exit_code, 0) << light_eval_help.err;
+  EXPECT_NE(light_eval_help.out.find("--model"), std::string::npos) << light_eval_help.out;
+  EXPECT_EQ(run_actseq("eval --help --model x").out, light_eval_help.out);
+  const std::string eval_arguments = "eval --model '" + (dir / "none").string() + "' --data '" +
+                                     (dir / "none").string() + "' --out '" + (dir / "e").string() + "'";
+  const CliResult eval_through_actseq = run_actseq(eval_arguments);
+  const CliResult eval_direct = run_binary(ACTSEQ_TEST_TORCH_BINARY, eval_arguments);
+  EXPECT_GT(eval_direct.exit_code, 2) << eval_direct.err;
+  EXPECT_EQ(eval_through_actseq.exit_code, eval_direct.exit_code) << eval_through_actseq.err;
+  EXPECT_EQ(eval_through_actseq.err, eval_direct.err);
 }
 #endif
 
@@ -143,7 +157,8 @@ TEST(CliHandover, MissingHeavyBinaryNamesWhatToBuild) {
   };
   for (const Case& c : {Case{"sim run --help", "actseq-sim"}, Case{"sim check-labeler --help", "actseq-sim"},
                         Case{"dataset build --sumo --out x", "actseq-sim"}, Case{"train --help", "actseq-torch"},
-                        Case{"predict --help", "actseq-torch"}}) {
+                        Case{"predict --help", "actseq-torch"}, Case{"eval --model m --out x", "actseq-torch"},
+                        Case{"eval --data d --model=m --out x", "actseq-torch"}}) {
     const CliResult r = run_binary(alone, c.arguments);
     EXPECT_EQ(r.exit_code, 2) << c.arguments << ": " << r.err;
     ASSERT_EQ(r.err_lines().size(), 1U) << c.arguments << ": " << r.err;
@@ -153,9 +168,12 @@ TEST(CliHandover, MissingHeavyBinaryNamesWhatToBuild) {
     EXPECT_EQ(r.out, "") << c.arguments;
   }
   EXPECT_FALSE(fs::exists(dir / "x"));
-  // The light commands still work on their own.
+  // The light commands still work on their own, eval without --model among them.
   const CliResult version = run_binary(alone, "--version");
   EXPECT_EQ(version.exit_code, 0) << version.err;
+  const CliResult eval_help = run_binary(alone, "eval --help");
+  EXPECT_EQ(eval_help.exit_code, 0) << eval_help.err;
+  EXPECT_NE(eval_help.out.find("--baseline"), std::string::npos) << eval_help.out;
 }
 
 }  // namespace
