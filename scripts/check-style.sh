@@ -25,6 +25,15 @@ if [[ $# -gt 0 ]]; then
 else
   mapfile -t tidy_files < <(git ls-files '*/src/*.cpp' 'apps/*.cpp' | existing)
 fi
+# Sources that include LibTorch's headers are left out: clang cannot compile LibTorch 1.13's headers with GCC 12's
+# libstdc++ (c10::IValue is an incomplete type in ivalue_inl.h: a dozen clang-diagnostic-errors inside torch), so
+# tidy would report torch, not us. GCC builds them with -Wall -Wextra -Wpedantic like everything else.
+torch_pattern='#include [<"](torch/|ATen/|actseq/predictor/(action_net|model_files)\.hpp)'
+kept=()
+for file in "${tidy_files[@]}"; do
+  if grep -qE "$torch_pattern" "$file"; then echo "clang-tidy: skipping $file (includes LibTorch)"; else kept+=("$file"); fi
+done
+tidy_files=("${kept[@]}")
 # Any warning fails the gate; each file's output is printed once it is done.
 printf '%s\n' "${tidy_files[@]}" |
   xargs -P 2 -I{} clang-tidy -p "$build_dir" --quiet --warnings-as-errors='*' {}

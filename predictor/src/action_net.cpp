@@ -48,7 +48,7 @@ ActionNetImpl::ActionNetImpl(const ModelConfig& config) : config_(config) {
                             nn::Linear(features, static_cast<std::int64_t>(future_step_count * data::action_count)));
 }
 
-torch::Tensor ActionNetImpl::forward(torch::Tensor input) {
+torch::Tensor ActionNetImpl::forward(const torch::Tensor& input) {
   // Kept as [B, T, C, H, W] so a conv2d sees the frames as a batch of images without a copy; conv3d needs
   // [B, C, T, H, W] and permutes around itself.
   torch::Tensor x = input;

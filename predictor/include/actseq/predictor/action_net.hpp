@@ -17,7 +17,7 @@ class ActionNetImpl : public torch::nn::Module {
 
   // input: [batch, 5 frames, 7 channels, H, W] float (the rasterizer's layout, samples back to back).
   // Returns logits [batch, 30, 5]: softmax over the last dimension gives each future step's class probabilities.
-  torch::Tensor forward(torch::Tensor input);
+  torch::Tensor forward(const torch::Tensor& input);
 
   const ModelConfig& config() const { return config_; }
   std::int64_t parameter_count() const;
