@@ -20,6 +20,8 @@ work=out/study-prediction
 python=/usr/bin/python3
 [ -f "$dataset/manifest.json" ] || { echo "no dataset at $dataset: scripts/train_pretrained.sh builds it" >&2; exit 2; }
 mkdir -p "$work/eval"
+exec 9> "$work/.lock"  # two runs at once would mix each other's cached predictions and records
+flock -n 9 || { echo "another scripts/study_prediction.sh is running ($work/.lock); wait for it" >&2; exit 1; }
 if [ -z "${ACTSEQ:-}" ]; then  # the numbers must come from the code of this commit: build (or check) actseq
   build_log=$work/build.log
   { [ -f build/release/build.ninja ] || cmake --preset release; cmake --build --preset release --target actseq; } \
