@@ -242,9 +242,11 @@ std::map<pid_t, std::string> descendants(pid_t root) {
 }
 
 // `actseq dataset build --sumo` into `out` in its own process group (so that the test can always clean up).
+// A build that runs until it is killed (a million samples): the tests below stop it themselves, and a short one
+// could end before the second build of the lock test starts (the light actseq starts in 0.2 s).
 pid_t start_build(const fs::path& out) {
   std::vector<std::string> args{ACTSEQ_BINARY, "dataset", "build",   "--sumo", "--scenario", kScenario.string(),
-                                "--duration",  "60",      "--split", "1,1,1",  "--samples",  "1",
+                                "--duration",  "600",     "--split", "1,1,1",  "--samples",  "1000000",
                                 "--jobs",      "2",       "--quiet", "--out",  out.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
