@@ -28,15 +28,13 @@ std::string shape_text(const torch::Tensor& t) {
   return fmt::format("[{}]", fmt::join(sizes, ", "));
 }
 
-void write_bytes(const std::filesystem::path& path, const std::string& bytes) { write_file_atomically(path, bytes); }
-
 }  // namespace
 
 void save_weights(ActionNet& net, const std::filesystem::path& path) {
   c10::Dict<std::string, torch::Tensor> dict;
   for (const auto& [name, tensor] : state_of(net)) dict.insert(name, tensor.detach().clone());
   const std::vector<char> bytes = torch::pickle_save(dict);
-  write_bytes(path, std::string(bytes.begin(), bytes.end()));
+  write_file_atomically(path, std::string_view(bytes.data(), bytes.size()));
 }
 
 void load_weights(ActionNet& net, const std::filesystem::path& path) {
@@ -95,7 +93,7 @@ void save_checkpoint(ActionNet& net, torch::optim::Adam& optimizer, const Traini
   archive.write("generator", at::detail::getDefaultCPUGenerator().get_state());
   std::ostringstream bytes;
   archive.save_to(bytes);
-  write_bytes(path, bytes.str());
+  write_file_atomically(path, bytes.str());
 }
 
 TrainingState load_checkpoint(ActionNet& net, torch::optim::Adam& optimizer, const std::filesystem::path& path) {

@@ -108,11 +108,13 @@ void Canvas::fill(Colour colour) {
   }
 }
 
-std::vector<std::uint8_t> encode_png(const Canvas& canvas) {
+namespace detail {
+
+std::vector<std::uint8_t> encode_png_image(const cv::Mat& image) {
   std::vector<std::uint8_t> bytes;
   bool ok = false;
   try {
-    ok = cv::imencode(".png", detail::image_of(canvas), bytes);
+    ok = cv::imencode(".png", image, bytes);
   } catch (const cv::Exception& e) {  // OpenCV is an external engine: exit code 7, as in actseq --help
     throw ExternalError(std::string("OpenCV could not encode the PNG: ") + e.what());
   }
@@ -120,9 +122,19 @@ std::vector<std::uint8_t> encode_png(const Canvas& canvas) {
   return bytes;
 }
 
-void save_png(const Canvas& canvas, const std::filesystem::path& path) {
-  const std::vector<std::uint8_t> bytes = encode_png(canvas);
+void save_png_image(const cv::Mat& image, const std::filesystem::path& path) {
+  const std::vector<std::uint8_t> bytes = encode_png_image(image);
   write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace detail
+
+std::vector<std::uint8_t> encode_png(const Canvas& canvas) {
+  return detail::encode_png_image(detail::image_of(canvas));
+}
+
+void save_png(const Canvas& canvas, const std::filesystem::path& path) {
+  detail::save_png_image(detail::image_of(canvas), path);
 }
 
 }  // namespace actseq::render

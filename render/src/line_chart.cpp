@@ -5,10 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/render/canvas.hpp"
 #include "opencv_view.hpp"
@@ -151,15 +149,7 @@ void save_line_charts_png(const std::vector<LineChart>& charts, const std::files
   for (int i = 0; i < static_cast<int>(charts.size()); ++i) {
     draw_panel(image(cv::Rect(i * kPanelWidth, 0, kPanelWidth, kPanelHeight)), charts[static_cast<std::size_t>(i)]);
   }
-  std::vector<std::uint8_t> bytes;
-  bool ok = false;
-  try {
-    ok = cv::imencode(".png", image, bytes);
-  } catch (const cv::Exception& e) {  // OpenCV is an external engine: exit code 7
-    throw ExternalError(std::string("OpenCV could not encode the PNG: ") + e.what());
-  }
-  if (!ok) throw ExternalError("OpenCV could not encode the PNG");
-  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  detail::save_png_image(image, path);
 }
 
 }  // namespace actseq::render

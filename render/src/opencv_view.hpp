@@ -1,7 +1,10 @@
 // OpenCV views of render's plain types, for the drawing code in render/src (OpenCV stays out of the public headers).
 #pragma once
 
+#include <cstdint>
+#include <filesystem>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "actseq/render/canvas.hpp"
 
@@ -24,5 +27,9 @@ inline cv::Mat image_of(Canvas& canvas) {
 inline const cv::Mat image_of(const Canvas& canvas) {
   return cv::Mat(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<std::uint8_t*>(canvas.bgr_bytes().data()));
 }
+
+// PNG bytes of a BGR image, and the same written atomically; ExternalError when OpenCV fails (canvas.cpp).
+std::vector<std::uint8_t> encode_png_image(const cv::Mat& image);
+void save_png_image(const cv::Mat& image, const std::filesystem::path& path);
 
 }  // namespace actseq::render::detail
