@@ -249,6 +249,37 @@ TEST_F(TrainModelTest, RefusesToOverwriteAModelOrResumeWithAnotherConfig) {
   EXPECT_THROW(pipeline::train_model(inside), ConfigError);  // an output inside the dataset
 }
 
+TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingTheFile) {
+  pipeline::TrainOptions o = options(dir_ / "model");
+  o.epochs = 1;
+  pipeline::train_model(o);
+  pipeline::TrainOptions resume = o;
+  resume.resume = true;
+  resume.epochs = 2;
+  const fs::path log = dir_ / "model" / "log.csv";
+  const std::string good_log = read_file(log);
+  write_file_atomically(log, "epoch,...\n1,0.0001,x,0,0,0,0,0,0,0,0,0,0\n");
+  try {
+    pipeline::train_model(resume);
+    FAIL() << "resumed from a damaged log";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(log.string() + ":2"), std::string::npos) << e.what();
+  }
+  write_file_atomically(log, good_log);
+  const fs::path checkpoint = dir_ / "model" / "checkpoint.pt";
+  const std::string bytes = read_file(checkpoint);
+  write_file_atomically(checkpoint, bytes.substr(0, bytes.size() / 2));
+  try {
+    pipeline::train_model(resume);
+    FAIL() << "resumed from a truncated checkpoint";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(checkpoint.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("not a checkpoint"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
+  }
+}
+
 TEST_F(TrainModelTest, PredictWritesOneDistributionPerStepForEverySample) {
   pipeline::TrainOptions o = options(dir_ / "model");
   o.epochs = 1;
