@@ -1,13 +1,13 @@
-// Noise model: exact Ornstein-Uhlenbeck bias discretisation plus white noise and Bernoulli drops.
+// Noise model: exact Ornstein-Uhlenbeck bias discretisation plus white noise and Bernoulli drops (track_noise.hpp).
 #include "actseq/sim/noise.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
-#include <random>
+#include <optional>
 
 #include "actseq/core/error.hpp"
-#include "random_streams.hpp"
+#include "track_noise.hpp"
 
 namespace actseq::sim {
 
@@ -32,36 +32,19 @@ data::Scene apply_noise(const data::Scene& truth, const NoiseParams& params, std
   noisy.city = truth.city;
   noisy.tracks.reserve(truth.tracks.size());
 
-  std::normal_distribution<double> standard_normal(0.0, 1.0);
-  std::bernoulli_distribution dropped(params.drop_probability);
   for (const data::Track& track : truth.tracks) {
-    std::mt19937_64 rng(detail::noise_stream_seed(seed, track.id));
-    standard_normal.reset();
+    detail::TrackNoise noise(params, seed, track.id);
     data::Track out;
     out.id = track.id;
     out.type = track.type;
     out.samples.reserve(track.samples.size());
-
-    // The bias starts from its stationary distribution, then follows the exact OU update over each time gap.
-    double bias_x = params.bias_sigma_m * standard_normal(rng);
-    double bias_y = params.bias_sigma_m * standard_normal(rng);
-    for (std::size_t i = 0; i < track.samples.size(); ++i) {
-      const data::TrackSample& s = track.samples[i];
-      if (i > 0) {
-        const double dt = s.t_s - track.samples[i - 1].t_s;
-        const double keep = std::exp(-dt / params.bias_time_constant_s);
-        const double innovation = params.bias_sigma_m * std::sqrt(1.0 - keep * keep);
-        bias_x = keep * bias_x + innovation * standard_normal(rng);
-        bias_y = keep * bias_y + innovation * standard_normal(rng);
-      }
-      const double noise_x = params.position_sigma_m * standard_normal(rng);
-      const double noise_y = params.position_sigma_m * standard_normal(rng);
+    for (const data::TrackSample& s : track.samples) {
       ++counts.samples_in;
-      if (dropped(rng)) {  // drawn for every sample, so the stream does not shift with the drop rate elsewhere
+      if (std::optional<data::TrackSample> recorded = noise.next(s)) {
+        out.samples.push_back(*recorded);
+      } else {
         ++counts.samples_dropped;
-        continue;
       }
-      out.samples.push_back({s.t_s, s.x_m + bias_x + noise_x, s.y_m + bias_y + noise_y});
     }
     if (out.samples.empty()) {
       ++counts.tracks_lost;
