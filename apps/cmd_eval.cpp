@@ -69,6 +69,7 @@ struct EvalArgs {
   std::string model;
   std::string truth = "auto";
   std::string ordered_truth;
+  std::string map_prefix;
   unsigned threads = 0;
   std::string out;
 };
@@ -103,6 +104,7 @@ void run_eval(const EvalArgs& args) {
   options.split = args.split;
   options.truth = args.truth == "sumo" ? pipeline::EvalTruth::sumo : pipeline::EvalTruth::automatic;
   if (!args.ordered_truth.empty()) options.ordered_truth = args.ordered_truth;
+  options.map_prefix = args.map_prefix;
   options.threads = args.threads;
   options.validate();
 
@@ -173,6 +175,9 @@ void register_eval_command(CLI::App& app) {
   eval_cmd->add_option("--ordered-truth", eval_args->ordered_truth,
                        "CSV SAMPLE_ID,ORDERED (e.g. run-3/veh12@104.500,c;ll;c): score top-N on these hand-made "
                        "sequences only");
+  eval_cmd->add_option("--maps", eval_args->map_prefix,
+                       "Score only the samples whose map key starts with this, e.g. irregular- (one SUMO scenario's "
+                       "share of the split; the predictions still cover the whole split)");
   eval_cmd->add_option("--threads", eval_args->threads, "Threads (0 = all cores)")->check(threads_range());
   eval_cmd->add_option("--out", eval_args->out, "Output folder")->required();
   eval_cmd->callback([eval_args] { run_eval(*eval_args); });

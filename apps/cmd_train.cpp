@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "actseq/core/error.hpp"
 #include "actseq/pipeline/train_model.hpp"
@@ -53,6 +54,8 @@ struct TrainCliOptions {
   std::size_t epoch_samples = 0;
   double max_minutes = 0;
   std::string labels = "auto";
+  std::size_t train_every = 1;
+  std::vector<std::string> exclude_maps;
 };
 
 void run_train(const TrainCliOptions& cli) {
@@ -67,6 +70,8 @@ void run_train(const TrainCliOptions& cli) {
   if (cli.epoch_samples > 0) options.epoch_samples = cli.epoch_samples;
   if (cli.max_minutes > 0) options.max_minutes = cli.max_minutes;
   options.labels = cli.labels == "sumo" ? predictor::LabelSource::truth : predictor::LabelSource::automatic;
+  options.train_every = cli.train_every;
+  options.exclude_map_prefixes = cli.exclude_maps;
   options.progress = print_progress;
   options.epoch_finished = [](const pipeline::EpochRecord& r) {
     fmt::print(
@@ -124,6 +129,15 @@ void register_train_commands(CLI::App& app) {
   cmd->add_option("--labels", train->labels, "Labels to learn: auto (the labeler's) or sumo (simulator truth)")
       ->check(CLI::IsMember({"auto", "sumo"}))
       ->capture_default_str();
+  cmd->add_option("--train-every", train->train_every,
+                  "Train on every N-th sample of the train split only (subsampling by skipping, e.g. 20 = 5 %); the "
+                  "epoch length and sample weights stay the same")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+      ->capture_default_str();
+  cmd->add_option("--exclude-maps", train->exclude_maps,
+                  "Leave out of training and validation the samples whose map key starts with this (repeatable), "
+                  "e.g. irregular- to test on a scenario type never seen")
+      ->delimiter(',');
   cmd->footer(
       "Example:\n  actseq train --data out/dataset-step6 --config configs/cpu.json --out out/models/cpu\n"
       "  actseq train --data out/dataset-step6 --out out/models/cpu --resume   # after a kill");

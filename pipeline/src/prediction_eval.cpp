@@ -139,9 +139,15 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
   truth.reserve(n * steps);
   std::vector<eval::ActionSequence> truth_sequences;
   std::vector<std::size_t> scored_positions;  // samples whose ordered sequence is scored
+  std::vector<std::size_t> kept_positions;    // samples of the map prefix (every sample without one)
   std::unordered_map<std::string, std::size_t> found;
   std::size_t position = 0;
   reader.for_each(split, [&](const data::Sample& s) {
+    if (!options.map_prefix.empty() && !s.map_key.starts_with(options.map_prefix)) {
+      ++position;
+      return;
+    }
+    kept_positions.push_back(position);
     if (options.truth == EvalTruth::sumo && !s.truth_labels)
       throw ConfigError(
           position == 0 ? fmt::format("--truth sumo: dataset {} has no SUMO truth labels (its first "
@@ -167,11 +173,25 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
                          fmt::format("sample {} is not in split '{}' of {}", quote_for_message(id), split, dataset));
   }
 
+  if (kept_positions.empty())
+    throw ConfigError(fmt::format("--maps {}: no sample of split '{}' of {} has a map key starting with it",
+                                  quote_for_message(options.map_prefix), split, dataset));
+
   PredictionEvalResult out;
   out.source = header.source;
-  out.samples = n;
+  out.samples = kept_positions.size();
   out.sequences_scored = scored_positions.size();
-  out.steps = eval::score_steps({predictions.probabilities, steps}, truth);
+  if (kept_positions.size() == n) {
+    out.steps = eval::score_steps({predictions.probabilities, steps}, truth);
+  } else {  // the kept samples' rows, in order, beside their truth
+    std::vector<float> kept_rows;
+    kept_rows.reserve(kept_positions.size() * steps * data::action_count);
+    for (std::size_t p : kept_positions) {
+      const auto row = predictions.row(p);
+      kept_rows.insert(kept_rows.end(), row.begin(), row.end());
+    }
+    out.steps = eval::score_steps({kept_rows, steps}, truth);
+  }
   const auto ranked = parallel_transform<std::vector<eval::ActionSequence>>(
       scored_positions.size(), options.threads, [&](std::size_t i) {
         std::vector<eval::ActionSequence> sequences;
@@ -201,6 +221,7 @@ nlohmann::json metrics_json(const PredictionEvalResult& result, const data::Data
           {"source", result.source},
           {"truth", truth_name(options.truth)},
           {"ordered_truth", options.ordered_truth ? nlohmann::json(options.ordered_truth->string()) : nlohmann::json()},
+          {"map_prefix", options.map_prefix.empty() ? nlohmann::json() : nlohmann::json(options.map_prefix)},
           {"samples", result.samples},
           {"pairs", result.steps.pairs},
           {"positives", positives},
@@ -239,12 +260,13 @@ void write_prediction_eval(const PredictionEvalResult& result, const data::Datas
 
   std::string report = fmt::format("# Evaluation of {}\n\n", result.source);
   report +=
-      fmt::format("Dataset `{}` (content hash {}), split `{}`: {} samples, {} (sample, step) pairs; truth: {}{}.\n\n",
+      fmt::format("Dataset `{}` (content hash {}), split `{}`: {} samples, {} (sample, step) pairs; truth: {}{}{}.\n\n",
                   reader.root().string(), data::to_hex(reader.manifest().content_hash), options.split, result.samples,
                   result.steps.pairs, options.truth == EvalTruth::sumo ? "SUMO ground truth" : "automatic labels",
                   options.ordered_truth ? fmt::format("; ordered sequences from {} ({} samples)",
                                                       options.ordered_truth->string(), result.sequences_scored)
-                                        : "");
+                                        : "",
+                  options.map_prefix.empty() ? "" : fmt::format("; only the samples of maps {}*", options.map_prefix));
   report += "## Per-step AP (Table II), in %\n\n";
   report += eval::ap_table_markdown({{result.source, &result.steps}});
   report += fmt::format(

@@ -1,8 +1,10 @@
 #include "actseq/pipeline/train_model.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -130,10 +132,52 @@ Inference infer(ActionNet& net, const data::DatasetReader& dataset, const std::s
   return result;
 }
 
+// Positions of `split` whose map key starts with none of `prefixes` (all of them without prefixes).
+std::vector<std::size_t> positions_outside_maps(const data::DatasetReader& dataset, const std::string& split,
+                                                const std::vector<std::string>& prefixes) {
+  std::vector<std::size_t> kept;
+  std::size_t position = 0;
+  const auto excluded = [&](const std::string& key) {
+    return std::ranges::any_of(prefixes, [&](const std::string& prefix) { return key.starts_with(prefix); });
+  };
+  if (prefixes.empty()) {
+    kept.resize(dataset.size(split));
+    std::iota(kept.begin(), kept.end(), std::size_t{0});
+    return kept;
+  }
+  dataset.for_each(split, [&](const data::Sample& s) {
+    if (!excluded(s.map_key)) kept.push_back(position);
+    ++position;
+  });
+  return kept;
+}
+
+// Up to `wanted` of `allowed` (positions of the validation split), evenly spread.
+std::vector<std::size_t> validation_subset(const std::vector<std::size_t>& allowed, std::size_t wanted) {
+  std::vector<std::size_t> positions;
+  for (std::size_t i : validation_positions(allowed.size(), wanted)) positions.push_back(allowed[i]);
+  return positions;
+}
+
+// The training split's sampling weights with the samples outside the subset (TrainOptions) set to 0.
+std::vector<double> subset_weights(const data::DatasetReader& dataset, const TrainOptions& options) {
+  std::vector<double> weights = dataset.sampling_weights(options.train_split);
+  std::vector<bool> kept(weights.size(), false);
+  for (std::size_t i : positions_outside_maps(dataset, options.train_split, options.exclude_map_prefixes))
+    kept[i] = i % options.train_every == 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    if (!kept[i]) weights[i] = 0;
+    count += kept[i] ? 1 : 0;
+  }
+  if (count == 0)
+    throw ConfigError(fmt::format("train: --train-every {} and --exclude-maps leave no sample of split \"{}\" of {}",
+                                  options.train_every, options.train_split, options.dataset.string()));
+  return weights;
+}
+
 Validation validate(ActionNet& net, const data::DatasetReader& dataset, const TrainOptions& options,
-                    const ModelConfig& config, predictor::MapCache& maps) {
-  const std::vector<std::size_t> positions =
-      validation_positions(dataset.size(options.val_split), config.training.validation_samples);
+                    const ModelConfig& config, predictor::MapCache& maps, std::vector<std::size_t> positions) {
   Inference inference = infer(net, dataset, options.val_split, config, positions, maps, options.labels,
                               config.training.batch_size, config.training.loader_workers);
   const eval::StepMetrics metrics =
@@ -222,6 +266,8 @@ std::string model_json(const TrainOptions& options, const data::Manifest& manife
       {"val_split", options.val_split},
       {"labels", options.labels == predictor::LabelSource::truth ? "truth" : "automatic"},
       {"seed", options.seed},
+      {"train_every", options.train_every},
+      {"exclude_maps", options.exclude_map_prefixes},
       {"threads", options.threads},
       {"epochs_done", history.size()},
       {"train_seconds", std::round(train_seconds_total)},
@@ -232,6 +278,25 @@ std::string model_json(const TrainOptions& options, const data::Manifest& manife
     j["train_loss"] = history.back().train_loss;
   }
   return j.dump(2) + "\n";
+}
+
+// --resume with another training subset than model.json records would continue another experiment.
+void check_same_subset(const TrainOptions& options) {
+  const fs::path path = options.out / "model.json";
+  if (!fs::exists(path)) return;  // killed before the first epoch ended: nothing recorded yet
+  nlohmann::json stored;
+  try {
+    stored = nlohmann::json::parse(read_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string(), std::nullopt, fmt::format("not JSON: {}", e.what()));
+  }
+  const std::size_t every = stored.value("train_every", std::size_t{1});
+  const std::vector<std::string> exclude = stored.value("exclude_maps", std::vector<std::string>{});
+  if (every != options.train_every || exclude != options.exclude_map_prefixes)
+    throw ConfigError(
+        fmt::format("train --resume: {} was trained with --train-every {} and --exclude-maps '{}', not {} and '{}'",
+                    options.out.string(), every, fmt::join(exclude, ","), options.train_every,
+                    fmt::join(options.exclude_map_prefixes, ",")));
 }
 
 ModelConfig effective_config(const TrainOptions& options) {
@@ -253,6 +318,7 @@ ModelConfig effective_config(const TrainOptions& options) {
 }  // namespace
 
 TrainResult train_model(const TrainOptions& options) {
+  if (options.train_every == 0) throw ConfigError("train: --train-every must be at least 1");
   IoPaths paths;
   paths.input_folder("--data", options.dataset);
   if (!options.config.empty()) paths.input_file("--config", options.config);
@@ -272,7 +338,9 @@ TrainResult train_model(const TrainOptions& options) {
     throw ConfigError(fmt::format("train: {} already holds a model; --resume continues it, or choose another --out",
                                   options.out.string()));
   }
-  if (options.resume && !fs::exists(checkpoint_path)) {
+  // A run killed before its first epoch ended left config.json and no checkpoint: --resume starts it over.
+  const bool from_checkpoint = options.resume && fs::exists(checkpoint_path);
+  if (options.resume && !from_checkpoint && !fs::exists(options.out / "config.json")) {
     throw ConfigError(fmt::format("train --resume: {} has no checkpoint.pt to continue from", options.out.string()));
   }
   if (options.resume) {
@@ -294,7 +362,7 @@ TrainResult train_model(const TrainOptions& options) {
   state.seed = options.seed;
   state.dataset_hash = dataset.manifest().content_hash;
   std::vector<EpochRecord> history;
-  if (options.resume) {
+  if (from_checkpoint) {
     const predictor::TrainingState stored = predictor::load_checkpoint(net, adam, checkpoint_path);
     if (stored.dataset_hash != state.dataset_hash) {
       throw ConfigError(fmt::format("train --resume: {} was trained on dataset {:016x}, {} is {:016x}",
@@ -305,14 +373,21 @@ TrainResult train_model(const TrainOptions& options) {
       throw ConfigError(fmt::format("train --resume: {} was trained with --seed {}, not {}", options.out.string(),
                                     stored.seed, options.seed));
     }
+    check_same_subset(options);
     state = stored;
     history = read_log_csv(options.out / "log.csv", state.epochs_done);
-  } else {
+  } else if (!options.resume) {
     write_file_atomically(options.out / "config.json", predictor::format_model_config(config));
   }
 
   predictor::MapCache maps(dataset);
-  const std::vector<double> weights = dataset.sampling_weights(options.train_split);
+  const std::vector<double> weights = subset_weights(dataset, options);
+  const std::vector<std::size_t> val_positions =
+      validation_subset(positions_outside_maps(dataset, options.val_split, options.exclude_map_prefixes),
+                        config.training.validation_samples);
+  if (val_positions.empty())
+    throw ConfigError(fmt::format("train: --exclude-maps leaves no sample of split \"{}\" of {}", options.val_split,
+                                  options.dataset.string()));
   TrainResult result;
   const auto run_start = Clock::now();
   double previous_seconds = 0;
@@ -366,7 +441,7 @@ TrainResult train_model(const TrainOptions& options) {
     if (options.progress) {
       options.progress({e + 1, epochs, done, epoch_samples, record.train_loss, record.samples_per_s, 0, true});
     }
-    const Validation v = validate(net, dataset, options, config, maps);
+    const Validation v = validate(net, dataset, options, config, maps, val_positions);
     record.val_loss = v.loss;
     record.val_mean_ap = v.mean_ap;
     record.val_ap = v.ap;

@@ -159,6 +159,34 @@ TEST_F(PredictionEval, HandMadeOrderedSequencesAreScoredInsteadOfTheLabels) {
   EXPECT_NE(error_for("nowhere/car@1.000,c\n").find("'nowhere/car@1.000' is not in split 'test'"), std::string::npos);
 }
 
+TEST(PredictionEvalMaps, AMapPrefixScoresOnlyThoseSamples) {
+  // Sample 1 (tl,c) is of map "irregular-seed-3.net.xml"; predictions are right for it and wrong for the others.
+  test::ScratchDir dir("prediction_eval_maps");
+  std::vector<data::Sample> test = test_samples();
+  test[1].map_key = "irregular-seed-3.net.xml";
+  test::write_prediction_dataset(dir.path() / "ds", {{"train", train_samples()}, {"test", test}});
+  const data::DatasetReader reader(dir.path() / "ds");
+  predictor::Predictions p = perfect(reader);
+  for (std::size_t i : {0U, 2U}) {  // say "turn right" at every step of samples 0 and 2
+    for (std::size_t k = 0; k < 30 * 5; ++k) p.probabilities[i * 150 + k] = k % 5 == 2 ? 1.0f : 0.0f;
+  }
+  PredictionEvalOptions only;
+  only.map_prefix = "irregular-";
+  const PredictionEvalResult r = evaluate_predictions(reader, p, only);
+  EXPECT_EQ(r.samples, 1u);
+  EXPECT_EQ(r.steps.pairs, 30u);
+  EXPECT_DOUBLE_EQ(*r.steps.mean_ap, 1.0);
+  EXPECT_DOUBLE_EQ(r.sequences.total.accuracy(1), 1.0);
+  EXPECT_EQ(metrics_json(r, reader, only).at("map_prefix"), "irregular-");
+  const PredictionEvalResult all = evaluate_predictions(reader, p, {});
+  EXPECT_EQ(all.samples, 3u);
+  EXPECT_LT(*all.steps.mean_ap, 0.9);
+  EXPECT_DOUBLE_EQ(all.sequences.total.accuracy(1), 1.0 / 3);
+
+  only.map_prefix = "arterial-";
+  EXPECT_NE(error_of<ConfigError>([&] { evaluate_predictions(reader, p, only); }).find("arterial-"), std::string::npos);
+}
+
 TEST_F(PredictionEval, TheEvaluationFolderReplacesAnOlderOne) {
   const data::DatasetReader reader(ds());
   const fs::path out = dir_ / "eval";

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "actseq/core/atomic_file.hpp"
@@ -165,12 +166,14 @@ class TrainModelTest : public ::testing::Test {
       if (i % 3 == 0) {
         for (std::size_t k = 10; k < 30; ++k) s.future_labels[k] = data::Action::change_left;
       }
+      if (i % 2 == 1) s.map_key = "other-corridor.xml";  // a second "scenario": the odd positions of each split
       (i < 10 ? train : val).push_back(std::move(s));
     }
     data::DatasetBuildOptions options;
     options.unit_count = 2;
     data::DatasetWriter writer(data_.path(), options);
     writer.add_map("corridor.xml", map::format_argoverse1_xml(test::three_lane_corridor()));
+    writer.add_map("other-corridor.xml", map::format_argoverse1_xml(test::three_lane_corridor()));
     writer.write_unit(data::BuildUnit(0), "train", train);
     writer.write_unit(data::BuildUnit(1), "val", val);
     writer.finalize();
@@ -247,6 +250,51 @@ TEST_F(TrainModelTest, RefusesToOverwriteAModelOrResumeWithAnotherConfig) {
   EXPECT_THROW(pipeline::train_model(missing), ConfigError);  // nothing to resume
   pipeline::TrainOptions inside = options(data_ / "model");
   EXPECT_THROW(pipeline::train_model(inside), ConfigError);  // an output inside the dataset
+}
+
+TEST_F(TrainModelTest, ARunKilledBeforeItsFirstEpochEndedStartsOverOnResume) {
+  pipeline::TrainOptions killed = options(dir_ / "killed");
+  fs::create_directories(killed.out);  // what a kill during epoch 1 leaves: the config, no checkpoint
+  write_file_atomically(killed.out / "config.json", format_model_config(tiny()));
+  killed.resume = true;
+  EXPECT_EQ(pipeline::train_model(killed).epochs_run, 2U);
+  pipeline::train_model(options(dir_ / "whole"));
+  const auto a = weights_of(dir_ / "whole");
+  const auto b = weights_of(dir_ / "killed");
+  for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
+}
+
+TEST_F(TrainModelTest, TrainingSubsetsSkipSamplesOrLeaveMapsOutAndAreRecorded) {
+  // Every 2nd training sample and "every sample not of other-*" are the same positions (the odd ones are
+  // other-corridor.xml): the same weights, which differ from training on all ten samples.
+  pipeline::TrainOptions every = options(dir_ / "every2");
+  every.train_every = 2;
+  pipeline::train_model(every);
+  pipeline::TrainOptions excluded = options(dir_ / "excluded");
+  excluded.exclude_map_prefixes = {"other-"};
+  pipeline::train_model(excluded);
+  pipeline::train_model(options(dir_ / "all"));
+  const auto a = weights_of(dir_ / "every2");
+  const auto b = weights_of(dir_ / "excluded");
+  for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
+  EXPECT_FALSE(torch::equal(a.at("output.weight"), weights_of(dir_ / "all").at("output.weight")));
+
+  const nlohmann::json recorded = nlohmann::json::parse(read_file(dir_ / "excluded" / "model.json"));
+  EXPECT_EQ(recorded.at("exclude_maps"), nlohmann::json::array({"other-"}));
+  EXPECT_EQ(recorded.at("train_every"), 1);
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir_ / "every2" / "model.json")).at("train_every"), 2);
+
+  pipeline::TrainOptions other_subset = excluded;  // continuing with another subset would mix two experiments
+  other_subset.resume = true;
+  other_subset.epochs = 3;
+  other_subset.exclude_map_prefixes = {"corridor"};
+  EXPECT_THROW(pipeline::train_model(other_subset), ConfigError);
+  pipeline::TrainOptions nothing = options(dir_ / "nothing");
+  nothing.exclude_map_prefixes = {"corridor", "other-"};
+  EXPECT_THROW(pipeline::train_model(nothing), ConfigError);  // no training sample left
+  pipeline::TrainOptions zero = options(dir_ / "zero");
+  zero.train_every = 0;
+  EXPECT_THROW(pipeline::train_model(zero), ConfigError);
 }
 
 TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingTheFile) {

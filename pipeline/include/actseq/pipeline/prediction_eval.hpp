@@ -55,13 +55,16 @@ struct PredictionEvalOptions {
   std::string split = "test";
   EvalTruth truth = EvalTruth::automatic;
   std::optional<std::filesystem::path> ordered_truth;  // top-N over these samples only, against these sequences
+  // Score only the samples whose map key starts with this (a SUMO dataset's map keys are "<scenario>-seed-<n>...":
+  // one scenario's share of the split, e.g. for a model trained without that scenario). Empty: every sample.
+  std::string map_prefix;
   unsigned threads = 0;
   void validate() const;
 };
 
 struct PredictionEvalResult {
-  std::string source;  // the predictions' model or baseline
-  std::size_t samples = 0;
+  std::string source;                // the predictions' model or baseline
+  std::size_t samples = 0;           // scored (those of map_prefix when it is set)
   std::size_t sequences_scored = 0;  // the ordered-truth samples, or every sample
   eval::StepMetrics steps;
   eval::SequenceMetrics sequences;
@@ -69,8 +72,8 @@ struct PredictionEvalResult {
 
 // Scores `predictions` against `reader`'s split. ConfigError when the predictions are of another dataset (content
 // hash) or split, do not cover every sample of the split exactly once, or have other steps than the dataset; when
-// SUMO truth is asked of a dataset (or a sample) without it; InputError (file and line) when the ordered truth
-// names a sample that is not in the split.
+// SUMO truth is asked of a dataset (or a sample) without it, or when no sample has the map prefix; InputError (file and
+// line) when the ordered truth names a sample that is not in the split.
 PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, const predictor::Predictions& predictions,
                                           const PredictionEvalOptions& options);
 

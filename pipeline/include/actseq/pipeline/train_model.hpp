@@ -61,6 +61,13 @@ struct TrainOptions {
   std::optional<double> max_minutes;         // stop after the first epoch that ends past this training time
   std::string train_split = "train";
   std::string val_split = "val";
+  // The training subset (the paper's dataset-scale study, leave-one-scenario-out): every train_every-th sample of
+  // the train split in index order ("subsampling by skipping"; the epoch length and the sample weights stay the
+  // same, so a smaller subset is drawn more often), without the samples whose map key starts with one of
+  // exclude_map_prefixes (those leave the validation split too). Both are recorded in model.json; --resume refuses
+  // other values.
+  std::size_t train_every = 1;
+  std::vector<std::string> exclude_map_prefixes;
   predictor::LabelSource labels = predictor::LabelSource::automatic;
   std::function<void(const TrainProgress&)> progress;      // about once a second, and at each epoch's end
   std::function<void(const EpochRecord&)> epoch_finished;  // after the epoch's files are written
@@ -74,7 +81,8 @@ struct TrainResult {
 
 // ConfigError before any work for: a folder that already holds a model without resume (or resume without a
 // checkpoint), a config that differs from the folder's, another dataset than the checkpoint's, a dataset without
-// the splits, an output inside the dataset. The folder is locked while training.
+// the splits, an output inside the dataset, a subset that leaves no training or validation sample, a resume with
+// another subset. The folder is locked while training.
 TrainResult train_model(const TrainOptions& options);
 
 struct PredictOptions {

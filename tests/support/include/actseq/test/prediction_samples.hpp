@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -75,7 +76,10 @@ inline data::Manifest write_prediction_dataset(const std::filesystem::path& root
   options.unit_count = static_cast<std::uint32_t>(splits.size());
   options.parameters = {{"source", "prediction test samples"}};
   data::DatasetWriter writer(root, options);
-  writer.add_map("stand-in.xml", map);
+  std::set<std::string> keys;  // every map key a sample names gets the same map
+  for (const SplitSamples& split : splits)
+    for (const data::Sample& sample : split.samples) keys.insert(sample.map_key);
+  for (const std::string& key : keys) writer.add_map(key, map);
   for (std::size_t u = 0; u < splits.size(); ++u)
     writer.write_unit(data::BuildUnit{static_cast<std::uint32_t>(u)}, splits[u].split, splits[u].samples);
   return writer.finalize();
