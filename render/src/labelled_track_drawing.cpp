@@ -7,6 +7,7 @@
 #include <cmath>
 #include <span>
 
+#include "actseq/render/action_colours.hpp"
 #include "actseq/render/canvas.hpp"
 #include "actseq/render/draw.hpp"
 #include "actseq/render/lane_graph_drawing.hpp"
@@ -14,24 +15,6 @@
 namespace actseq::render {
 
 namespace {
-
-// Action colours: turns as the lane-graph drawing colours turn lanes (left blue, right vermillion).
-Colour action_colour(std::optional<data::Action> action) {
-  if (!action) return palette::mid_grey;  // unlabelable
-  switch (*action) {
-    case data::Action::cruise:
-      return palette::bluish_green;
-    case data::Action::turn_left:
-      return palette::blue;
-    case data::Action::turn_right:
-      return palette::vermillion;
-    case data::Action::change_left:
-      return palette::orange;
-    case data::Action::change_right:
-      return palette::reddish_purple;
-  }
-  return palette::black;
-}
 
 constexpr double kMarginM = 15.0;  // map shown around the track
 constexpr int kImageSidePx = 1000;

@@ -57,7 +57,7 @@ struct FollowEgoView {
 using ReplayView = std::variant<FixedView, FollowEgoView>;
 
 // What the video writer reports as it goes: `done` frames of `total` (0 when the caller did not say).
-using ReplayProgress = std::function<void(std::size_t done, std::size_t total)>;
+using VideoProgress = std::function<void(std::size_t done, std::size_t total)>;
 
 struct ReplayVideoOptions {
   ReplayView view = FollowEgoView{};
@@ -70,7 +70,7 @@ struct ReplayVideoOptions {
   std::filesystem::path frames_dir;
   bool force_png_frames = false;    // skip the codec check (tests, or a player without MP4 support)
   std::size_t expected_frames = 0;  // the `total` passed to progress (0: unknown)
-  ReplayProgress progress;          // after every frame; may be empty
+  VideoProgress progress;           // after every frame; may be empty
   // The one line said when falling back to PNG frames; empty: printed on stderr.
   std::function<void(const std::string& line)> notice;
 
