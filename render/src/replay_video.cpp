@@ -450,6 +450,7 @@ ReplayVideoResult ReplayVideoWriter::finish() {
   State& s = *state_;
   if (s.finished) throw ConfigError("replay video: finish() called twice");
   s.finished = true;
+  if (s.frame_count == 0) throw ConfigError(fmt::format("replay video {}: no frame was added", s.video_path.string()));
   if (!s.video) {
     s.staged_frames.commit();
     return {s.frames_dir, s.frame_count, s.codec};
@@ -457,7 +458,7 @@ ReplayVideoResult ReplayVideoWriter::finish() {
   s.video->release();
   s.video.reset();
   std::error_code ec;
-  if (s.frame_count == 0 || !fs::is_regular_file(s.video_temp_file, ec) || fs::file_size(s.video_temp_file, ec) == 0)
+  if (!fs::is_regular_file(s.video_temp_file, ec) || fs::file_size(s.video_temp_file, ec) == 0)
     throw ExternalError(fmt::format("OpenCV wrote no video for {} ({} frames, codec {})", s.video_path.string(),
                                     s.frame_count, s.codec));
   // The target may have changed while the video was written: never rename over a folder or a device.

@@ -249,6 +249,9 @@ TEST_F(ReplayFrames, AnUnfinishedVideoLeavesNothingBehind) {
     writer.add(frame_at(0.1, 21.0));
   }
   EXPECT_TRUE(fs::is_empty(dir));
+  ReplayVideoWriter empty(dir / "replay.mp4", graph, small_video());
+  EXPECT_THROW(empty.finish(), ConfigError);  // a video of no frames is a caller's mistake, not an empty file
+  EXPECT_FALSE(fs::exists(dir / "replay.mp4"));
   ReplayVideoWriter finished(dir / "replay.mp4", graph, small_video());
   finished.add(frame_at(0.0, 20.0));
   finished.finish();

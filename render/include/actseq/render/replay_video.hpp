@@ -88,6 +88,7 @@ struct ReplayVideoResult {
 // PNG frames, said in one line). Everything goes to a temporary beside the output; finish() renames it into place,
 // so a killed run leaves no half video. The lanes are drawn once and kept as the background.
 // IoError when the output exists as something other than a regular file (the frames folder: other than a folder).
+// `graph` must outlive the writer.
 class ReplayVideoWriter {
  public:
   ReplayVideoWriter(std::filesystem::path video_path, const map::LaneGraph& graph, ReplayVideoOptions options);
@@ -99,7 +100,7 @@ class ReplayVideoWriter {
 
   const std::string& codec() const;  // decided at construction
   void add(const ReplayFrame& frame);
-  // Closes and renames into place; ConfigError for a second call, and for add() after it.
+  // Closes and renames into place; ConfigError when no frame was added, for a second call, and for add() after it.
   ReplayVideoResult finish();
 
  private:
