@@ -22,11 +22,9 @@ python=/usr/bin/python3
 mkdir -p "$work/eval"
 exec 9> "$work/.lock"  # two runs at once would mix each other's cached predictions and records
 flock -n 9 || { echo "another scripts/study_prediction.sh is running ($work/.lock); wait for it" >&2; exit 1; }
-if [ -z "${ACTSEQ:-}" ]; then  # the numbers must come from the code of this commit: build (or check) actseq
-  build_log=$work/build.log
-  { [ -f build/release/build.ninja ] || cmake --preset release; cmake --build --preset release --target actseq; } \
-    > "$build_log" 2>&1 || { tail -30 "$build_log" >&2; echo "actseq did not build ($build_log)" >&2; exit 1; }
-fi
+# shellcheck source=scripts/lib/study_common.sh
+source scripts/lib/study_common.sh
+build_actseq "$work/build.log"  # the numbers must come from the code of this commit
 actseq=${ACTSEQ:-./build/release/apps/actseq}
 [ -x "$actseq" ] || { echo "no actseq binary at $actseq" >&2; exit 2; }
 commit=$(git describe --always --dirty 2>/dev/null || echo unknown)
@@ -50,36 +48,6 @@ prediction_inputs() {
   [ "$1" != model ] || printf '%s\n' "$model/weights.pt" "$model/config.json"
   # predict runs in actseq-torch beside the light actseq
   [ "$1" != model ] || [ ! -x "$(dirname "$actseq")/actseq-torch" ] || echo "$(dirname "$actseq")/actseq-torch"
-}
-
-# up_to_date OUTPUT RECORD INPUTS...: OUTPUT exists, is newer than every input and RECORD says it came from them.
-up_to_date() {
-  local output=$1 record=$2; shift 2
-  [ -f "$output" ] && [ -f "$record" ] || return 1
-  [ "$(sed -n 's/^inputs=//p' "$record")" = "$*" ] || return 1
-  local input
-  for input; do [ "$output" -nt "$input" ] || return 1; done
-}
-
-# run_recorded RECORD INPUTS -- COMMAND...: runs COMMAND and writes RECORD (inputs, command, seconds, load at the
-# start, commit, when actseq was built, finish time) as key=value lines for the report.
-run_recorded() {
-  local record=$1 inputs=$2; shift 3
-  local load start end
-  load=$(uptime | sed 's/.*load average: //')
-  start=$(date +%s.%N)
-  "$@"
-  end=$(date +%s.%N)
-  {
-    echo "inputs=$inputs"
-    echo "command=$*"
-    echo "seconds=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }')"
-    echo "load=$load"
-    echo "commit=$commit"
-    echo "binary_built=$(date -u -r "$actseq" '+%Y-%m-%d %H:%M UTC')"
-    echo "finished=$(date -u '+%Y-%m-%d %H:%M UTC')"
-  } > "$record.tmp"
-  mv "$record.tmp" "$record"
 }
 
 for method in "${methods[@]}"; do

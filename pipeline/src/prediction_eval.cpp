@@ -140,6 +140,7 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
   std::vector<eval::ActionSequence> truth_sequences;
   std::vector<std::size_t> scored_positions;  // samples whose ordered sequence is scored
   std::vector<std::size_t> kept_positions;    // samples of the map prefix (every sample without one)
+  std::vector<std::string> scored_ids;
   std::unordered_map<std::string, std::size_t> found;
   std::size_t position = 0;
   reader.for_each(split, [&](const data::Sample& s) {
@@ -159,9 +160,11 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
     if (!hand) {
       truth_sequences.push_back(data::ordered_sequence(labels));
       scored_positions.push_back(position);
+      scored_ids.push_back(data::sample_id(s));
     } else if (const auto it = hand->find(data::sample_id(s)); it != hand->end()) {
       truth_sequences.push_back(it->second);
       scored_positions.push_back(position);
+      scored_ids.push_back(it->first);
       found.emplace(it->first, position);
     }
     ++position;
@@ -201,40 +204,79 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
         return sequences;
       });
   out.sequences = eval::score_sequences(truth_sequences, ranked);
+  out.outcomes.reserve(scored_positions.size());
+  for (std::size_t i = 0; i < scored_positions.size(); ++i)
+    out.outcomes.push_back({scored_positions[i], std::move(scored_ids[i]), truth_sequences[i], ranked[i]});
   return out;
+}
+
+namespace {
+
+// A CSV field in double quotes, inner quotes doubled (RFC 4180): ids come from the input files.
+std::string csv_quoted(std::string_view field) {
+  std::string text = "\"";
+  for (const char c : field) text += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return text + "\"";
+}
+
+std::string samples_csv(const std::vector<SampleOutcome>& outcomes) {
+  std::string text = "position,sample_id,truth,top1,top2,top3,hit_rank\n";
+  for (const SampleOutcome& o : outcomes) {
+    std::size_t hit = 0;
+    std::array<std::string, eval::kTopRanks> names;
+    for (std::size_t r = 0; r < o.ranked.size() && r < names.size(); ++r) {
+      names[r] = data::format_sequence(o.ranked[r]);
+      if (hit == 0 && o.ranked[r] == o.truth) hit = r + 1;
+    }
+    text += fmt::format("{},{},\"{}\",\"{}\",\"{}\",\"{}\",{}\n", o.position, csv_quoted(o.id),
+                        data::format_sequence(o.truth), names[0], names[1], names[2], hit);
+  }
+  return text;
+}
+
+}  // namespace
+
+nlohmann::json step_metrics_json(const eval::StepMetrics& steps) {
+  nlohmann::json ap = nlohmann::json::object(), ece = nlohmann::json::object(), positives = nlohmann::json::object();
+  for (std::size_t c = 0; c < data::action_count; ++c) {
+    const std::string code(data::to_code(data::all_actions[c]));
+    ap[code] = optional_number(steps.classes[c].ap);
+    ece[code] = steps.classes[c].ece;
+    positives[code] = steps.classes[c].positives;
+  }
+  return {{"pairs", steps.pairs},
+          {"positives", positives},
+          {"mean_ap", optional_number(steps.mean_ap)},
+          {"ap_classes", steps.ap_classes},
+          {"ap", ap},
+          {"ece", ece},
+          {"mean_ece", steps.mean_ece}};
+}
+
+nlohmann::json sequence_metrics_json(const eval::SequenceMetrics& sequences) {
+  nlohmann::json per_sequence = nlohmann::json::object();
+  for (const auto& [name, counts] : sequences.per_sequence) per_sequence[name] = top_n(counts);
+  return {{"top1", sequences.total.accuracy(1)},
+          {"top2", sequences.total.accuracy(2)},
+          {"top3", sequences.total.accuracy(3)},
+          {"per_sequence", per_sequence}};
 }
 
 nlohmann::json metrics_json(const PredictionEvalResult& result, const data::DatasetReader& reader,
                             const PredictionEvalOptions& options) {
-  nlohmann::json ap = nlohmann::json::object(), ece = nlohmann::json::object(), positives = nlohmann::json::object();
-  for (std::size_t c = 0; c < data::action_count; ++c) {
-    const std::string code(data::to_code(data::all_actions[c]));
-    ap[code] = optional_number(result.steps.classes[c].ap);
-    ece[code] = result.steps.classes[c].ece;
-    positives[code] = result.steps.classes[c].positives;
-  }
-  nlohmann::json per_sequence = nlohmann::json::object();
-  for (const auto& [name, counts] : result.sequences.per_sequence) per_sequence[name] = top_n(counts);
-  return {{"dataset", reader.root().string()},
-          {"content_hash", data::to_hex(reader.manifest().content_hash)},
-          {"split", options.split},
-          {"source", result.source},
-          {"truth", truth_name(options.truth)},
-          {"ordered_truth", options.ordered_truth ? nlohmann::json(options.ordered_truth->string()) : nlohmann::json()},
-          {"map_prefix", options.map_prefix.empty() ? nlohmann::json() : nlohmann::json(options.map_prefix)},
-          {"samples", result.samples},
-          {"pairs", result.steps.pairs},
-          {"positives", positives},
-          {"mean_ap", optional_number(result.steps.mean_ap)},
-          {"ap_classes", result.steps.ap_classes},
-          {"ap", ap},
-          {"sequences_scored", result.sequences_scored},
-          {"top1", result.sequences.total.accuracy(1)},
-          {"top2", result.sequences.total.accuracy(2)},
-          {"top3", result.sequences.total.accuracy(3)},
-          {"per_sequence", per_sequence},
-          {"ece", ece},
-          {"mean_ece", result.steps.mean_ece}};
+  nlohmann::json out = {
+      {"dataset", reader.root().string()},
+      {"content_hash", data::to_hex(reader.manifest().content_hash)},
+      {"split", options.split},
+      {"source", result.source},
+      {"truth", truth_name(options.truth)},
+      {"ordered_truth", options.ordered_truth ? nlohmann::json(options.ordered_truth->string()) : nlohmann::json()},
+      {"map_prefix", options.map_prefix.empty() ? nlohmann::json() : nlohmann::json(options.map_prefix)},
+      {"samples", result.samples},
+      {"sequences_scored", result.sequences_scored}};
+  out.update(step_metrics_json(result.steps));
+  out.update(sequence_metrics_json(result.sequences));
+  return out;
 }
 
 void write_prediction_eval(const PredictionEvalResult& result, const data::DatasetReader& reader,
@@ -250,6 +292,7 @@ void write_prediction_eval(const PredictionEvalResult& result, const data::Datas
     sequences += fmt::format("\"{}\",{},{},{},{}\n", name, counts.count, counts.accuracy(1), counts.accuracy(2),
                              counts.accuracy(3));
   write_file_atomically(dir / "sequences.csv", sequences);
+  write_file_atomically(dir / "samples.csv", samples_csv(result.outcomes));
   eval::write_pr_curves(result.steps, dir / "pr_curves.png", dir / "pr_curves.csv", "Precision-recall, " + what);
   eval::write_reliability(result.steps, dir / "reliability.png", dir / "calibration.csv", "Reliability, " + what);
   eval::write_sequence_confusion(result.sequences.top1, dir / "confusion_top1.png", dir / "confusion_top1.csv",

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
@@ -187,6 +188,23 @@ TEST(PredictionEvalMaps, AMapPrefixScoresOnlyThoseSamples) {
   EXPECT_NE(error_of<ConfigError>([&] { evaluate_predictions(reader, p, only); }).find("arterial-"), std::string::npos);
 }
 
+TEST_F(PredictionEval, SamplesCsvListsEachSamplesTruthTopThreeAndTheRankThatHit) {
+  const data::DatasetReader reader(ds());
+  const predictor::Predictions p = perfect(reader);
+  write_prediction_eval(evaluate_predictions(reader, p, {}), reader, {}, dir_ / "eval", nullptr);
+  std::istringstream lines(read_file(dir_ / "eval" / "samples.csv"));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(lines, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0], "position,sample_id,truth,top1,top2,top3,hit_rank");
+  // c,ll,c has three actions: never proposed, a miss at every rank; tl,c is predicted first.
+  EXPECT_TRUE(rows[1].starts_with("0,")) << rows[1];
+  EXPECT_NE(rows[1].find(",\"c,ll,c\","), std::string::npos) << rows[1];
+  EXPECT_TRUE(rows[1].ends_with(",0")) << rows[1];
+  EXPECT_NE(rows[2].find(",\"tl,c\",\"tl,c\","), std::string::npos) << rows[2];
+  EXPECT_TRUE(rows[2].ends_with(",1")) << rows[2];
+}
+
 TEST_F(PredictionEval, TheEvaluationFolderReplacesAnOlderOne) {
   const data::DatasetReader reader(ds());
   const fs::path out = dir_ / "eval";
@@ -196,9 +214,9 @@ TEST_F(PredictionEval, TheEvaluationFolderReplacesAnOlderOne) {
   EXPECT_EQ(p.header.source, "knn-1");
   write_prediction_eval(evaluate_predictions(reader, p, {}), reader, {}, out, &p);
   EXPECT_FALSE(fs::exists(out / "stale.txt"));
-  for (const char* file : {"metrics.json", "report.md", "sequences.csv", "pr_curves.png", "pr_curves.csv",
-                           "reliability.png", "calibration.csv", "confusion_top1.png", "confusion_top1.csv",
-                           "confusion_top2.png", "confusion_top2.csv", "predictions.bin"})
+  for (const char* file : {"metrics.json", "report.md", "sequences.csv", "samples.csv", "pr_curves.png",
+                           "pr_curves.csv", "reliability.png", "calibration.csv", "confusion_top1.png",
+                           "confusion_top1.csv", "confusion_top2.png", "confusion_top2.csv", "predictions.bin"})
     EXPECT_TRUE(fs::exists(out / file)) << file;
   EXPECT_EQ(predictor::read_predictions(out / "predictions.bin").probabilities, p.probabilities);
   const std::string report = read_file(out / "report.md");

@@ -5,6 +5,7 @@
 //                           top3}}, ece{c,...}, mean_ece, and what was scored (dataset, hash, split, source, truth)
 //   OUT/report.md           Table II row (AP per class, mAP) and Table III (top-N per sequence with >= 10 samples)
 //   OUT/sequences.csv       top-N per truth sequence, every sequence
+//   OUT/samples.csv         per scored sample: position, id, truth, top-1/2/3 sequences, the rank that hit (0: none)
 //   OUT/pr_curves.png/.csv, OUT/reliability.png + calibration.csv, OUT/confusion_top1.png/.csv,
 //   OUT/confusion_top2.png/.csv
 //   OUT/predictions.bin     the scored predictions, when a baseline made them (so they can be scored again)
@@ -62,12 +63,21 @@ struct PredictionEvalOptions {
   void validate() const;
 };
 
+// One scored sample's ordered sequences: the truth and the decoder's best three (samples.csv; finding failures).
+struct SampleOutcome {
+  std::size_t position = 0;  // in the split
+  std::string id;            // data::sample_id
+  eval::ActionSequence truth;
+  std::vector<eval::ActionSequence> ranked;  // best first
+};
+
 struct PredictionEvalResult {
   std::string source;                // the predictions' model or baseline
   std::size_t samples = 0;           // scored (those of map_prefix when it is set)
   std::size_t sequences_scored = 0;  // the ordered-truth samples, or every sample
   eval::StepMetrics steps;
   eval::SequenceMetrics sequences;
+  std::vector<SampleOutcome> outcomes;  // every sample whose sequence is scored, in split order
 };
 
 // Scores `predictions` against `reader`'s split. ConfigError when the predictions are of another dataset (content
@@ -79,6 +89,10 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
 
 nlohmann::json metrics_json(const PredictionEvalResult& result, const data::DatasetReader& reader,
                             const PredictionEvalOptions& options);
+// The scores parts of metrics.json, also used by `actseq replay`: pairs, positives, mean_ap, ap_classes, ap, ece,
+// mean_ece; and top1, top2, top3, per_sequence.
+nlohmann::json step_metrics_json(const eval::StepMetrics& steps);
+nlohmann::json sequence_metrics_json(const eval::SequenceMetrics& sequences);
 
 // Writes the folder above into `out` (staged, swapped in whole). `made_predictions`: written as predictions.bin.
 void write_prediction_eval(const PredictionEvalResult& result, const data::DatasetReader& reader,
