@@ -4,7 +4,7 @@
 find_package(TBB REQUIRED)  # label_recording's streaming pipeline
 actseq_module(pipeline
   SOURCES src/dataset_build.cpp src/dataset_build_argoverse.cpp src/label_recording.cpp src/label_plots.cpp
-          src/build_report.cpp src/prediction_eval.cpp
+          src/build_report.cpp src/prediction_eval.cpp src/ego_metrics.cpp
   PUBLIC_DEPS actseq::labeler actseq::data actseq::eval actseq::predictor nlohmann_json::nlohmann_json
   PRIVATE_DEPS actseq::render fmt::fmt Threads::Threads TBB::tbb)
 
@@ -25,5 +25,6 @@ endif()
 actseq_module(pipeline_sim
   SOURCES src/labeler_check.cpp src/dataset_build_sumo.cpp src/sumo_run_plan.cpp src/argoverse_export.cpp
           src/labeler_check_study.cpp src/build_report_sumo.cpp
+          src/ego_controller.cpp src/ego_run.cpp
   PUBLIC_DEPS actseq::pipeline actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt Threads::Threads)

@@ -92,6 +92,24 @@ VehicleRoad FakeSimulator::vehicle_road(const std::string& id) const {
   return vehicle(id).road;
 }
 
+std::optional<Leader> FakeSimulator::leader(const std::string& id, double max_distance_m) const {
+  const VehicleState follower = vehicle_state(id);
+  const double heading_rad = heading_from_sumo_angle(follower.angle_deg);
+  const geometry::Point ahead(std::cos(heading_rad), std::sin(heading_rad));
+  std::optional<Leader> nearest;
+  for (const std::string& other : vehicle_ids()) {
+    if (other == id) continue;
+    const VehicleState state = vehicle_state(other);
+    if (state.lane_id != follower.lane_id) continue;
+    const double distance_m = (state.front_m - follower.front_m).dot(ahead);
+    if (distance_m <= 0) continue;
+    const double gap_m = distance_m - vehicle(other).info.length_m;
+    if (gap_m > max_distance_m || (nearest && nearest->gap_m <= gap_m)) continue;
+    nearest = Leader{other, gap_m};
+  }
+  return nearest;
+}
+
 std::vector<std::string> FakeSimulator::teleported_ids() const {
   std::vector<std::string> ids;
   for (const FakeVehicle& v : vehicles_) {

@@ -206,6 +206,16 @@ VehicleRoad LibsumoSimulator::vehicle_road(const std::string& id) const {
   });
 }
 
+std::optional<Leader> LibsumoSimulator::leader(const std::string& id, double max_distance_m) const {
+  require_running("leader");
+  return guarded("leader query", config_.error_log, [&]() -> std::optional<Leader> {
+    const auto [leader_id, distance_m] = libsumo::Vehicle::getLeader(id, max_distance_m);
+    if (leader_id.empty()) return std::nullopt;
+    // SUMO measures from the follower's front bumper plus its minGap to the leader's rear bumper.
+    return Leader{leader_id, distance_m + libsumo::Vehicle::getMinGap(id)};
+  });
+}
+
 std::vector<std::string> LibsumoSimulator::teleported_ids() const {
   require_running("teleported_ids");
   return guarded("teleport list", config_.error_log, [] { return libsumo::Simulation::getStartingTeleportIDList(); });

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <optional>
+#include <string>
 
 #include "actseq/core/error.hpp"
 #include "actseq/sim/fake_simulator.hpp"
@@ -61,6 +63,32 @@ TEST(FakeSimulatorControl, BadArgumentsAndUnknownVehiclesAreErrors) {
   EXPECT_THROW(sim.change_speed("ego", 5, std::numeric_limits<double>::quiet_NaN()), ConfigError);
   EXPECT_THROW(sim.change_speed("nobody", 5, 1), MissingIdError);
   EXPECT_THROW(sim.release_speed("nobody"), MissingIdError);
+}
+
+// Three cars heading east (+x, SUMO angle 90): "ego" at x = 0 and "near" (front at 20 m) on lane E0_0, "side" (front
+// at 10 m) on lane E0_1. The leader is the nearest car ahead on the same lane, gap bumper to bumper.
+TEST(FakeSimulatorLeader, NearestCarAheadOnTheSameLane) {
+  const auto car = [](const std::string& id, double x, const std::string& lane) {
+    FakeVehicle v;
+    v.id = id;
+    v.info.length_m = 4.0;
+    VehicleState s;
+    s.front_m = {x, 0};
+    s.angle_deg = 90;
+    s.lane_id = lane;
+    v.states = {s, s};
+    return v;
+  };
+  FakeSimulator sim({car("ego", 0, "E0_0"), car("near", 20, "E0_0"), car("side", 10, "E0_1")});
+  sim.start(SimulatorConfig{});
+  sim.step();
+  const std::optional<Leader> leader = sim.leader("ego", 100);
+  ASSERT_TRUE(leader.has_value());
+  EXPECT_EQ(leader->id, "near");
+  EXPECT_DOUBLE_EQ(leader->gap_m, 16.0);
+  EXPECT_FALSE(sim.leader("ego", 10).has_value());    // beyond the range asked for
+  EXPECT_FALSE(sim.leader("near", 100).has_value());  // nobody ahead of the first car
+  EXPECT_THROW((void)sim.leader("nobody", 100), MissingIdError);
 }
 
 }  // namespace

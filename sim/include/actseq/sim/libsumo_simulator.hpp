@@ -40,6 +40,7 @@ class LibsumoSimulator final : public Simulator {
   VehicleInfo vehicle_info(const std::string& id) const override;
   VehicleState vehicle_state(const std::string& id) const override;
   VehicleRoad vehicle_road(const std::string& id) const override;
+  std::optional<Leader> leader(const std::string& id, double max_distance_m) const override;
   std::vector<std::string> teleported_ids() const override;
   std::vector<std::string> arrived_ids() const override;
   std::size_t expected_vehicle_count() const override;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,12 @@ struct VehicleRoad {
   int lane_index = 0;   // 0 = rightmost lane of the edge
 };
 
+// The vehicle a driver follows: the next one ahead on its lane and the lanes its route continues on.
+struct Leader {
+  std::string id;
+  double gap_m = 0;  // the follower's front bumper to the leader's rear bumper
+};
+
 // The simulator interface: LibsumoSimulator in production, FakeSimulator in tests.
 class Simulator {
  public:
@@ -72,6 +79,8 @@ class Simulator {
   // Everything the recorder needs each step, in one call.
   virtual VehicleState vehicle_state(const std::string& id) const = 0;
   virtual VehicleRoad vehicle_road(const std::string& id) const = 0;
+  // The leader within `max_distance_m` of the front bumper (SUMO's Vehicle::getLeader), nullopt when none.
+  virtual std::optional<Leader> leader(const std::string& id, double max_distance_m) const = 0;
   // Vehicles that started a teleport / arrived during the last step.
   virtual std::vector<std::string> teleported_ids() const = 0;
   virtual std::vector<std::string> arrived_ids() const = 0;
