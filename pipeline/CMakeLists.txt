@@ -28,3 +28,12 @@ actseq_module(pipeline_sim
           src/ego_controller.cpp src/ego_run.cpp
   PUBLIC_DEPS actseq::pipeline actseq::labeler actseq::sim actseq::eval actseq::data nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt Threads::Threads)
+
+# actseq::pipeline_replay: `actseq replay`, online predictions inside a running SUMO simulation (needs both SUMO and
+# LibTorch; replay_model.cpp is its only source that includes LibTorch).
+if(TARGET actseq::pipeline_torch)
+  actseq_module(pipeline_replay
+    SOURCES src/replay.cpp src/replay_online.cpp src/replay_scoring.cpp src/replay_report.cpp src/replay_model.cpp
+    PUBLIC_DEPS actseq::pipeline_sim actseq::pipeline_torch actseq::render
+    PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+endif()

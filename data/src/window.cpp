@@ -190,7 +190,7 @@ std::vector<Action> labels_on_grid(std::span<const double> times_s, std::span<co
   return out;
 }
 
-Sample assemble_sample(const WindowContent& window, const WindowSpec& spec) {
+Sample assemble_inputs(const WindowContent& window, const WindowSpec& spec) {
   spec.validate();
   Sample sample;
   sample.scene = window.scene;
@@ -236,6 +236,12 @@ Sample assemble_sample(const WindowContent& window, const WindowSpec& spec) {
     sample.agents.push_back(std::move(history));
   }
 
+  return sample;
+}
+
+Sample assemble_sample(const WindowContent& window, const WindowSpec& spec) {
+  Sample sample = assemble_inputs(window, spec);
+  const std::string id = sample_id(sample);
   const std::vector<std::optional<TrackSample>> future =
       resample(window.target_window_samples, future_grid(spec, window.t0_s), spec);
   for (std::size_t k = 0; k < future.size(); ++k) {

@@ -98,13 +98,12 @@ std::vector<data::TimedState> smoothed_observed(std::span<const data::TrackSampl
 
 }  // namespace
 
-data::Sample WindowSampler::assemble(const LabeledWindow& window,
-                                     std::optional<std::vector<Action>> truth_labels) const {
-  if (window.excluded) throw Error("assemble: window of " + scene_name_ + " is excluded: " + *window.excluded);
+data::WindowContent WindowSampler::observed_content(std::size_t target_index, double t0) const {
   const data::WindowSpec& spec = params_.window;
-  const double t0 = window.t0_s;
-  const data::Track& target = scene_.tracks.at(window.target);
+  const data::Track& target = scene_.tracks.at(target_index);
   const std::span<const data::TrackSample> target_observed = data::observed_part(target, t0, spec);
+  if (target_observed.empty())
+    throw Error(fmt::format("window of {} in {}: no sample at or before t0 = {:.3f} s", target.id, scene_name_, t0));
   const data::TrackSample& anchor = target_observed.back();
   const double radius2 = params_.neighbour_radius_m * params_.neighbour_radius_m;
   // Observed interval with the grid's edge tolerance: a track outside it has no observed sample.
@@ -118,7 +117,7 @@ data::Sample WindowSampler::assemble(const LabeledWindow& window,
   for (std::size_t i = 0; i < scene_.tracks.size(); ++i) {
     const data::Track& track = scene_.tracks[i];
     std::span<const data::TrackSample> observed;
-    if (i == window.target) {
+    if (i == target_index) {
       observed = target_observed;
       content.target = content.agents.size();
     } else {
@@ -133,6 +132,16 @@ data::Sample WindowSampler::assemble(const LabeledWindow& window,
     }
     content.agents.push_back({track.id, track.type, smoothed_observed(observed, params_.labeler.smoother)});
   }
+  return content;
+}
+
+data::Sample WindowSampler::assemble(const LabeledWindow& window,
+                                     std::optional<std::vector<Action>> truth_labels) const {
+  if (window.excluded) throw Error("assemble: window of " + scene_name_ + " is excluded: " + *window.excluded);
+  const data::Track& target = scene_.tracks.at(window.target);
+  data::WindowContent content = observed_content(window.target, window.t0_s);
+  const double t0 = window.t0_s;
+  const data::WindowSpec& spec = params_.window;
   const std::span<const data::TrackSample> raw = data::window_samples(target, t0, spec);
   content.target_window_samples.assign(raw.begin(), raw.end());
   content.future_labels = window.future_labels;

@@ -108,5 +108,10 @@ struct WindowContent {
 // InputError naming the sample when an observed state lies after t0 (future in inputs), when the target is
 // absent at an observed or future step, or when the result fails validate_sample.
 Sample assemble_sample(const WindowContent& window, const WindowSpec& spec);
+// The observed part of assemble_sample alone, for a prediction made before the future exists (online replay):
+// agents, origin and target as assemble_sample makes them; no future labels or positions (so not a dataset
+// sample: validate_sample would refuse it). The window's target_window_samples and labels are not read. Throws
+// InputError for a state after t0 or a target absent at t0.
+Sample assemble_inputs(const WindowContent& window, const WindowSpec& spec);
 
 }  // namespace actseq::data

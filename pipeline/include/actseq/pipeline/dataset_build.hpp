@@ -70,6 +70,10 @@ class WindowSampler {
   LabeledWindow label(std::size_t target, double t0_s) const;
   // The sample of a labelable window: states smoothed over the observed part only, neighbours by radius.
   data::Sample assemble(const LabeledWindow& window, std::optional<std::vector<data::Action>> truth_labels) const;
+  // The model's side of a window of `target` at t0 (a sample time of it): the target and the agents within the
+  // neighbour radius, each smoothed over its observed part only; no future, no labels. What `assemble` feeds to
+  // data::assemble_sample, and online replay to data::assemble_inputs (the same inputs a dataset sample has).
+  data::WindowContent observed_content(std::size_t target, double t0_s) const;
 
   const std::string& scene_name() const { return scene_name_; }
 

@@ -28,9 +28,10 @@ namespace actseq::pipeline {
 
 inline constexpr std::size_t kReplayFutureSteps = 30;  // 3 s at 10 Hz: the network's horizon
 
-// One online prediction of one vehicle: made at `made_at_s` (its t0, a simulation time) from the recording up to
-// then only. probabilities[k][a]: probability of action a (data::all_actions order: c, tl, tr, ll, lr) at
-// made_at_s + 0.1 s * (k + 1).
+// One online prediction of one vehicle, from the recording up to then only. made_at_s is its t0: the time of the
+// vehicle's latest recorded sample at the prediction round (the round's time, or up to 0.3 s before it when the
+// detector dropped the latest samples). probabilities[k][a]: probability of action a (data::all_actions order: c,
+// tl, tr, ll, lr) at made_at_s + 0.1 s * (k + 1).
 struct OnlinePrediction {
   std::string vehicle_id;
   double made_at_s = 0;
@@ -89,7 +90,7 @@ struct ReplayOptions {
   std::filesystem::path out;
   unsigned threads = 2;  // LibTorch threads
   bool video = true;
-  bool quiet = false;                                   // no SUMO warnings
+  bool sumo_warnings = false;                           // SUMO prints its warnings (teleports...) on stderr
   std::function<void(const ReplayProgress&)> progress;  // about once per simulated second, and per stage
   StepHook on_step;                                     // the ego controller, if any
 

@@ -1,0 +1,32 @@
+// The files a replay writes besides its video: predictions.csv, metrics.json and report.md.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "actseq/pipeline/replay.hpp"
+#include "actseq/pipeline/replay_online.hpp"
+#include "actseq/pipeline/replay_scoring.hpp"
+#include "actseq/sim/scenario.hpp"
+#include "actseq/sim/scenario_build.hpp"
+
+namespace actseq::pipeline {
+
+// What the files say about how the replay was made (references: they live in run_replay's frame).
+struct ReplayReportInputs {
+  const ReplayOptions& options;
+  const sim::Scenario& scenario;
+  const sim::RunDraws& draws;
+  std::string engine;      // "SUMO 1.15.0"
+  std::string model_name;  // the model's config name
+  const ReplayLoopParams& loop;
+};
+
+// VEHICLE,MADE_AT,ROUND,STEP,C,TL,TR,LL,LR: one row per prediction and future step (1-30), probabilities to 6 digits.
+void write_replay_predictions_csv(const ReplayRecord& record, const std::filesystem::path& path);
+void write_replay_metrics(const ReplayRecord& record, const ReplayScores& scores, const ReplaySummary& summary,
+                          const ReplayReportInputs& inputs, const std::filesystem::path& path);
+void write_replay_report(const ReplayRecord& record, const ReplayScores& scores, const ReplaySummary& summary,
+                         const ReplayReportInputs& inputs, const std::filesystem::path& path);
+
+}  // namespace actseq::pipeline

@@ -1,0 +1,7 @@
+# actseq replay (SUMO and LibTorch): the online loop on the FakeSimulator with a tiny random network (causality,
+# skipped short histories, the ego's hook, scoring), and the whole command in SUMO (labelled sumo).
+actseq_test(test_pipeline_replay SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_replay.cpp
+            DEPS actseq::pipeline_replay fmt::fmt nlohmann_json::nlohmann_json)
+actseq_test(test_pipeline_replay_sumo SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_replay_sumo.cpp
+            DEPS actseq::pipeline_replay nlohmann_json::nlohmann_json LABELS sumo)
+target_compile_definitions(test_pipeline_replay_sumo PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

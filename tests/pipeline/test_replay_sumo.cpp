@@ -1,0 +1,85 @@
+// actseq replay end to end in SUMO (labelled sumo): a short intersection run with a tiny random network writes
+// metrics.json, report.md, predictions.csv and the video (MP4 or PNG frames), and refuses an output over its input.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/pipeline/replay.hpp"
+#include "actseq/predictor/action_net.hpp"
+#include "actseq/predictor/model_config.hpp"
+#include "actseq/predictor/model_files.hpp"
+
+namespace actseq::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kTinyConfig = R"({
+  "name": "tiny",
+  "raster": {"resolution_px": 16, "extent_m": 50},
+  "layers": [{"type": "conv2d", "channels": 4, "kernel": 3, "stride": 2},
+             {"type": "conv3d", "channels": 4, "kernel": 3, "kernel_t": 3},
+             {"type": "maxpool2d"},
+             {"type": "conv3d", "channels": 8, "kernel": 3, "kernel_t": 3}],
+  "hidden": [16]
+})";
+
+class ReplaySumo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("actseq-replay-sumo-" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "model");
+    const predictor::ModelConfig config = predictor::parse_model_config(kTinyConfig, "tiny");
+    torch::manual_seed(3);
+    predictor::ActionNet net(config);
+    predictor::save_weights(net, root_ / "model" / "weights.pt");
+    write_file_atomically(root_ / "model" / "config.json", predictor::format_model_config(config));
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  fs::path root_;
+};
+
+TEST_F(ReplaySumo, AShortIntersectionRunWritesScoresReportPredictionsAndVideo) {
+  ReplayOptions o;
+  o.scenario = fs::path(ACTSEQ_SCENARIO_DIR) / "intersection4.json";
+  o.model = root_ / "model";
+  o.ego = EgoSelection::parse("none");
+  o.duration_s = 25;
+  o.threads = 1;
+  o.out = root_ / "out";
+  std::size_t progress_calls = 0;
+  o.progress = [&](const ReplayProgress&) { ++progress_calls; };
+  const ReplaySummary s = run_replay(o);
+  EXPECT_GT(s.predictions, 0u);
+  EXPECT_GT(s.real_time_factor, 0);
+  EXPECT_GT(progress_calls, 20u);
+  ASSERT_TRUE(fs::is_regular_file(o.out / "metrics.json"));
+  ASSERT_TRUE(fs::is_regular_file(o.out / "report.md"));
+  ASSERT_TRUE(fs::is_regular_file(o.out / "predictions.csv"));
+  EXPECT_TRUE(fs::exists(s.video));
+  const nlohmann::json m = nlohmann::json::parse(read_file(o.out / "metrics.json"));
+  EXPECT_EQ(m["counts"]["predictions"].get<std::size_t>(), s.predictions);
+  EXPECT_GT(m["sumo_truth"]["pairs"].get<std::size_t>(), 0u);
+  EXPECT_TRUE(m["sumo_truth"]["by_lead"].contains("2-3 s"));
+  EXPECT_GT(m["speed"]["real_time_factor"].get<double>(), 0);
+  EXPECT_NE(read_file(o.out / "report.md").find("Anticipation"), std::string::npos);
+}
+
+TEST_F(ReplaySumo, AnOutputFolderThatHoldsTheModelIsRefusedBeforeSumoStarts) {
+  ReplayOptions o;
+  o.scenario = fs::path(ACTSEQ_SCENARIO_DIR) / "intersection4.json";
+  o.model = root_ / "model";
+  o.out = root_;
+  EXPECT_THROW(run_replay(o), ConfigError);
+  EXPECT_TRUE(fs::is_regular_file(root_ / "model" / "weights.pt"));
+}
+
+}  // namespace
+}  // namespace actseq::pipeline
