@@ -17,5 +17,6 @@ void register_export_argoverse_command(CLI::App& app);  // cmd_dataset_build_sum
 void register_eval_command(CLI::App& app);              // cmd_eval.cpp: eval (actseq-torch: with --model)
 void register_baseline_command(CLI::App& app);          // cmd_eval.cpp: baseline
 void register_train_commands(CLI::App& app);            // cmd_train.cpp: train, predict
+void register_replay_command(CLI::App& app);            // cmd_replay.cpp: replay (actseq-replay)
 
 }  // namespace actseq::cli

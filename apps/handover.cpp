@@ -34,6 +34,11 @@ constexpr bool kTorchConfigured = true;
 #else
 constexpr bool kTorchConfigured = false;
 #endif
+#ifdef ACTSEQ_HAVE_REPLAY_BINARY
+constexpr bool kReplayConfigured = true;
+#else
+constexpr bool kReplayConfigured = false;
+#endif
 
 constexpr HeavyBinary kSimBinary{"actseq-sim", kSimConfigured,
                                  "this actseq was built without the SUMO harness (ACTSEQ_WITH_SUMO=OFF)",
@@ -41,6 +46,9 @@ constexpr HeavyBinary kSimBinary{"actseq-sim", kSimConfigured,
 constexpr HeavyBinary kTorchBinary{"actseq-torch", kTorchConfigured,
                                    "this actseq was built without LibTorch (ACTSEQ_WITH_TORCH=OFF)",
                                    "-DACTSEQ_WITH_TORCH=ON"};
+constexpr HeavyBinary kReplayBinary{"actseq-replay", kReplayConfigured,
+                                    "this actseq was built without SUMO or LibTorch (replay needs both)",
+                                    "-DACTSEQ_WITH_SUMO=ON -DACTSEQ_WITH_TORCH=ON"};
 
 // Whether argv[first...] holds the option `name` ("--sumo", "--sumo=..."), up to a "--".
 bool has_option(int argc, char** argv, int first, std::string_view name) {
@@ -58,6 +66,7 @@ const HeavyBinary* heavy_binary_for(int argc, char** argv) {
   const std::string_view group = argv[1];
   if (group == "sim") return &kSimBinary;
   if (group == "train" || group == "predict") return &kTorchBinary;
+  if (group == "replay") return &kReplayBinary;
   if (group == "eval" && has_option(argc, argv, 2, "--model")) return &kTorchBinary;
   if (group == "dataset" && argc >= 3 && std::string_view(argv[2]) == "build" && has_option(argc, argv, 3, "--sumo"))
     return &kSimBinary;
@@ -116,6 +125,10 @@ void register_sim_handover(CLI::App& app, int argc, char** argv) {
 void register_torch_handover(CLI::App& app, int argc, char** argv) {
   add_handover_entry(app, "train", kTrainDescription, kTorchBinary, argc, argv);
   add_handover_entry(app, "predict", kPredictDescription, kTorchBinary, argc, argv);
+}
+
+void register_replay_handover(CLI::App& app, int argc, char** argv) {
+  add_handover_entry(app, "replay", kReplayDescription, kReplayBinary, argc, argv);
 }
 
 }  // namespace actseq::cli

@@ -36,7 +36,7 @@ int report_error(std::string_view what, int exit_code, std::string_view kind = "
 
 // The command line behind main(): every error it can raise becomes one line and an exit code here.
 int run(int argc, char** argv) {
-#if !defined(ACTSEQ_CLI_SIM_BINARY) && !defined(ACTSEQ_CLI_TORCH_BINARY)
+#if !defined(ACTSEQ_CLI_SIM_BINARY) && !defined(ACTSEQ_CLI_TORCH_BINARY) && !defined(ACTSEQ_CLI_REPLAY_BINARY)
   try {
     actseq::cli::hand_over_heavy_command(argc, argv);  // returns only for a light command
   } catch (const actseq::Error& e) {
@@ -58,6 +58,8 @@ int run(int argc, char** argv) {
 #elif defined(ACTSEQ_CLI_TORCH_BINARY)                  // actseq-torch: the LibTorch commands
   actseq::cli::register_train_commands(app);
   actseq::cli::register_eval_command(app);  // for eval --model; the light actseq runs the other sources
+#elif defined(ACTSEQ_CLI_REPLAY_BINARY)                 // actseq-replay: SUMO and LibTorch in one process
+  actseq::cli::register_replay_command(app);
 #else  // the light actseq: links neither libsumo nor LibTorch, lists the heavy commands and hands them over
   actseq::cli::register_map_commands(app);
   actseq::cli::register_tracks_commands(app);
@@ -75,6 +77,7 @@ int run(int argc, char** argv) {
   actseq::cli::register_baseline_command(app);
 #endif
   actseq::cli::register_torch_handover(app, argc, argv);
+  actseq::cli::register_replay_handover(app, argc, argv);
 #endif
   app.footer(kErrorFooter);
   try {

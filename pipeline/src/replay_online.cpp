@@ -206,6 +206,7 @@ ReplayRecord run_replay_loop(sim::Simulator& simulator, const map::LaneGraph& gr
   ReplayRecord record;
   std::vector<OnlinePrediction> latest;  // the most recent round's
   std::vector<OnlinePrediction> neighbours;
+  Clock::time_point previous_round = start;
 
   for (std::size_t step = 1; step <= steps; ++step) {
     simulator.step();
@@ -255,7 +256,10 @@ ReplayRecord run_replay_loop(sim::Simulator& simulator, const map::LaneGraph& gr
         std::sort(targets.begin(), targets.end());  // recording order: independent of SUMO's id order
         const Clock::time_point round_start = Clock::now();
         OnlinePredictor::Round round = predictor.predict(scene, targets, now_s);
-        record.prediction_s += seconds_since(round_start);
+        const double round_wall_s = seconds_since(round_start);
+        record.prediction_s += round_wall_s;
+        record.round_timings.push_back({now_s, round.predictions.size(), seconds_since(previous_round), round_wall_s});
+        previous_round = Clock::now();
         record.network_s += round.network_s;
         record.skips.merge(round.skips);
         ++record.rounds;

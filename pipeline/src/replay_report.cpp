@@ -20,6 +20,7 @@ json optional_number(std::optional<double> v) { return v ? json(*v) : json(nullp
 json truth_json(const ReplayTruthScores& s) {
   json out = {{"predictions", s.predictions},
               {"without_truth", s.without_truth},
+              {"past_end", s.past_end},
               {"missing_steps", s.missing_steps},
               {"full_future", s.full_future}};
   out.update(step_metrics_json(s.steps));
@@ -36,6 +37,38 @@ json anticipation_json(const AnticipationSummary& a) {
           {"anticipated", a.anticipated},
           {"never_anticipated", a.never()},
           {"median_anticipation_s", optional_number(a.median_s)}};
+}
+
+// The real-time factor of the rounds with about as many predictions (the loop's cost grows with them).
+struct LoadBand {
+  std::size_t min_predictions = 0;
+  std::size_t max_predictions = 0;  // inclusive
+  std::size_t rounds = 0;
+  double predictions = 0;  // mean per round
+  double real_time_factor = 0;
+  double prediction_share = 0;
+};
+
+std::vector<LoadBand> load_bands(const ReplayRecord& record, double every_s) {
+  std::vector<LoadBand> bands = {{0, 9}, {10, 29}, {30, 49}, {50, 69}, {70, 1000000}};
+  for (LoadBand& b : bands) {
+    double wall = 0;
+    double prediction = 0;
+    std::size_t predictions = 0;
+    for (const RoundTiming& r : record.round_timings) {
+      if (r.predictions < b.min_predictions || r.predictions > b.max_predictions) continue;
+      ++b.rounds;
+      wall += r.loop_wall_s;
+      prediction += r.prediction_wall_s;
+      predictions += r.predictions;
+    }
+    if (b.rounds == 0) continue;
+    b.predictions = static_cast<double>(predictions) / static_cast<double>(b.rounds);
+    b.real_time_factor = wall > 0 ? static_cast<double>(b.rounds) * every_s / wall : 0;
+    b.prediction_share = wall > 0 ? prediction / wall : 0;
+  }
+  std::erase_if(bands, [](const LoadBand& b) { return b.rounds == 0; });
+  return bands;
 }
 
 std::string percent(std::optional<double> v) { return v ? fmt::format("{:.1f}", 100 * *v) : std::string("-"); }
@@ -68,6 +101,14 @@ void write_replay_metrics(const ReplayRecord& record, const ReplayScores& scores
   json egos = json::array();
   for (const EgoSpan& e : record.egos) egos.push_back({{"id", e.id}, {"from_s", e.from_s}, {"to_s", e.to_s}});
   const ReplayOptions& o = inputs.options;
+  json by_load = json::array();
+  for (const LoadBand& b : load_bands(record, o.every_s))
+    by_load.push_back({{"min_predictions", b.min_predictions},
+                       {"max_predictions", b.max_predictions},
+                       {"rounds", b.rounds},
+                       {"mean_predictions", b.predictions},
+                       {"real_time_factor", b.real_time_factor},
+                       {"prediction_share", b.prediction_share}});
   const json out = {{"scenario", inputs.scenario.name},
                     {"scenario_file", o.scenario.string()},
                     {"seed", inputs.draws.seed},
@@ -95,7 +136,8 @@ void write_replay_metrics(const ReplayRecord& record, const ReplayScores& scores
                       {"real_time_factor", summary.real_time_factor},
                       {"prediction_share", summary.prediction_share},
                       {"network_share", record.wall_s > 0 ? record.network_s / record.wall_s : 0.0},
-                      {"threads", o.threads}}},
+                      {"threads", o.threads},
+                      {"by_predictions_per_round", by_load}}},
                     {"sumo_truth", truth_json(scores.sumo)},
                     {"labeler", truth_json(scores.labeler)},
                     {"anticipation",
@@ -134,7 +176,15 @@ void write_replay_report(const ReplayRecord& record, const ReplayScores& scores,
       "thread(s).\n\n",
       record.simulated_s, record.wall_s, summary.real_time_factor, 100 * summary.prediction_share,
       record.wall_s > 0 ? 100 * record.network_s / record.wall_s : 0.0, o.threads);
-  md += "## Counts\n\n";
+  md +=
+      "By predictions per round (the loop's wall time from one round to the next, its simulation steps "
+      "included):\n\n| predictions per round | rounds | mean | real-time factor | prediction share |\n"
+      "|---|---|---|---|---|\n";
+  for (const LoadBand& b : load_bands(record, o.every_s))
+    md += fmt::format("| {}-{} | {} | {:.1f} | {:.2f} | {:.0f} % |\n", b.min_predictions,
+                      b.max_predictions >= 1000000 ? std::string("") : std::to_string(b.max_predictions), b.rounds,
+                      b.predictions, b.real_time_factor, 100 * b.prediction_share);
+  md += "\n## Counts\n\n";
   md += fmt::format(
       "{} rounds, {} predictions; skipped: {} with less than 2 s of recording, {} with a gap; {} vehicles, {} "
       "recorded samples ({} dropped by the detector), {} teleports; the labeler labeled {} of {} recorded "
@@ -151,12 +201,13 @@ void write_replay_report(const ReplayRecord& record, const ReplayScores& scores,
     rows.emplace_back(fmt::format("labeler, {}", kLeadBands[b].name), &scores.labeler.by_lead[b]);
   md += eval::ap_table_markdown(rows);
   md += fmt::format(
-      "\nAgainst the SUMO truth: {} predictions scored ({} without truth: vehicles SUMO cannot label), {} future "
-      "steps past the end of a vehicle's truth not scored. Against the labeler (the whole recording, bidirectional): "
-      "{} scored, {} without labels, {} steps missing. A prediction whose 3 s run past the end is scored on the "
-      "steps that exist here and left out of the top-N tables.\n\n",
-      scores.sumo.predictions, scores.sumo.without_truth, scores.sumo.missing_steps, scores.labeler.predictions,
-      scores.labeler.without_truth, scores.labeler.missing_steps);
+      "\nAgainst the SUMO truth: {} predictions scored; {} of vehicles SUMO cannot label (u-turn, teleport), {} "
+      "with no future step in the run; {} future steps past the end of a vehicle's truth not scored. Against the "
+      "labeler (the whole recording, bidirectional): {} scored, {} of unlabelable tracks, {} with no future step, {} "
+      "steps missing. A prediction whose 3 s run past the end is scored on the steps that exist here and left out "
+      "of the top-N tables.\n\n",
+      scores.sumo.predictions, scores.sumo.without_truth, scores.sumo.past_end, scores.sumo.missing_steps,
+      scores.labeler.predictions, scores.labeler.without_truth, scores.labeler.past_end, scores.labeler.missing_steps);
   md += fmt::format("## Top-N ordered sequences (%), SUMO truth ({} predictions with all 30 steps)\n\n",
                     scores.sumo.full_future);
   md += eval::sequence_table_markdown(scores.sumo.sequences);

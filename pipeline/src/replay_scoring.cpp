@@ -102,7 +102,7 @@ ReplayTruthScores score_against(const std::vector<OnlinePrediction>& predictions
       }
     }
     if (scored == 0) {
-      ++out.without_truth;
+      ++out.past_end;
       continue;
     }
     ++out.predictions;

@@ -200,7 +200,8 @@ TEST(ReplayScoring, TheLaneChangeIsAnEventAndEveryPredictionIsScoredOnItsExistin
   EXPECT_EQ(s.maneuvers[0].vehicle_id, "mover");
   EXPECT_NEAR(s.maneuvers[0].start_s, 3.1, 1e-6);
   EXPECT_EQ(s.lane_changes.observed, 1u);  // predicted from 2 s on
-  EXPECT_EQ(s.sumo.predictions + s.sumo.without_truth, r.predictions.size());
+  EXPECT_EQ(s.sumo.predictions + s.sumo.without_truth + s.sumo.past_end, r.predictions.size());
+  EXPECT_GT(s.sumo.past_end, 0u);       // the round at 10 s has no future step in the run
   EXPECT_GT(s.sumo.missing_steps, 0u);  // the last rounds' futures run past the 10 s
   EXPECT_LT(s.sumo.full_future, s.sumo.predictions);
   EXPECT_GT(s.sumo.steps.pairs, 0u);

@@ -120,6 +120,15 @@ struct ReplayLoopParams {
   void validate() const;       // ConfigError
 };
 
+// One prediction round's cost: the wall time of the loop since the previous round (its simulation steps, the
+// recording and this round's prediction), so the real-time factor of rounds with many vehicles can be told apart.
+struct RoundTiming {
+  double time_s = 0;
+  std::size_t predictions = 0;
+  double loop_wall_s = 0;
+  double prediction_wall_s = 0;
+};
+
 // An ego's time as the ego (auto picks a new one when its ego leaves the road).
 struct EgoSpan {
   std::string id;
@@ -134,6 +143,7 @@ struct ReplayRecord {
   std::vector<double> prediction_round_s;     // parallel to predictions: the time of the round that made each
   std::vector<EgoSpan> egos;
   std::vector<FrameSnapshot> frames;
+  std::vector<RoundTiming> round_timings;
   std::size_t rounds = 0;
   OnlineSkips skips;
   std::size_t recorded_samples = 0;

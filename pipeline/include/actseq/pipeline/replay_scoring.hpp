@@ -32,7 +32,8 @@ inline constexpr std::array<LeadBand, 3> kLeadBands = {{{"0-1 s", 1, 10}, {"1-2 
 
 struct ReplayTruthScores {
   std::size_t predictions = 0;    // with at least one scored step
-  std::size_t without_truth = 0;  // no step scored: a vehicle that is not labelable (u-turn, teleport, off map...)
+  std::size_t without_truth = 0;  // a vehicle without truth (SUMO: not labelable, u-turn, teleport...; labeler: ditto)
+  std::size_t past_end = 0;       // a vehicle with truth, but none of the 30 future steps within it (the run ended)
   std::size_t missing_steps = 0;  // steps of scored predictions past the end of the truth: not scored
   std::size_t full_future = 0;    // all 30 steps: the top-N set
   eval::StepMetrics steps;

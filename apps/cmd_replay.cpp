@@ -1,0 +1,149 @@
+// actseq replay (actseq-replay): online predictions inside a running SUMO simulation, scored and rendered.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "actseq/core/error.hpp"
+#include "actseq/pipeline/replay.hpp"
+#include "actseq/render/replay_video.hpp"
+#include "commands.hpp"
+#include "ego_options.hpp"
+#include "handover.hpp"
+#include "option_ranges.hpp"
+
+namespace actseq::cli {
+namespace {
+
+struct ReplayArgs {
+  std::string scenario;
+  std::string model;
+  std::string ego;
+  double radius_m = 50.0;
+  double every_s = 0.5;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration_s;
+  std::string out;
+  unsigned threads = 2;
+  bool no_video = false;
+  bool quiet = false;
+  bool sumo_warnings = false;
+  EgoCliArgs ego_control;  // --ego-policy and the gap opening's parameters (ego_options.hpp)
+};
+
+// Progress on stderr at most once per wall-clock second (and at each stage's end): the simulation's time and speed,
+// then the video's progress bar.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool quiet) : quiet_(quiet), last_(Clock::now()) {}
+  void operator()(const pipeline::ReplayProgress& p) {
+    if (quiet_) return;
+    const auto now = Clock::now();
+    const bool stage_end = (p.stage == "simulate" && p.sim_time_s >= p.end_s - 1e-9) ||
+                           (p.stage == "render" && p.frames_done == p.frames_total) || p.stage == "score";
+    if (!stage_end && now - last_ < std::chrono::seconds(1)) return;
+    last_ = now;
+    if (p.stage == "simulate")
+      std::fprintf(stderr,
+                   "replay: t=%.0f/%.0f s, %zu predictions (%zu vehicles skipped: < 2 s seen), real-time factor %.2f\n",
+                   p.sim_time_s, p.end_s, p.predictions, p.skipped_short, p.real_time_factor);
+    else if (p.stage == "score")
+      std::fprintf(stderr, "replay: scoring %zu predictions against the SUMO truth and the labeler\n", p.predictions);
+    else
+      std::fprintf(stderr, "replay: video %s\n", render::format_progress_bar(p.frames_done, p.frames_total).c_str());
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool quiet_;
+  Clock::time_point last_;
+};
+
+std::string percent(std::optional<double> v) { return v ? fmt::format("{:.1f} %", 100 * *v) : std::string("-"); }
+
+void run_command(const ReplayArgs& args) {
+  pipeline::ReplayOptions options;
+  options.scenario = args.scenario;
+  options.model = args.model;
+  options.ego = pipeline::EgoSelection::parse(args.ego);
+  options.radius_m = args.radius_m;
+  options.every_s = args.every_s;
+  options.seed = args.seed;
+  options.duration_s = args.duration_s;
+  options.out = args.out;
+  options.threads = args.threads;
+  options.video = !args.no_video;
+  options.sumo_warnings = args.sumo_warnings;
+  auto printer = std::make_shared<ProgressPrinter>(args.quiet);
+  options.progress = [printer](const pipeline::ReplayProgress& p) { (*printer)(p); };
+  std::optional<pipeline::EgoRun> ego_run;  // the ego's controller and metrics, with --ego-policy
+  if (const std::optional<pipeline::EgoRunOptions> ego_options = ego_run_options(args.ego_control)) {
+    if (options.ego.kind == pipeline::EgoSelection::Kind::none)
+      throw ConfigError("--ego-policy needs an ego (not --ego none)");
+    ego_run.emplace(*ego_options);
+    options.on_step = ego_run->hook();
+  }
+  const pipeline::ReplaySummary s = pipeline::run_replay(options);
+  if (ego_run) write_ego_run(std::move(*ego_run), args.out, s.simulated_s, args.quiet);
+  if (args.quiet) return;
+  std::fprintf(stderr,
+               "replay: %.0f simulated s in %.1f wall s (real-time factor %.2f, prediction %.0f %% of the time); %zu "
+               "predictions, %zu skipped (< 2 s seen); ego %s; mAP %s against the SUMO truth, %s against the "
+               "labeler; wrote %s\n",
+               s.simulated_s, s.wall_s, s.real_time_factor, 100 * s.prediction_share, s.predictions, s.skipped_short,
+               s.ego_id.empty() ? "none" : s.ego_id.c_str(), percent(s.mean_ap_truth).c_str(),
+               percent(s.mean_ap_labeler).c_str(), args.out.c_str());
+}
+
+}  // namespace
+
+void register_replay_command(CLI::App& app) {
+  auto args = std::make_shared<ReplayArgs>();
+  CLI::App* replay = app.add_subcommand("replay", kReplayDescription);
+  replay->footer(
+      "Every --every seconds, every vehicle within --radius of the ego (every vehicle with --ego none) is predicted "
+      "from its noisy recording so far (the recording model applied online, the dataset build's 2 s windows and "
+      "smoothing over the observed samples only); a vehicle seen for less than 2 s is skipped and counted.\n"
+      "--ego auto: the first vehicle that appears after 10 s of warm-up and stays on the road for 10 s; when it "
+      "leaves, the next such vehicle.\n"
+      "Writes, into --out (replaced as a whole at the end):\n"
+      "  metrics.json     mAP, AP, top-1/2/3 against the SUMO truth and the labeler, by lead time (0-1, 1-2, 2-3 s),\n"
+      "                   anticipation of lane changes and turns (p >= 0.5 before they began), counts, real-time "
+      "factor\n"
+      "  report.md        the same as tables, with the command\n"
+      "  predictions.csv  VEHICLE,MADE_AT,ROUND,STEP,C,TL,TR,LL,LR: every prediction, 30 steps each\n"
+      "  video.mp4        (or frames/ as PNGs when no MP4 codec is present) unless --no-video\n"
+      "  sumo/            the generated SUMO inputs and logs\n"
+      "Example: actseq replay --scenario scenarios/grid_town.json --model results/models/cpu --ego auto "
+      "--duration 60 --out out/replay");
+  replay->add_option("--scenario", args->scenario, "Scenario file (JSON, see scenarios/README.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  replay->add_option("--model", args->model, "Model folder (config.json + weights.pt, from actseq train)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  replay->add_option("--ego", args->ego, "The ego: a vehicle id, auto, or none (predict every vehicle)")->required();
+  replay->add_option("--radius", args->radius_m, "Predict the vehicles within this distance of the ego, metres")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 10000.0));
+  replay->add_option("--every", args->every_s, "Prediction period, seconds (a multiple of the 0.1 s step)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 60.0));
+  replay->add_option("--seed", args->seed, "Run seed (default: the scenario's); 0 .. 4294967295")->check(seed_range());
+  replay->add_option("--duration", args->duration_s, "Simulated seconds (default: the scenario's)")
+      ->check(CLI::Range(0.1, kMaxDurationS));
+  replay->add_option("--out", args->out, "Output folder (replaced as a whole at the end)")->required();
+  replay->add_option("--threads", args->threads, "LibTorch and labeler threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1U, kMaxThreads));
+  replay->add_flag("--no-video", args->no_video, "Skip the video");
+  replay->add_flag("--quiet", args->quiet, "No progress output");
+  replay->add_flag("--sumo-warnings", args->sumo_warnings, "Let SUMO print its warnings (teleports, ...) on stderr");
+  add_ego_options(*replay, args->ego_control);
+  replay->callback([args] { run_command(*args); });
+}
+
+}  // namespace actseq::cli
