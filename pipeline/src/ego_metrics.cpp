@@ -47,7 +47,13 @@ EgoMetrics compute_ego_metrics(std::span<const EgoSample> samples, std::optional
         const double accel = (s.speed_mps - samples[k - 1].speed_mps) / dt;
         m.strongest_deceleration_mps2 = std::max(m.strongest_deceleration_mps2, -accel);
         const bool hard = accel < -params.hard_braking_mps2;
-        if (hard && !braking) ++m.hard_braking_events;
+        if (hard && !braking) {
+          ++m.hard_braking_events;
+          const bool at_cut_in = std::any_of(cut_in_times_s.begin(), cut_in_times_s.end(), [&](double t) {
+            return s.t_s >= t - 1.0 - 1e-9 && s.t_s <= t + params.after_cut_in_s + 1e-9;
+          });
+          if (at_cut_in) ++m.hard_braking_at_cut_ins;
+        }
         braking = hard;
       }
     }

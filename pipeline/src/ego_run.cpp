@@ -91,13 +91,17 @@ void EgoRun::on_step(sim::Simulator& simulator, const std::string& ego_id, doubl
     report_.interventions.push_back({time_s, decision.cause_id, decision.cut_in_probability, false});
 }
 
-EgoRunReport EgoRun::finish() && {
+EgoRunReport EgoRun::finish(double run_end_s, double step_s) && {
+  if (!report_.arrived_s && !report_.series.empty() && report_.series.back().t_s < run_end_s - 1.5 * step_s)
+    report_.arrived_s = report_.series.back().t_s + step_s;
   report_.steps_intervening = controller_.steps_intervening();
   report_.lane_changes = std::move(lane_changes_).finish();
   const LaneChangeTimeline& changes = report_.lane_changes;
-  // A new leader is a cut-in when it finished a lane change at most 1 s before (or is still in one).
-  std::erase_if(report_.cut_ins,
-                [&](const CutIn& c) { return !changes.changes_lanes(c.vehicle_id, c.t_s - 1.0, c.t_s); });
+  // A new leader is a cut-in when it is close enough to matter (within the gap opening's range) and finished a lane
+  // change at most 1 s before (or is still in one).
+  std::erase_if(report_.cut_ins, [&](const CutIn& c) {
+    return c.gap_m > options_.gap.max_gap_ahead_m || !changes.changes_lanes(c.vehicle_id, c.t_s - 1.0, c.t_s);
+  });
   for (Intervention& i : report_.interventions)
     i.cause_changed_lanes = changes.changes_lanes(i.cause_id, i.start_s, i.start_s + options_.gap.horizon_s);
   std::vector<double> cut_in_times_s;
@@ -122,6 +126,7 @@ std::string format_ego_report_json(const EgoRunReport& report) {
   j["arrived_s"] = optional_number(report.arrived_s);
   const EgoMetrics& m = report.metrics;
   j["metrics"] = {{"hard_braking_events", m.hard_braking_events},
+                  {"hard_braking_at_cut_ins", m.hard_braking_at_cut_ins},
                   {"strongest_deceleration_mps2", m.strongest_deceleration_mps2},
                   {"min_time_gap_s", optional_number(m.min_time_gap_s)},
                   {"min_time_gap_after_cut_in_s", optional_number(m.min_time_gap_after_cut_in_s)},

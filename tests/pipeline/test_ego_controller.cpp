@@ -232,17 +232,30 @@ TEST(EgoRunOnFakeSimulator, PredictedCutInFromTheLeftSlowsTheEgoGently) {
   for (std::size_t k = 1; k < speeds.size(); ++k)
     // ... gently: 1.5 m/s^2, a little more where the fake rounds a ramp to whole steps; far from the -3 of hard braking
     EXPECT_GE(speeds[k] - speeds[k - 1], -1.6 * 0.1) << "step " << k;
-  const EgoRunReport report = std::move(run).finish();
+  const EgoRunReport report = std::move(run).finish(fake.time_s());
   ASSERT_EQ(report.interventions.size(), 1U);
   EXPECT_EQ(report.interventions[0].cause_id, "other");
   EXPECT_EQ(report.metrics.hard_braking_events, 0U);
+  EXPECT_FALSE(report.arrived_s.has_value());
+}
+
+TEST(EgoRunOnFakeSimulator, AnEgoThatLeavesBeforeTheRunEndsArrived) {
+  sim::FakeSimulator fake = scripted_road(2, 25.0);  // scripted for 60 steps
+  EgoRun run(prediction_policy());
+  drive(fake, run, 0.0F, 60);
+  for (int k = 0; k < 10; ++k) fake.step();  // the replay goes on without its ego
+  const EgoRunReport report = std::move(run).finish(fake.time_s());
+  ASSERT_TRUE(report.arrived_s.has_value());
+  EXPECT_NEAR(*report.arrived_s, 6.1, 1e-9);
+  ASSERT_TRUE(report.metrics.travel_time_s.has_value());
+  EXPECT_NEAR(*report.metrics.travel_time_s, 6.0, 1e-9);  // first seen at 0.1 s
 }
 
 TEST(EgoRunOnFakeSimulator, UnlikelyCutInLeavesTheEgoAlone) {
   sim::FakeSimulator fake = scripted_road(2, 25.0);
   EgoRun run(prediction_policy());
   for (const double v : drive(fake, run, 0.3F, 20)) EXPECT_DOUBLE_EQ(v, kEgoSpeed);
-  EXPECT_TRUE(std::move(run).finish().interventions.empty());
+  EXPECT_TRUE(std::move(run).finish(fake.time_s()).interventions.empty());
 }
 
 TEST(EgoRunOnFakeSimulator, LikelyChangeBehindOrTwoLanesAwayLeavesTheEgoAlone) {

@@ -67,6 +67,17 @@ TEST(EgoMetrics, TimeGapAfterACutInIsWatchedForThreeSeconds) {
   EXPECT_FALSE(compute_ego_metrics(series(speeds, gaps), std::nullopt).min_time_gap_after_cut_in_s.has_value());
 }
 
+TEST(EgoMetrics, HardBrakingNearACutInIsCountedApart) {
+  // Hard braking at 5.5 s (0.5 s before a cut-in at 6 s: SUMO reacts to the car moving over) and at 12 s (no cut-in).
+  std::vector<double> speeds(100, 12.0);
+  for (std::size_t k = 5; k < 100; ++k) speeds[k] = 11.5;
+  for (std::size_t k = 70; k < 100; ++k) speeds[k] = 11.0;
+  const std::vector<double> cut_ins{6.0};
+  const EgoMetrics m = compute_ego_metrics(series(speeds), std::nullopt, cut_ins);
+  EXPECT_EQ(m.hard_braking_events, 2U);
+  EXPECT_EQ(m.hard_braking_at_cut_ins, 1U);
+}
+
 TEST(EgoMetrics, NoAccelerationAcrossAGapInTheSeries) {
   // A teleport: 10 m/s, then 2 s later 2 m/s. Not a braking event.
   std::vector<EgoSample> s = series({10, 10});

@@ -57,8 +57,9 @@ EgoRunReport drive_cut_in(const std::filesystem::path& net_file, const std::file
     run.on_step(sumo, "ego", sumo.time_s(), std::span(&prediction, 1));
     sumo.step();
   }
+  const double end_s = sumo.time_s();
   sumo.close();
-  return std::move(run).finish();
+  return std::move(run).finish(end_s);
 }
 
 TEST(EgoInSumo, OpeningTheGapEarlyKeepsALargerTimeGapThanTheDefaultDriver) {
@@ -93,6 +94,7 @@ TEST(EgoInSumo, OpeningTheGapEarlyKeepsALargerTimeGapThanTheDefaultDriver) {
     EXPECT_TRUE(r->interventions[0].cause_changed_lanes);
   }
   EXPECT_TRUE(by_default.interventions.empty());
+  EXPECT_FALSE(by_default.arrived_s.has_value());  // still on its way to the junction after 12 s
 }
 
 }  // namespace

@@ -31,6 +31,9 @@ struct EgoMetricsParams {
 struct EgoMetrics {
   // Maximal runs of consecutive steps with acceleration < -hard_braking_mps2: one long braking is one event.
   std::size_t hard_braking_events = 0;
+  // Those of them that start from 1 s before to after_cut_in_s after a cut-in (SUMO's driver reacts to a car that has
+  // begun to move over before the lane id flips): the braking a gap opening could spare.
+  std::size_t hard_braking_at_cut_ins = 0;
   double strongest_deceleration_mps2 = 0;  // max over steps of -acceleration (0 if it never slows down)
   std::optional<double> min_time_gap_s;    // nullopt if it never had a leader while moving
   // The same over [t, t + after_cut_in_s] after each cut-in; nullopt without cut-ins (or not moving then).

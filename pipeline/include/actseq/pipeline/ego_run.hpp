@@ -29,7 +29,8 @@ struct EgoRunOptions {
   void validate() const;  // ConfigError
 };
 
-// The vehicle ahead of the ego changed to one that had just changed lanes (a lane change ending within 1 s before).
+// The vehicle ahead of the ego changed to one that had just changed lanes (a lane change ending within 1 s before),
+// at most GapOpeningParams::max_gap_ahead_m ahead.
 struct CutIn {
   double t_s = 0;
   std::string vehicle_id;
@@ -67,7 +68,10 @@ class EgoRun {
   // A StepHook that forwards to on_step; this EgoRun must outlive the replay that calls it.
   StepHook hook();
 
-  EgoRunReport finish() &&;
+  // `run_end_s`: when the replay stopped. The replay calls the hook only while the ego is on the road, so an ego whose
+  // last step came earlier than the run's last left the network: it arrived one step after its last sample (a
+  // teleport that never ends before the run does would count as an arrival; SUMO's default teleport time is 300 s).
+  EgoRunReport finish(double run_end_s, double step_s = 0.1) &&;
 
  private:
   LaneChangeOutlook outlook_of(const std::string& vehicle_id, double time_s,

@@ -1,0 +1,73 @@
+// --ego-policy and friends for `actseq replay`.
+#include "ego_options.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+
+namespace actseq::cli {
+
+void add_ego_options(CLI::App& command, EgoCliArgs& args) {
+  command
+      .add_option("--ego-policy", args.policy,
+                  "Control the ego: default (SUMO drives, metrics only), prediction (open the gap when a neighbour "
+                  "ahead in an adjacent lane is predicted to cut in), oracle (the same from the lane changes of a "
+                  "default-policy replay, --oracle-reference); writes ego.json, ego_series.csv, lane_changes.csv")
+      ->check(CLI::IsMember({"default", "prediction", "oracle"}));
+  command
+      .add_option("--cut-in-threshold", args.gap.cut_in_threshold,
+                  "Cut-in probability within 3 s that makes the ego open the gap")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 1.0));
+  command
+      .add_option("--target-time-gap", args.gap.target_time_gap_s,
+                  "Time gap (s) the ego opens to a neighbour about to cut in")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 4.0));
+  command.add_option("--max-decel", args.gap.max_decel_mps2, "Strongest deceleration (m/s^2) the gap opening asks for")
+      ->capture_default_str()
+      ->check(CLI::Range(0.3, 3.0));
+  command.add_option("--oracle-reference", args.oracle_reference,
+                     "lane_changes.csv of a --ego-policy default replay of the same scenario, seed and ego (oracle)");
+}
+
+std::optional<pipeline::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
+  if (args.policy.empty()) {
+    if (!args.oracle_reference.empty()) throw ConfigError("--oracle-reference needs --ego-policy oracle");
+    return std::nullopt;
+  }
+  const std::optional<pipeline::EgoPolicy> policy = pipeline::parse_ego_policy(args.policy);
+  if (!policy) throw ConfigError(fmt::format("--ego-policy {}: expected default, prediction or oracle", args.policy));
+  pipeline::EgoRunOptions options;
+  options.policy = *policy;
+  options.gap = args.gap;
+  if (*policy == pipeline::EgoPolicy::oracle) {
+    if (args.oracle_reference.empty())
+      throw ConfigError("--ego-policy oracle needs --oracle-reference (lane_changes.csv of a default-policy replay)");
+    options.reference = pipeline::parse_lane_changes_csv(read_file(args.oracle_reference), args.oracle_reference);
+  } else if (!args.oracle_reference.empty()) {
+    throw ConfigError("--oracle-reference is only for --ego-policy oracle");
+  }
+  options.validate();
+  return options;
+}
+
+void write_ego_run(pipeline::EgoRun&& run, const std::filesystem::path& dir, double run_end_s, bool quiet) {
+  const pipeline::EgoRunReport report = std::move(run).finish(run_end_s);
+  pipeline::write_ego_outputs(report, dir);
+  if (quiet) return;
+  const pipeline::EgoMetrics& m = report.metrics;
+  const auto seconds = [](const std::optional<double>& v) { return v ? fmt::format("{:.2f} s", *v) : "-"; };
+  std::fprintf(stderr,
+               "ego %s (%s): %zu hard-braking events, min time gap %s (%s after cut-ins), travel time %s, "
+               "%zu cut-ins, %zu interventions; wrote %s\n",
+               report.ego_id.c_str(), std::string(pipeline::to_string(report.policy)).c_str(), m.hard_braking_events,
+               seconds(m.min_time_gap_s).c_str(), seconds(m.min_time_gap_after_cut_in_s).c_str(),
+               seconds(m.travel_time_s).c_str(), report.cut_ins.size(), report.interventions.size(),
+               (dir / "ego.json").c_str());
+}
+
+}  // namespace actseq::cli
