@@ -105,7 +105,7 @@ void OnlinePredictorParams::validate() const {
 }
 
 OnlinePredictor::OnlinePredictor(const map::LaneGraph& graph, BatchPredictor& model, OnlinePredictorParams params)
-    : graph_(graph), model_(model), params_(std::move(params)), rasterizer_(model.raster_spec()) {
+    : graph_(graph), model_(model), params_(params), rasterizer_(model.raster_spec()) {
   params_.validate();
 }
 

@@ -155,10 +155,11 @@ TEST(CliHandover, MissingHeavyBinaryNamesWhatToBuild) {
     const char* arguments;
     const char* binary;
   };
-  for (const Case& c : {Case{"sim run --help", "actseq-sim"}, Case{"sim check-labeler --help", "actseq-sim"},
-                        Case{"dataset build --sumo --out x", "actseq-sim"}, Case{"train --help", "actseq-torch"},
-                        Case{"predict --help", "actseq-torch"}, Case{"eval --model m --out x", "actseq-torch"},
-                        Case{"eval --data d --model=m --out x", "actseq-torch"}}) {
+  for (const Case& c :
+       {Case{"sim run --help", "actseq-sim"}, Case{"sim check-labeler --help", "actseq-sim"},
+        Case{"dataset build --sumo --out x", "actseq-sim"}, Case{"train --help", "actseq-torch"},
+        Case{"predict --help", "actseq-torch"}, Case{"eval --model m --out x", "actseq-torch"},
+        Case{"eval --data d --model=m --out x", "actseq-torch"}, Case{"replay --help", "actseq-replay"}}) {
     const CliResult r = run_binary(alone, c.arguments);
     EXPECT_EQ(r.exit_code, 2) << c.arguments << ": " << r.err;
     ASSERT_EQ(r.err_lines().size(), 1U) << c.arguments << ": " << r.err;
