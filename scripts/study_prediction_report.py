@@ -246,6 +246,9 @@ def main():
     out += [f"- [{target}]({target})" for _, target in figures]
     out.append("\nThe evaluations' full outputs (report.md, CSV beside every figure, the SUMO-truth figures) are in "
                f"`{args.work}/eval/<method>-<truth>/`.")
+    notes = args.out / "notes.md"  # the reading of the numbers, written by a person after the run
+    if notes.exists():
+        out.append("\n" + notes.read_text().rstrip("\n"))
 
     args.out.mkdir(parents=True, exist_ok=True)
     for old in args.out.glob("*-auto-*.png"):  # figures of an earlier run, e.g. of a model no longer there
