@@ -40,7 +40,7 @@ name=$(basename "$scenario" .json)
 ego_of() { if (( $1 % 2 )); then echo f0.4; else echo f1.4; fi; }
 
 binaries=("$actseq")
-for heavy in actseq-sim actseq-torch; do
+for heavy in actseq-sim actseq-torch actseq-replay; do
   [ ! -x "$(dirname "$actseq")/$heavy" ] || binaries+=("$(dirname "$actseq")/$heavy")
 done
 

@@ -6,3 +6,11 @@ if(TARGET actseq::pipeline_sim)
   actseq_test(test_pipeline_ego_sumo SOURCES test_ego_sumo.cpp DEPS actseq::pipeline_sim actseq::map LABELS sumo)
   target_compile_definitions(test_pipeline_ego_sumo PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 endif()
+# --ego-policy through the light actseq (needs the actseq-replay binary: SUMO and LibTorch).
+if(TARGET actseq::pipeline_replay)
+  actseq_test(test_cli_ego SOURCES test_cli_ego.cpp DEPS nlohmann_json::nlohmann_json LABELS sumo cli)
+  target_include_directories(test_cli_ego PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)  # cli_runner.hpp
+  target_compile_definitions(test_cli_ego PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+                                                  ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_cli_ego actseq)
+endif()
