@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -26,6 +25,7 @@
 #include "actseq/predictor/model_files.hpp"
 #include "actseq/sim/fake_simulator.hpp"
 #include "actseq/test/map_builders.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::pipeline {
 namespace {
@@ -43,17 +43,16 @@ const char* kTinyConfig = R"({
   "training": {"batch_size": 8, "epochs": 1, "epoch_samples": 8}
 })";
 
-// A model folder with the tiny configuration and random weights (seeded): what a replay loads.
-fs::path tiny_model_folder() {
-  const fs::path dir = fs::temp_directory_path() / ("actseq-replay-model-" + std::to_string(::getpid()));
-  if (fs::exists(dir / "weights.pt")) return dir;
-  fs::create_directories(dir);
+// A model folder with the tiny configuration and random weights (seeded): what a replay loads. Removed at exit.
+const fs::path& tiny_model_folder() {
+  static const test::ScratchDir dir("replay_model");
+  if (fs::exists(dir / "weights.pt")) return dir.path();
   const predictor::ModelConfig config = predictor::parse_model_config(kTinyConfig, "tiny");
   torch::manual_seed(3);
   predictor::ActionNet net(config);
   predictor::save_weights(net, dir / "weights.pt");
   write_file_atomically(dir / "config.json", predictor::format_model_config(config));
-  return dir;
+  return dir.path();
 }
 
 //   y=7.0   a2 ===============> b2 ===============>

@@ -2,7 +2,6 @@
 // metrics.json, report.md, predictions.csv and the video (MP4 or PNG frames), and refuses an output over its input.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -14,6 +13,7 @@
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/model_files.hpp"
+#include "actseq/test/scratch_dir.hpp"
 
 namespace actseq::pipeline {
 namespace {
@@ -33,8 +33,6 @@ const char* kTinyConfig = R"({
 class ReplaySumo : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / ("actseq-replay-sumo-" + std::to_string(::getpid()));
-    fs::remove_all(root_);
     fs::create_directories(root_ / "model");
     const predictor::ModelConfig config = predictor::parse_model_config(kTinyConfig, "tiny");
     torch::manual_seed(3);
@@ -42,8 +40,7 @@ class ReplaySumo : public ::testing::Test {
     predictor::save_weights(net, root_ / "model" / "weights.pt");
     write_file_atomically(root_ / "model" / "config.json", predictor::format_model_config(config));
   }
-  void TearDown() override { fs::remove_all(root_); }
-  fs::path root_;
+  test::ScratchDir root_{"replay_sumo"};
 };
 
 TEST_F(ReplaySumo, AShortIntersectionRunWritesScoresReportPredictionsAndVideo) {
