@@ -104,6 +104,27 @@ void OnlinePredictorParams::validate() const {
   if (batch_size == 0) throw ConfigError("replay: batch size must be at least 1");
 }
 
+std::optional<data::Sample> online_sample(const WindowSampler& sampler, const data::Scene& scene, std::size_t target,
+                                          double now_s, const data::WindowSpec& spec, OnlineSkips& skips) {
+  const data::Track& track = scene.tracks.at(target);
+  if (track.samples.empty() || now_s - track.samples.back().t_s > spec.max_gap_s + kTimeTolerance_s) {
+    ++skips.gap;  // the detector has lost it for now
+    return std::nullopt;
+  }
+  const double t0 = track.samples.back().t_s;
+  const std::span<const data::TrackSample> observed = data::observed_part(track, t0, spec);
+  if (observed.front().t_s > t0 - spec.observed_span_s() + spec.edge_tolerance_s) {
+    ++skips.short_history;
+    return std::nullopt;
+  }
+  for (std::size_t k = 1; k < observed.size(); ++k)
+    if (observed[k].t_s - observed[k - 1].t_s > spec.max_gap_s + kTimeTolerance_s) {
+      ++skips.gap;
+      return std::nullopt;
+    }
+  return data::assemble_inputs(sampler.observed_content(target, t0), spec);
+}
+
 OnlinePredictor::OnlinePredictor(const map::LaneGraph& graph, BatchPredictor& model, OnlinePredictorParams params)
     : graph_(graph), model_(model), params_(params), rasterizer_(model.raster_spec()) {
   params_.validate();
@@ -118,27 +139,9 @@ OnlinePredictor::Round OnlinePredictor::predict(const data::Scene& recording, st
   const WindowSampler sampler(graph_, recording, recording.city, recording.city, params_.sample);
   std::vector<data::Sample> samples;
   samples.reserve(targets.size());
-  for (const std::size_t target : targets) {
-    const data::Track& track = recording.tracks.at(target);
-    if (track.samples.empty() || now_s - track.samples.back().t_s > spec.max_gap_s + kTimeTolerance_s) {
-      ++round.skips.gap;  // the detector has lost it for now
-      continue;
-    }
-    const double t0 = track.samples.back().t_s;
-    const std::span<const data::TrackSample> observed = data::observed_part(track, t0, spec);
-    if (observed.front().t_s > t0 - spec.observed_span_s() + spec.edge_tolerance_s) {
-      ++round.skips.short_history;
-      continue;
-    }
-    bool gap = false;
-    for (std::size_t k = 1; k < observed.size() && !gap; ++k)
-      gap = observed[k].t_s - observed[k - 1].t_s > spec.max_gap_s + kTimeTolerance_s;
-    if (gap) {
-      ++round.skips.gap;
-      continue;
-    }
-    samples.push_back(data::assemble_inputs(sampler.observed_content(target, t0), spec));
-  }
+  for (const std::size_t target : targets)
+    if (std::optional<data::Sample> sample = online_sample(sampler, recording, target, now_s, spec, round.skips))
+      samples.push_back(std::move(*sample));
 
   const std::size_t floats = rasterizer_.spec().floats_per_sample();
   const std::size_t steps = kReplayFutureSteps;

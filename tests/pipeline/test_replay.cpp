@@ -206,6 +206,39 @@ TEST(ReplayScoring, TheLaneChangeIsAnEventAndEveryPredictionIsScoredOnItsExistin
   EXPECT_GT(s.sumo.steps.pairs, 0u);
 }
 
+TEST(ReplaySamples, AnOnlineSampleHasTheInputsOfTheDatasetBuildsSampleOfTheSameWindow) {
+  // The mover's window at t0 = 4 s, with its lane change in the future: the dataset build samples it from the whole
+  // recording, the replay from the recording up to t0 only.
+  const ReplayRecord r = replay_fake(ScriptOptions{}, loop_params(10));
+  const map::LaneGraph graph = test::three_lane_corridor();
+  const SampleParams params;
+  std::size_t mover = 0;
+  while (r.recording.tracks.at(mover).id != "mover") ++mover;
+  double t0 = 0;
+  for (const data::TrackSample& s : r.recording.tracks[mover].samples)
+    if (s.t_s <= 4.0 + 1e-9) t0 = s.t_s;
+  const WindowSampler offline(graph, r.recording, "corridor", "corridor", params);
+  const LabeledWindow window = offline.label(mover, t0);
+  ASSERT_FALSE(window.excluded) << *window.excluded;
+  ASSERT_TRUE(window.has_maneuver);
+  const data::Sample dataset = offline.assemble(window, std::nullopt);
+
+  data::Scene so_far = r.recording;
+  for (data::Track& track : so_far.tracks)
+    std::erase_if(track.samples, [&](const data::TrackSample& s) { return s.t_s > t0 + 1e-9; });
+  const WindowSampler online_sampler(graph, so_far, "corridor", "corridor", params);
+  OnlineSkips skips;
+  const std::optional<data::Sample> online = online_sample(online_sampler, so_far, mover, t0, params.window, skips);
+  ASSERT_TRUE(online.has_value());
+  EXPECT_EQ(online->target_id, "mover");
+  EXPECT_EQ(online->t0_s, dataset.t0_s);
+  EXPECT_EQ(online->origin_x_m, dataset.origin_x_m);
+  EXPECT_EQ(online->origin_y_m, dataset.origin_y_m);
+  EXPECT_EQ(online->target, dataset.target);
+  EXPECT_EQ(online->agents, dataset.agents);
+  EXPECT_GE(online->agents.size(), 3u);  // the neighbours are in it
+}
+
 TEST(ReplayOptionsCheck, BadOptionsAreConfigErrors) {
   ReplayOptions o;
   o.scenario = "s.json";

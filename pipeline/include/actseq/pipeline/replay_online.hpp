@@ -69,6 +69,13 @@ struct OnlineSkips {
   }
 };
 
+// The network's input for track `target` of the sampler's scene at `now_s`, or nullopt (counted in `skips`) when its
+// recording is too short or has a gap: t0 = the target's latest sample (at most spec.max_gap_s before now), then
+// WindowSampler::observed_content(target, t0) and data::assemble_inputs. For a window the dataset build samples, the
+// agents, origin and target equal those of WindowSampler::assemble's sample (no future, no labels here).
+std::optional<data::Sample> online_sample(const WindowSampler& sampler, const data::Scene& scene, std::size_t target,
+                                          double now_s, const data::WindowSpec& spec, OnlineSkips& skips);
+
 // One prediction round's samples: what the dataset build's WindowSampler makes of a window, from the live recording.
 class OnlinePredictor {
  public:
