@@ -10,7 +10,8 @@
 # on them), the prediction replay every 0.5 s.
 #
 #   scripts/study_ego.sh [MODEL_DIR=results/models/cpu] [OUT_DIR=results/replay_ego]
-#   (SEEDS="1 2 ... 20" DURATION=200 SCENARIO=scenarios/arterial.json THRESHOLD=0.5 ACTSEQ=path/to/actseq)
+#   (SEEDS="1 2 ... 20" DURATION=200 SCENARIO=scenarios/arterial.json THRESHOLD=0.5 ACTSEQ=path/to/actseq; point
+#   ACTSEQ at a copy of the four binaries when others may rebuild the build folder during the study)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}  # OpenMP threads that spin collapse on a shared machine
@@ -73,7 +74,7 @@ done
 echo "== replays done in $(( $(date +%s) - start_all )) s"
 
 "$python" scripts/study_ego_report.py --work "$work" --out "$dest" --commit "$commit" \
-  --command "scripts/study_ego.sh $model $dest (SEEDS=\"$seeds\" DURATION=$duration SCENARIO=$scenario THRESHOLD=$threshold)" \
+  --command "scripts/study_ego.sh $model $dest (SEEDS=\"$seeds\" DURATION=$duration SCENARIO=$scenario THRESHOLD=$threshold${ACTSEQ:+ ACTSEQ=$ACTSEQ})" \
   --settings "$name, seeds $seeds, $duration s simulated per replay, ego f0.4 (odd seeds) / f1.4 (even seeds); threshold $threshold, target time gap 1.8 s, max deceleration 1.5 m/s^2, horizon 3 s" \
   --notes "$dest/notes.md"
 echo "wrote $dest/README.md, $dest/runs.csv and $dest/paired_differences.png"

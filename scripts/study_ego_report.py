@@ -120,7 +120,8 @@ def main():
                                 + [report["metrics"].get(m[0]) for m in METRICS] + [record.get("seconds", "")])
 
     # Per-policy means; paired differences against the default over runs where both have the value.
-    policy_rows, diff_rows, figure_data, readings = [], [], [], []
+    policy_rows, diff_rows, readings = [], [], []
+    figure_data = {}  # (metric, policy) -> (mean difference, half width)
     for key, label, unit, better in METRICS:
         row = [label + (f" ({unit})" if unit else "")]
         for policy in POLICIES:
@@ -150,7 +151,7 @@ def main():
             diff_rows.append([label, policy, len(diffs), fmt_ci(mean, half, 3),
                               "-" if boot is None else f"[{boot[0]:.3f}, {boot[1]:.3f}]", fmt(p, 3), verdict])
             if better and mean is not None:
-                figure_data.append((f"{label}\n{policy} − default", mean, half or 0.0, unit))
+                figure_data[(key, policy)] = (mean, half or 0.0)
 
     # Interventions that were false alarms (the neighbour did not change lanes within the horizon).
     alarm_rows = []
@@ -160,23 +161,33 @@ def main():
         steps = sum(runs[n][policy][0]["steps_intervening"] for n in names)
         alarm_rows.append([policy, total, false, fmt(100.0 * false / total, 1) if total else "-", f"{steps / 10:.1f}"])
 
-    # Figure: paired differences with their 95 % CI, one panel per metric with a direction.
-    shown = [d for d in figure_data]
-    fig, axes = plt.subplots(len(shown) // 2, 2, figsize=(10, 1.6 * len(shown)), squeeze=False)
-    for ax, (label, mean, half, unit) in zip(axes.flat, shown):
-        ax.errorbar([mean], [0], xerr=[[half], [half]], fmt="o", capsize=6)
+    # Figure: paired differences with their 95 % CI, one row per metric with a direction, both policies in each.
+    labels = [m for m in METRICS if m[3]]
+    fig, axes = plt.subplots(len(labels), 1, figsize=(7, 1.05 * len(labels) + 0.6), squeeze=False)
+    for ax, (key, label, unit, _) in zip(axes.flat, labels):
+        lim = 1e-3
+        for y, policy in enumerate(POLICIES[1:]):
+            entry = figure_data.get((key, policy))
+            if entry is None:
+                continue
+            mean, half = entry
+            ax.errorbar([mean], [y], xerr=[[half], [half]], fmt="o", capsize=5, color=f"C{y}")
+            lim = max(lim, abs(mean) + half)
         ax.axvline(0, color="grey", lw=1)
-        ax.set_yticks([])
-        ax.set_title(label, fontsize=8)
-        ax.set_xlabel(unit or "count", fontsize=8)
-        lim = max(abs(mean) + half, 1e-3) * 1.3
-        ax.set_xlim(-lim, lim)
-    fig.suptitle("Paired differences against the default ego (mean, 95 % t interval)", fontsize=10)
+        ax.set_yticks([0, 1], POLICIES[1:], fontsize=8)
+        ax.set_ylim(-0.6, 1.6)
+        ax.set_xlim(-1.3 * lim, 1.3 * lim)
+        ax.set_title(f"{label} ({unit or 'count'})", fontsize=8, loc="left")
+        ax.tick_params(axis="x", labelsize=7)
+    fig.suptitle("Policy minus default ego, per run: mean and 95 % t interval", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "paired_differences.png", dpi=110)
+    plt.close(fig)
 
     wall = [float(runs[n][p][1].get("seconds", 0) or 0) for n in names for p in POLICIES]
     loads = sorted({runs[n][p][1].get("load", "") for n in names for p in POLICIES} - {""})
+    run_commits = sorted({runs[n][p][1].get("commit", "") for n in names for p in POLICIES} - {""})
+    built = sorted({runs[n][p][1].get("binary_built", "") for n in names for p in POLICIES} - {""})
     ego_arrivals = {p: sum(1 for n in names if runs[n][p][0]["arrived_s"] is not None) for p in POLICIES}
 
     notes = ""
@@ -184,7 +195,8 @@ def main():
         notes = Path(args.notes).read_text()
     text = f"""# Prediction-aware ego vs default vs oracle (issue #12, "closing the loop")
 
-Made by `{args.command}` at commit `{args.commit}`; {len(names)} runs, each replayed with the three ego policies
+Made by `{args.command}` (report at commit `{args.commit}`; replays run at {', '.join(run_commits) or '-'}, actseq
+built {', '.join(built) or '-'}); {len(names)} runs, each replayed with the three ego policies
 on the same scenario, seed and ego ({len(names) * 3} replays, {sum(wall) / 60:.1f} min of wall time in all,
 load averages at the starts between {loads[0] if loads else '-'} and {loads[-1] if loads else '-'}).
 
