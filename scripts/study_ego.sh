@@ -10,7 +10,7 @@
 # on them), the prediction replay every 0.5 s.
 #
 #   scripts/study_ego.sh [MODEL_DIR=results/models/cpu] [OUT_DIR=results/replay_ego]
-#   (SEEDS="1 2 ... 20" DURATION=200 SCENARIO=scenarios/arterial.json THRESHOLD=0.5 ACTSEQ=path/to/actseq; point
+#   (SEEDS="1 2 ... 40" DURATION=300 SCENARIO=scenarios/arterial.json THRESHOLD=0.5 ACTSEQ=path/to/actseq; point
 #   ACTSEQ at a copy of the four binaries when others may rebuild the build folder during the study)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,8 +18,8 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}  # OpenMP threads that spin c
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 model=${1:-results/models/cpu}
 dest=${2:-results/replay_ego}
-seeds=${SEEDS:-$(seq -s ' ' 1 20)}
-duration=${DURATION:-200}
+X
+duration=${DURATION:-300}
 scenario=${SCENARIO:-scenarios/arterial.json}
 threshold=${THRESHOLD:-0.5}
 work=out/study-ego
