@@ -24,6 +24,7 @@ struct ReplayArgs {
   std::string ego;
   double radius_m = 50.0;
   double every_s = 0.5;
+  std::string input_smoothing = "window";
   std::optional<std::uint64_t> seed;
   std::optional<double> duration_s;
   std::string out;
@@ -71,6 +72,8 @@ void run_command(const ReplayArgs& args) {
   options.ego = pipeline::EgoSelection::parse(args.ego);
   options.radius_m = args.radius_m;
   options.every_s = args.every_s;
+  options.input_smoothing =
+      args.input_smoothing == "forward" ? labeler::SmoothingMode::causal : labeler::SmoothingMode::bidirectional;
   options.seed = args.seed;
   options.duration_s = args.duration_s;
   options.out = args.out;
@@ -132,6 +135,12 @@ void register_replay_command(CLI::App& app) {
   replay->add_option("--every", args->every_s, "Prediction period, seconds (a multiple of the 0.1 s step)")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 60.0));
+  replay
+      ->add_option("--input-smoothing", args->input_smoothing,
+                   "window: the smoother over each agent's observed 2 s, both ways, as the datasets the model was "
+                   "trained on; forward: its forward filter alone")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"window", "forward"}));
   replay->add_option("--seed", args->seed, "Run seed (default: the scenario's); 0 .. 4294967295")->check(seed_range());
   replay->add_option("--duration", args->duration_s, "Simulated seconds (default: the scenario's)")
       ->check(CLI::Range(0.1, kMaxDurationS));

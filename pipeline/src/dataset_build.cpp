@@ -87,9 +87,9 @@ LabeledWindow WindowSampler::label(std::size_t target, double t0_s) const {
 namespace {
 
 std::vector<data::TimedState> smoothed_observed(std::span<const data::TrackSample> observed,
-                                                const labeler::SmootherParams& params) {
-  // Bidirectional over the observed part only: the paper's causal inputs (nothing after t0 is in the span).
-  const std::vector<labeler::KinematicState> states = labeler::smooth_track(observed, params);
+                                                const labeler::SmootherParams& params, labeler::SmoothingMode mode) {
+  // Over the observed part only: the paper's causal inputs (nothing after t0 is in the span).
+  const std::vector<labeler::KinematicState> states = labeler::smooth_track(observed, params, mode);
   std::vector<data::TimedState> out;
   out.reserve(states.size());
   for (const auto& s : states) out.push_back({s.t_s, s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y()});
@@ -130,7 +130,8 @@ data::WindowContent WindowSampler::observed_content(std::size_t target_index, do
           }))
         continue;
     }
-    content.agents.push_back({track.id, track.type, smoothed_observed(observed, params_.labeler.smoother)});
+    content.agents.push_back(
+        {track.id, track.type, smoothed_observed(observed, params_.labeler.smoother, params_.input_smoothing)});
   }
   return content;
 }

@@ -169,7 +169,9 @@ ReplaySummary run_replay(const ReplayOptions& options) {
       sim::prepare_scenario(scenario, options.seed.value_or(scenario.seed), loop.duration_s, staged / "sumo");
   prepared.config.show_sumo_warnings = options.sumo_warnings;
   loop.noise_seed = prepared.draws.noise_seed;
-  OnlinePredictor predictor(prepared.graph, *network, OnlinePredictorParams{});
+  OnlinePredictorParams predictor_params;
+  predictor_params.sample.input_smoothing = options.input_smoothing;
+  OnlinePredictor predictor(prepared.graph, *network, predictor_params);
 
   sim::LibsumoSimulator simulator;
   simulator.start(prepared.config);

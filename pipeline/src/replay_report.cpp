@@ -71,6 +71,10 @@ std::vector<LoadBand> load_bands(const ReplayRecord& record, double every_s) {
   return bands;
 }
 
+const char* smoothing_name(labeler::SmoothingMode mode) {
+  return mode == labeler::SmoothingMode::causal ? "forward" : "window";
+}
+
 std::string percent(std::optional<double> v) { return v ? fmt::format("{:.1f}", 100 * *v) : std::string("-"); }
 
 std::string seconds(std::optional<double> v) { return v ? fmt::format("{:.1f} s", *v) : std::string("-"); }
@@ -118,6 +122,7 @@ void write_replay_metrics(const ReplayRecord& record, const ReplayScores& scores
                     {"ego", {{"selection", o.ego.describe()}, {"egos", egos}}},
                     {"radius_m", o.radius_m},
                     {"every_s", o.every_s},
+                    {"input_smoothing", smoothing_name(o.input_smoothing)},
                     {"duration_s", record.simulated_s},
                     {"counts",
                      {{"rounds", record.rounds},
@@ -164,10 +169,10 @@ void write_replay_report(const ReplayRecord& record, const ReplayScores& scores,
   md += "```\n";
   md += fmt::format(
       "actseq replay --scenario {} --model {} --ego {} --radius {} --every {} --seed {} --duration {} "
-      "--threads {} --out {}{}\n",
+      "--input-smoothing {} --threads {} --out {}{}\n",
       o.scenario.string(), o.model.string(), o.ego.kind == EgoSelection::Kind::id ? o.ego.id : o.ego.describe(),
-      o.radius_m, o.every_s, inputs.draws.seed, record.simulated_s, o.threads, o.out.string(),
-      o.video ? "" : " --no-video");
+      o.radius_m, o.every_s, inputs.draws.seed, record.simulated_s, smoothing_name(o.input_smoothing), o.threads,
+      o.out.string(), o.video ? "" : " --no-video");
   md += "```\n\n";
   md += "## Speed\n\n";
   md += fmt::format(
@@ -223,11 +228,14 @@ void write_replay_report(const ReplayRecord& record, const ReplayScores& scores,
   md += anticipation_row("turn", scores.turns);
   md += fmt::format(
       "\nmAP: SUMO truth {} %, labeler {} %.\n\n## How the inputs were made\n\nAs the SUMO dataset build: 2 s "
-      "windows (20 steps at 10 Hz), the labeler's smoother over each agent's observed samples only (nothing after "
-      "t0), neighbours within 50 m, the same rasterizer. The recording is the recording model applied online "
+      "windows (20 steps at 10 Hz), {} over each agent's observed samples only (nothing after t0), neighbours "
+      "within 50 m, the same rasterizer. The recording is the recording model applied online "
       "(sim/online_recording.hpp): the same detector noise, stream for stream; the scenario's driver behaviour "
       "with its offsets averaged over the trailing 1 s instead of a centred 1 s, and no cut tracks.\n",
-      percent(scores.sumo.steps.mean_ap), percent(scores.labeler.steps.mean_ap));
+      percent(scores.sumo.steps.mean_ap), percent(scores.labeler.steps.mean_ap),
+      o.input_smoothing == labeler::SmoothingMode::causal
+          ? "the labeler's forward filter alone (--input-smoothing forward; the datasets smooth both ways)"
+          : "the labeler's smoother (forward filter and backward pass, as the datasets)");
   if (!summary.video.empty()) md += fmt::format("\nVideo: `{}`.\n", summary.video.filename().string());
   write_file_atomically(path, md);
 }

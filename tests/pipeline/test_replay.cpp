@@ -115,10 +115,13 @@ ReplayLoopParams loop_params(double duration_s) {
   return p;
 }
 
-ReplayRecord replay_fake(const ScriptOptions& script, const ReplayLoopParams& params, const StepHook& hook = {}) {
+ReplayRecord replay_fake(const ScriptOptions& script, const ReplayLoopParams& params, const StepHook& hook = {},
+                         labeler::SmoothingMode smoothing = labeler::SmoothingMode::bidirectional) {
   const map::LaneGraph graph = test::three_lane_corridor();
   static std::unique_ptr<BatchPredictor> network = load_replay_network(tiny_model_folder(), 1);
-  OnlinePredictor predictor(graph, *network, OnlinePredictorParams{});
+  OnlinePredictorParams predictor_params;
+  predictor_params.sample.input_smoothing = smoothing;
+  OnlinePredictor predictor(graph, *network, predictor_params);
   sim::FakeSimulator simulator(corridor_traffic(script));
   sim::SimulatorConfig config;
   config.step_length_s = 0.1;
@@ -127,30 +130,36 @@ ReplayRecord replay_fake(const ScriptOptions& script, const ReplayLoopParams& pa
 }
 
 TEST(ReplayCausality, PredictionsBeforeAPerturbationAreBitIdentical) {
-  // The recording changes from t = 6.0 s on (every car shifted 1.5 m): predictions made before it must not move.
+  // The recording changes from t = 6.0 s on (every car shifted 1.5 m): predictions made before it must not move,
+  // with either smoothing of the inputs.
   ScriptOptions plain;
   ScriptOptions perturbed;
   perturbed.perturb_from_step = 60;
-  const ReplayRecord a = replay_fake(plain, loop_params(10));
-  const ReplayRecord b = replay_fake(perturbed, loop_params(10));
-  ASSERT_EQ(a.predictions.size(), b.predictions.size());
-  std::size_t before = 0;
-  std::size_t changed_after = 0;
-  for (std::size_t i = 0; i < a.predictions.size(); ++i) {
-    ASSERT_EQ(a.predictions[i].vehicle_id, b.predictions[i].vehicle_id);
-    ASSERT_EQ(a.prediction_round_s[i], b.prediction_round_s[i]);
-    if (a.prediction_round_s[i] < 6.0 - 1e-6) {
-      ++before;
-      for (std::size_t k = 0; k < kReplayFutureSteps; ++k)
-        for (std::size_t c = 0; c < data::action_count; ++c)
-          ASSERT_EQ(a.predictions[i].probabilities[k][c], b.predictions[i].probabilities[k][c])
-              << a.predictions[i].vehicle_id << " at " << a.predictions[i].made_at_s;
-    } else if (a.predictions[i].probabilities != b.predictions[i].probabilities) {
-      ++changed_after;
+  std::vector<float> first_smoothed;  // one prediction per smoothing: they differ, so the mode reaches the inputs
+  for (const labeler::SmoothingMode mode : {labeler::SmoothingMode::bidirectional, labeler::SmoothingMode::causal}) {
+    const ReplayRecord a = replay_fake(plain, loop_params(10), {}, mode);
+    const ReplayRecord b = replay_fake(perturbed, loop_params(10), {}, mode);
+    ASSERT_EQ(a.predictions.size(), b.predictions.size());
+    std::size_t before = 0;
+    std::size_t changed_after = 0;
+    for (std::size_t i = 0; i < a.predictions.size(); ++i) {
+      ASSERT_EQ(a.predictions[i].vehicle_id, b.predictions[i].vehicle_id);
+      ASSERT_EQ(a.prediction_round_s[i], b.prediction_round_s[i]);
+      if (a.prediction_round_s[i] < 6.0 - 1e-6) {
+        ++before;
+        for (std::size_t k = 0; k < kReplayFutureSteps; ++k)
+          for (std::size_t c = 0; c < data::action_count; ++c)
+            ASSERT_EQ(a.predictions[i].probabilities[k][c], b.predictions[i].probabilities[k][c])
+                << a.predictions[i].vehicle_id << " at " << a.predictions[i].made_at_s;
+      } else if (a.predictions[i].probabilities != b.predictions[i].probabilities) {
+        ++changed_after;
+      }
     }
+    EXPECT_GE(before, 20u);
+    EXPECT_GT(changed_after, 0u);  // the perturbation reaches the network: the comparison above can fail
+    first_smoothed.push_back(a.predictions.front().probabilities[0][0]);
   }
-  EXPECT_GE(before, 20u);
-  EXPECT_GT(changed_after, 0u);  // the perturbation reaches the network: the comparison above can fail
+  EXPECT_NE(first_smoothed[0], first_smoothed[1]);
 }
 
 TEST(ReplayCausality, AVehicleWithLessThanTwoSecondsIsSkippedAndCounted) {

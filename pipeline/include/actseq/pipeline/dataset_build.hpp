@@ -21,6 +21,7 @@
 #include "actseq/data/track.hpp"
 #include "actseq/data/window.hpp"
 #include "actseq/labeler/labeler.hpp"
+#include "actseq/labeler/smoother.hpp"
 #include "actseq/map/lane_graph.hpp"
 
 namespace actseq::pipeline {
@@ -32,6 +33,10 @@ struct SampleParams {
   // observed raw position. The predictor's 50 x 50 m raster around the target reaches 35.4 m at its corners, so
   // 50 m loses nothing it could draw. 0 keeps every agent of the scene.
   double neighbour_radius_m = 50.0;
+  // How the observed states are smoothed, each agent over its samples at or before t0 only: the labeler's
+  // smoother with its backward pass over the observed 2 s (the datasets, the paper), or its forward filter alone
+  // (each state from its own and earlier samples: what a tracker gives online; replay --input-smoothing forward).
+  labeler::SmoothingMode input_smoothing = labeler::SmoothingMode::bidirectional;
 
   void validate() const;  // throws ConfigError
 };

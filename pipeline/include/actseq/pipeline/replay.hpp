@@ -22,6 +22,7 @@
 #include <string>
 
 #include "actseq/data/action.hpp"
+#include "actseq/labeler/smoother.hpp"
 #include "actseq/sim/simulator.hpp"
 
 namespace actseq::pipeline {
@@ -83,8 +84,11 @@ struct ReplayOptions {
   std::filesystem::path model;     // model folder: config.json + weights.pt (train_model.hpp)
   EgoSelection ego;
   AutoEgoRule auto_ego;
-  double radius_m = 50.0;             // vehicles within this distance of the ego's recorded position are predicted
-  double every_s = 0.5;               // prediction period (a multiple of the step length)
+  double radius_m = 50.0;  // vehicles within this distance of the ego's recorded position are predicted
+  double every_s = 0.5;    // prediction period (a multiple of the step length)
+  // The inputs' smoothing over each agent's observed 2 s (SampleParams::input_smoothing): bidirectional as the
+  // datasets the model was trained on (default), or the forward filter alone.
+  labeler::SmoothingMode input_smoothing = labeler::SmoothingMode::bidirectional;
   std::optional<std::uint64_t> seed;  // default: the scenario's
   std::optional<double> duration_s;   // default: the scenario's
   std::filesystem::path out;
