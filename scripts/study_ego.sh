@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Issue #12, "closing the loop": the prediction-aware ego against SUMO's default driver and an oracle ego, on the same
 # scenario, seeds and egos. Per seed three replays (`actseq replay --ego-policy default|prediction|oracle`), the oracle
-# fed with the lane changes of the default replay (its lane_changes.csv); then results/replay_ego/README.md (per-policy
+# fed with the lane changes of the default replay (its lane_changes.csv), and one more prediction replay per
+# EXTRA_THRESHOLDS value (prediction-<threshold>/, the threshold's effect); then results/replay_ego/README.md (per-policy
 # means with 95 % confidence intervals, paired differences against the default ego), runs.csv and a figure.
 # Resumable and deterministic: each replay's folder is cached in out/study-ego/runs/<scenario>-<seed>/<policy>/ and
 # redone only when missing, older than its inputs (the actseq binaries, the model, the scenario, for the oracle the
@@ -10,18 +11,19 @@
 # on them), the prediction replay every 0.5 s.
 #
 #   scripts/study_ego.sh [MODEL_DIR=results/models/cpu] [OUT_DIR=results/replay_ego]
-#   (SEEDS="1 2 ... 40" DURATION=300 SCENARIO=scenarios/arterial.json THRESHOLD=0.5 ACTSEQ=path/to/actseq; point
-#   ACTSEQ at a copy of the four binaries when others may rebuild the build folder during the study)
+#   (SEEDS="1 2 ... 40" DURATION=300 SCENARIO=scenarios/arterial.json THRESHOLD=0.5 EXTRA_THRESHOLDS="0.8"
+#    ACTSEQ=path/to/actseq: point it at a copy of the four binaries when others may rebuild during the study)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}  # OpenMP threads that spin collapse on a shared machine
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 model=${1:-results/models/cpu}
 dest=${2:-results/replay_ego}
-X
+seeds=${SEEDS:-$(seq -s ' ' 1 40)}
 duration=${DURATION:-300}
 scenario=${SCENARIO:-scenarios/arterial.json}
 threshold=${THRESHOLD:-0.5}
+extra_thresholds=${EXTRA_THRESHOLDS-0.8}  # more prediction arms, prediction-<threshold>/ (empty: none)
 work=out/study-ego
 python=/usr/bin/python3
 [ -f "$model/weights.pt" ] || { echo "no model at $model (weights.pt)" >&2; exit 2; }
@@ -50,21 +52,26 @@ for seed in $seeds; do
   run=$work/runs/$name-$seed
   mkdir -p "$run"
   ego=$(ego_of "$seed")
-  for policy in default prediction oracle; do
-    out=$run/$policy
+  arms=(default prediction oracle)
+  for t in $extra_thresholds; do arms+=("prediction-$t"); done
+  for arm in "${arms[@]}"; do
+    out=$run/$arm
+    policy=${arm%%-*}
+    arm_threshold=$threshold
+    [ "$arm" = "$policy" ] || arm_threshold=${arm#*-}
     inputs=("${binaries[@]}" "$model/weights.pt" "$model/config.json" "$scenario")
     every=3.0
     [ "$policy" != prediction ] || every=0.5
-    extra=(--ego-policy "$policy" --cut-in-threshold "$threshold")
+    extra=(--ego-policy "$policy" --cut-in-threshold "$arm_threshold")
     if [ "$policy" = oracle ]; then
       inputs+=("$run/default/lane_changes.csv")
       extra+=(--oracle-reference "$run/default/lane_changes.csv")
     fi
     if up_to_date "$out/ego.json" "$out.run" "${inputs[@]}"; then
-      echo "== $name seed $seed $policy: up to date"
+      echo "== $name seed $seed $arm: up to date"
       continue
     fi
-    echo "== $name seed $seed $policy (ego $ego)"
+    echo "== $name seed $seed $arm (ego $ego)"
     rm -f "$out.run"
     run_recorded "$out.run" "${inputs[*]}" -- \
       "$actseq" replay --scenario "$scenario" --model "$model" --ego "$ego" --seed "$seed" --duration "$duration" \
@@ -74,7 +81,7 @@ done
 echo "== replays done in $(( $(date +%s) - start_all )) s"
 
 "$python" scripts/study_ego_report.py --work "$work" --out "$dest" --commit "$commit" \
-  --command "scripts/study_ego.sh $model $dest (SEEDS=\"$seeds\" DURATION=$duration SCENARIO=$scenario THRESHOLD=$threshold${ACTSEQ:+ ACTSEQ=$ACTSEQ})" \
+  --command "scripts/study_ego.sh $model $dest (SEEDS=\"$seeds\" DURATION=$duration SCENARIO=$scenario THRESHOLD=$threshold EXTRA_THRESHOLDS=\"$extra_thresholds\"${ACTSEQ:+ ACTSEQ=$ACTSEQ})" \
   --settings "$name, seeds $seeds, $duration s simulated per replay, ego f0.4 (odd seeds) / f1.4 (even seeds); threshold $threshold, target time gap 1.8 s, max deceleration 1.5 m/s^2, horizon 3 s" \
   --notes "$dest/notes.md"
 echo "wrote $dest/README.md, $dest/runs.csv and $dest/paired_differences.png"

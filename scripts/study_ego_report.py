@@ -95,15 +95,17 @@ def main():
         if not run_dir.is_dir():
             continue
         by_policy = {}
-        for policy in POLICIES:
-            ego_json = run_dir / policy / "ego.json"
-            if ego_json.exists():
-                by_policy[policy] = (json.loads(ego_json.read_text()), read_record(run_dir / f"{policy}.run"))
-        if len(by_policy) == len(POLICIES):
+        for policy_dir in sorted(p for p in run_dir.iterdir() if (p / "ego.json").exists()):
+            by_policy[policy_dir.name] = (json.loads((policy_dir / "ego.json").read_text()),
+                                          read_record(run_dir / f"{policy_dir.name}.run"))
+        if all(p in by_policy for p in POLICIES):
             runs[run_dir.name] = by_policy
     names = sorted(runs, key=lambda n: (n.rsplit("-", 1)[0], int(n.rsplit("-", 1)[1])))
     if not names:
         raise SystemExit("no complete run (all three policies) under " + str(work / "runs"))
+    # Extra arms (prediction-<threshold>, EXTRA_THRESHOLDS of study_ego.sh) count where every run has them.
+    extras = sorted(set.intersection(*(set(runs[n]) for n in names)) - set(POLICIES))
+    arms = POLICIES + extras
 
     def value(name, policy, key):
         return runs[name][policy][0]["metrics"].get(key)
@@ -113,7 +115,7 @@ def main():
         writer = csv.writer(f)
         writer.writerow(["run", "policy", "ego", "arrived_s", "false_alarms"] + [m[0] for m in METRICS] + ["wall_s"])
         for name in names:
-            for policy in POLICIES:
+            for policy in arms:
                 report, record = runs[name][policy]
                 false_alarms = sum(1 for i in report["interventions"] if not i["cause_changed_lanes"])
                 writer.writerow([name, policy, report["ego_id"], report["arrived_s"], false_alarms]
@@ -124,12 +126,12 @@ def main():
     figure_data = {}  # (metric, policy) -> (mean difference, half width)
     for key, label, unit, better in METRICS:
         row = [label + (f" ({unit})" if unit else "")]
-        for policy in POLICIES:
+        for policy in arms:
             values = [value(n, policy, key) for n in names if value(n, policy, key) is not None]
             mean, half = mean_ci(values)
             row.append(fmt_ci(mean, half) + ("" if len(values) == len(names) else f" (n={len(values)})"))
         policy_rows.append(row)
-        for policy in POLICIES[1:]:
+        for policy in arms[1:]:
             pairs = [(value(n, policy, key), value(n, "default", key)) for n in names
                      if value(n, policy, key) is not None and value(n, "default", key) is not None]
             diffs = [a - b for a, b in pairs]
@@ -155,7 +157,7 @@ def main():
 
     # Interventions that were false alarms (the neighbour did not change lanes within the horizon).
     alarm_rows = []
-    for policy in POLICIES[1:]:
+    for policy in arms[1:]:
         total = sum(len(runs[n][policy][0]["interventions"]) for n in names)
         false = sum(1 for n in names for i in runs[n][policy][0]["interventions"] if not i["cause_changed_lanes"])
         steps = sum(runs[n][policy][0]["steps_intervening"] for n in names)
@@ -163,10 +165,10 @@ def main():
 
     # Figure: paired differences with their 95 % CI, one row per metric with a direction, both policies in each.
     labels = [m for m in METRICS if m[3]]
-    fig, axes = plt.subplots(len(labels), 1, figsize=(7, 1.05 * len(labels) + 0.6), squeeze=False)
+    fig, axes = plt.subplots(len(labels), 1, figsize=(7, (0.45 + 0.3 * len(arms)) * len(labels) + 0.6), squeeze=False)
     for ax, (key, label, unit, _) in zip(axes.flat, labels):
         lim = 1e-3
-        for y, policy in enumerate(POLICIES[1:]):
+        for y, policy in enumerate(arms[1:]):
             entry = figure_data.get((key, policy))
             if entry is None:
                 continue
@@ -174,8 +176,8 @@ def main():
             ax.errorbar([mean], [y], xerr=[[half], [half]], fmt="o", capsize=5, color=f"C{y}")
             lim = max(lim, abs(mean) + half)
         ax.axvline(0, color="grey", lw=1)
-        ax.set_yticks([0, 1], POLICIES[1:], fontsize=8)
-        ax.set_ylim(-0.6, 1.6)
+        ax.set_yticks(range(len(arms) - 1), arms[1:], fontsize=8)
+        ax.set_ylim(-0.6, len(arms) - 1.4)
         ax.set_xlim(-1.3 * lim, 1.3 * lim)
         ax.set_title(f"{label} ({unit or 'count'})", fontsize=8, loc="left")
         ax.tick_params(axis="x", labelsize=7)
@@ -184,12 +186,14 @@ def main():
     fig.savefig(out / "paired_differences.png", dpi=110)
     plt.close(fig)
 
-    wall = [float(runs[n][p][1].get("seconds", 0) or 0) for n in names for p in POLICIES]
-    loads = sorted({runs[n][p][1].get("load", "") for n in names for p in POLICIES} - {""})
-    run_commits = sorted({runs[n][p][1].get("commit", "") for n in names for p in POLICIES} - {""})
-    built = sorted({runs[n][p][1].get("binary_built", "") for n in names for p in POLICIES} - {""})
-    ego_arrivals = {p: sum(1 for n in names if runs[n][p][0]["arrived_s"] is not None) for p in POLICIES}
+    wall = [float(runs[n][p][1].get("seconds", 0) or 0) for n in names for p in arms]
+    loads = sorted({runs[n][p][1].get("load", "") for n in names for p in arms} - {""})
+    run_commits = sorted({runs[n][p][1].get("commit", "") for n in names for p in arms} - {""})
+    built = sorted({runs[n][p][1].get("binary_built", "") for n in names for p in arms} - {""})
+    ego_arrivals = {p: sum(1 for n in names if runs[n][p][0]["arrived_s"] is not None) for p in arms}
 
+    extra_text = "".join(f"- **{a}**: the prediction ego with cut-in threshold {a.split('-', 1)[1]} instead of the "
+                         f"study's threshold.\n" for a in extras)
     notes = ""
     if args.notes and Path(args.notes).exists():
         notes = Path(args.notes).read_text()
@@ -213,17 +217,17 @@ Settings: {args.settings}
   loop depends on the ego, so this is an approximation: the two replays are identical until the oracle ego first
   deviates, and drift apart afterwards ("false alarms" below counts openings for vehicles that then did not change
   lanes in the oracle's own replay).
-
+{extra_text}
 Metrics per run, ego only: hard-braking events (maximal runs of steps with acceleration < -3 m/s^2), strongest
 deceleration, minimum time gap (bumper-to-bumper gap to SUMO's leader / ego speed, while the ego moves >= 2 m/s),
 the same in the 3 s after each cut-in (a new leader that finished a lane change at most 1 s before), time spent
 below a 1 s time gap, travel time (first step on the road to arrival; runs where the ego did not arrive within the
-simulated time are left out of that row: arrivals default {ego_arrivals['default']}, prediction
-{ego_arrivals['prediction']}, oracle {ego_arrivals['oracle']} of {len(names)}).
+simulated time are left out of that row: arrivals {', '.join(f"{p} {ego_arrivals[p]}" for p in arms)} of
+{len(names)}).
 
 ## Per policy (mean ± 95 % t half width over runs)
 
-{markdown_table(["metric"] + POLICIES, policy_rows)}
+{markdown_table(["metric"] + arms, policy_rows)}
 ## Paired differences against the default ego
 
 Policy minus default, per run, then mean ± 95 % t half width, a percentile bootstrap interval and the paired t
