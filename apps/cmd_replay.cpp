@@ -49,7 +49,7 @@ class ProgressPrinter {
     last_ = now;
     if (p.stage == "simulate")
       std::fprintf(stderr,
-                   "replay: t=%.0f/%.0f s, %zu predictions (%zu vehicles skipped: < 2 s seen), real-time factor %.2f\n",
+                   "replay: t=%.0f/%.0f s, %zu predictions (%zu skipped: vehicles seen < 2 s), real-time factor %.2f\n",
                    p.sim_time_s, p.end_s, p.predictions, p.skipped_short, p.real_time_factor);
     else if (p.stage == "score")
       std::fprintf(stderr, "replay: scoring %zu predictions against the SUMO truth and the labeler\n", p.predictions);
@@ -94,7 +94,8 @@ void run_command(const ReplayArgs& args) {
   if (args.quiet) return;
   std::fprintf(stderr,
                "replay: %.0f simulated s in %.1f wall s (real-time factor %.2f, prediction %.0f %% of the time); %zu "
-               "predictions, %zu skipped (< 2 s seen); ego %s; mAP %s against the SUMO truth, %s against the "
+               "predictions, %zu skipped (vehicles seen < 2 s, counted per round); ego %s; mAP %s against the SUMO "
+               "truth, %s against the "
                "labeler; wrote %s\n",
                s.simulated_s, s.wall_s, s.real_time_factor, 100 * s.prediction_share, s.predictions, s.skipped_short,
                s.ego_id.empty() ? "none" : s.ego_id.c_str(), percent(s.mean_ap_truth).c_str(),
