@@ -187,6 +187,7 @@ def main():
     plt.close(fig)
 
     wall = [float(runs[n][p][1].get("seconds", 0) or 0) for n in names for p in arms]
+    base_wall = sum(float(runs[n][p][1].get("seconds", 0) or 0) for n in names for p in POLICIES)
     loads = sorted({runs[n][p][1].get("load", "") for n in names for p in arms} - {""})
     run_commits = sorted({runs[n][p][1].get("commit", "") for n in names for p in arms} - {""})
     built = sorted({runs[n][p][1].get("binary_built", "") for n in names for p in arms} - {""})
@@ -200,8 +201,9 @@ def main():
     text = f"""# Prediction-aware ego vs default vs oracle (issue #12, "closing the loop")
 
 Made by `{args.command}` (report at commit `{args.commit}`; replays run at {', '.join(run_commits) or '-'}, actseq
-built {', '.join(built) or '-'}); {len(names)} runs, each replayed with the three ego policies
-on the same scenario, seed and ego ({len(names) * 3} replays, {sum(wall) / 60:.1f} min of wall time in all,
+built {', '.join(built) or '-'}); {len(names)} runs, each replayed with the {len(arms)} ego arms
+on the same scenario, seed and ego ({len(names) * len(arms)} replays, {sum(wall) / 60:.1f} min of wall time in all, of which
+{base_wall / 60:.1f} min for the three policies,
 load averages at the starts between {loads[0] if loads else '-'} and {loads[-1] if loads else '-'}).
 
 Settings: {args.settings}

@@ -141,13 +141,18 @@ bool LaneChangeTimeline::changes_lanes(const std::string& vehicle_id, double fro
                      [&](const LaneChangeEvent& e) { return e.end_s >= from_s && e.start_s <= to_s; });
 }
 
+namespace {
+// A vehicle missing from more steps than this (a teleport, a hook not called) ends its maneuver.
+constexpr double kMaxPauseInManeuver_s = 0.35;
+}  // namespace
+
 void LaneChangeRecorder::observe(double time_s, const std::string& vehicle_id, double lateral_speed_mps) {
   const auto open = std::find_if(open_.begin(), open_.end(), [&](const auto& o) { return o.first == vehicle_id; });
   const bool moving = std::abs(lateral_speed_mps) > sim::lane_change_speed_threshold_mps;
   const Side direction = lateral_speed_mps > 0 ? Side::left : Side::right;
   if (open != open_.end()) {
     // A maneuver ends at its last moving step, or when the vehicle turns the other way (a change straight back).
-    if (moving && direction == open->second.direction && time_s - open->second.last_s < 0.35) {
+    if (moving && direction == open->second.direction && time_s - open->second.last_s < kMaxPauseInManeuver_s) {
       open->second.last_s = time_s;
       return;
     }
