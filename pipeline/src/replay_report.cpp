@@ -8,6 +8,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/eval/prediction_report.hpp"
 #include "actseq/pipeline/prediction_eval.hpp"
+#include "actseq/predictor/ordered_sequences.hpp"
 
 namespace actseq::pipeline {
 
@@ -87,15 +88,27 @@ std::string anticipation_row(const char* name, const AnticipationSummary& a) {
 }  // namespace
 
 void write_replay_predictions_csv(const ReplayRecord& record, const std::filesystem::path& path) {
-  std::string text = "VEHICLE,MADE_AT,ROUND,STEP,C,TL,TR,LL,LR\n";
-  text.reserve(text.size() + record.predictions.size() * kReplayFutureSteps * 64);
+  // One row per prediction (a per-step row each made a 240 s run of every vehicle 100 MB).
+  std::string text = "VEHICLE,MADE_AT,ROUND,SEQUENCE";
+  for (std::size_t k = 1; k <= kReplayFutureSteps; ++k)
+    for (const data::Action a : data::all_actions) text += fmt::format(",{}{}", data::to_code(a), k);
+  text += '\n';
+  text.reserve(text.size() + record.predictions.size() * (kReplayFutureSteps * data::action_count * 6 + 40));
+  std::vector<float> flat;
   for (std::size_t i = 0; i < record.predictions.size(); ++i) {
     const OnlinePrediction& p = record.predictions[i];
-    for (std::size_t k = 0; k < kReplayFutureSteps; ++k) {
-      const auto& q = p.probabilities[k];
-      text += fmt::format("{},{:.3f},{:.3f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", p.vehicle_id, p.made_at_s,
-                          record.prediction_round_s[i], k + 1, q[0], q[1], q[2], q[3], q[4]);
+    flat.clear();
+    for (const auto& row : p.probabilities) flat.insert(flat.end(), row.begin(), row.end());
+    const std::vector<predictor::ScoredSequence> best = predictor::most_likely_sequences(flat, 1);
+    // The sequence has commas: ';' between its actions keeps the CSV plain.
+    std::string sequence;
+    for (const data::Action a : best.front().actions) {
+      if (!sequence.empty()) sequence += ';';
+      sequence += data::to_code(a);
     }
+    text += fmt::format("{},{:.3f},{:.3f},{}", p.vehicle_id, p.made_at_s, record.prediction_round_s[i], sequence);
+    for (const float v : flat) text += fmt::format(",{:.3f}", v);
+    text += '\n';
   }
   write_file_atomically(path, text);
 }

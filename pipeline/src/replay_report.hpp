@@ -22,7 +22,8 @@ struct ReplayReportInputs {
   const ReplayLoopParams& loop;
 };
 
-// VEHICLE,MADE_AT,ROUND,STEP,C,TL,TR,LL,LR: one row per prediction and future step (1-30), probabilities to 6 digits.
+// VEHICLE,MADE_AT,ROUND,SEQUENCE,c1,tl1,tr1,ll1,lr1,c2,...,lr30: one row per prediction, its most likely ordered
+// sequence ("c;ll") and its 30 x 5 probabilities to 3 decimals.
 void write_replay_predictions_csv(const ReplayRecord& record, const std::filesystem::path& path);
 void write_replay_metrics(const ReplayRecord& record, const ReplayScores& scores, const ReplaySummary& summary,
                           const ReplayReportInputs& inputs, const std::filesystem::path& path);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -67,6 +68,9 @@ TEST_F(ReplaySumo, AShortIntersectionRunWritesScoresReportPredictionsAndVideo) {
   EXPECT_TRUE(m["sumo_truth"]["by_lead"].contains("2-3 s"));
   EXPECT_GT(m["speed"]["real_time_factor"].get<double>(), 0);
   EXPECT_NE(read_file(o.out / "report.md").find("Anticipation"), std::string::npos);
+  const std::string csv = read_file(o.out / "predictions.csv");
+  EXPECT_EQ(csv.rfind("VEHICLE,MADE_AT,ROUND,SEQUENCE,c1,tl1,tr1,ll1,lr1,c2,", 0), 0u);
+  EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), s.predictions + 1);
 }
 
 TEST_F(ReplaySumo, AnOutputFolderThatHoldsTheModelIsRefusedBeforeSumoStarts) {
