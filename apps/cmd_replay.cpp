@@ -121,6 +121,7 @@ void register_replay_command(CLI::App& app) {
       "  predictions.csv  VEHICLE,MADE_AT,ROUND,SEQUENCE,c1,tl1,...,lr30: every prediction, its most likely\n"
       "                   sequence and its 30 x 5 probabilities\n"
       "  video.mp4        (or frames/ as PNGs when no MP4 codec is present) unless --no-video\n"
+      "  still.png        the video's frame with the most vehicles predicted to leave cruise, unless --no-video\n"
       "  sumo/            the generated SUMO inputs and logs\n"
       "Example: actseq replay --scenario scenarios/grid_town.json --model results/models/cpu --ego auto "
       "--duration 60 --out out/replay");

@@ -16,6 +16,7 @@
 #include "actseq/pipeline/replay_online.hpp"
 #include "actseq/pipeline/replay_scoring.hpp"
 #include "actseq/predictor/ordered_sequences.hpp"
+#include "actseq/render/canvas.hpp"
 #include "actseq/render/replay_video.hpp"
 #include "actseq/sim/libsumo_simulator.hpp"
 #include "actseq/sim/scenario.hpp"
@@ -78,6 +79,20 @@ data::Action first_maneuver(const std::vector<data::Action>& sequence) {
 
 // The video's frames: each vehicle with its latest prediction (from a round at or before the frame) and the truth of
 // the same 3 s.
+std::size_t most_eventful_frame(const std::vector<render::ReplayFrame>& frames) {
+  std::size_t best = 0;
+  std::size_t best_count = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto count = static_cast<std::size_t>(std::ranges::count_if(
+        frames[i].vehicles, [](const auto& v) { return v.predicted && *v.predicted != data::Action::cruise; }));
+    if (count > best_count) {
+      best = i;
+      best_count = count;
+    }
+  }
+  return best;
+}
+
 std::vector<render::ReplayFrame> video_frames(const ReplayRecord& record) {
   std::unordered_map<std::string, const sim::VehicleTruth*> truth;
   for (const sim::VehicleTruth& v : record.truth.vehicles) truth.emplace(v.id, &v);
@@ -221,6 +236,10 @@ ReplaySummary run_replay(const ReplayOptions& options) {
     };
     video.notice = [&](const std::string& line) { std::fprintf(stderr, "replay: %s\n", line.c_str()); };
     const std::vector<render::ReplayFrame> frames = video_frames(record);
+    // still.png, for reports that cannot show a video: the frame where the most vehicles are predicted to do
+    // something else than cruise (the first of them).
+    render::save_png(render::draw_replay_frame(prepared.graph, frames[most_eventful_frame(frames)], video),
+                     staged / "still.png");
     const render::ReplayVideoResult written =
         render::render_replay_video(staged / "video.mp4", prepared.graph, frames, std::move(video));
     summary.video = options.out / written.path.filename();

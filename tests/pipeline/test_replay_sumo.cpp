@@ -62,6 +62,7 @@ TEST_F(ReplaySumo, AShortIntersectionRunWritesScoresReportPredictionsAndVideo) {
   ASSERT_TRUE(fs::is_regular_file(o.out / "report.md"));
   ASSERT_TRUE(fs::is_regular_file(o.out / "predictions.csv"));
   EXPECT_TRUE(fs::exists(s.video));
+  EXPECT_GT(fs::file_size(o.out / "still.png"), 1000u);  // a frame for reports that cannot show the video
   const nlohmann::json m = nlohmann::json::parse(read_file(o.out / "metrics.json"));
   EXPECT_EQ(m["counts"]["predictions"].get<std::size_t>(), s.predictions);
   EXPECT_GT(m["sumo_truth"]["pairs"].get<std::size_t>(), 0u);
