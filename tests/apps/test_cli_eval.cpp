@@ -9,6 +9,7 @@
 #include "actseq/map/readers.hpp"
 #include "actseq/test/map_builders.hpp"
 #include "actseq/test/prediction_samples.hpp"
+#include "actseq/test/tiny_model.hpp"
 #include "cli_runner.hpp"
 
 namespace actseq::test {
@@ -135,17 +136,9 @@ TEST_F(CliEval, WrongUseIsOneLineAndExitTwo) {
 }
 
 #ifdef ACTSEQ_TEST_TORCH_BINARY  // eval --model: the light actseq hands it to actseq-torch
-// tests/predictor/test_action_net.cpp's tiny network: trains on 16 samples in about a second.
-constexpr const char* kTinyConfig = R"({
-  "name": "tiny",
-  "raster": {"resolution_px": 16, "extent_m": 50},
-  "layers": [{"type": "conv2d", "channels": 4, "kernel": 3, "stride": 2},
-             {"type": "conv3d", "channels": 4, "kernel": 3, "kernel_t": 3},
-             {"type": "maxpool2d"},
-             {"type": "conv3d", "channels": 8, "kernel": 3, "kernel_t": 3}],
-  "hidden": [16],
-  "training": {"batch_size": 8, "epochs": 1, "epoch_samples": 16, "learning_rate": 0.001, "loader_workers": 1}
-})";
+// The tests' tiny network (actseq/test/tiny_model.hpp), sized to train on these 16 samples in about a second.
+const std::string kTinyConfig = test::tiny_model_config(
+    R"({"batch_size": 8, "epochs": 1, "epoch_samples": 16, "learning_rate": 0.001, "loader_workers": 1})");
 
 TEST_F(CliEval, ModelPredictsInsideEvalAsPredictThenEvalDoes) {
   // Cars on the corridor's lanes (map_builders.hpp), every third changing lane to the left.

@@ -26,22 +26,14 @@
 #include "actseq/sim/fake_simulator.hpp"
 #include "actseq/test/map_builders.hpp"
 #include "actseq/test/scratch_dir.hpp"
+#include "actseq/test/tiny_model.hpp"
 
 namespace actseq::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
 
-const char* kTinyConfig = R"({
-  "name": "tiny",
-  "raster": {"resolution_px": 16, "extent_m": 50},
-  "layers": [{"type": "conv2d", "channels": 4, "kernel": 3, "stride": 2},
-             {"type": "conv3d", "channels": 4, "kernel": 3, "kernel_t": 3},
-             {"type": "maxpool2d"},
-             {"type": "conv3d", "channels": 8, "kernel": 3, "kernel_t": 3}],
-  "hidden": [16],
-  "training": {"batch_size": 8, "epochs": 1, "epoch_samples": 8}
-})";
+const std::string kTinyConfig = test::tiny_model_config(R"({"batch_size": 8, "epochs": 1, "epoch_samples": 8})");
 
 // A model folder with the tiny configuration and random weights (seeded): what a replay loads. Removed at exit.
 const fs::path& tiny_model_folder() {

@@ -15,21 +15,14 @@
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/model_files.hpp"
 #include "actseq/test/scratch_dir.hpp"
+#include "actseq/test/tiny_model.hpp"
 
 namespace actseq::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
 
-const char* kTinyConfig = R"({
-  "name": "tiny",
-  "raster": {"resolution_px": 16, "extent_m": 50},
-  "layers": [{"type": "conv2d", "channels": 4, "kernel": 3, "stride": 2},
-             {"type": "conv3d", "channels": 4, "kernel": 3, "kernel_t": 3},
-             {"type": "maxpool2d"},
-             {"type": "conv3d", "channels": 8, "kernel": 3, "kernel_t": 3}],
-  "hidden": [16]
-})";
+const std::string kTinyConfig = test::tiny_model_config();
 
 class ReplaySumo : public ::testing::Test {
  protected:

@@ -16,6 +16,7 @@
 #include "actseq/predictor/model_files.hpp"
 #include "actseq/predictor/predictions.hpp"
 #include "actseq/test/scratch_dir.hpp"
+#include "actseq/test/tiny_model.hpp"
 #include "raster_test_data.hpp"
 
 namespace actseq::predictor {
@@ -23,16 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* kTinyConfig = R"({
-  "name": "tiny",
-  "raster": {"resolution_px": 16, "extent_m": 50},
-  "layers": [{"type": "conv2d", "channels": 4, "kernel": 3, "stride": 2},
-             {"type": "conv3d", "channels": 4, "kernel": 3, "kernel_t": 3},
-             {"type": "maxpool2d"},
-             {"type": "conv3d", "channels": 8, "kernel": 3, "kernel_t": 3}],
-  "hidden": [16],
-  "training": {"batch_size": 8, "epochs": 2, "epoch_samples": 24, "learning_rate": 0.001, "loader_workers": 2}
-})";
+const std::string kTinyConfig = test::tiny_model_config(
+    R"({"batch_size": 8, "epochs": 2, "epoch_samples": 24, "learning_rate": 0.001, "loader_workers": 2})");
 
 ModelConfig tiny() { return parse_model_config(kTinyConfig, "tiny"); }
 
