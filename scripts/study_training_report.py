@@ -276,6 +276,9 @@ def main():
         (dest / "configs").mkdir(parents=True, exist_ok=True)
         (dest / "metrics").mkdir(parents=True, exist_ok=True)
         text = build(dest)
+        table1 = Path("results/models/cpu/table1.md")  # `actseq dataset stats` of the same dataset
+        if table1.exists():
+            text += "\n## The dataset (Table I)\n\n" + table1.read_text().replace("## ", "### ").strip() + "\n"
         notes = dest / "notes.md"  # the reading of the numbers, written by a person once the study has run
         if notes.exists():
             text += "\n" + notes.read_text()
