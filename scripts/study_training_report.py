@@ -103,10 +103,17 @@ def budget_text(args, work, runs):
     )
 
 
+def run_commits(work):
+    """The commits the study's trainings were made at (from their run records), for the header."""
+    commits = sorted({read_record(path).get("commit", "?") for path in work.root.glob("*.train.run")})
+    return ", ".join(commits) if commits else "none yet"
+
+
 def header(args, title, what):
     return (
         f"# {title}\n\n{what}\n\n"
-        f"Command: `{args.command}` (commit {args.commit}); dataset `{args.dataset}` (the step-4 SUMO build with the "
+        f"Command: `{args.command}` (trainings made at commit {run_commits(Work(args.work))}, report at "
+        f"{args.commit}); dataset `{args.dataset}` (the step-4 SUMO build with the "
         f"step-6 labeler, Table I in `results/models/cpu/table1.md`); load at the end: `{args.load.strip()}`.\n\n"
     )
 
