@@ -333,6 +333,14 @@ TrainResult train_model(const TrainOptions& options) {
           fmt::format("train: dataset {} has no samples in split \"{}\"", options.dataset.string(), split));
     }
   }
+  // The training subset is checked before anything is written: a refused subset leaves no model folder behind.
+  const std::vector<double> weights = subset_weights(dataset, options);
+  const std::vector<std::size_t> val_positions =
+      validation_subset(positions_outside_maps(dataset, options.val_split, options.exclude_map_prefixes),
+                        config.training.validation_samples);
+  if (val_positions.empty())
+    throw ConfigError(fmt::format("train: --exclude-maps leaves no sample of split \"{}\" of {}", options.val_split,
+                                  options.dataset.string()));
   const fs::path checkpoint_path = options.out / "checkpoint.pt";
   if (!options.resume && fs::exists(options.out / "config.json")) {
     throw ConfigError(fmt::format("train: {} already holds a model; --resume continues it, or choose another --out",
@@ -381,13 +389,6 @@ TrainResult train_model(const TrainOptions& options) {
   }
 
   predictor::MapCache maps(dataset);
-  const std::vector<double> weights = subset_weights(dataset, options);
-  const std::vector<std::size_t> val_positions =
-      validation_subset(positions_outside_maps(dataset, options.val_split, options.exclude_map_prefixes),
-                        config.training.validation_samples);
-  if (val_positions.empty())
-    throw ConfigError(fmt::format("train: --exclude-maps leaves no sample of split \"{}\" of {}", options.val_split,
-                                  options.dataset.string()));
   TrainResult result;
   const auto run_start = Clock::now();
   double previous_seconds = 0;

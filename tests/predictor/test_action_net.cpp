@@ -285,6 +285,7 @@ TEST_F(TrainModelTest, TrainingSubsetsSkipSamplesOrLeaveMapsOutAndAreRecorded) {
   pipeline::TrainOptions nothing = options(dir_ / "nothing");
   nothing.exclude_map_prefixes = {"corridor", "other-"};
   EXPECT_THROW(pipeline::train_model(nothing), ConfigError);  // no training sample left
+  EXPECT_FALSE(fs::exists(nothing.out / "config.json"));      // and nothing written
   pipeline::TrainOptions zero = options(dir_ / "zero");
   zero.train_every = 0;
   EXPECT_THROW(pipeline::train_model(zero), ConfigError);
