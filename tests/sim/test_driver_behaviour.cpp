@@ -14,32 +14,13 @@
 #include "actseq/sim/run.hpp"
 #include "actseq/sim/scenario.hpp"
 #include "actseq/test/map_builders.hpp"
+#include "clean_tracks.hpp"
 
 namespace actseq::sim {
 namespace {
 
-// A clean track driving the lanes `route` (external ids) from their start at `speed_mps`, 10 Hz, with the truth
-// lane of each sample.
-struct CleanTrack {
-  data::Track track;
-  TrackLanes lanes;
-};
-CleanTrack drive_route(const map::LaneGraph& graph, const std::string& id, const std::vector<std::string>& route,
-                       double speed_mps, double t0_s = 0.0) {
-  CleanTrack out;
-  out.track.id = id;
-  double t = t0_s;
-  for (const std::string& lane_id : route) {
-    const map::LaneIndex index = *graph.find(lane_id);
-    const map::Lane& lane = graph.lane(index);
-    for (double s = 0; s < lane.length_m(); s += speed_mps * 0.1, t += 0.1) {
-      const geometry::Point p = geometry::point_at(lane.centerline, lane.arc_length_m, s);
-      out.track.samples.push_back({t, p.x(), p.y()});
-      out.lanes.push_back(index);
-    }
-  }
-  return out;
-}
+using test::CleanTrack;
+using test::drive_route;
 
 // A vehicle standing on `lane_id` at arc length `s_m` for `seconds`.
 CleanTrack stand(const map::LaneGraph& graph, const std::string& id, const std::string& lane_id, double s_m,

@@ -12,32 +12,13 @@
 #include "actseq/sim/noise.hpp"
 #include "actseq/sim/online_recording.hpp"
 #include "actseq/test/map_builders.hpp"
+#include "clean_tracks.hpp"
 
 namespace actseq::sim {
 namespace {
 
-struct CleanTrack {
-  data::Track track;
-  TrackLanes lanes;
-};
-
-// A clean track driving the lanes `route` (external ids) from their start at `speed_mps`, 10 Hz.
-CleanTrack drive_route(const map::LaneGraph& graph, const std::string& id, const std::vector<std::string>& route,
-                       double speed_mps) {
-  CleanTrack out;
-  out.track.id = id;
-  double t = 0;
-  for (const std::string& lane_id : route) {
-    const map::LaneIndex index = *graph.find(lane_id);
-    const map::Lane& lane = graph.lane(index);
-    for (double s = 0; s < lane.length_m(); s += speed_mps * 0.1, t += 0.1) {
-      const geometry::Point p = geometry::point_at(lane.centerline, lane.arc_length_m, s);
-      out.track.samples.push_back({t, p.x(), p.y()});
-      out.lanes.push_back(index);
-    }
-  }
-  return out;
-}
+using test::CleanTrack;
+using test::drive_route;
 
 // The online recording of every track, fed step by step (all tracks share the clock, as in a simulation).
 data::Scene record_online(const map::LaneGraph& graph, const std::vector<CleanTrack>& tracks, const NoiseParams& params,
