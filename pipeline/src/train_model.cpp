@@ -161,14 +161,13 @@ std::vector<std::size_t> validation_subset(const std::vector<std::size_t>& allow
 
 // The training split's sampling weights with the samples outside the subset (TrainOptions) set to 0.
 std::vector<double> subset_weights(const data::DatasetReader& dataset, const TrainOptions& options) {
-  std::vector<double> weights = dataset.sampling_weights(options.train_split);
-  std::vector<bool> kept(weights.size(), false);
-  for (std::size_t i : positions_outside_maps(dataset, options.train_split, options.exclude_map_prefixes))
-    kept[i] = i % options.train_every == 0;
+  const std::vector<double> all = dataset.sampling_weights(options.train_split);
+  std::vector<double> weights(all.size(), 0.0);
   std::size_t count = 0;
-  for (std::size_t i = 0; i < weights.size(); ++i) {
-    if (!kept[i]) weights[i] = 0;
-    count += kept[i] ? 1 : 0;
+  for (std::size_t i : positions_outside_maps(dataset, options.train_split, options.exclude_map_prefixes)) {
+    if (i % options.train_every != 0) continue;
+    weights[i] = all[i];
+    ++count;
   }
   if (count == 0)
     throw ConfigError(fmt::format("train: --train-every {} and --exclude-maps leave no sample of split \"{}\" of {}",
