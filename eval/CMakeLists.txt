@@ -1,4 +1,4 @@
-find_package(OpenCV REQUIRED core imgproc imgcodecs)
+find_package(OpenCV REQUIRED core imgproc)  # PNGs with libpng (actseq::png): no imgcodecs (GDAL) here
 actseq_module(eval
   SOURCES src/metrics.cpp src/report.cpp src/label_scores.cpp src/prediction_metrics.cpp src/prediction_report.cpp
           src/plot.cpp

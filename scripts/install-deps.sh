@@ -5,7 +5,7 @@ packages=(
   build-essential cmake ninja-build pkg-config clang clang-format clang-tidy libclang-rt-14-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libopencv-dev libpugixml-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libtbb-dev libnanoflann-dev
+  libtbb-dev libnanoflann-dev libpng-dev
   libtorch-dev python3-torch libopenblas0-pthread
   sumo sumo-tools
   python3-matplotlib python3-sklearn python3-numpy gnuplot-nox

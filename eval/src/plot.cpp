@@ -3,12 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string_view>
 
-#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/png.hpp"
 
 namespace actseq::eval::plot {
 
@@ -79,15 +78,10 @@ cv::Mat draw(const UnitSquarePlot& plot) {
 }
 
 void write_png(const cv::Mat& image, const std::filesystem::path& path) {
-  std::vector<uchar> png;
-  bool ok = false;
-  try {
-    ok = cv::imencode(".png", image, png);
-  } catch (const cv::Exception& e) {
-    throw ExternalError(fmt::format("OpenCV could not encode {}: {}", path.string(), e.what()));
-  }
-  if (!ok) throw ExternalError("OpenCV could not encode " + path.string());
-  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  if (image.depth() != CV_8U || image.dims != 2)
+    throw ConfigError(fmt::format("cannot write {}: a {}-dimensional OpenCV image of depth {} (8-bit only)",
+                                  path.string(), image.dims, image.depth()));
+  png::save({image.data, image.cols, image.rows, image.channels(), image.step[0], png::ChannelOrder::bgr}, path);
 }
 
 }  // namespace actseq::eval::plot

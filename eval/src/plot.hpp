@@ -28,7 +28,7 @@ cv::Scalar class_colour(std::size_t class_index);
 
 cv::Mat draw(const UnitSquarePlot& plot);
 
-// PNG-encodes `image` and writes it atomically; ExternalError when OpenCV cannot encode it.
+// PNG-encodes an 8-bit gray, BGR or BGRA `image` with libpng (actseq::png::save) and writes it atomically.
 void write_png(const cv::Mat& image, const std::filesystem::path& path);
 
 }  // namespace actseq::eval::plot

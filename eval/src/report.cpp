@@ -3,11 +3,10 @@
 #include <fmt/format.h>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "actseq/core/atomic_file.hpp"
-#include "actseq/core/error.hpp"
+#include "plot.hpp"
 
 namespace actseq::eval {
 
@@ -52,9 +51,7 @@ void write_confusion_png(const ConfusionMatrix& matrix, const std::filesystem::p
   }
   cv::putText(image, "truth (rows sum to 100%)", {10, margin_top + n * cell + 35}, font, 0.5, {60, 60, 60}, 1,
               cv::LINE_AA);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) throw IoError("cannot encode PNG for " + path.string());
-  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  plot::write_png(image, path);
 }
 
 std::string markdown_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {

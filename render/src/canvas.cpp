@@ -3,10 +3,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 
-#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/png.hpp"
 #include "opencv_view.hpp"
 
 namespace actseq::render {
@@ -108,33 +107,33 @@ void Canvas::fill(Colour colour) {
   }
 }
 
-namespace detail {
+namespace {
 
-std::vector<std::uint8_t> encode_png_image(const cv::Mat& image) {
-  std::vector<std::uint8_t> bytes;
-  bool ok = false;
-  try {
-    ok = cv::imencode(".png", image, bytes);
-  } catch (const cv::Exception& e) {  // OpenCV is an external engine: exit code 7, as in actseq --help
-    throw ExternalError(std::string("OpenCV could not encode the PNG: ") + e.what());
-  }
-  if (!ok) throw ExternalError("OpenCV could not encode the PNG");
-  return bytes;
+// 8-bit gray, BGR or BGRA, a sub-image too (rows step[0] bytes apart).
+png::ImageView png_view(const cv::Mat& image) {
+  if (image.depth() != CV_8U || image.dims != 2)
+    throw ConfigError(fmt::format("cannot write a PNG of a {}-dimensional OpenCV image of depth {} (8-bit only)",
+                                  image.dims, image.depth()));
+  return {image.data, image.cols, image.rows, image.channels(), image.step[0], png::ChannelOrder::bgr};
 }
 
-void save_png_image(const cv::Mat& image, const std::filesystem::path& path) {
-  const std::vector<std::uint8_t> bytes = encode_png_image(image);
-  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+png::ImageView png_view(const Canvas& canvas) {
+  return {canvas.bgr_bytes().data(),
+          canvas.width_px(),
+          canvas.height_px(),
+          3,
+          static_cast<std::size_t>(canvas.width_px()) * 3,
+          png::ChannelOrder::bgr};
 }
 
-}  // namespace detail
+}  // namespace
 
-std::vector<std::uint8_t> encode_png(const Canvas& canvas) {
-  return detail::encode_png_image(detail::image_of(canvas));
+void detail::save_png_image(const cv::Mat& image, const std::filesystem::path& path) {
+  png::save(png_view(image), path);
 }
 
-void save_png(const Canvas& canvas, const std::filesystem::path& path) {
-  detail::save_png_image(detail::image_of(canvas), path);
-}
+std::vector<std::uint8_t> encode_png(const Canvas& canvas) { return png::encode(png_view(canvas)); }
+
+void save_png(const Canvas& canvas, const std::filesystem::path& path) { png::save(png_view(canvas), path); }
 
 }  // namespace actseq::render

@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <opencv2/core.hpp>
-#include <vector>
 
 #include "actseq/render/canvas.hpp"
 
@@ -28,8 +27,8 @@ inline const cv::Mat image_of(const Canvas& canvas) {
   return cv::Mat(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<std::uint8_t*>(canvas.bgr_bytes().data()));
 }
 
-// PNG bytes of a BGR image, and the same written atomically; ExternalError when OpenCV fails (canvas.cpp).
-std::vector<std::uint8_t> encode_png_image(const cv::Mat& image);
+// An 8-bit gray, BGR or BGRA image (a sub-image too) written atomically as a PNG with libpng (actseq::png::save);
+// ConfigError for other depths (canvas.cpp).
 void save_png_image(const cv::Mat& image, const std::filesystem::path& path);
 
 }  // namespace actseq::render::detail
