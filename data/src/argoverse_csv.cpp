@@ -3,14 +3,19 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <unordered_map>
 #include <vector>
@@ -106,6 +111,48 @@ double parse_timestamp(std::string_view field, const std::string& source, long l
   return value;
 }
 
+// One data row, checked on its own (the checks across rows are the reader's); views point into the line.
+struct ParsedRow {
+  TrackSample sample;
+  ObjectType type = ObjectType::others;
+  std::string_view track_id, city, timestamp_text, type_text;
+};
+
+ParsedRow parse_row(std::string_view line, const Header& header, const std::string& source, long line_number) {
+  std::array<std::string_view, column_count> fields;
+  std::size_t field_count = 0;
+  for (std::size_t at = 0;; ++field_count) {
+    const std::size_t comma = std::min(line.find(',', at), line.size());
+    if (field_count < header.column_at.size())
+      if (const std::optional<Column> column = header.column_at[field_count])
+        fields[*column] = trim(line.substr(at, comma - at));
+    if (comma == line.size()) break;
+    at = comma + 1;
+  }
+  ++field_count;
+  if (field_count != header.field_count) {
+    throw InputError(source, line_number,
+                     fmt::format("wrong field count: {} fields, the header has {}", field_count, header.field_count));
+  }
+  ParsedRow row;
+  row.sample.t_s = parse_timestamp(fields[timestamp], source, line_number);
+  row.sample.x_m = parse_coordinate(fields[x], "X", source, line_number);
+  row.sample.y_m = parse_coordinate(fields[y], "Y", source, line_number);
+  row.type_text = fields[object_type];
+  const std::optional<ObjectType> type = parse_object_type(row.type_text);
+  if (!type) {
+    throw InputError(source, line_number,
+                     fmt::format("unknown OBJECT_TYPE '{}' (expected AGENT, AV or OTHERS)", row.type_text));
+  }
+  row.type = *type;
+  row.track_id = fields[track_id];
+  if (row.track_id.empty()) throw InputError(source, line_number, "empty TRACK_ID");
+  row.city = fields[city_name];
+  if (row.city.empty()) throw InputError(source, line_number, "empty CITY_NAME");
+  row.timestamp_text = fields[timestamp];
+  return row;
+}
+
 struct StringHash {
   using is_transparent = void;
   std::size_t operator()(std::string_view text) const { return std::hash<std::string_view>{}(text); }
@@ -162,47 +209,21 @@ class SceneBuilder {
   }
 
   void add_row(std::string_view line) {
-    std::array<std::string_view, column_count> fields;
-    std::size_t field_count = 0;
-    for (std::size_t at = 0;; ++field_count) {
-      const std::size_t comma = std::min(line.find(',', at), line.size());
-      if (field_count < header_->column_at.size())
-        if (const std::optional<Column> column = header_->column_at[field_count])
-          fields[*column] = trim(line.substr(at, comma - at));
-      if (comma == line.size()) break;
-      at = comma + 1;
-    }
-    ++field_count;
-    if (field_count != header_->field_count) {
-      throw InputError(
-          source_, line_number_,
-          fmt::format("wrong field count: {} fields, the header has {}", field_count, header_->field_count));
-    }
     const long line_number = line_number_;
-    const double t_s = parse_timestamp(fields[timestamp], source_, line_number);
-    const double x_m = parse_coordinate(fields[x], "X", source_, line_number);
-    const double y_m = parse_coordinate(fields[y], "Y", source_, line_number);
-    const std::string_view type_text = fields[object_type];
-    const std::optional<ObjectType> type = parse_object_type(type_text);
-    if (!type) {
-      throw InputError(source_, line_number,
-                       fmt::format("unknown OBJECT_TYPE '{}' (expected AGENT, AV or OTHERS)", type_text));
-    }
-    const std::string_view id = fields[track_id];
-    if (id.empty()) throw InputError(source_, line_number, "empty TRACK_ID");
-    const std::string_view row_city = fields[city_name];
-    if (row_city.empty()) throw InputError(source_, line_number, "empty CITY_NAME");
+    const ParsedRow row = parse_row(line, *header_, source_, line_number);
+    const std::string_view id = row.track_id;
     if (city_line_ == 0) {
-      city_ = std::string(row_city);
+      city_ = std::string(row.city);
       city_line_ = line_number;
-    } else if (row_city != city_) {
+    } else if (row.city != city_) {
       throw InputError(source_, line_number,
-                       fmt::format("mixed CITY_NAME: '{}' here, '{}' on line {}", row_city, city_, city_line_));
+                       fmt::format("mixed CITY_NAME: '{}' here, '{}' on line {}", row.city, city_, city_line_));
     }
+    const double t_s = row.sample.t_s;
 
     auto found = track_of_id_.find(id);
     if (found == track_of_id_.end()) {
-      if (*type == ObjectType::agent) {
+      if (row.type == ObjectType::agent) {
         if (agent_line_ != 0) {
           throw InputError(source_, line_number,
                            fmt::format("a second AGENT track, {} (track {} is the AGENT since line {}): an Argoverse "
@@ -215,13 +236,14 @@ class SceneBuilder {
       found = track_of_id_.emplace(std::string(id), scene_.tracks.size()).first;
       Track track;
       track.id = std::string(id);
-      track.type = *type;
+      track.type = row.type;
       scene_.tracks.push_back(std::move(track));
     }
     Track& track = scene_.tracks[found->second];
-    if (track.type != *type) {
-      throw InputError(source_, line_number,
-                       fmt::format("track {} changes OBJECT_TYPE from {} to {}", id, to_string(track.type), type_text));
+    if (track.type != row.type) {
+      throw InputError(
+          source_, line_number,
+          fmt::format("track {} changes OBJECT_TYPE from {} to {}", id, to_string(track.type), row.type_text));
     }
     if (!track.samples.empty() && t_s <= track.samples.back().t_s) {
       // Samples so far are strictly increasing, so a binary search tells a duplicate from an out-of-order row.
@@ -230,13 +252,13 @@ class SceneBuilder {
                              [](const TrackSample& a, const TrackSample& b) { return a.t_s < b.t_s; });
       if (duplicate) {
         throw InputError(source_, line_number,
-                         fmt::format("duplicated row for TRACK_ID {} at TIMESTAMP {}", id, fields[timestamp]));
+                         fmt::format("duplicated row for TRACK_ID {} at TIMESTAMP {}", id, row.timestamp_text));
       }
       throw InputError(source_, line_number,
                        fmt::format("non-increasing TIMESTAMP {} for TRACK_ID {} (previous row of this track: {})",
-                                   fields[timestamp], id, track.samples.back().t_s));
+                                   row.timestamp_text, id, track.samples.back().t_s));
     }
-    track.samples.push_back({t_s, x_m, y_m});
+    track.samples.push_back(row.sample);
   }
 
   std::string source_;
@@ -252,7 +274,209 @@ class SceneBuilder {
   std::unordered_map<std::string, std::size_t, StringHash, std::equal_to<>> track_of_id_;
 };
 
+// A piece of the file, whole lines only, and what the parallel stage made of it: its rows grouped by track in
+// first-appearance order. The views point into `buffer`, which the piece holds until it is merged.
+struct CsvPiece {
+  struct TrackRun {
+    std::string_view id;
+    ObjectType type = ObjectType::others;
+    std::vector<TrackSample> samples;
+  };
+  std::string buffer;     // reused from piece to piece: growing it anew would fault in fresh pages every time
+  std::string_view text;  // the piece's data lines (after the header in the first piece)
+  std::vector<TrackRun> runs;
+  std::string_view city;
+  bool plain = true;  // false: the piece holds something only the serial reader reports rightly
+};
+
+// Groups a piece's rows by track with the checks that need only the piece; anything odd leaves `plain` false.
+void parse_piece(CsvPiece& piece, const Header& header, const std::string& source) {
+  std::unordered_map<std::string_view, std::size_t, StringHash, std::equal_to<>> run_of_id;
+  std::string_view text = piece.text;
+  try {
+    while (!text.empty()) {
+      const std::size_t newline = std::min(text.find('\n'), text.size());
+      std::string_view line = text.substr(0, newline);
+      text.remove_prefix(std::min(newline + 1, text.size()));
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      if (trim(line).empty()) {  // blank lines are legal only at the end, which the serial reader tells
+        piece.plain = false;
+        return;
+      }
+      const ParsedRow row = parse_row(line, header, source, 0);
+      if (piece.city.empty()) piece.city = row.city;
+      const auto [found, added] = run_of_id.try_emplace(row.track_id, piece.runs.size());
+      if (added) piece.runs.push_back({row.track_id, row.type, {}});
+      CsvPiece::TrackRun& run = piece.runs[found->second];
+      if (row.city != piece.city || row.type != run.type ||
+          (!run.samples.empty() && row.sample.t_s <= run.samples.back().t_s)) {
+        piece.plain = false;
+        return;
+      }
+      run.samples.push_back(row.sample);
+    }
+  } catch (...) {  // a malformed row, or out of memory: the serial reader reports either
+    piece.plain = false;
+  }
+}
+
+// The tracks as the pieces are merged in file order: each track's runs are kept apart and joined once at the end,
+// so no track's samples are copied and re-grown piece after piece.
+class PieceMerger {
+ public:
+  // False when the piece breaks a rule across pieces (or within itself): the fast path gives up.
+  bool merge(CsvPiece& piece) {
+    if (!piece.plain) return false;
+    if (piece.runs.empty()) return true;
+    if (!city_)
+      city_ = std::string(piece.city);
+    else if (piece.city != *city_)
+      return false;
+    for (CsvPiece::TrackRun& run : piece.runs) {
+      const auto found = track_of_id_.find(run.id);
+      if (found == track_of_id_.end()) {
+        if (run.type == ObjectType::agent) {
+          if (has_agent_) return false;
+          has_agent_ = true;
+        }
+        track_of_id_.emplace(std::string(run.id), tracks_.size());
+        tracks_.push_back({std::string(run.id), run.type, {}});
+        runs_.emplace_back().push_back(std::move(run.samples));
+        continue;
+      }
+      const Track& track = tracks_[found->second];
+      std::vector<std::vector<TrackSample>>& runs = runs_[found->second];
+      if (track.type != run.type || run.samples.front().t_s <= runs.back().back().t_s) return false;
+      runs.push_back(std::move(run.samples));
+    }
+    return true;
+  }
+
+  std::optional<Scene> finish(const std::string& source) {
+    if (tracks_.empty()) return std::nullopt;  // the serial reader says why
+    Scene scene;
+    scene.source = source;
+    scene.city = std::move(*city_);
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+      std::size_t count = 0;
+      for (const auto& run : runs_[i]) count += run.size();
+      std::vector<TrackSample>& samples = tracks_[i].samples;
+      samples.reserve(count);
+      for (const auto& run : runs_[i]) samples.insert(samples.end(), run.begin(), run.end());
+      runs_[i] = {};  // freed as we go: the joined tracks reuse the memory of their runs
+    }
+    scene.tracks = std::move(tracks_);
+    return scene;
+  }
+
+ private:
+  std::optional<std::string> city_;
+  bool has_agent_ = false;
+  std::vector<Track> tracks_;                                // samples still empty: they are in runs_
+  std::vector<std::vector<std::vector<TrackSample>>> runs_;  // per track, its runs in file order
+  std::unordered_map<std::string, std::size_t, StringHash, std::equal_to<>> track_of_id_;
+};
+
 }  // namespace
+
+namespace detail {
+
+std::optional<Scene> read_argoverse_csv_in_pieces(const std::filesystem::path& path, std::size_t piece_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  const std::string source = path.string();
+  std::optional<Header> header;
+  std::string carry;  // the unfinished last line of the piece before
+  std::uintmax_t total = 0;
+  bool at_end = false;
+  std::atomic<bool> gave_up = false;
+  PieceMerger merger;
+  std::mutex spare_mutex;
+  std::vector<std::shared_ptr<CsvPiece>> spare;  // merged pieces whose buffers the reader reuses
+
+  const auto give_up = [&](tbb::flow_control& control) {
+    gave_up = true;
+    control.stop();
+    return nullptr;
+  };
+  // Reads the next piece, cut after its last newline; the first piece's first line is the header.
+  const auto read_piece = [&](tbb::flow_control& control) -> std::shared_ptr<CsvPiece> {
+    if (at_end || gave_up.load()) {
+      control.stop();
+      return nullptr;
+    }
+    std::shared_ptr<CsvPiece> piece;
+    {
+      const std::lock_guard lock(spare_mutex);
+      if (!spare.empty()) {
+        piece = std::move(spare.back());
+        spare.pop_back();
+      }
+    }
+    if (!piece) piece = std::make_shared<CsvPiece>();
+    const std::size_t kept = carry.size();
+    if (piece->buffer.size() < kept + piece_bytes) piece->buffer.resize(kept + piece_bytes);
+    std::copy(carry.begin(), carry.end(), piece->buffer.begin());
+    in.read(piece->buffer.data() + kept, static_cast<std::streamsize>(piece_bytes));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    total += got;
+    if (in.bad() || total > kMaxInputFileBytes) return give_up(control);
+    std::string_view text(piece->buffer.data(), kept + got);
+    carry.clear();
+    if (got < piece_bytes) {
+      at_end = true;
+    } else {
+      const std::size_t last_newline = text.rfind('\n');
+      if (last_newline == std::string_view::npos || last_newline < kept) return give_up(control);  // a long line
+      carry.assign(text.substr(last_newline + 1));
+      text = text.substr(0, last_newline + 1);
+    }
+    if (!header) {
+      std::string_view first = text.substr(0, text.find('\n'));
+      text.remove_prefix(std::min(first.size() + 1, text.size()));
+      if (!first.empty() && first.back() == '\r') first.remove_suffix(1);
+      if (first.starts_with("\xEF\xBB\xBF")) first.remove_prefix(3);
+      try {
+        if (trim(first).empty()) return give_up(control);
+        header = parse_header(first, source);
+      } catch (const InputError&) {
+        return give_up(control);
+      }
+    }
+    piece->text = text;
+    return piece;
+  };
+  const auto parse = [&](std::shared_ptr<CsvPiece> piece) {
+    if (!gave_up.load()) parse_piece(*piece, *header, source);
+    return piece;
+  };
+  const auto merge = [&](const std::shared_ptr<CsvPiece>& piece) {
+    if (gave_up.load()) return;
+    if (!merger.merge(*piece)) gave_up = true;
+    piece->runs.clear();
+    piece->city = {};
+    piece->plain = true;
+    const std::lock_guard lock(spare_mutex);
+    spare.push_back(piece);
+  };
+
+  // A few pieces per thread in flight: the reader never waits for a parse, and memory stays a few MiB.
+  const auto live_pieces = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency());
+  try {
+    tbb::parallel_pipeline(
+        live_pieces,
+        tbb::make_filter<void, std::shared_ptr<CsvPiece>>(tbb::filter_mode::serial_in_order, read_piece) &
+            tbb::make_filter<std::shared_ptr<CsvPiece>, std::shared_ptr<CsvPiece>>(tbb::filter_mode::parallel, parse) &
+            tbb::make_filter<std::shared_ptr<CsvPiece>, void>(tbb::filter_mode::serial_in_order, merge));
+  } catch (...) {  // out of memory in a read or a merge: the serial reader reports it
+    return std::nullopt;
+  }
+  if (gave_up.load()) return std::nullopt;
+  spare.clear();
+  return merger.finish(source);
+}
+
+}  // namespace detail
 
 Scene parse_argoverse_csv(std::string_view text, const std::string& source) {
   SceneBuilder builder(source);
@@ -265,6 +489,15 @@ Scene parse_argoverse_csv(std::string_view text, const std::string& source) {
 }
 
 Scene read_argoverse_csv(const std::filesystem::path& path) {
+  // A big regular file is read in pieces on all threads (it can be read twice: the serial reader below reports
+  // whatever the fast path does not take); a small file, a pipe or one thread reads serially.
+  constexpr std::size_t kParallelPieceBytes = std::size_t{1} << 20;
+  std::error_code size_error;
+  const std::uintmax_t size =
+      std::filesystem::is_regular_file(path, size_error) ? std::filesystem::file_size(path, size_error) : 0;
+  if (!size_error && size > 4 * kParallelPieceBytes && tbb::this_task_arena::max_concurrency() > 1)
+    if (std::optional<Scene> scene = detail::read_argoverse_csv_in_pieces(path, kParallelPieceBytes))
+      return std::move(*scene);
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open " + path.string());

@@ -1,8 +1,11 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
@@ -185,6 +188,110 @@ TEST(ArgoverseCsv, ErrorFarIntoAFileNamesItsLine) {
   const std::string blank = message_of_file(dir / "blank.csv");
   EXPECT_NE(blank.find("blank.csv:30002: empty line inside the data"), std::string::npos) << blank;
 }
+
+// The parallel path (pieces parsed on several threads, merged in file order) must give the serial reader's scene,
+// and give up on anything the serial reader would report, so that every message stays the serial one.
+void expect_same_scene(const Scene& a, const Scene& b) {
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.city, b.city);
+  ASSERT_EQ(a.tracks.size(), b.tracks.size());
+  for (std::size_t t = 0; t < a.tracks.size(); ++t) {
+    EXPECT_EQ(a.tracks[t].id, b.tracks[t].id);
+    EXPECT_EQ(a.tracks[t].type, b.tracks[t].type);
+    ASSERT_EQ(a.tracks[t].samples.size(), b.tracks[t].samples.size()) << a.tracks[t].id;
+    for (std::size_t k = 0; k < a.tracks[t].samples.size(); ++k) {
+      EXPECT_EQ(a.tracks[t].samples[k].t_s, b.tracks[t].samples[k].t_s);
+      EXPECT_EQ(a.tracks[t].samples[k].x_m, b.tracks[t].samples[k].x_m);
+      EXPECT_EQ(a.tracks[t].samples[k].y_m, b.tracks[t].samples[k].y_m);
+    }
+  }
+}
+
+TEST(ArgoverseCsvInPieces, EqualsTheSerialReadWithLinesAndTracksAcrossPieces) {
+  const test::ScratchDir dir;
+  // CRLF rows; then rows under a BOM, columns in another order, an extra column and no newline at the end.
+  std::string reordered =
+      "\xEF\xBB\xBF"
+      "CITY_NAME,X,EXTRA,Y,TRACK_ID,OBJECT_TYPE,TIMESTAMP\n";
+  for (std::size_t i = 0; i < 20000; ++i)
+    reordered += fmt::format("MIA,{}.5,e,-{},veh-{},{},{}.{}\n", i, i, i % 11, i % 11 == 3 ? "AGENT" : "AV",
+                             1000 + i / 11, i % 11);
+  reordered.pop_back();  // the last line has no newline
+  for (const auto& [name, text] : {std::pair{"crlf.csv", many_rows(40000, "")}, std::pair{"bom.csv", reordered}}) {
+    SCOPED_TRACE(name);
+    write_file_atomically(dir / name, text);
+    for (const std::size_t piece_bytes : {std::size_t{64}, std::size_t{4096}, std::size_t{1} << 20}) {
+      SCOPED_TRACE(piece_bytes);
+      tbb::task_arena arena(2);
+      const std::optional<Scene> pieces =
+          arena.execute([&] { return detail::read_argoverse_csv_in_pieces(dir / name, piece_bytes); });
+      ASSERT_TRUE(pieces.has_value());  // the parallel path took this plain file
+      expect_same_scene(*pieces, parse_argoverse_csv(text, (dir / name).string()));
+    }
+  }
+}
+
+struct PieceCase {
+  const char* name;
+  std::string tail;  // after 100,000 good rows (line 100,002 on), far past the first pieces
+};
+
+class ArgoverseCsvInPiecesGivesUp : public ::testing::TestWithParam<PieceCase> {};
+
+// Each tail breaks a rule across pieces (or is legal but not plain): the parallel path gives up, and
+// read_argoverse_csv, which takes the parallel path for a file this big, says exactly what the serial reader says.
+TEST_P(ArgoverseCsvInPiecesGivesUp, AndTheReadEqualsTheSerialOne) {
+  const test::ScratchDir dir;
+  const std::string text = many_rows(100000, GetParam().tail);
+  ASSERT_GT(text.size(), std::size_t{4} << 20);  // over read_argoverse_csv's threshold for the parallel path
+  const fs::path path = dir / "big.csv";
+  write_file_atomically(path, text);
+  std::string serial_error, read_error;
+  std::optional<Scene> serial, read;
+  try {
+    serial = parse_argoverse_csv(text, path.string());
+  } catch (const InputError& e) {
+    serial_error = e.what();
+  }
+  tbb::task_arena arena(2);
+  // Small pieces put the tail inside a piece with rows of its track (the checks within a piece decide): the
+  // parallel path gives up. A first piece of exactly the good rows makes the tail a piece of its own (the checks
+  // across pieces decide): the parallel path gives up, or, for a legal tail, may take it and give the same scene.
+  for (const std::size_t piece_bytes : {std::size_t{4096}, text.size() - GetParam().tail.size()}) {
+    SCOPED_TRACE(piece_bytes);
+    const std::optional<Scene> pieces =
+        arena.execute([&] { return detail::read_argoverse_csv_in_pieces(path, piece_bytes); });
+    if (piece_bytes == 4096) EXPECT_FALSE(pieces.has_value());
+    if (pieces) {
+      ASSERT_TRUE(serial.has_value()) << "the parallel path took a file the serial reader refuses: " << serial_error;
+      expect_same_scene(*pieces, *serial);
+    }
+  }
+  arena.execute([&] {
+    try {
+      read = read_argoverse_csv(path);
+    } catch (const InputError& e) {
+      read_error = e.what();
+    }
+  });
+  EXPECT_EQ(read_error, serial_error);
+  ASSERT_EQ(read.has_value(), serial.has_value());
+  if (read) expect_same_scene(*read, *serial);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Tails, ArgoverseCsvInPiecesGivesUp,
+    ::testing::Values(PieceCase{"EarlierTimestampOfATrackFromAnotherPiece", "5000,track-1,OTHERS,0,0,PIT\n"},
+                      PieceCase{"DuplicateOfARowInTheFirstPiece", "100.10,track-1,OTHERS,0,0,PIT\n"},
+                      PieceCase{"SecondAgentInALaterPiece", "90000,track-new,AGENT,0,0,PIT\n"},
+                      PieceCase{"TypeChangeAcrossPieces", "90000,track-1,AV,0,0,PIT\n"},
+                      PieceCase{"OtherCityInALaterPiece", "90000,track-1,OTHERS,0,0,MIA\n"},
+                      PieceCase{"BadNumber", "90000,track-1,OTHERS,abc,0,PIT\n"},
+                      PieceCase{"BlankLineInsideTheData", "\n90000,track-1,OTHERS,0,0,PIT\n"},
+                      PieceCase{"LegalTrailingBlankLines", "\r\n\n"},
+                      PieceCase{"LegalLineLongerThanAPiece",
+                                "90000,track-" + std::string(10000, 'x') + ",OTHERS,0,0,PIT\n"}),
+    [](const ::testing::TestParamInfo<PieceCase>& info) { return info.param.name; });
 
 TEST(ArgoverseCsv, MissingFileIsIoError) { EXPECT_THROW(read_argoverse_csv("/nonexistent/actseq/scene.csv"), IoError); }
 
