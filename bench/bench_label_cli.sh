@@ -37,6 +37,9 @@ one_thread_rate=""
 for threads in $threads_list; do
   best_wall="" best_cpu="" best_rss="" points=""
   for ((r = 0; r < repeats; r++)); do
+    # A fresh output, as when labelling a new recording: replacing the last run's 79 MB labels.csv would add the file
+    # system's 0.03-0.06 s of freeing it to every run, on one thread whatever --threads says.
+    rm -f "$out/labels.csv" "$out/summary.jsonl"
     /usr/bin/time -v -o "$out/time.txt" "$actseq" label --map "$map" --tracks "$tracks" --agents all \
       --threads "$threads" --out "$out/labels.csv" --summary "$out/summary.jsonl" >"$out/label.log"
     wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, p, ":"); s = 0; for (i = 1; i <= n; i++) s = s * 60 + p[i]; print s}' "$out/time.txt")

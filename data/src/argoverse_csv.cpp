@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
@@ -287,11 +289,19 @@ struct CsvPiece {
   std::vector<TrackRun> runs;
   std::string_view city;
   bool plain = true;  // false: the piece holds something only the serial reader reports rightly
+  // The rows in file order and the run each belongs to, reused like `buffer`: each run's samples are then
+  // allocated once at their final size instead of growing row by row.
+  std::vector<TrackSample> rows;
+  std::vector<std::uint32_t> run_of_row;
 };
 
 // Groups a piece's rows by track with the checks that need only the piece; anything odd leaves `plain` false.
 void parse_piece(CsvPiece& piece, const Header& header, const std::string& source) {
   std::unordered_map<std::string_view, std::size_t, StringHash, std::equal_to<>> run_of_id;
+  std::vector<double> last_t_s;        // per run, its latest timestamp
+  std::vector<std::size_t> row_count;  // per run
+  piece.rows.clear();
+  piece.run_of_row.clear();
   std::string_view text = piece.text;
   try {
     while (!text.empty()) {
@@ -306,15 +316,26 @@ void parse_piece(CsvPiece& piece, const Header& header, const std::string& sourc
       const ParsedRow row = parse_row(line, header, source, 0);
       if (piece.city.empty()) piece.city = row.city;
       const auto [found, added] = run_of_id.try_emplace(row.track_id, piece.runs.size());
-      if (added) piece.runs.push_back({row.track_id, row.type, {}});
-      CsvPiece::TrackRun& run = piece.runs[found->second];
-      if (row.city != piece.city || row.type != run.type ||
-          (!run.samples.empty() && row.sample.t_s <= run.samples.back().t_s)) {
+      if (added) {
+        piece.runs.push_back({row.track_id, row.type, {}});
+        last_t_s.push_back(row.sample.t_s);
+        row_count.push_back(0);
+      } else if (row.sample.t_s <= last_t_s[found->second]) {
         piece.plain = false;
         return;
       }
-      run.samples.push_back(row.sample);
+      if (row.city != piece.city || row.type != piece.runs[found->second].type) {
+        piece.plain = false;
+        return;
+      }
+      last_t_s[found->second] = row.sample.t_s;
+      ++row_count[found->second];
+      piece.rows.push_back(row.sample);
+      piece.run_of_row.push_back(static_cast<std::uint32_t>(found->second));
     }
+    for (std::size_t r = 0; r < piece.runs.size(); ++r) piece.runs[r].samples.reserve(row_count[r]);
+    for (std::size_t i = 0; i < piece.rows.size(); ++i)
+      piece.runs[piece.run_of_row[i]].samples.push_back(piece.rows[i]);
   } catch (...) {  // a malformed row, or out of memory: the serial reader reports either
     piece.plain = false;
   }
@@ -357,14 +378,17 @@ class PieceMerger {
     Scene scene;
     scene.source = source;
     scene.city = std::move(*city_);
-    for (std::size_t i = 0; i < tracks_.size(); ++i) {
-      std::size_t count = 0;
-      for (const auto& run : runs_[i]) count += run.size();
-      std::vector<TrackSample>& samples = tracks_[i].samples;
-      samples.reserve(count);
-      for (const auto& run : runs_[i]) samples.insert(samples.end(), run.begin(), run.end());
-      runs_[i] = {};  // freed as we go: the joined tracks reuse the memory of their runs
-    }
+    // Joined on all threads: copying the samples and faulting in their new pages is a fifth of the read.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tracks_.size(), 8), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        std::size_t count = 0;
+        for (const auto& run : runs_[i]) count += run.size();
+        std::vector<TrackSample>& samples = tracks_[i].samples;
+        samples.reserve(count);
+        for (const auto& run : runs_[i]) samples.insert(samples.end(), run.begin(), run.end());
+        runs_[i] = {};  // freed as we go: the joined tracks reuse the memory of their runs
+      }
+    });
     scene.tracks = std::move(tracks_);
     return scene;
   }

@@ -281,16 +281,18 @@ TEST_P(ArgoverseCsvInPiecesGivesUp, AndTheReadEqualsTheSerialOne) {
 
 INSTANTIATE_TEST_SUITE_P(
     Tails, ArgoverseCsvInPiecesGivesUp,
-    ::testing::Values(PieceCase{"EarlierTimestampOfATrackFromAnotherPiece", "5000,track-1,OTHERS,0,0,PIT\n"},
-                      PieceCase{"DuplicateOfARowInTheFirstPiece", "100.10,track-1,OTHERS,0,0,PIT\n"},
-                      PieceCase{"SecondAgentInALaterPiece", "90000,track-new,AGENT,0,0,PIT\n"},
-                      PieceCase{"TypeChangeAcrossPieces", "90000,track-1,AV,0,0,PIT\n"},
-                      PieceCase{"OtherCityInALaterPiece", "90000,track-1,OTHERS,0,0,MIA\n"},
-                      PieceCase{"BadNumber", "90000,track-1,OTHERS,abc,0,PIT\n"},
-                      PieceCase{"BlankLineInsideTheData", "\n90000,track-1,OTHERS,0,0,PIT\n"},
-                      PieceCase{"LegalTrailingBlankLines", "\r\n\n"},
-                      PieceCase{"LegalLineLongerThanAPiece",
-                                "90000,track-" + std::string(10000, 'x') + ",OTHERS,0,0,PIT\n"}),
+    ::testing::Values(
+        PieceCase{"EarlierTimestampOfATrackFromAnotherPiece", "5000,track-1,OTHERS,0,0,PIT\n"},
+        PieceCase{"DuplicateOfARowInTheFirstPiece", "100.10,track-1,OTHERS,0,0,PIT\n"},
+        PieceCase{"OutOfOrderWithinAPiece",
+                  "90000,track-1,OTHERS,0,0,PIT\n90002,track-1,OTHERS,0,0,PIT\n90001,track-1,OTHERS,0,0,PIT\n"},
+        PieceCase{"SecondAgentInALaterPiece", "90000,track-new,AGENT,0,0,PIT\n"},
+        PieceCase{"TypeChangeAcrossPieces", "90000,track-1,AV,0,0,PIT\n"},
+        PieceCase{"OtherCityInALaterPiece", "90000,track-1,OTHERS,0,0,MIA\n"},
+        PieceCase{"BadNumber", "90000,track-1,OTHERS,abc,0,PIT\n"},
+        PieceCase{"BlankLineInsideTheData", "\n90000,track-1,OTHERS,0,0,PIT\n"},
+        PieceCase{"LegalTrailingBlankLines", "\r\n\n"},
+        PieceCase{"LegalLineLongerThanAPiece", "90000,track-" + std::string(10000, 'x') + ",OTHERS,0,0,PIT\n"}),
     [](const ::testing::TestParamInfo<PieceCase>& info) { return info.param.name; });
 
 TEST(ArgoverseCsv, MissingFileIsIoError) { EXPECT_THROW(read_argoverse_csv("/nonexistent/actseq/scene.csv"), IoError); }
