@@ -484,8 +484,10 @@ std::optional<Scene> read_argoverse_csv_in_pieces(const std::filesystem::path& p
     spare.push_back(piece);
   };
 
-  // A few pieces per thread in flight: the reader never waits for a parse, and memory stays a few MiB.
-  const auto live_pieces = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency());
+  // Two pieces per thread in flight, so the reader never waits for a parse; at most 16, so memory stays a few MiB
+  // on a big machine too (where the read, not the parse, is the limit long before).
+  const auto live_pieces =
+      std::min<std::size_t>(16, 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
   try {
     tbb::parallel_pipeline(
         live_pieces,
