@@ -6,9 +6,6 @@
 #include <opencv2/imgproc.hpp>
 #include <string_view>
 
-#include "actseq/core/error.hpp"
-#include "actseq/core/png.hpp"
-
 namespace actseq::eval::plot {
 
 namespace {
@@ -75,13 +72,6 @@ cv::Mat draw(const UnitSquarePlot& plot) {
     legend_y += 24;
   }
   return image;
-}
-
-void write_png(const cv::Mat& image, const std::filesystem::path& path) {
-  if (image.depth() != CV_8U || image.dims != 2)
-    throw ConfigError(fmt::format("cannot write {}: a {}-dimensional OpenCV image of depth {} (8-bit only)",
-                                  path.string(), image.dims, image.depth()));
-  png::save({image.data, image.cols, image.rows, image.channels(), image.step[0], png::ChannelOrder::bgr}, path);
 }
 
 }  // namespace actseq::eval::plot

@@ -1,7 +1,6 @@
 // Line plots on the unit square (precision-recall curves, reliability diagrams) drawn with OpenCV (private to eval).
 #pragma once
 
-#include <filesystem>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -27,8 +26,5 @@ struct UnitSquarePlot {
 cv::Scalar class_colour(std::size_t class_index);
 
 cv::Mat draw(const UnitSquarePlot& plot);
-
-// PNG-encodes an 8-bit gray, BGR or BGRA `image` with libpng (actseq::png::save) and writes it atomically.
-void write_png(const cv::Mat& image, const std::filesystem::path& path);
 
 }  // namespace actseq::eval::plot

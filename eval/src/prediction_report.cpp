@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "actseq/core/atomic_file.hpp"
+#include "actseq/core/png_opencv.hpp"
 #include "actseq/eval/report.hpp"
 #include "plot.hpp"
 
@@ -48,7 +49,7 @@ void write_pr_curves(const StepMetrics& metrics, const std::filesystem::path& pn
       out += fmt::format("{},{},{},{}\n", code, p.threshold, p.precision, p.recall);
     }
   }
-  plot::write_png(plot::draw(figure), png);
+  png::save_mat(plot::draw(figure), png);
   write_file_atomically(csv, out);
 }
 
@@ -66,7 +67,7 @@ void write_reliability(const StepMetrics& metrics, const std::filesystem::path& 
     }
     figure.series.push_back(std::move(series));
   }
-  plot::write_png(plot::draw(figure), png);
+  png::save_mat(plot::draw(figure), png);
   write_file_atomically(csv, out);
 }
 
@@ -124,7 +125,7 @@ void write_sequence_confusion(const SequenceConfusion& matrix, const std::filesy
   }
   cv::putText(image, fmt::format("truth: sequences with >= {} samples", min_count), {10, top + side * cell + 32}, font,
               0.45, {60, 60, 60}, 1, cv::LINE_AA);
-  plot::write_png(image, png);
+  png::save_mat(image, png);
 }
 
 std::string ap_table_markdown(const std::vector<std::pair<std::string, const StepMetrics*>>& rows) {

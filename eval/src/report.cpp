@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "actseq/core/atomic_file.hpp"
-#include "plot.hpp"
+#include "actseq/core/png_opencv.hpp"
 
 namespace actseq::eval {
 
@@ -51,7 +51,7 @@ void write_confusion_png(const ConfusionMatrix& matrix, const std::filesystem::p
   }
   cv::putText(image, "truth (rows sum to 100%)", {10, margin_top + n * cell + 35}, font, 0.5, {60, 60, 60}, 1,
               cv::LINE_AA);
-  plot::write_png(image, path);
+  png::save_mat(image, path);
 }
 
 std::string markdown_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {

@@ -109,14 +109,6 @@ void Canvas::fill(Colour colour) {
 
 namespace {
 
-// 8-bit gray, BGR or BGRA, a sub-image too (rows step[0] bytes apart).
-png::ImageView png_view(const cv::Mat& image) {
-  if (image.depth() != CV_8U || image.dims != 2)
-    throw ConfigError(fmt::format("cannot write a PNG of a {}-dimensional OpenCV image of depth {} (8-bit only)",
-                                  image.dims, image.depth()));
-  return {image.data, image.cols, image.rows, image.channels(), image.step[0], png::ChannelOrder::bgr};
-}
-
 png::ImageView png_view(const Canvas& canvas) {
   return {canvas.bgr_bytes().data(),
           canvas.width_px(),
@@ -127,10 +119,6 @@ png::ImageView png_view(const Canvas& canvas) {
 }
 
 }  // namespace
-
-void detail::save_png_image(const cv::Mat& image, const std::filesystem::path& path) {
-  png::save(png_view(image), path);
-}
 
 std::vector<std::uint8_t> encode_png(const Canvas& canvas) { return png::encode(png_view(canvas)); }
 

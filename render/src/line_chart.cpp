@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/png_opencv.hpp"
 #include "actseq/render/canvas.hpp"
 #include "opencv_view.hpp"
 
@@ -149,7 +150,7 @@ void save_line_charts_png(const std::vector<LineChart>& charts, const std::files
   for (int i = 0; i < static_cast<int>(charts.size()); ++i) {
     draw_panel(image(cv::Rect(i * kPanelWidth, 0, kPanelWidth, kPanelHeight)), charts[static_cast<std::size_t>(i)]);
   }
-  detail::save_png_image(image, path);
+  png::save_mat(image, path);
 }
 
 }  // namespace actseq::render

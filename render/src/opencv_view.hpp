@@ -2,7 +2,6 @@
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <opencv2/core.hpp>
 
 #include "actseq/render/canvas.hpp"
@@ -26,9 +25,5 @@ inline cv::Mat image_of(Canvas& canvas) {
 inline const cv::Mat image_of(const Canvas& canvas) {
   return cv::Mat(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<std::uint8_t*>(canvas.bgr_bytes().data()));
 }
-
-// An 8-bit gray, BGR or BGRA image (a sub-image too) written atomically as a PNG with libpng (actseq::png::save);
-// ConfigError for other depths (canvas.cpp).
-void save_png_image(const cv::Mat& image, const std::filesystem::path& path);
 
 }  // namespace actseq::render::detail

@@ -12,6 +12,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/png_opencv.hpp"
 #include "actseq/core/staged_outputs.hpp"
 #include "actseq/render/action_colours.hpp"
 #include "actseq/render/draw.hpp"
@@ -441,7 +442,7 @@ void ReplayVideoWriter::add(const ReplayFrame& frame) {
   if (s.video) {
     s.video->write(image_of(canvas));
   } else {
-    detail::save_png_image(image_of(canvas), s.frames_temp_dir / fmt::format("frame_{:06d}.png", s.frame_count));
+    png::save_mat(image_of(canvas), s.frames_temp_dir / fmt::format("frame_{:06d}.png", s.frame_count));
   }
   if (s.options.progress) s.options.progress(s.frame_count, s.options.expected_frames);
 }
