@@ -155,6 +155,18 @@ ParsedRow parse_row(std::string_view line, const Header& header, const std::stri
   return row;
 }
 
+// A line without its Windows line end ('\r' before the '\n' already cut off).
+std::string_view without_carriage_return(std::string_view line) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+// The header line without a UTF-8 byte order mark, which spreadsheet tools write.
+std::string_view without_byte_order_mark(std::string_view line) {
+  if (line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);
+  return line;
+}
+
 struct StringHash {
   using is_transparent = void;
   std::size_t operator()(std::string_view text) const { return std::hash<std::string_view>{}(text); }
@@ -174,8 +186,7 @@ class SceneBuilder {
         throw InputError(source_, *blank_line_, "empty line inside the data");
       return;
     }
-    std::string_view line = raw;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::string_view line = without_carriage_return(raw);
     if (!header_line_) {
       header_line_ = std::string(line);
       if (!trim(line).empty()) start_data();
@@ -203,9 +214,7 @@ class SceneBuilder {
 
  private:
   void start_data() {
-    std::string_view line = *header_line_;
-    if (line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);  // UTF-8 byte order mark from spreadsheet tools
-    header_ = parse_header(line, source_);
+    header_ = parse_header(without_byte_order_mark(*header_line_), source_);
     header_line_->clear();
     header_line_->shrink_to_fit();
   }
@@ -300,15 +309,17 @@ void parse_piece(CsvPiece& piece, const Header& header, const std::string& sourc
   std::unordered_map<std::string_view, std::size_t, StringHash, std::equal_to<>> run_of_id;
   std::vector<double> last_t_s;        // per run, its latest timestamp
   std::vector<std::size_t> row_count;  // per run
+  piece.runs.clear();                  // a reused piece: everything but its buffer and text starts over
+  piece.city = {};
+  piece.plain = true;
   piece.rows.clear();
   piece.run_of_row.clear();
   std::string_view text = piece.text;
   try {
     while (!text.empty()) {
       const std::size_t newline = std::min(text.find('\n'), text.size());
-      std::string_view line = text.substr(0, newline);
+      const std::string_view line = without_carriage_return(text.substr(0, newline));
       text.remove_prefix(std::min(newline + 1, text.size()));
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       if (trim(line).empty()) {  // blank lines are legal only at the end, which the serial reader tells
         piece.plain = false;
         return;
@@ -456,10 +467,9 @@ std::optional<Scene> read_argoverse_csv_in_pieces(const std::filesystem::path& p
       text = text.substr(0, last_newline + 1);
     }
     if (!header) {
-      std::string_view first = text.substr(0, text.find('\n'));
-      text.remove_prefix(std::min(first.size() + 1, text.size()));
-      if (!first.empty() && first.back() == '\r') first.remove_suffix(1);
-      if (first.starts_with("\xEF\xBB\xBF")) first.remove_prefix(3);
+      const std::string_view line = text.substr(0, text.find('\n'));
+      text.remove_prefix(std::min(line.size() + 1, text.size()));
+      const std::string_view first = without_byte_order_mark(without_carriage_return(line));
       try {
         if (trim(first).empty()) return give_up(control);
         header = parse_header(first, source);
@@ -477,9 +487,6 @@ std::optional<Scene> read_argoverse_csv_in_pieces(const std::filesystem::path& p
   const auto merge = [&](const std::shared_ptr<CsvPiece>& piece) {
     if (gave_up.load()) return;
     if (!merger.merge(*piece)) gave_up = true;
-    piece->runs.clear();
-    piece->city = {};
-    piece->plain = true;
     const std::lock_guard lock(spare_mutex);
     spare.push_back(piece);
   };
