@@ -34,7 +34,7 @@ endif()
 # <- apps. core: errors and small utilities every module shares; data does not need map (samples name their map by
 # key); render draws maps and tracks (OpenCV stays inside it); pipeline is two targets, pipeline_sim the part that
 # needs SUMO.
-foreach(module core map data render labeler eval sim predictor pipeline)
+foreach(module core map data render labeler eval sim predictor pipeline training studies replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -28,25 +28,25 @@ add_executable(actseq ${actseq_cli_sources})
 target_link_libraries(actseq PRIVATE ${actseq_cli_deps} actseq_build_options)
 target_compile_definitions(actseq PRIVATE ${actseq_cli_defs})
 
-if(TARGET actseq::pipeline_sim)  # actseq-sim: sim run, check-labeler, export-argoverse, dataset build --sumo
+if(TARGET actseq::studies)  # actseq-sim: sim run, check-labeler, export-argoverse, dataset build --sumo
   add_executable(actseq-sim main.cpp cmd_dataset.cpp cmd_sim.cpp cmd_check_labeler.cpp cmd_dataset_build.cpp
                             cmd_dataset_build_sumo.cpp labeler_options.cpp)
-  target_link_libraries(actseq-sim PRIVATE ${actseq_cli_base_deps} actseq::labeler actseq::pipeline_sim
+  target_link_libraries(actseq-sim PRIVATE ${actseq_cli_base_deps} actseq::labeler actseq::studies
                                            actseq_build_options)
   target_compile_definitions(actseq-sim PRIVATE ACTSEQ_CLI_SIM_BINARY=1 ACTSEQ_HAVE_PIPELINE_SIM=1)
   target_compile_definitions(actseq PRIVATE ACTSEQ_HAVE_SIM_BINARY=1)
   add_dependencies(actseq actseq-sim)
 endif()
-if(TARGET actseq::pipeline_torch)  # actseq-torch: train, predict, eval --model (the network, LibTorch)
+if(TARGET actseq::training)  # actseq-torch: train, predict, eval --model (the network, LibTorch)
   add_executable(actseq-torch main.cpp cmd_train.cpp cmd_eval.cpp)
-  target_link_libraries(actseq-torch PRIVATE ${actseq_cli_base_deps} actseq::pipeline_torch actseq_build_options)
+  target_link_libraries(actseq-torch PRIVATE ${actseq_cli_base_deps} actseq::training actseq_build_options)
   target_compile_definitions(actseq-torch PRIVATE ACTSEQ_CLI_TORCH_BINARY=1 ACTSEQ_HAVE_PIPELINE_TORCH=1)
   target_compile_definitions(actseq PRIVATE ACTSEQ_HAVE_TORCH_BINARY=1)
   add_dependencies(actseq actseq-torch)
 endif()
-if(TARGET actseq::pipeline_replay)  # actseq-replay: replay (SUMO and LibTorch in one process)
+if(TARGET actseq::replay)  # actseq-replay: replay (SUMO and LibTorch in one process)
   add_executable(actseq-replay main.cpp cmd_replay.cpp ego_options.cpp)
-  target_link_libraries(actseq-replay PRIVATE ${actseq_cli_base_deps} actseq::pipeline_replay actseq_build_options)
+  target_link_libraries(actseq-replay PRIVATE ${actseq_cli_base_deps} actseq::replay actseq_build_options)
   target_compile_definitions(actseq-replay PRIVATE ACTSEQ_CLI_REPLAY_BINARY=1)
   target_compile_definitions(actseq PRIVATE ACTSEQ_HAVE_REPLAY_BINARY=1)
   add_dependencies(actseq actseq-replay)

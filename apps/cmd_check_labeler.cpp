@@ -5,8 +5,8 @@
 
 #include "actseq/core/error.hpp"
 #include "actseq/core/io_paths.hpp"
-#include "actseq/pipeline/labeler_check.hpp"
 #include "actseq/sim/scenario.hpp"
+#include "actseq/studies/labeler_check.hpp"
 #include "commands.hpp"
 #include "labeler_options.hpp"
 #include "option_ranges.hpp"
@@ -36,7 +36,7 @@ void run_check(const CheckArgs& args) {
       .input_file("--config", args.labeler.config_path)
       .output_folder("--out", args.out, FolderWrite::files_into)
       .check();
-  pipeline::LabelerCheckStudy study;
+  studies::LabelerCheckStudy study;
   study.simulation.scenario = args.scenario;
   study.simulation.seeds = args.seeds.empty() ? std::vector<std::uint64_t>{1} : args.seeds;
   study.simulation.duration_s = args.duration_s;
@@ -51,9 +51,9 @@ void run_check(const CheckArgs& args) {
   if (args.no_driver_behaviour) study.check.reference_noise.driver.enabled = false;
   study.out = args.out;
   study.validate();
-  const pipeline::LabelerCheckReport report = pipeline::run_labeler_check_study(
+  const studies::LabelerCheckReport report = studies::run_labeler_check_study(
       study, [](const std::string& message) { std::cerr << "check-labeler: " << message << "\n"; });
-  std::cout << pipeline::to_markdown(report, study.check);
+  std::cout << studies::to_markdown(report, study.check);
   std::cerr << "check-labeler: wrote " << study.out.string() << "/report.json, report.md, confusion_*.png, failures/\n";
 }
 

@@ -13,8 +13,8 @@
 #include "actseq/core/io_paths.hpp"
 #include "actseq/core/staged_outputs.hpp"
 #include "actseq/data/dataset_stats.hpp"
-#include "actseq/pipeline/argoverse_export.hpp"
-#include "actseq/pipeline/build_report_sumo.hpp"
+#include "actseq/studies/argoverse_export.hpp"
+#include "actseq/studies/build_report_sumo.hpp"
 #include "cmd_dataset_build.hpp"
 #include "commands.hpp"
 #include "option_ranges.hpp"
@@ -113,7 +113,7 @@ void build_sumo(const BuildArgs& args) {
   const SumoBuildArgs& sumo = *args.sumo_args;
   if (sumo.scenarios.empty()) throw ConfigError("--sumo needs --scenario FILE...");
   if (sumo.samples == 0) throw ConfigError("--sumo needs --samples N (training samples to reach)");
-  pipeline::SumoBuildOptions options;
+  studies::SumoBuildOptions options;
   for (const std::string& s : sumo.scenarios) options.scenarios.push_back(s);
   options.train_samples = sumo.samples;
   options.first_seed = sumo.seed;
@@ -133,10 +133,10 @@ void build_sumo(const BuildArgs& args) {
   options.max_runs = sumo.max_runs;
   options.quiet = true;  // the progress line says what the simulations do
   ProgressLine line(args.quiet, "train samples");
-  const pipeline::SumoBuildSession session =
-      pipeline::run_sumo_build(options, [&](const pipeline::BuildProgress& p) { line(p); });
+  const studies::SumoBuildSession session =
+      studies::run_sumo_build(options, [&](const pipeline::BuildProgress& p) { line(p); });
   line.finish();
-  const pipeline::SumoBuildReport& report = session.build;
+  const studies::SumoBuildReport& report = session.build;
   if (report.already_built) {
     std::fprintf(stderr, "dataset build: %s already holds this build (%u runs); nothing to do\n", args.out.c_str(),
                  report.units);
@@ -148,13 +148,13 @@ void build_sumo(const BuildArgs& args) {
                  report.seconds, report.simulate_seconds, report.label_seconds);
   }
   fmt::print("{}", data::format_stats_markdown(session.stats));
-  fmt::print("\n{}", pipeline::format_mining_markdown(report.mining));
+  fmt::print("\n{}", studies::format_mining_markdown(report.mining));
 }
 
 namespace {
 
 struct ExportArgs {
-  pipeline::ArgoverseExportOptions options;
+  studies::ArgoverseExportOptions options;
   std::size_t stride_steps = 50;
   std::vector<std::uint64_t> seeds{1};
 };
@@ -168,7 +168,7 @@ void run_export(ExportArgs& args) {
   // the next dataset build would read), and a failed export leaves the old one as it was.
   StagedOutputs outputs;
   args.options.out = outputs.replacement_folder(root);
-  const pipeline::ArgoverseExportReport report = pipeline::export_argoverse(args.options);
+  const studies::ArgoverseExportReport report = studies::export_argoverse(args.options);
   outputs.commit();
   args.options.out = root;
   for (const auto& [split, files] : report.files)

@@ -17,7 +17,7 @@
 #include "commands.hpp"
 #include "option_ranges.hpp"
 #ifdef ACTSEQ_HAVE_PIPELINE_TORCH
-#include "actseq/pipeline/train_model.hpp"
+#include "actseq/training/train_model.hpp"
 #include "predict_progress.hpp"
 #endif
 
@@ -115,8 +115,8 @@ void run_eval(const EvalArgs& args) {
     made = pipeline::run_baseline(args.baseline.spec(), reader, args.split, args.threads);
 #ifdef ACTSEQ_HAVE_PIPELINE_TORCH
   } else if (!args.model.empty()) {
-    made = pipeline::predict_split(args.model, reader, args.split, resolve_thread_count(args.threads),
-                                   pipeline::PredictOptions{}.batch_size, predict_progress_printer());
+    made = training::predict_split(args.model, reader, args.split, resolve_thread_count(args.threads),
+                                   training::PredictOptions{}.batch_size, predict_progress_printer());
 #endif
   } else {
     read = predictor::read_predictions(args.predictions);

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "actseq/core/error.hpp"
-#include "actseq/pipeline/replay.hpp"
 #include "actseq/render/replay_video.hpp"
+#include "actseq/replay/replay.hpp"
 #include "commands.hpp"
 #include "ego_options.hpp"
 #include "handover.hpp"
@@ -40,7 +40,7 @@ struct ReplayArgs {
 class ProgressPrinter {
  public:
   explicit ProgressPrinter(bool quiet) : quiet_(quiet), last_(Clock::now()) {}
-  void operator()(const pipeline::ReplayProgress& p) {
+  void operator()(const replay::ReplayProgress& p) {
     if (quiet_) return;
     const auto now = Clock::now();
     const bool stage_end = (p.stage == "simulate" && p.sim_time_s >= p.end_s - 1e-9) ||
@@ -66,10 +66,10 @@ class ProgressPrinter {
 std::string percent(std::optional<double> v) { return v ? fmt::format("{:.1f} %", 100 * *v) : std::string("-"); }
 
 void run_command(const ReplayArgs& args) {
-  pipeline::ReplayOptions options;
+  replay::ReplayOptions options;
   options.scenario = args.scenario;
   options.model = args.model;
-  options.ego = pipeline::EgoSelection::parse(args.ego);
+  options.ego = replay::EgoSelection::parse(args.ego);
   options.radius_m = args.radius_m;
   options.every_s = args.every_s;
   options.input_smoothing =
@@ -81,15 +81,15 @@ void run_command(const ReplayArgs& args) {
   options.video = !args.no_video;
   options.sumo_warnings = args.sumo_warnings;
   auto printer = std::make_shared<ProgressPrinter>(args.quiet);
-  options.progress = [printer](const pipeline::ReplayProgress& p) { (*printer)(p); };
-  std::optional<pipeline::EgoRun> ego_run;  // the ego's controller and metrics, with --ego-policy
-  if (const std::optional<pipeline::EgoRunOptions> ego_options = ego_run_options(args.ego_control)) {
-    if (options.ego.kind == pipeline::EgoSelection::Kind::none)
+  options.progress = [printer](const replay::ReplayProgress& p) { (*printer)(p); };
+  std::optional<replay::EgoRun> ego_run;  // the ego's controller and metrics, with --ego-policy
+  if (const std::optional<replay::EgoRunOptions> ego_options = ego_run_options(args.ego_control)) {
+    if (options.ego.kind == replay::EgoSelection::Kind::none)
       throw ConfigError("--ego-policy needs an ego (not --ego none)");
     ego_run.emplace(*ego_options);
     options.on_step = ego_run->hook();
   }
-  const pipeline::ReplaySummary s = pipeline::run_replay(options);
+  const replay::ReplaySummary s = replay::run_replay(options);
   if (ego_run) write_ego_run(std::move(*ego_run), args.out, s.simulated_s, args.quiet);
   if (args.quiet) return;
   std::fprintf(stderr,

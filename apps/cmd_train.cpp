@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "actseq/core/error.hpp"
-#include "actseq/pipeline/train_model.hpp"
+#include "actseq/training/train_model.hpp"
 #include "commands.hpp"
 #include "handover.hpp"
 #include "option_ranges.hpp"
@@ -26,7 +26,7 @@ std::string clock_text(double seconds) {
 }
 
 // One line, rewritten in place on a terminal, one line per report otherwise (a log file stays readable).
-void print_progress(const pipeline::TrainProgress& p) {
+void print_progress(const training::TrainProgress& p) {
   const bool terminal = isatty(fileno(stderr)) != 0;
   if (p.validating) {
     fmt::print(stderr, "{}epoch {}/{}: {} samples, loss {:.4f}, {:.0f} samples/s; validating...\n",
@@ -59,7 +59,7 @@ struct TrainCliOptions {
 };
 
 void run_train(const TrainCliOptions& cli) {
-  pipeline::TrainOptions options;
+  training::TrainOptions options;
   options.dataset = cli.dataset;
   options.config = cli.config;
   options.out = cli.out;
@@ -73,7 +73,7 @@ void run_train(const TrainCliOptions& cli) {
   options.train_every = cli.train_every;
   options.exclude_map_prefixes = cli.exclude_maps;
   options.progress = print_progress;
-  options.epoch_finished = [](const pipeline::EpochRecord& r) {
+  options.epoch_finished = [](const training::EpochRecord& r) {
     fmt::print(
         "epoch {}: train loss {:.4f}, val loss {:.4f}, val mAP {:.3f} (c {:.3f} tl {:.3f} tr {:.3f} ll {:.3f} "
         "lr {:.3f}), {:.0f} samples/s, data wait {:.1f} %, {:.0f} s\n",
@@ -81,7 +81,7 @@ void run_train(const TrainCliOptions& cli) {
         r.val_ap[4], r.samples_per_s, 100 * r.data_wait_share, r.seconds);
     std::fflush(stdout);
   };
-  const pipeline::TrainResult result = pipeline::train_model(options);
+  const training::TrainResult result = training::train_model(options);
   fmt::print("trained {} epoch(s) in {} into {} ({} epochs in the folder)\n", result.epochs_run,
              clock_text(result.train_seconds), cli.out, result.history.size());
 }
@@ -95,14 +95,14 @@ struct PredictCliOptions {
 };
 
 void run_predict(const PredictCliOptions& cli) {
-  pipeline::PredictOptions options;
+  training::PredictOptions options;
   options.model = cli.model;
   options.dataset = cli.dataset;
   options.split = cli.split;
   options.out = cli.out;
   options.threads = cli.threads;
   options.progress = predict_progress_printer();
-  const std::size_t count = pipeline::predict_dataset(options);
+  const std::size_t count = training::predict_dataset(options);
   fmt::print("wrote {} ({} samples of split {}, 30 steps x 5 classes each)\n", cli.out, count, cli.split);
 }
 

@@ -34,20 +34,20 @@ void add_ego_options(CLI::App& command, EgoCliArgs& args) {
                      "lane_changes.csv of a --ego-policy default replay of the same scenario, seed and ego (oracle)");
 }
 
-std::optional<pipeline::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
+std::optional<replay::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
   if (args.policy.empty()) {
     if (!args.oracle_reference.empty()) throw ConfigError("--oracle-reference needs --ego-policy oracle");
     return std::nullopt;
   }
-  const std::optional<pipeline::EgoPolicy> policy = pipeline::parse_ego_policy(args.policy);
+  const std::optional<replay::EgoPolicy> policy = replay::parse_ego_policy(args.policy);
   if (!policy) throw ConfigError(fmt::format("--ego-policy {}: expected default, prediction or oracle", args.policy));
-  pipeline::EgoRunOptions options;
+  replay::EgoRunOptions options;
   options.policy = *policy;
   options.gap = args.gap;
-  if (*policy == pipeline::EgoPolicy::oracle) {
+  if (*policy == replay::EgoPolicy::oracle) {
     if (args.oracle_reference.empty())
       throw ConfigError("--ego-policy oracle needs --oracle-reference (lane_changes.csv of a default-policy replay)");
-    options.reference = pipeline::parse_lane_changes_csv(read_file(args.oracle_reference), args.oracle_reference);
+    options.reference = replay::parse_lane_changes_csv(read_file(args.oracle_reference), args.oracle_reference);
   } else if (!args.oracle_reference.empty()) {
     throw ConfigError("--oracle-reference is only for --ego-policy oracle");
   }
@@ -55,16 +55,16 @@ std::optional<pipeline::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
   return options;
 }
 
-void write_ego_run(pipeline::EgoRun&& run, const std::filesystem::path& dir, double run_end_s, bool quiet) {
-  const pipeline::EgoRunReport report = std::move(run).finish(run_end_s);
-  pipeline::write_ego_outputs(report, dir);
+void write_ego_run(replay::EgoRun&& run, const std::filesystem::path& dir, double run_end_s, bool quiet) {
+  const replay::EgoRunReport report = std::move(run).finish(run_end_s);
+  replay::write_ego_outputs(report, dir);
   if (quiet) return;
-  const pipeline::EgoMetrics& m = report.metrics;
+  const replay::EgoMetrics& m = report.metrics;
   const auto seconds = [](const std::optional<double>& v) { return v ? fmt::format("{:.2f} s", *v) : "-"; };
   std::fprintf(stderr,
                "ego %s (%s): %zu hard-braking events, min time gap %s (%s after cut-ins), travel time %s, "
                "%zu cut-ins, %zu interventions; wrote %s\n",
-               report.ego_id.c_str(), std::string(pipeline::to_string(report.policy)).c_str(), m.hard_braking_events,
+               report.ego_id.c_str(), std::string(replay::to_string(report.policy)).c_str(), m.hard_braking_events,
                seconds(m.min_time_gap_s).c_str(), seconds(m.min_time_gap_after_cut_in_s).c_str(),
                seconds(m.travel_time_s).c_str(), report.cut_ins.size(), report.interventions.size(),
                (dir / "ego.json").c_str());

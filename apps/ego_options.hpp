@@ -7,13 +7,13 @@
 #include <optional>
 #include <string>
 
-#include "actseq/pipeline/ego_run.hpp"
+#include "actseq/replay/ego_run.hpp"
 
 namespace actseq::cli {
 
 struct EgoCliArgs {
   std::string policy;  // empty: the replay does not control its ego
-  pipeline::GapOpeningParams gap;
+  replay::GapOpeningParams gap;
   std::string oracle_reference;  // lane_changes.csv of a default-policy replay (oracle only)
 };
 
@@ -21,9 +21,9 @@ void add_ego_options(CLI::App& command, EgoCliArgs& args);
 
 // nullopt without --ego-policy. ConfigError for an unknown policy, an oracle without --oracle-reference (or a
 // reference with another policy), parameters out of range; InputError for a broken reference file.
-std::optional<pipeline::EgoRunOptions> ego_run_options(const EgoCliArgs& args);
+std::optional<replay::EgoRunOptions> ego_run_options(const EgoCliArgs& args);
 
 // Finishes the ego's run, writes DIR/ego.json, DIR/ego_series.csv, DIR/lane_changes.csv and prints one line.
-void write_ego_run(pipeline::EgoRun&& run, const std::filesystem::path& dir, double run_end_s, bool quiet);
+void write_ego_run(replay::EgoRun&& run, const std::filesystem::path& dir, double run_end_s, bool quiet);
 
 }  // namespace actseq::cli

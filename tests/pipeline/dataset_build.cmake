@@ -9,17 +9,7 @@ actseq_test(test_dataset_build SOURCES test_dataset_build_windows.cpp test_datas
 actseq_test(test_cli_dataset_build SOURCES test_cli_dataset_build.cpp LABELS cli)
 target_include_directories(test_cli_dataset_build PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)  # cli_runner.hpp
 target_compile_definitions(test_cli_dataset_build PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-if(TARGET actseq::pipeline_sim)
+if(TARGET actseq::studies)
   target_compile_definitions(test_cli_dataset_build PRIVATE ACTSEQ_TEST_HAVE_SUMO=1)
 endif()
 add_dependencies(test_cli_dataset_build actseq)  # it runs the CLI binary
-if(NOT TARGET actseq::pipeline_sim)
-  return()  # the rest needs SUMO
-endif()
-actseq_test(test_argoverse_export SOURCES test_argoverse_export.cpp DEPS actseq::pipeline_sim)
-actseq_test(test_sumo_run_plan SOURCES test_sumo_run_plan.cpp DEPS actseq::pipeline_sim)
-actseq_test(test_dataset_build_sumo SOURCES test_dataset_build_sumo.cpp
-            DEPS actseq::pipeline_sim actseq_dataset_build_fixtures LABELS sumo)
-target_include_directories(test_dataset_build_sumo PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)  # cli_runner.hpp
-target_compile_definitions(test_dataset_build_sumo PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-add_dependencies(test_dataset_build_sumo actseq)  # it runs the CLI binary

@@ -4,13 +4,13 @@ actseq_test(test_predictor_baselines SOURCES test_ordered_sequences.cpp test_pre
 actseq_test(test_predictor_raster SOURCES test_raster.cpp test_batch_loader.cpp test_sampling.cpp DEPS actseq::predictor)
 actseq_test(test_predictor_model_config SOURCES test_model_config.cpp DEPS actseq::predictor)
 target_compile_definitions(test_predictor_model_config PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-if(TARGET actseq::pipeline_torch)
+if(TARGET actseq::training)
   # Debian's python3 (with python3-torch) reads weights.pt: not a pyenv/venv one that may lack the package.
   if(EXISTS /usr/bin/python3)
     set(Python3_EXECUTABLE /usr/bin/python3)
   endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  actseq_test(test_predictor_torch SOURCES test_action_net.cpp DEPS actseq::pipeline_torch)
+  actseq_test(test_predictor_torch SOURCES test_action_net.cpp DEPS actseq::training)
   target_compile_definitions(test_predictor_torch PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                           PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
 endif()

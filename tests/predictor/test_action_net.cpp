@@ -11,12 +11,12 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
-#include "actseq/pipeline/train_model.hpp"
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_files.hpp"
 #include "actseq/predictor/predictions.hpp"
 #include "actseq/test/scratch_dir.hpp"
 #include "actseq/test/tiny_model.hpp"
+#include "actseq/training/train_model.hpp"
 #include "raster_test_data.hpp"
 
 namespace actseq::predictor {
@@ -173,8 +173,8 @@ class TrainModelTest : public ::testing::Test {
     write_file_atomically(dir_ / "tiny.json", kTinyConfig);
   }
 
-  pipeline::TrainOptions options(const fs::path& out) const {
-    pipeline::TrainOptions o;
+  training::TrainOptions options(const fs::path& out) const {
+    training::TrainOptions o;
     o.dataset = data_.path();
     o.config = dir_ / "tiny.json";
     o.out = out;
@@ -196,20 +196,20 @@ std::map<std::string, torch::Tensor> weights_of(const fs::path& model) {
 }
 
 TEST_F(TrainModelTest, ResumingAfterAnEpochGivesTheWeightsOfAnUninterruptedRun) {
-  const pipeline::TrainResult whole = pipeline::train_model(options(dir_ / "whole"));
+  const training::TrainResult whole = training::train_model(options(dir_ / "whole"));
   ASSERT_EQ(whole.history.size(), 2U);
   for (const char* file : {"config.json", "weights.pt", "checkpoint.pt", "log.csv", "curves.png", "model.json"}) {
     EXPECT_TRUE(fs::exists(dir_ / "whole" / file)) << file;
   }
 
-  pipeline::TrainOptions first = options(dir_ / "split");
+  training::TrainOptions first = options(dir_ / "split");
   first.epochs = 1;  // a run killed after its first epoch
-  pipeline::train_model(first);
-  pipeline::TrainOptions rest = options(dir_ / "split");
+  training::train_model(first);
+  training::TrainOptions rest = options(dir_ / "split");
   rest.resume = true;
   rest.config.clear();  // the folder's config.json, with epochs from the file: 2
   rest.epochs = 2;
-  const pipeline::TrainResult resumed = pipeline::train_model(rest);
+  const training::TrainResult resumed = training::train_model(rest);
   EXPECT_EQ(resumed.epochs_run, 1U);
   ASSERT_EQ(resumed.history.size(), 2U);
   EXPECT_DOUBLE_EQ(resumed.history[1].train_loss, whole.history[1].train_loss);
@@ -220,38 +220,38 @@ TEST_F(TrainModelTest, ResumingAfterAnEpochGivesTheWeightsOfAnUninterruptedRun) 
   for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
 
   // A different seed gives different weights: the equality above is not trivially true.
-  pipeline::TrainOptions other = options(dir_ / "other");
+  training::TrainOptions other = options(dir_ / "other");
   other.seed = 12;
-  pipeline::train_model(other);
+  training::train_model(other);
   EXPECT_FALSE(torch::equal(a.at("output.weight"), weights_of(dir_ / "other").at("output.weight")));
 }
 
 TEST_F(TrainModelTest, RefusesToOverwriteAModelOrResumeWithAnotherConfig) {
-  pipeline::TrainOptions o = options(dir_ / "model");
+  training::TrainOptions o = options(dir_ / "model");
   o.epochs = 1;
-  pipeline::train_model(o);
-  EXPECT_THROW(pipeline::train_model(o), ConfigError);  // no --resume: the model stays
+  training::train_model(o);
+  EXPECT_THROW(training::train_model(o), ConfigError);  // no --resume: the model stays
   ModelConfig changed = tiny();
   changed.hidden = {32};
   write_file_atomically(dir_ / "changed.json", format_model_config(changed));
-  pipeline::TrainOptions resume = o;
+  training::TrainOptions resume = o;
   resume.resume = true;
   resume.config = dir_ / "changed.json";
-  EXPECT_THROW(pipeline::train_model(resume), ConfigError);
-  pipeline::TrainOptions missing = options(dir_ / "empty");
+  EXPECT_THROW(training::train_model(resume), ConfigError);
+  training::TrainOptions missing = options(dir_ / "empty");
   missing.resume = true;
-  EXPECT_THROW(pipeline::train_model(missing), ConfigError);  // nothing to resume
-  pipeline::TrainOptions inside = options(data_ / "model");
-  EXPECT_THROW(pipeline::train_model(inside), ConfigError);  // an output inside the dataset
+  EXPECT_THROW(training::train_model(missing), ConfigError);  // nothing to resume
+  training::TrainOptions inside = options(data_ / "model");
+  EXPECT_THROW(training::train_model(inside), ConfigError);  // an output inside the dataset
 }
 
 TEST_F(TrainModelTest, ARunKilledBeforeItsFirstEpochEndedStartsOverOnResume) {
-  pipeline::TrainOptions killed = options(dir_ / "killed");
+  training::TrainOptions killed = options(dir_ / "killed");
   fs::create_directories(killed.out);  // what a kill during epoch 1 leaves: the config, no checkpoint
   write_file_atomically(killed.out / "config.json", format_model_config(tiny()));
   killed.resume = true;
-  EXPECT_EQ(pipeline::train_model(killed).epochs_run, 2U);
-  pipeline::train_model(options(dir_ / "whole"));
+  EXPECT_EQ(training::train_model(killed).epochs_run, 2U);
+  training::train_model(options(dir_ / "whole"));
   const auto a = weights_of(dir_ / "whole");
   const auto b = weights_of(dir_ / "killed");
   for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
@@ -260,13 +260,13 @@ TEST_F(TrainModelTest, ARunKilledBeforeItsFirstEpochEndedStartsOverOnResume) {
 TEST_F(TrainModelTest, TrainingSubsetsSkipSamplesOrLeaveMapsOutAndAreRecorded) {
   // Every 2nd training sample and "every sample not of other-*" are the same positions (the odd ones are
   // other-corridor.xml): the same weights, which differ from training on all ten samples.
-  pipeline::TrainOptions every = options(dir_ / "every2");
+  training::TrainOptions every = options(dir_ / "every2");
   every.train_every = 2;
-  pipeline::train_model(every);
-  pipeline::TrainOptions excluded = options(dir_ / "excluded");
+  training::train_model(every);
+  training::TrainOptions excluded = options(dir_ / "excluded");
   excluded.exclude_map_prefixes = {"other-"};
-  pipeline::train_model(excluded);
-  pipeline::train_model(options(dir_ / "all"));
+  training::train_model(excluded);
+  training::train_model(options(dir_ / "all"));
   const auto a = weights_of(dir_ / "every2");
   const auto b = weights_of(dir_ / "excluded");
   for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
@@ -277,32 +277,32 @@ TEST_F(TrainModelTest, TrainingSubsetsSkipSamplesOrLeaveMapsOutAndAreRecorded) {
   EXPECT_EQ(recorded.at("train_every"), 1);
   EXPECT_EQ(nlohmann::json::parse(read_file(dir_ / "every2" / "model.json")).at("train_every"), 2);
 
-  pipeline::TrainOptions other_subset = excluded;  // continuing with another subset would mix two experiments
+  training::TrainOptions other_subset = excluded;  // continuing with another subset would mix two experiments
   other_subset.resume = true;
   other_subset.epochs = 3;
   other_subset.exclude_map_prefixes = {"corridor"};
-  EXPECT_THROW(pipeline::train_model(other_subset), ConfigError);
-  pipeline::TrainOptions nothing = options(dir_ / "nothing");
+  EXPECT_THROW(training::train_model(other_subset), ConfigError);
+  training::TrainOptions nothing = options(dir_ / "nothing");
   nothing.exclude_map_prefixes = {"corridor", "other-"};
-  EXPECT_THROW(pipeline::train_model(nothing), ConfigError);  // no training sample left
+  EXPECT_THROW(training::train_model(nothing), ConfigError);  // no training sample left
   EXPECT_FALSE(fs::exists(nothing.out / "config.json"));      // and nothing written
-  pipeline::TrainOptions zero = options(dir_ / "zero");
+  training::TrainOptions zero = options(dir_ / "zero");
   zero.train_every = 0;
-  EXPECT_THROW(pipeline::train_model(zero), ConfigError);
+  EXPECT_THROW(training::train_model(zero), ConfigError);
 }
 
 TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingTheFile) {
-  pipeline::TrainOptions o = options(dir_ / "model");
+  training::TrainOptions o = options(dir_ / "model");
   o.epochs = 1;
-  pipeline::train_model(o);
-  pipeline::TrainOptions resume = o;
+  training::train_model(o);
+  training::TrainOptions resume = o;
   resume.resume = true;
   resume.epochs = 2;
   const fs::path log = dir_ / "model" / "log.csv";
   const std::string good_log = read_file(log);
   write_file_atomically(log, "epoch,...\n1,0.0001,x,0,0,0,0,0,0,0,0,0,0\n");
   try {
-    pipeline::train_model(resume);
+    training::train_model(resume);
     FAIL() << "resumed from a damaged log";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(log.string() + ":2"), std::string::npos) << e.what();
@@ -312,7 +312,7 @@ TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingThe
   const std::string bytes = read_file(checkpoint);
   write_file_atomically(checkpoint, bytes.substr(0, bytes.size() / 2));
   try {
-    pipeline::train_model(resume);
+    training::train_model(resume);
     FAIL() << "resumed from a truncated checkpoint";
   } catch (const InputError& e) {
     const std::string what = e.what();
@@ -323,15 +323,15 @@ TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingThe
 }
 
 TEST_F(TrainModelTest, PredictWritesOneDistributionPerStepForEverySample) {
-  pipeline::TrainOptions o = options(dir_ / "model");
+  training::TrainOptions o = options(dir_ / "model");
   o.epochs = 1;
-  pipeline::train_model(o);
-  pipeline::PredictOptions p;
+  training::train_model(o);
+  training::PredictOptions p;
   p.model = dir_ / "model";
   p.dataset = data_.path();
   p.split = "val";
   p.out = dir_ / "preds.bin";
-  EXPECT_EQ(pipeline::predict_dataset(p), 4U);
+  EXPECT_EQ(training::predict_dataset(p), 4U);
   const Predictions predictions = read_predictions(dir_ / "preds.bin");  // checks every row is a distribution
   EXPECT_EQ(predictions.size(), 4U);
   EXPECT_EQ(predictions.header.split, "val");

@@ -1,0 +1,11 @@
+# actseq::replay: the closed loop (`actseq replay`): online recording and prediction inside a running SUMO
+# simulation, the ego's interface and its gap-opening controller, scoring, report and video.
+if(NOT TARGET actseq::studies OR NOT TARGET actseq::training)
+  message(STATUS "actseq: replay skipped (needs SUMO and LibTorch)")
+  return()
+endif()
+actseq_module(replay
+  SOURCES src/replay.cpp src/replay_online.cpp src/replay_scoring.cpp src/replay_report.cpp src/replay_model.cpp
+          src/ego_controller.cpp src/ego_run.cpp src/ego_metrics.cpp
+  PUBLIC_DEPS actseq::studies actseq::training actseq::render
+  PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)

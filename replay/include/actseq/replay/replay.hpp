@@ -1,0 +1,122 @@
+// `actseq replay`: a SUMO scenario stepped through the simulator adapter while the network predicts, online, the
+// next 3 s of actions of the vehicles around an ego from the noisy recording so far; scored afterwards against the
+// SUMO truth and the labeler's labels, and rendered.
+//
+// THIS HEADER IS ALSO THE EGO'S INTERFACE (issue #12, "Closing the loop"): OnlinePrediction and StepHook are what a
+// prediction-aware ego controller (pipeline/ego_controller.hpp) receives every simulation step. Keep them stable.
+//
+// Output folder DIR (staged beside it and swapped in whole, like `sim run`; never an input's folder):
+//   DIR/metrics.json     scores (mAP, top-1/2/3, by lead time, anticipation of maneuvers), counts, real-time factor
+//   DIR/report.md        the same for people, with the command's options
+//   DIR/predictions.csv  every online prediction: vehicle, made_at, 30 x 5 probabilities
+//   DIR/video.mp4 or DIR/frames/  the rendering (render/replay_video.hpp), unless video is off
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "actseq/data/action.hpp"
+#include "actseq/labeler/smoother.hpp"
+#include "actseq/sim/simulator.hpp"
+
+namespace actseq::replay {
+
+inline constexpr std::size_t kReplayFutureSteps = 30;  // 3 s at 10 Hz: the network's horizon
+
+// One online prediction of one vehicle, from the recording up to then only. made_at_s is its t0: the time of the
+// vehicle's latest recorded sample at the prediction round (the round's time, or up to 0.3 s before it when the
+// detector dropped the latest samples). probabilities[k][a]: probability of action a (data::all_actions order: c,
+// tl, tr, ll, lr) at made_at_s + 0.1 s * (k + 1).
+struct OnlinePrediction {
+  std::string vehicle_id;
+  double made_at_s = 0;
+  std::array<std::array<float, data::action_count>, kReplayFutureSteps> probabilities{};
+
+  // Largest probability of `action` over the steps whose time is at most made_at_s + horizon_s.
+  float max_probability(data::Action action, double horizon_s = 3.0) const;
+};
+
+// Called after every simulation step while there is an ego (never with --ego none), before the next step: the
+// simulator (the ego may be controlled through change_speed / release_speed), the ego's id, the simulation time,
+// and the latest prediction of every vehicle predicted in the most recent prediction round that is still on the road,
+// the ego excluded (its neighbours within the radius), sorted by vehicle id. The span is valid during the call only.
+using StepHook = std::function<void(sim::Simulator& simulator, const std::string& ego_id, double time_s,
+                                    std::span<const OnlinePrediction> neighbour_predictions)>;
+
+// Whose neighbours are predicted: a named vehicle, one chosen by `choose_auto_ego`, or every vehicle (no ego).
+struct EgoSelection {
+  enum class Kind { id, automatic, none };
+  Kind kind = Kind::automatic;
+  std::string id;  // Kind::id only
+
+  // "auto", "none" or a vehicle id; ConfigError for an empty text.
+  static EgoSelection parse(const std::string& text);
+  std::string describe() const;  // "auto", "none", "id veh12"
+};
+
+// --ego auto: the first vehicle (in SUMO's order of appearance) that appears at or after `warmup_s` and is still on
+// the road `min_life_s` later is the ego from then on; until then no prediction is made for lack of an ego. With
+// these defaults a 60 s replay starts predicting after about 20 s.
+struct AutoEgoRule {
+  double warmup_s = 10.0;
+  double min_life_s = 10.0;  // a vehicle the replay cannot follow for this long is a poor ego
+};
+
+struct ReplayProgress {
+  double sim_time_s = 0;
+  double end_s = 0;
+  std::size_t predictions = 0;     // so far
+  std::size_t skipped_short = 0;   // vehicles in range with less than 2 s of recording, at prediction rounds
+  double real_time_factor = 0;     // simulated s per wall s so far
+  std::string stage = "simulate";  // "simulate", "score", "render"
+  std::size_t frames_done = 0;     // render stage
+  std::size_t frames_total = 0;
+};
+
+struct ReplayOptions {
+  std::filesystem::path scenario;  // scenario JSON (sim/scenario.hpp)
+  std::filesystem::path model;     // model folder: config.json + weights.pt (train_model.hpp)
+  EgoSelection ego;
+  AutoEgoRule auto_ego;
+  double radius_m = 50.0;  // vehicles within this distance of the ego's recorded position are predicted
+  double every_s = 0.5;    // prediction period (a multiple of the step length)
+  // The inputs' smoothing over each agent's observed 2 s (SampleParams::input_smoothing): bidirectional as the
+  // datasets the model was trained on (default), or the forward filter alone.
+  labeler::SmoothingMode input_smoothing = labeler::SmoothingMode::bidirectional;
+  std::optional<std::uint64_t> seed;  // default: the scenario's
+  std::optional<double> duration_s;   // default: the scenario's
+  std::filesystem::path out;
+  unsigned threads = 2;  // LibTorch threads
+  bool video = true;
+  bool sumo_warnings = false;                           // SUMO prints its warnings (teleports...) on stderr
+  std::function<void(const ReplayProgress&)> progress;  // about once per simulated second, and per stage
+  StepHook on_step;                                     // the ego controller, if any
+
+  void validate() const;  // ConfigError naming the option
+};
+
+// What the run did, for the command's last lines (the rest is in DIR).
+struct ReplaySummary {
+  std::string ego_id;  // empty with --ego none (or when auto found none)
+  double simulated_s = 0;
+  double wall_s = 0;
+  double real_time_factor = 0;  // simulated s per wall s, the whole loop (simulation, recording, prediction)
+  double prediction_share = 0;  // share of the loop's wall time spent building samples and running the network
+  std::size_t predictions = 0;
+  std::size_t skipped_short = 0;
+  std::optional<double> mean_ap_truth;    // against the SUMO truth
+  std::optional<double> mean_ap_labeler;  // against the labeler's labels of the whole noisy recording
+  std::filesystem::path video;            // the MP4 or the frames folder; empty without video
+};
+
+// The whole command. ConfigError / InputError before SUMO starts for bad options, a missing model or scenario, an
+// output folder that is or holds an input.
+ReplaySummary run_replay(const ReplayOptions& options);
+
+}  // namespace actseq::replay

@@ -1,4 +1,0 @@
-# Labeler check against SUMO truth (runs the actseq CLI, which starts SUMO in child processes).
-actseq_test(test_pipeline_labeler_check SOURCES test_labeler_check.cpp DEPS actseq::pipeline_sim LABELS sumo)
-target_compile_definitions(test_pipeline_labeler_check PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_pipeline_labeler_check actseq)

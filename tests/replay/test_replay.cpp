@@ -1,0 +1,261 @@
+// actseq replay's online loop on the FakeSimulator with a tiny random network: predictions never see a sample after
+// the time they are made, short histories are skipped and counted, the ego's hook sees its neighbours' latest
+// predictions; and (labelled sumo) the whole command on a short SUMO scenario writes its files.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
+#include "actseq/predictor/action_net.hpp"
+#include "actseq/predictor/model_config.hpp"
+#include "actseq/predictor/model_files.hpp"
+#include "actseq/replay/replay.hpp"
+#include "actseq/replay/replay_model.hpp"
+#include "actseq/replay/replay_online.hpp"
+#include "actseq/replay/replay_scoring.hpp"
+#include "actseq/sim/fake_simulator.hpp"
+#include "actseq/test/map_builders.hpp"
+#include "actseq/test/scratch_dir.hpp"
+#include "actseq/test/tiny_model.hpp"
+
+namespace actseq::replay {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kTinyConfig = test::tiny_model_config(R"({"batch_size": 8, "epochs": 1, "epoch_samples": 8})");
+
+// A model folder with the tiny configuration and random weights (seeded): what a replay loads. Removed at exit.
+const fs::path& tiny_model_folder() {
+  static const test::ScratchDir dir("replay_model");
+  if (fs::exists(dir / "weights.pt")) return dir.path();
+  const predictor::ModelConfig config = predictor::parse_model_config(kTinyConfig, "tiny");
+  torch::manual_seed(3);
+  predictor::ActionNet net(config);
+  predictor::save_weights(net, dir / "weights.pt");
+  write_file_atomically(dir / "config.json", predictor::format_model_config(config));
+  return dir.path();
+}
+
+//   y=7.0   a2 ===============> b2 ===============>
+//   y=3.5   a1 ===============> b1 ===============>   "mover" changes from a0 to a1 at 3-6 s
+//   y=0.0   a0 ===============> b0 ===============>   "late" enters at 5 s
+//           x=0               x=100              x=200
+struct ScriptOptions {
+  std::size_t steps = 100;
+  std::optional<std::size_t> perturb_from_step;  // from this step on, every car is 1.5 m further left
+};
+
+sim::VehicleState state_at(double x, double y, double lateral_mps, double speed_mps, double shift_m) {
+  sim::VehicleState s;
+  s.front_m = {x, y + shift_m};
+  s.angle_deg = 90;  // heading +x
+  s.speed_mps = speed_mps;
+  s.lateral_speed_mps = lateral_mps;
+  const int lane = static_cast<int>(std::lround(std::clamp(y, 0.0, 7.0) / 3.5));
+  s.lane_id = fmt::format("{}{}", x < 100 ? 'a' : 'b', lane);
+  return s;
+}
+
+std::vector<sim::FakeVehicle> corridor_traffic(const ScriptOptions& o) {
+  std::vector<sim::FakeVehicle> cars;
+  const auto add = [&](const std::string& id, std::size_t first_step, double x0, double y0, double speed,
+                       bool changes_lane) {
+    sim::FakeVehicle car;
+    car.id = id;
+    car.info.length_m = 4.5;
+    car.first_step = first_step;
+    for (std::size_t k = 0; first_step + k <= o.steps; ++k) {
+      const std::size_t step = first_step + k;
+      const double t = 0.1 * static_cast<double>(step);
+      double y = y0;
+      double lateral = 0;
+      if (changes_lane && t > 3.0 && t <= 6.0) {
+        y = y0 + 3.5 * (t - 3.0) / 3.0;
+        lateral = 3.5 / 3.0;
+      } else if (changes_lane && t > 6.0) {
+        y = y0 + 3.5;
+      }
+      const double shift = o.perturb_from_step && step >= *o.perturb_from_step ? 1.5 : 0.0;
+      car.states.push_back(state_at(x0 + speed * 0.1 * static_cast<double>(k), y, lateral, speed, shift));
+    }
+    cars.push_back(std::move(car));
+  };
+  add("ahead", 1, 40, 3.5, 9, false);
+  add("mover", 1, 20, 0.0, 10, true);
+  add("behind", 1, 5, 7.0, 11, false);
+  add("late", 50, 30, 0.0, 8, false);
+  return cars;
+}
+
+ReplayLoopParams loop_params(double duration_s) {
+  ReplayLoopParams p;
+  p.ego = EgoSelection::parse("none");
+  p.duration_s = duration_s;
+  p.noise_seed = 5;
+  p.city = "corridor";
+  return p;
+}
+
+ReplayRecord replay_fake(const ScriptOptions& script, const ReplayLoopParams& params, const StepHook& hook = {},
+                         labeler::SmoothingMode smoothing = labeler::SmoothingMode::bidirectional) {
+  const map::LaneGraph graph = test::three_lane_corridor();
+  static std::unique_ptr<BatchPredictor> network = load_replay_network(tiny_model_folder(), 1);
+  OnlinePredictorParams predictor_params;
+  predictor_params.sample.input_smoothing = smoothing;
+  OnlinePredictor predictor(graph, *network, predictor_params);
+  sim::FakeSimulator simulator(corridor_traffic(script));
+  sim::SimulatorConfig config;
+  config.step_length_s = 0.1;
+  simulator.start(config);
+  return run_replay_loop(simulator, graph, params, predictor, hook);
+}
+
+TEST(ReplayCausality, PredictionsBeforeAPerturbationAreBitIdentical) {
+  // The recording changes from t = 6.0 s on (every car shifted 1.5 m): predictions made before it must not move,
+  // with either smoothing of the inputs.
+  ScriptOptions plain;
+  ScriptOptions perturbed;
+  perturbed.perturb_from_step = 60;
+  std::vector<float> first_smoothed;  // one prediction per smoothing: they differ, so the mode reaches the inputs
+  for (const labeler::SmoothingMode mode : {labeler::SmoothingMode::bidirectional, labeler::SmoothingMode::causal}) {
+    const ReplayRecord a = replay_fake(plain, loop_params(10), {}, mode);
+    const ReplayRecord b = replay_fake(perturbed, loop_params(10), {}, mode);
+    ASSERT_EQ(a.predictions.size(), b.predictions.size());
+    std::size_t before = 0;
+    std::size_t changed_after = 0;
+    for (std::size_t i = 0; i < a.predictions.size(); ++i) {
+      ASSERT_EQ(a.predictions[i].vehicle_id, b.predictions[i].vehicle_id);
+      ASSERT_EQ(a.prediction_round_s[i], b.prediction_round_s[i]);
+      if (a.prediction_round_s[i] < 6.0 - 1e-6) {
+        ++before;
+        for (std::size_t k = 0; k < kReplayFutureSteps; ++k)
+          for (std::size_t c = 0; c < data::action_count; ++c)
+            ASSERT_EQ(a.predictions[i].probabilities[k][c], b.predictions[i].probabilities[k][c])
+                << a.predictions[i].vehicle_id << " at " << a.predictions[i].made_at_s;
+      } else if (a.predictions[i].probabilities != b.predictions[i].probabilities) {
+        ++changed_after;
+      }
+    }
+    EXPECT_GE(before, 20u);
+    EXPECT_GT(changed_after, 0u);  // the perturbation reaches the network: the comparison above can fail
+    first_smoothed.push_back(a.predictions.front().probabilities[0][0]);
+  }
+  EXPECT_NE(first_smoothed[0], first_smoothed[1]);
+}
+
+TEST(ReplayCausality, AVehicleWithLessThanTwoSecondsIsSkippedAndCounted) {
+  ReplayLoopParams params = loop_params(8);
+  params.noise.drop_probability = 0;  // exact history lengths
+  const ReplayRecord r = replay_fake(ScriptOptions{}, params);
+  // Rounds at 0.5, 1.0, 1.5 s for the three cars from the start, 5.0 (its first step), 5.5, 6.0, 6.5 s for "late".
+  EXPECT_EQ(r.skips.short_history, 3u * 3u + 4u);
+  std::vector<double> late;
+  for (const OnlinePrediction& p : r.predictions)
+    if (p.vehicle_id == "late") late.push_back(p.made_at_s);
+  ASSERT_FALSE(late.empty());
+  EXPECT_NEAR(late.front(), 7.0, 1e-6);
+  for (const OnlinePrediction& p : r.predictions) EXPECT_GE(p.made_at_s, 2.0 - 1e-6);
+}
+
+TEST(ReplayHook, TheEgoSeesItsNeighboursLatestPredictionsEveryStep) {
+  ReplayLoopParams params = loop_params(6);
+  params.ego = EgoSelection::parse("mover");
+  params.radius_m = 30;  // "behind" starts 15 m back and two lanes over, "ahead" 20 m ahead
+  std::size_t calls = 0;
+  std::set<std::string> seen;
+  const StepHook hook = [&](sim::Simulator& simulator, const std::string& ego, double time_s,
+                            std::span<const OnlinePrediction> neighbours) {
+    ++calls;
+    EXPECT_EQ(ego, "mover");
+    EXPECT_NEAR(time_s, simulator.time_s(), 1e-9);
+    for (const OnlinePrediction& p : neighbours) {
+      EXPECT_NE(p.vehicle_id, "mover");
+      EXPECT_LE(p.made_at_s, time_s + 1e-9);
+      EXPECT_GE(p.made_at_s, time_s - 0.5 - 0.3 - 1e-6);  // the latest round's
+      seen.insert(p.vehicle_id);
+    }
+  };
+  const ReplayRecord r = replay_fake(ScriptOptions{}, params, hook);
+  EXPECT_EQ(calls, 60u);
+  EXPECT_EQ(seen, (std::set<std::string>{"ahead", "behind"}));
+  ASSERT_EQ(r.egos.size(), 1u);
+  EXPECT_EQ(r.egos[0].id, "mover");
+}
+
+TEST(ReplayScoring, TheLaneChangeIsAnEventAndEveryPredictionIsScoredOnItsExistingSteps) {
+  const ReplayRecord r = replay_fake(ScriptOptions{}, loop_params(10));
+  const ReplayScores s = score_replay(r, test::three_lane_corridor(), pipeline::SampleParams{}.labeler, 1);
+  ASSERT_EQ(s.lane_changes.events, 1u);
+  EXPECT_EQ(s.maneuvers[0].vehicle_id, "mover");
+  EXPECT_NEAR(s.maneuvers[0].start_s, 3.1, 1e-6);
+  EXPECT_EQ(s.lane_changes.observed, 1u);  // predicted from 2 s on
+  EXPECT_EQ(s.sumo.predictions + s.sumo.without_truth + s.sumo.past_end, r.predictions.size());
+  EXPECT_GT(s.sumo.past_end, 0u);       // the round at 10 s has no future step in the run
+  EXPECT_GT(s.sumo.missing_steps, 0u);  // the last rounds' futures run past the 10 s
+  EXPECT_LT(s.sumo.full_future, s.sumo.predictions);
+  EXPECT_GT(s.sumo.steps.pairs, 0u);
+}
+
+TEST(ReplaySamples, AnOnlineSampleHasTheInputsOfTheDatasetBuildsSampleOfTheSameWindow) {
+  // The mover's window at t0 = 4 s, with its lane change in the future: the dataset build samples it from the whole
+  // recording, the replay from the recording up to t0 only.
+  const ReplayRecord r = replay_fake(ScriptOptions{}, loop_params(10));
+  const map::LaneGraph graph = test::three_lane_corridor();
+  const pipeline::SampleParams params;
+  std::size_t mover = 0;
+  while (r.recording.tracks.at(mover).id != "mover") ++mover;
+  double t0 = 0;
+  for (const data::TrackSample& s : r.recording.tracks[mover].samples)
+    if (s.t_s <= 4.0 + 1e-9) t0 = s.t_s;
+  const pipeline::WindowSampler offline(graph, r.recording, "corridor", "corridor", params);
+  const pipeline::LabeledWindow window = offline.label(mover, t0);
+  ASSERT_FALSE(window.excluded) << *window.excluded;
+  ASSERT_TRUE(window.has_maneuver);
+  const data::Sample dataset = offline.assemble(window, std::nullopt);
+
+  data::Scene so_far = r.recording;
+  for (data::Track& track : so_far.tracks)
+    std::erase_if(track.samples, [&](const data::TrackSample& s) { return s.t_s > t0 + 1e-9; });
+  const pipeline::WindowSampler online_sampler(graph, so_far, "corridor", "corridor", params);
+  OnlineSkips skips;
+  const std::optional<data::Sample> online = online_sample(online_sampler, so_far, mover, t0, params.window, skips);
+  ASSERT_TRUE(online.has_value());
+  EXPECT_EQ(online->target_id, "mover");
+  EXPECT_EQ(online->t0_s, dataset.t0_s);
+  EXPECT_EQ(online->origin_x_m, dataset.origin_x_m);
+  EXPECT_EQ(online->origin_y_m, dataset.origin_y_m);
+  EXPECT_EQ(online->target, dataset.target);
+  EXPECT_EQ(online->agents, dataset.agents);
+  EXPECT_GE(online->agents.size(), 3u);  // the neighbours are in it
+}
+
+TEST(ReplayOptionsCheck, BadOptionsAreConfigErrors) {
+  ReplayOptions o;
+  o.scenario = "s.json";
+  o.model = "m";
+  o.out = "out";
+  EXPECT_NO_THROW(o.validate());
+  o.every_s = 0;
+  EXPECT_THROW(o.validate(), ConfigError);
+  o.every_s = 0.5;
+  o.radius_m = -1;
+  EXPECT_THROW(o.validate(), ConfigError);
+  EXPECT_THROW(EgoSelection::parse(""), ConfigError);
+  ReplayLoopParams p = loop_params(5);
+  p.every_s = 0.25;  // not a whole number of 0.1 s steps
+  EXPECT_THROW(p.validate(), ConfigError);
+}
+
+}  // namespace
+}  // namespace actseq::replay

@@ -1,0 +1,106 @@
+// Training the action-sequence network on a dataset, and predicting with a trained one: where the predictor's
+// network and loader meet eval's AP and render's charts (`actseq train`, `actseq predict`).
+//
+// A model folder:
+//   config.json      the ModelConfig it was trained with (read back by predict and by --resume)
+//   weights.pt       the weights after the last finished epoch, a state dict Python's torch.load reads
+//   checkpoint.pt    weights + Adam state + epoch + random state: what --resume continues from
+//   log.csv          one row per epoch: losses, validation mAP and APs, learning rate, speed, data-wait share
+//   curves.png       the learning curves (loss and validation mAP per epoch)
+//   model.json       the dataset's content hash and path, seed, epochs done, training time, last validation mAP
+// Every file is written atomically at the end of each epoch, so a killed run loses at most the epoch in progress,
+// and --resume continues it with the same weights an uninterrupted run would have reached.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "actseq/data/dataset.hpp"
+#include "actseq/predictor/batch_loader.hpp"
+#include "actseq/predictor/model_config.hpp"
+#include "actseq/predictor/predictions.hpp"
+
+namespace actseq::training {
+
+struct EpochRecord {
+  std::size_t epoch = 0;  // 1-based
+  double learning_rate = 0;
+  double train_loss = 0;  // mean per-step cross entropy over the epoch
+  double val_loss = 0;
+  double val_mean_ap = 0;
+  std::array<double, 5> val_ap{};  // c, tl, tr, ll, lr (0 for a class absent from the validation labels)
+  double samples_per_s = 0;        // training samples per wall second, data waits included
+  double data_wait_share = 0;      // share of the epoch's training time spent waiting for rendered batches
+  double seconds = 0;              // wall time of the epoch, validation included
+};
+
+struct TrainProgress {
+  std::size_t epoch = 0;  // 1-based
+  std::size_t epochs = 0;
+  std::size_t samples_done = 0;  // in this epoch
+  std::size_t epoch_samples = 0;
+  double loss = 0;  // running mean of this epoch
+  double samples_per_s = 0;
+  double eta_s = 0;  // to the end of the whole run
+  bool validating = false;
+};
+
+struct TrainOptions {
+  std::filesystem::path dataset;
+  std::filesystem::path config;  // may be empty with resume: the folder's config.json is used
+  std::filesystem::path out;
+  bool resume = false;
+  std::uint64_t seed = 1;
+  unsigned threads = 2;                      // torch::set_num_threads
+  std::optional<std::size_t> epochs;         // overrides the config's training.epochs
+  std::optional<std::size_t> epoch_samples;  // overrides training.epoch_samples
+  std::optional<double> max_minutes;         // stop after the first epoch that ends past this training time
+  std::string train_split = "train";
+  std::string val_split = "val";
+  // The training subset (the paper's dataset-scale study, leave-one-scenario-out): every train_every-th sample of
+  // the train split in index order ("subsampling by skipping"; the epoch length and the sample weights stay the
+  // same, so a smaller subset is drawn more often), without the samples whose map key starts with one of
+  // exclude_map_prefixes (those leave the validation split too). Both are recorded in model.json; --resume refuses
+  // other values.
+  std::size_t train_every = 1;
+  std::vector<std::string> exclude_map_prefixes;
+  predictor::LabelSource labels = predictor::LabelSource::automatic;
+  std::function<void(const TrainProgress&)> progress;      // about once a second, and at each epoch's end
+  std::function<void(const EpochRecord&)> epoch_finished;  // after the epoch's files are written
+};
+
+struct TrainResult {
+  std::vector<EpochRecord> history;  // every epoch of the folder, resumed ones included
+  std::size_t epochs_run = 0;        // by this call
+  double train_seconds = 0;          // by this call
+};
+
+// ConfigError before any work for: a folder that already holds a model without resume (or resume without a
+// checkpoint), a config that differs from the folder's, another dataset than the checkpoint's, a dataset without
+// the splits, an output inside the dataset, a subset that leaves no training or validation sample, a resume with
+// another subset. The folder is locked while training.
+TrainResult train_model(const TrainOptions& options);
+
+struct PredictOptions {
+  std::filesystem::path model;
+  std::filesystem::path dataset;
+  std::string split = "test";
+  std::filesystem::path out;  // preds.bin (predictor/predictions.hpp)
+  unsigned threads = 2;
+  std::size_t batch_size = 64;
+  std::function<void(std::size_t done, std::size_t total)> progress;
+};
+
+// Probabilities for every sample of the split, in order, written atomically. Returns the sample count.
+std::size_t predict_dataset(const PredictOptions& options);
+
+// The same in memory (for `actseq eval --model`): source "model:<config name>", the dataset's content hash.
+predictor::Predictions predict_split(const std::filesystem::path& model, const data::DatasetReader& dataset,
+                                     const std::string& split, unsigned threads = 2, std::size_t batch_size = 64,
+                                     const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+
+}  // namespace actseq::training
