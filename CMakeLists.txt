@@ -30,10 +30,11 @@ if(ACTSEQ_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
-# Modules, in dependency order (DESIGN.md): core <- {map, data} <- {labeler, eval, sim, predictor, render} <- pipeline
-# <- apps. core: errors and small utilities every module shares; data does not need map (samples name their map by
-# key); render draws maps and tracks (OpenCV stays inside it); pipeline is two targets, pipeline_sim the part that
-# needs SUMO.
+# Modules, in dependency order (DESIGN.md): core <- {map, data} <- {labeler, eval, sim, predictor, render} <- the
+# orchestration floor {pipeline, training, studies, replay} <- apps, one folder per target. core: errors and small
+# utilities every module shares; data does not need map (samples name their map by key); render draws every picture
+# (OpenCV stays inside it); pipeline needs neither SUMO nor LibTorch, training needs LibTorch, studies SUMO, replay
+# both. A target whose engine is off is skipped (its folder's CMakeLists.txt says so).
 foreach(module core map data render labeler eval sim predictor pipeline training studies replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
