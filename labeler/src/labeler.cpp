@@ -10,6 +10,7 @@
 #include <span>
 
 #include "actseq/core/error.hpp"
+#include "actseq/labeler/lane_models.hpp"
 
 namespace actseq::labeler {
 
@@ -146,7 +147,8 @@ bool every_step_labelled(const TrackLabels& labels) {
 }
 
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params) {
-  return label_track(graph, track, params, LateralHeadingEmission(params.lanes), GraphTransitionModel(params.lanes));
+  const LaneModels models = make_lane_models(params.lanes);
+  return label_track(graph, track, params, *models.emission, *models.transitions);
 }
 
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params,

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "actseq/labeler/lane_models.hpp"
+
 namespace actseq::labeler {
 
 std::string_view to_string(TransitionKind kind) {
@@ -112,8 +114,11 @@ TransitionOptions GraphTransitionModel::options(const map::LaneGraph& graph, map
   return out;
 }
 
-LateralHeadingEmission::LateralHeadingEmission(const LaneAssignmentParams& params)
-    : inverse_variance_(1.0 / (params.lateral_sigma_m * params.lateral_sigma_m)), params_(params) {}
+LateralHeadingEmission::LateralHeadingEmission(const LaneAssignmentParams& params, LateralShape shape)
+    : shape_(shape),
+      inverse_sigma_(1.0 / params.lateral_sigma_m),
+      inverse_variance_(1.0 / (params.lateral_sigma_m * params.lateral_sigma_m)),
+      params_(params) {}
 
 double direction_weight(double speed_mps, const LaneAssignmentParams& params) {
   if (speed_mps <= params.heading_min_speed_mps) return 0.0;
@@ -150,7 +155,9 @@ std::vector<geometry::Point> lane_query_points(std::span<const KinematicState> s
 }
 
 double LateralHeadingEmission::log_probability(const geometry::Projection& on_lane, const KinematicState& state) const {
-  const double log_p = -0.5 * on_lane.distance_m * on_lane.distance_m * inverse_variance_;
+  const double log_p = shape_ == LateralShape::gaussian
+                           ? -0.5 * on_lane.distance_m * on_lane.distance_m * inverse_variance_
+                           : -on_lane.distance_m * inverse_sigma_;
   if (!params_.use_heading) return log_p;
   const double speed = state.speed_mps();
   const double weight = direction_weight(speed, params_);
@@ -596,7 +603,8 @@ std::optional<AgainstLane> first_stretch_against_lanes(const LanePath& path, std
 
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
                                                   const LaneAssignmentParams& params) {
-  return assign_lanes(graph, states, params, LateralHeadingEmission(params), GraphTransitionModel(params));
+  const LaneModels models = make_lane_models(params);
+  return assign_lanes(graph, states, params, *models.emission, *models.transitions);
 }
 
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,

@@ -11,6 +11,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
 #include "actseq/core/strict_json.hpp"
+#include "actseq/labeler/lane_models.hpp"
 
 namespace actseq::labeler {
 
@@ -53,6 +54,8 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("lanes", "connected_max_outside_m", p.lanes.connected_max_outside_m);
   visit("lanes", "connected_max_outside_s", p.lanes.connected_max_outside_s);
   visit("lanes", "wrong_way_min_s", p.lanes.wrong_way_min_s);
+  visit("lanes", "emission_model", p.lanes.emission_model);
+  visit("lanes", "transition_model", p.lanes.transition_model);
   visit("actions", "lane_change_profile", p.actions.lane_change_profile);
   visit("actions", "lane_change_min_duration_s", p.actions.lane_change_min_duration_s);
   visit("actions", "lane_change_max_duration_s", p.actions.lane_change_max_duration_s);
@@ -125,10 +128,25 @@ void read_field(const nlohmann::json& value, const std::string& key, LateralProf
       fmt::format("labeler parameter {}: expected \"constant_rate\" or \"cosine\", got {}", key, value.dump()));
 }
 
+void read_field(const nlohmann::json& value, const std::string& key, std::string& field) {
+  if (!value.is_string())
+    throw ConfigError(fmt::format("labeler parameter {}: expected a model name (a string), got {}", key, value.dump()));
+  field = value.get<std::string>();
+}
+
 nlohmann::json field_json(double v) { return v; }
 nlohmann::json field_json(int v) { return v; }
 nlohmann::json field_json(bool v) { return v; }
 nlohmann::json field_json(LateralProfile v) { return std::string(to_string(v)); }
+nlohmann::json field_json(const std::string& v) { return v; }
+
+// Every field, the model names included: what input and --set overrides know.
+nlohmann::json all_fields_json(const LabelerParams& params) {
+  nlohmann::json out = nlohmann::json::object();
+  visit_fields(params,
+               [&](const char* section, const char* key, const auto& field) { out[section][key] = field_json(field); });
+  return out;
+}
 
 }  // namespace
 
@@ -173,6 +191,7 @@ void LaneAssignmentParams::validate() const {
   require_at_most(connected_max_outside_m, 100, "lanes.connected_max_outside_m");
   require_at_most(connected_max_outside_s, 3600, "lanes.connected_max_outside_s");
   require_at_most(wrong_way_min_s, 3600, "lanes.wrong_way_min_s");
+  require_known_lane_models(*this);
 }
 
 void ActionParams::validate() const {
@@ -225,9 +244,10 @@ void LabelerParams::validate() const {
 }
 
 nlohmann::json to_json(const LabelerParams& params) {
-  nlohmann::json out = nlohmann::json::object();
-  visit_fields(params,
-               [&](const char* section, const char* key, const auto& field) { out[section][key] = field_json(field); });
+  nlohmann::json out = all_fields_json(params);
+  const LaneAssignmentParams defaults;
+  if (params.lanes.emission_model == defaults.emission_model) out["lanes"].erase("emission_model");
+  if (params.lanes.transition_model == defaults.transition_model) out["lanes"].erase("transition_model");
   return out;
 }
 
@@ -235,7 +255,7 @@ LabelerParams labeler_params_from_json(const nlohmann::json& json, const std::st
   const auto fail = [&](const std::string& what) { throw ConfigError(fmt::format("{}: {}", source, what)); };
   if (!json.is_object()) fail("expected a JSON object with sections smoother, lanes, actions, track");
   LabelerParams params;
-  const nlohmann::json defaults = to_json(params);
+  const nlohmann::json defaults = all_fields_json(params);
   for (const auto& [section, body] : json.items()) {
     if (!defaults.contains(section))
       fail(fmt::format("unknown section '{}' (known: smoother, lanes, actions, track)", section));
@@ -277,7 +297,7 @@ void apply_param_override(LabelerParams& params, std::string_view assignment) {
   const std::string text(assignment.substr(eq + 1));
   nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (value.is_discarded()) value = text;  // bare word: a string such as cosine
-  nlohmann::json json = to_json(params);
+  nlohmann::json json = all_fields_json(params);
   if (!json.contains(section) || !json[section].contains(key))
     throw ConfigError(fmt::format("--set {}: unknown parameter {}.{} (actseq label --print-config lists them)",
                                   quote_for_message(assignment), section.substr(0, 40), key.substr(0, 40)));

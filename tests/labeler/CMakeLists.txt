@@ -3,7 +3,7 @@ target_link_libraries(actseq_labeler_fixtures PUBLIC actseq::map actseq::data PR
 target_include_directories(actseq_labeler_fixtures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 actseq_test(test_labeler_units
-  SOURCES test_params.cpp test_smoother.cpp test_lateral_fit.cpp test_lane_assignment.cpp
+  SOURCES test_params.cpp test_smoother.cpp test_lateral_fit.cpp test_lane_assignment.cpp test_lane_models.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)
 actseq_test(test_labeler_scenarios
   SOURCES test_labeler_scenarios.cpp test_partial_changes.cpp test_turn_evidence.cpp

@@ -58,8 +58,8 @@ bool every_step_labelled(const TrackLabels& labels);
 // non-finite values or non-increasing timestamps, off the map, an unconnected or u-turn path all give
 // labelable = false and a reason; with track.label_on_map_part, a track off the map only at its start and/or end
 // (longer than lanes.max_off_map_steps) gets the labels of its part on the map and a map_cut. `params` must be valid
-// (validate()). The HMM's emission and transition models are the paper's (LateralHeadingEmission and
-// GraphTransitionModel of params.lanes) unless given.
+// (validate()). The HMM's emission and transition models are the ones params.lanes names (make_lane_models; by
+// default the paper's LateralHeadingEmission and GraphTransitionModel) unless given.
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params);
 TrackLabels label_track(const map::LaneGraph& graph, const data::Track& track, const LabelerParams& params,
                         const EmissionModel& emission, const TransitionModel& transitions);

@@ -70,14 +70,22 @@ class GraphTransitionModel final : public TransitionModel {
   bool allow_two_hops_;
 };
 
-// Gaussian on the distance to the centerline (beyond-end distance included) plus, optionally, heading agreement
-// kappa * (cos(dheading) - 1) weighted by a speed ramp: -0.5 (d / sigma)^2 + w(v) kappa (cos - 1).
+// How the emission falls off with the distance d to the centerline (sigma = lanes.lateral_sigma_m).
+enum class LateralShape {
+  gaussian,  // -0.5 (d / sigma)^2: the paper's
+  laplace,   // -d / sigma: heavier tails, so a vehicle far off its lane's centre for a while costs less
+};
+
+// Gaussian (or Laplace) on the distance to the centerline (beyond-end distance included) plus, optionally, heading
+// agreement kappa * (cos(dheading) - 1) weighted by a speed ramp: -0.5 (d / sigma)^2 + w(v) kappa (cos - 1).
 class LateralHeadingEmission final : public EmissionModel {
  public:
-  explicit LateralHeadingEmission(const LaneAssignmentParams& params);
+  explicit LateralHeadingEmission(const LaneAssignmentParams& params, LateralShape shape = LateralShape::gaussian);
   double log_probability(const geometry::Projection& on_lane, const KinematicState& state) const override;
 
  private:
+  LateralShape shape_;
+  double inverse_sigma_;
   double inverse_variance_;
   LaneAssignmentParams params_;
 };
@@ -144,6 +152,7 @@ std::optional<AgainstLane> first_stretch_against_lanes(const LanePath& path, std
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
                                                   const LaneAssignmentParams& params, const EmissionModel& emission,
                                                   const TransitionModel& transitions);
+// With the models params names (make_lane_models).
 std::variant<LanePath, NotLabelable> assign_lanes(const map::LaneGraph& graph, std::span<const KinematicState> states,
                                                   const LaneAssignmentParams& params);
 

@@ -80,6 +80,11 @@ struct LaneAssignmentParams {
   // rule before issue 9, which labelled wrong-way driving cruise); the fallback refuses a path with any step against
   // its lane either way.
   double wrong_way_min_s = 0.5;
+  // The HMM's models by name (lane_models.hpp: make_lane_models, the one place they are built). "lateral_heading" is
+  // the emission above, "graph" the transition weights above. JSON holds them only when they are not these defaults,
+  // so the configs, dataset manifests and labeler reports of the default models keep their bytes.
+  std::string emission_model = "lateral_heading";
+  std::string transition_model = "graph";
 
   void validate() const;
 };
@@ -165,7 +170,8 @@ struct LabelerParams {
   void validate() const;
 };
 
-// JSON layout: {"smoother": {...}, "lanes": {...}, "actions": {...}, "track": {...}}; keys as the field names.
+// JSON layout: {"smoother": {...}, "lanes": {...}, "actions": {...}, "track": {...}}; keys as the field names
+// (lanes.emission_model and lanes.transition_model only when not the default).
 nlohmann::json to_json(const LabelerParams& params);
 // Missing keys keep their defaults; unknown keys and wrong types are ConfigErrors naming the key. Validates.
 LabelerParams labeler_params_from_json(const nlohmann::json& json, const std::string& source = "labeler config");
