@@ -40,7 +40,7 @@ int run(int argc, char** argv) {
   try {
     actseq::cli::hand_over_heavy_command(argc, argv);  // returns only for a light command
   } catch (const actseq::Error& e) {
-    return report_error(e.what(), e.exit_code());
+    return report_error(e.what(), e.exit_code(), e.kind());
   }
 #endif
   CLI::App app{
@@ -86,7 +86,7 @@ int run(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     return report_error(fmt::format("{} (see actseq --help)", e.what()), kUsageExit);
   } catch (const actseq::Error& e) {
-    return report_error(e.what(), e.exit_code());
+    return report_error(e.what(), e.exit_code(), e.kind());
   } catch (const std::filesystem::filesystem_error& e) {
     return report_error(e.what(), actseq::IoError("").exit_code());
   } catch (const std::bad_alloc&) {

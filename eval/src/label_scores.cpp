@@ -129,7 +129,7 @@ std::vector<Action> TruthTimeline::actions_at(std::span<const data::TrackSample>
   for (const auto& s : samples) {
     const auto it = action_by_ms_.find(std::llround(s.t_s * 1000));
     if (it == action_by_ms_.end())
-      throw Error(fmt::format("vehicle {}: recorded t={} has no truth", vehicle_id_, s.t_s));
+      throw InternalError(fmt::format("vehicle {}: recorded t={} has no truth", vehicle_id_, s.t_s));
     out.push_back(it->second);
   }
   return out;

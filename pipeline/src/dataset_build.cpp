@@ -103,7 +103,8 @@ data::WindowContent WindowSampler::observed_content(std::size_t target_index, do
   const data::Track& target = scene_.tracks.at(target_index);
   const std::span<const data::TrackSample> target_observed = data::observed_part(target, t0, spec);
   if (target_observed.empty())
-    throw Error(fmt::format("window of {} in {}: no sample at or before t0 = {:.3f} s", target.id, scene_name_, t0));
+    throw InternalError(
+        fmt::format("window of {} in {}: no sample at or before t0 = {:.3f} s", target.id, scene_name_, t0));
   const data::TrackSample& anchor = target_observed.back();
   const double radius2 = params_.neighbour_radius_m * params_.neighbour_radius_m;
   // Observed interval with the grid's edge tolerance: a track outside it has no observed sample.
@@ -138,7 +139,7 @@ data::WindowContent WindowSampler::observed_content(std::size_t target_index, do
 
 data::Sample WindowSampler::assemble(const LabeledWindow& window,
                                      std::optional<std::vector<Action>> truth_labels) const {
-  if (window.excluded) throw Error("assemble: window of " + scene_name_ + " is excluded: " + *window.excluded);
+  if (window.excluded) throw InternalError("assemble: window of " + scene_name_ + " is excluded: " + *window.excluded);
   const data::Track& target = scene_.tracks.at(window.target);
   data::WindowContent content = observed_content(window.target, window.t0_s);
   const double t0 = window.t0_s;

@@ -85,8 +85,8 @@ void LiveRecording::add(const std::string& vehicle_id, const data::TrackSample& 
   if (inserted) scene_.tracks.push_back({vehicle_id, data::ObjectType::others, {}});
   data::Track& track = scene_.tracks[it->second];
   if (!track.samples.empty() && !(sample.t_s > track.samples.back().t_s))
-    throw Error(fmt::format("live recording of {}: sample at {} s does not follow {} s", vehicle_id, sample.t_s,
-                            track.samples.back().t_s));
+    throw InternalError(fmt::format("live recording of {}: sample at {} s does not follow {} s", vehicle_id, sample.t_s,
+                                    track.samples.back().t_s));
   track.samples.push_back(sample);
 }
 
@@ -156,7 +156,8 @@ OnlinePredictor::Round OnlinePredictor::predict(const data::Scene& recording, st
     const std::vector<float> probabilities = model_.predict(std::span<const float>(rasters_.data(), n * floats), n);
     round.network_s += seconds_since(network_start);
     if (probabilities.size() != n * steps * data::action_count)
-      throw Error(fmt::format("replay: the network returned {} values for {} samples", probabilities.size(), n));
+      throw InternalError(
+          fmt::format("replay: the network returned {} values for {} samples", probabilities.size(), n));
     for (std::size_t i = 0; i < n; ++i) {
       OnlinePrediction p;
       p.vehicle_id = samples[first + i].target_id;

@@ -152,11 +152,13 @@ pid_t fork_child(const std::function<int()>& body, const std::filesystem::path& 
   redirect_output(log.c_str());
   int code = 10;
   std::string error;
+  const char* kind = "error";
   try {
     code = body();
   } catch (const Error& e) {
     error = e.what();
     code = e.exit_code();
+    kind = e.kind();
   } catch (const std::exception& e) {
     error = fmt::format("internal error: {}", e.what());
   } catch (...) {
@@ -164,7 +166,7 @@ pid_t fork_child(const std::function<int()>& body, const std::filesystem::path& 
   }
   if (!error.empty()) {
     error = one_line(error);
-    std::fprintf(stderr, "actseq: error: %s\n", error.c_str());
+    std::fprintf(stderr, "actseq: %s: %s\n", kind, error.c_str());
     std::ofstream(error_file) << error << '\n';
   }
   flush_stdio();

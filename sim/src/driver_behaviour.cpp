@@ -208,7 +208,8 @@ data::Scene apply_driver_behaviour(const data::Scene& clean, const std::vector<T
   if (report) *report = {};
   if (!params.enabled) return clean;
   if (lanes.size() != clean.tracks.size())
-    throw Error(fmt::format("driver behaviour: {} lane lists for {} tracks", lanes.size(), clean.tracks.size()));
+    throw InternalError(
+        fmt::format("driver behaviour: {} lane lists for {} tracks", lanes.size(), clean.tracks.size()));
   DriverBehaviourReport counts;
   CornerCuts corners(graph);
   data::Scene out;
@@ -218,12 +219,12 @@ data::Scene apply_driver_behaviour(const data::Scene& clean, const std::vector<T
   for (std::size_t k = 0; k < clean.tracks.size(); ++k) {
     const data::Track& track = clean.tracks[k];
     if (lanes[k].size() != track.samples.size())
-      throw Error(fmt::format("driver behaviour: track {} has {} samples but {} lanes", track.id, track.samples.size(),
-                              lanes[k].size()));
+      throw InternalError(fmt::format("driver behaviour: track {} has {} samples but {} lanes", track.id,
+                                      track.samples.size(), lanes[k].size()));
     for (const auto& lane : lanes[k])
       if (lane && lane->value() >= graph.size())
-        throw Error(fmt::format("driver behaviour: track {} names lane index {} of a {}-lane graph", track.id,
-                                lane->value(), graph.size()));
+        throw InternalError(fmt::format("driver behaviour: track {} names lane index {} of a {}-lane graph", track.id,
+                                        lane->value(), graph.size()));
     if (track.samples.empty()) {
       out.tracks.push_back(track);
       continue;

@@ -52,10 +52,10 @@ std::optional<data::TrackSample> OnlineRecorder::record(const std::string& id, c
   if (found == tracks_.end()) found = tracks_.emplace(id, std::make_unique<Track>(params_, seed_, id)).first;
   Track& track = *found->second;
   if (track.last_clean && !(clean.t_s > track.last_clean->t_s))
-    throw Error(fmt::format("online recording of {}: sample at {} s does not follow {} s", id, clean.t_s,
-                            track.last_clean->t_s));
+    throw InternalError(fmt::format("online recording of {}: sample at {} s does not follow {} s", id, clean.t_s,
+                                    track.last_clean->t_s));
   if (lane && lane->value() >= graph_->size())
-    throw Error(
+    throw InternalError(
         fmt::format("online recording of {}: lane index {} of a {}-lane graph", id, lane->value(), graph_->size()));
 
   data::TrackSample driven = clean;

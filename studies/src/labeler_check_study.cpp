@@ -43,7 +43,8 @@ void write_report_files(const LabelerCheckReport& report, const LabelerCheckOpti
                            fmt::format("{:02}_{}_{}_{}_truth_{}_label_{}.png", n++, f.kind, f.run, f.window.id,
                                        sequence_slug(data::ordered_sequence(f.truth)), sequence_slug(f.labels.ordered));
       const auto run = std::find_if(runs.begin(), runs.end(), [&](const auto& r) { return r.dir.filename() == f.run; });
-      if (run == runs.end()) throw Error(fmt::format("failure example names run {}, which was not checked", f.run));
+      if (run == runs.end())
+        throw InternalError(fmt::format("failure example names run {}, which was not checked", f.run));
       pipeline::plot_track_labels(run->graph, f.window, f.labels, png);
     }
   }

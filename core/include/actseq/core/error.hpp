@@ -8,11 +8,13 @@
 
 namespace actseq {
 
-// Root of all actseq errors; the CLI maps subclasses to exit codes.
+// Root of all actseq errors; the CLI maps subclasses to exit codes and prints "actseq: <kind>: <what>". A plain
+// Error is a check that failed (dataset check): exit 1.
 class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
   virtual int exit_code() const noexcept { return 1; }
+  virtual const char* kind() const noexcept { return "error"; }
 };
 
 // Malformed input file or value (bad XML/JSON/CSV, NaN coordinate, wrong header...).
@@ -56,6 +58,14 @@ class ExternalError : public Error {
  public:
   using Error::Error;
   int exit_code() const noexcept override { return 7; }
+};
+
+// A broken invariant: a bug in actseq, not the user's input or a failed check (exit 10, "internal error").
+class InternalError : public Error {
+ public:
+  using Error::Error;
+  int exit_code() const noexcept override { return 10; }
+  const char* kind() const noexcept override { return "internal error"; }
 };
 
 // "file:line: what" (line omitted when unknown).

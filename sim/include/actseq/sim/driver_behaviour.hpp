@@ -67,7 +67,7 @@ struct DriverBehaviourReport {
 // lane of every sample of `clean.tracks[k]`. Same track order and ids; every sample keeps its timestamp, those cut
 // away are removed. Each track has its own random streams from `seed` and its id, so the same seed gives the same
 // bytes and a track does not depend on the others. Disabled params give an exact copy. Throws ConfigError for bad
-// params and Error when `lanes` does not match `clean`.
+// params and InternalError when `lanes` does not match `clean`.
 data::Scene apply_driver_behaviour(const data::Scene& clean, const std::vector<TrackLanes>& lanes,
                                    const map::LaneGraph& graph, const DriverBehaviourParams& params, std::uint64_t seed,
                                    DriverBehaviourReport* report = nullptr);
