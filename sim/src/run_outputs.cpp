@@ -6,6 +6,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/data/argoverse_csv.hpp"
+#include "actseq/sim/noise_json.hpp"
 #include "actseq/sim/run.hpp"
 
 namespace actseq::sim {
@@ -15,19 +16,6 @@ namespace {
 std::string action_text(const VehicleTruth& vehicle, const TruthSample& sample) {
   if (!vehicle.labelable() || !sample.action) return "";
   return std::string(data::to_code(*sample.action));
-}
-
-nlohmann::ordered_json driver_behaviour_json(const DriverBehaviourParams& p) {
-  if (!p.enabled) return {{"enabled", false}};
-  return {{"enabled", true},
-          {"wander_amplitude_m", {p.wander_amplitude_min_m, p.wander_amplitude_max_m}},
-          {"wander_wavelength_m", {p.wander_wavelength_min_m, p.wander_wavelength_max_m}},
-          {"corner_cut_fraction", {p.corner_cut_fraction_min, p.corner_cut_fraction_max}},
-          {"corner_cut_max_m", p.corner_cut_max_m},
-          {"cut_start_probability", p.cut_start_probability},
-          {"cut_end_probability", p.cut_end_probability},
-          {"min_recorded_s", p.min_recorded_s},
-          {"smoothing_s", p.smoothing_s}};
 }
 
 }  // namespace
@@ -117,12 +105,7 @@ std::string format_manifest(const SimulationRun& run) {
       {"turns", turns},
       {"teleports", run.teleports},
       {"arrivals", run.arrivals},
-      {"noise",
-       {{"position_sigma_m", run.noise.position_sigma_m},
-        {"bias_sigma_m", run.noise.bias_sigma_m},
-        {"bias_time_constant_s", run.noise.bias_time_constant_s},
-        {"drop_probability", run.noise.drop_probability},
-        {"driver_behaviour", driver_behaviour_json(run.noise.driver)}}},
+      {"noise", to_json(run.noise, DriverInNoiseJson::parameters)},
       {"recording",
        {{"file", "tracks.csv"},
         {"tracks", run.recording.tracks.size()},

@@ -13,6 +13,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/map/readers.hpp"
+#include "actseq/sim/noise_json.hpp"
 #include "actseq/sim/run_batch.hpp"
 #include "actseq/sim/run_folder.hpp"
 #include "actseq/sim/scenario.hpp"
@@ -212,11 +213,7 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
       {"stride_steps", options.window.stride_steps},
       {"radius_m", options.radius_m},
       {"max_files_per_run", options.max_files_per_run},
-      {"noise",
-       {{"position_sigma_m", options.noise.position_sigma_m},
-        {"bias_sigma_m", options.noise.bias_sigma_m},
-        {"bias_time_constant_s", options.noise.bias_time_constant_s},
-        {"drop_probability", options.noise.drop_probability}}},
+      {"noise", sim::to_json(options.noise, sim::DriverInNoiseJson::left_out)},
       {"runs", runs_json},
       {"files", report.files},
       {"windows_skipped_for_gaps", report.windows_skipped}};

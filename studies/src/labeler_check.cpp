@@ -11,6 +11,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/core/parallel_for.hpp"
 #include "actseq/eval/report.hpp"
+#include "actseq/sim/noise_json.hpp"
 
 namespace actseq::studies {
 
@@ -267,11 +268,7 @@ nlohmann::json to_json(const LabelerCheckReport& report, const LabelerCheckOptio
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& l : report.levels) {
     nlohmann::json j = scores_json(l.window_steps, l.windows);  // windows are the primary unit (as Argoverse)
-    j["noise"] = {{"position_sigma_m", l.noise.position_sigma_m},
-                  {"bias_sigma_m", l.noise.bias_sigma_m},
-                  {"bias_time_constant_s", l.noise.bias_time_constant_s},
-                  {"drop_probability", l.noise.drop_probability},
-                  {"driver_behaviour", l.noise.driver.enabled}};  // scenarios/README.md, "Driver behaviour"
+    j["noise"] = sim::to_json(l.noise, sim::DriverInNoiseJson::enabled_only);  // scenarios/README.md, "Driver behaviour"
     j["boundary_error_s"] = {{"start", boundary_json(l.lane_change_boundaries_s.start)},
                              {"end", boundary_json(l.lane_change_boundaries_s.end)},
                              {"lane_changes_matched", l.lane_change_boundaries_s.matched},

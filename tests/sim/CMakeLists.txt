@@ -4,7 +4,7 @@
 if(NOT TARGET actseq::sim)
   return()
 endif()
-actseq_test(test_sim_unit SOURCES test_ground_truth.cpp test_noise.cpp test_scenario.cpp test_driver_behaviour.cpp
+actseq_test(test_sim_unit SOURCES test_ground_truth.cpp test_noise.cpp test_noise_json.cpp test_scenario.cpp test_driver_behaviour.cpp
             test_online_recording.cpp DEPS actseq::sim fmt::fmt)
 # Child processes and the simulator's control calls (no SUMO: sleeping children, the FakeSimulator).
 actseq_test(test_sim_process SOURCES test_child_process.cpp test_simulator_control.cpp DEPS actseq::sim)
