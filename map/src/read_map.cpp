@@ -7,6 +7,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/json_sax.hpp"
 #include "actseq/map/readers.hpp"
 #include "reader_common.hpp"
 
@@ -81,28 +82,12 @@ std::string_view xml_root_name(std::string_view text) {
 
 // True if the JSON text is an object with a top-level key "lane_segments"; stops reading once it is found.
 bool json_has_lane_segments(std::string_view text) {
-  struct TopLevelKeys : nlohmann::json_sax<nlohmann::json> {
-    int depth = 0;
-    bool found = false;
-    bool null() override { return true; }
-    bool boolean(bool) override { return true; }
-    bool number_integer(number_integer_t) override { return true; }
-    bool number_unsigned(number_unsigned_t) override { return true; }
-    bool number_float(number_float_t, const string_t&) override { return true; }
-    bool string(string_t&) override { return true; }
-    bool binary(binary_t&) override { return true; }
-    bool start_object(std::size_t) override { return ++depth, true; }
-    bool key(string_t& name) override {
-      if (depth == 1 && name == "lane_segments") found = true;
-      return !found;  // stop early: the rest of the file is the reader's business
-    }
-    bool end_object() override { return --depth, true; }
-    bool start_array(std::size_t) override { return ++depth, true; }
-    bool end_array() override { return --depth, true; }
-    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
-  } sax;
-  nlohmann::json::sax_parse(text.begin(), text.end(), &sax);
-  return sax.found;
+  bool found = false;
+  scan_json_keys(text, [&](const JsonKey& key) {
+    if (key.depth == 1 && key.name == "lane_segments") found = true;
+    return !found;  // stop early: the rest of the file is the reader's business
+  });
+  return found;
 }
 
 MapFormat detect_format(std::string_view text, const std::string& source) {

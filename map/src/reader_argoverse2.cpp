@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "actseq/core/atomic_file.hpp"
+#include "actseq/core/json_sax.hpp"
 #include "actseq/map/readers.hpp"
 #include "reader_common.hpp"
 
@@ -16,87 +17,6 @@ namespace actseq::map {
 namespace {
 
 using nlohmann::json;
-
-// Byte offset of the first JSON error in `text`, found by a second, SAX-only pass (only on the error path).
-std::ptrdiff_t error_position(std::string_view text) {
-  struct FirstError : nlohmann::json_sax<json> {
-    std::size_t position = 0;
-    bool null() override { return true; }
-    bool boolean(bool) override { return true; }
-    bool number_integer(number_integer_t) override { return true; }
-    bool number_unsigned(number_unsigned_t) override { return true; }
-    bool number_float(number_float_t, const string_t&) override { return true; }
-    bool string(string_t&) override { return true; }
-    bool binary(binary_t&) override { return true; }
-    bool start_object(std::size_t) override { return true; }
-    bool key(string_t&) override { return true; }
-    bool end_object() override { return true; }
-    bool start_array(std::size_t) override { return true; }
-    bool end_array() override { return true; }
-    bool parse_error(std::size_t at, const std::string&, const nlohmann::detail::exception&) override {
-      position = at;
-      return false;
-    }
-  } sax;
-  json::sax_parse(text.begin(), text.end(), &sax);
-  return static_cast<std::ptrdiff_t>(sax.position) - 1;
-}
-
-// nlohmann's DOM builder, forwarded call by call, noting a repeated key directly under "lane_segments".
-class DuplicateKeyWatchingDomParser {
- public:
-  using number_integer_t = json::number_integer_t;
-  using number_unsigned_t = json::number_unsigned_t;
-  using number_float_t = json::number_float_t;
-  using string_t = json::string_t;
-  using binary_t = json::binary_t;
-
-  explicit DuplicateKeyWatchingDomParser(json& result) : dom_(result, true) {}
-
-  bool null() { return dom_.null(); }
-  bool boolean(bool v) { return dom_.boolean(v); }
-  bool number_integer(number_integer_t v) { return dom_.number_integer(v); }
-  bool number_unsigned(number_unsigned_t v) { return dom_.number_unsigned(v); }
-  bool number_float(number_float_t v, const string_t& s) { return dom_.number_float(v, s); }
-  bool string(string_t& v) { return dom_.string(v); }
-  bool binary(binary_t& v) { return dom_.binary(v); }
-  bool start_object(std::size_t n) {
-    ++depth_;
-    return dom_.start_object(n);
-  }
-  bool key(string_t& k) {
-    if (depth_ == 1) {
-      in_segments_ = k == "lane_segments";
-    } else if (depth_ == 2 && in_segments_ && !segment_keys_.insert(k).second && duplicate_segment_key.empty()) {
-      duplicate_segment_key = k;
-    }
-    return dom_.key(k);
-  }
-  bool end_object() {
-    --depth_;
-    return dom_.end_object();
-  }
-  bool start_array(std::size_t n) {
-    ++depth_;
-    return dom_.start_array(n);
-  }
-  bool end_array() {
-    --depth_;
-    return dom_.end_array();
-  }
-  template <class Exception>
-  bool parse_error(std::size_t position, const std::string& token, const Exception& ex) {
-    return dom_.parse_error(position, token, ex);
-  }
-
-  std::string duplicate_segment_key;
-
- private:
-  nlohmann::detail::json_sax_dom_parser<json> dom_;
-  int depth_ = 0;
-  bool in_segments_ = false;
-  std::unordered_set<std::string> segment_keys_;
-};
 
 class Argoverse2Reader {
  public:
@@ -139,21 +59,30 @@ class Argoverse2Reader {
 
  private:
   void parse(std::string_view text) {
-    // Duplicate keys in lane_segments would silently overwrite each other: the DOM builder is wrapped to see keys.
-    // (nlohmann's parser_callback_t does the same but is ~40x slower on a 38 MB map.)
-    DuplicateKeyWatchingDomParser sax(document_);
+    // Duplicate keys in lane_segments would silently overwrite each other: the keys directly under it are watched
+    // while the document is built. (nlohmann's parser_callback_t does the same but is ~40x slower on a 38 MB map.)
+    bool in_segments = false;
+    std::unordered_set<std::string> segment_keys;
+    std::string duplicate_segment_key;
+    const auto watch = [&](const JsonKey& key) {
+      if (key.depth == 1) {
+        in_segments = key.name == "lane_segments";
+      } else if (key.depth == 2 && in_segments && !segment_keys.emplace(key.name).second &&
+                 duplicate_segment_key.empty()) {
+        duplicate_segment_key = key.name;
+      }
+    };
     try {
-      json::sax_parse(text.begin(), text.end(), &sax);
+      document_ = parse_json_watching_keys(text, watch);
     } catch (const json::parse_error& e) {
       throw InputError(source_, detail::LineIndex(text).line_of(static_cast<std::ptrdiff_t>(e.byte) - 1),
                        std::string("invalid JSON: ") + e.what());
     } catch (const json::out_of_range& e) {  // a number too large for a double: the exception has no position
-      throw InputError(source_, detail::LineIndex(text).line_of(error_position(text)),
+      throw InputError(source_, detail::LineIndex(text).line_of(json_error_offset(text)),
                        std::string("invalid JSON: ") + e.what());
     }
     if (!document_.is_object()) fail("top level is not a JSON object");
-    if (!sax.duplicate_segment_key.empty())
-      fail(fmt::format("lane_segments: duplicate lane id {}", sax.duplicate_segment_key));
+    if (!duplicate_segment_key.empty()) fail(fmt::format("lane_segments: duplicate lane id {}", duplicate_segment_key));
   }
 
   [[noreturn]] void fail(const std::string& what) const { throw InputError(source_, std::nullopt, what); }
