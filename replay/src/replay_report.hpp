@@ -12,14 +12,14 @@
 
 namespace actseq::replay {
 
-// What the files say about how the replay was made (references: they live in run_replay's frame).
+// What the files say about how the replay was made (copies of run_replay's configs, not references to them).
 struct ReplayReportInputs {
-  const ReplayOptions& options;
-  const sim::Scenario& scenario;
-  const sim::RunDraws& draws;
+  ReplayOptions options;
+  sim::Scenario scenario;
+  sim::RunDraws draws;
   std::string engine;      // "SUMO 1.15.0"
   std::string model_name;  // the model's config name
-  const ReplayLoopParams& loop;
+  ReplayLoopParams loop;
 };
 
 // VEHICLE,MADE_AT,ROUND,SEQUENCE,c1,tl1,tr1,ll1,lr1,c2,...,lr30: one row per prediction, its most likely ordered

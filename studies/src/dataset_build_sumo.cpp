@@ -391,8 +391,8 @@ class Build {
     if (ec) write_file_atomically(to, read_file(from));
   }
 
-  const SumoBuildOptions& options_;
-  const pipeline::BuildProgressCallback& progress_;
+  const SumoBuildOptions options_;  // a copy: a build holds no reference to its caller's config
+  const pipeline::BuildProgressCallback progress_;
   const SumoRunPlan plan_;
   std::vector<std::string> names_;
   std::vector<sim::DriverBehaviourParams> drivers_;  // per scenario: its driver_behaviour, off with the build's switch
