@@ -23,7 +23,7 @@ fi
 if [[ $# -gt 0 ]]; then
   tidy_files=("$@")
 else
-  mapfile -t tidy_files < <(git ls-files '*/src/*.cpp' 'apps/*.cpp' | existing)
+  mapfile -t tidy_files < <(git ls-files '*/src/*.cpp' 'apps/*.cpp' | grep -v '^tests/fixtures/' | existing)
 fi
 # Sources that include LibTorch's headers are left out: clang cannot compile LibTorch 1.13's headers with GCC 12's
 # libstdc++ (c10::IValue is an incomplete type in ivalue_inl.h: a dozen clang-diagnostic-errors inside torch), so
