@@ -326,12 +326,12 @@ class Build {
     sim::NoiseParams noise = options_.noise;
     noise.driver = drivers_[plan.scenario];
     const data::Scene recording = run.recording(noise, run.noise_seed);
-    const std::string pipeline::scene_name = fmt::format("{}/seed-{}", names_[plan.scenario], plan.seed);
+    const std::string scene_name = fmt::format("{}/seed-{}", names_[plan.scenario], plan.seed);
     stage.add_map(map_key(plan), without_generator_comment(read_file(dir / "map.net.xml")));
 
     std::unordered_map<std::string, const sim::VehicleTruthSteps*> truth_by_id;
     for (const sim::VehicleTruthSteps& v : run.vehicles) truth_by_id.emplace(v.id, &v);
-    const pipeline::WindowSampler sampler(run.graph, recording, pipeline::scene_name, map_key(plan), options_.sample);
+    const pipeline::WindowSampler sampler(run.graph, recording, scene_name, map_key(plan), options_.sample);
     UnitInfo info;
     info.split = plan.split;
     info.mining.runs = 1;
@@ -357,7 +357,7 @@ class Build {
         }
         ++info.mining.labelable;
         pipeline::add_labels(info.mining.labeler_all, window.future_labels);
-        if (!options_.mining.keeps(window.has_maneuver, pipeline::scene_name, track.id, t0)) {
+        if (!options_.mining.keeps(window.has_maneuver, scene_name, track.id, t0)) {
           ++info.mining.mined_out;
           continue;
         }
