@@ -1,6 +1,5 @@
-find_package(OpenCV REQUIRED core imgproc)  # PNGs with libpng (actseq::png): no imgcodecs (GDAL) here
+# Data only: metrics, confusion matrices, PR points, calibration bins, CSV and Markdown; render draws the figures.
 actseq_module(eval
   SOURCES src/metrics.cpp src/report.cpp src/label_scores.cpp src/prediction_metrics.cpp src/prediction_report.cpp
-          src/plot.cpp
   PUBLIC_DEPS actseq::data
-  PRIVATE_DEPS fmt::fmt ${OpenCV_LIBS})
+  PRIVATE_DEPS fmt::fmt)

@@ -16,6 +16,7 @@
 #include "actseq/predictor/baselines.hpp"
 #include "actseq/predictor/map_heuristic.hpp"
 #include "actseq/predictor/ordered_sequences.hpp"
+#include "actseq/render/metric_charts.hpp"
 
 namespace actseq::pipeline {
 
@@ -234,6 +235,23 @@ std::string samples_csv(const std::vector<SampleOutcome>& outcomes) {
   return text;
 }
 
+// eval's figure data as render draws it (render does not know eval's types).
+std::vector<render::ActionCurve> drawn(std::vector<eval::ClassCurve> curves) {
+  std::vector<render::ActionCurve> out;
+  out.reserve(curves.size());
+  for (eval::ClassCurve& c : curves) out.push_back({c.action, std::move(c.legend), std::move(c.x), std::move(c.y)});
+  return out;
+}
+
+void save_sequence_confusion(const eval::SequenceConfusion& matrix, std::string title, const std::filesystem::path& csv,
+                             const std::filesystem::path& png) {
+  eval::write_sequence_confusion_csv(matrix, csv);
+  eval::ShownSequenceConfusion shown = eval::shown_sequence_confusion(matrix);
+  render::save_sequence_confusion_png(
+      {std::move(title), std::move(shown.labels), std::move(shown.row_shares), shown.ranks, shown.min_truth_samples},
+      png);
+}
+
 }  // namespace
 
 nlohmann::json step_metrics_json(const eval::StepMetrics& steps) {
@@ -293,12 +311,16 @@ void write_prediction_eval(const PredictionEvalResult& result, const data::Datas
                              counts.accuracy(3));
   write_file_atomically(dir / "sequences.csv", sequences);
   write_file_atomically(dir / "samples.csv", samples_csv(result.outcomes));
-  eval::write_pr_curves(result.steps, dir / "pr_curves.png", dir / "pr_curves.csv", "Precision-recall, " + what);
-  eval::write_reliability(result.steps, dir / "reliability.png", dir / "calibration.csv", "Reliability, " + what);
-  eval::write_sequence_confusion(result.sequences.top1, dir / "confusion_top1.png", dir / "confusion_top1.csv",
-                                 "Top-1 ordered sequences, " + what);
-  eval::write_sequence_confusion(result.sequences.top2, dir / "confusion_top2.png", dir / "confusion_top2.csv",
-                                 "Top-2 ordered sequences, " + what);
+  render::save_precision_recall_png(drawn(eval::pr_curves(result.steps)), "Precision-recall, " + what,
+                                    dir / "pr_curves.png");
+  eval::write_pr_curves_csv(result.steps, dir / "pr_curves.csv");
+  render::save_reliability_png(drawn(eval::reliability_curves(result.steps)), "Reliability, " + what,
+                               dir / "reliability.png");
+  eval::write_calibration_csv(result.steps, dir / "calibration.csv");
+  save_sequence_confusion(result.sequences.top1, "Top-1 ordered sequences, " + what, dir / "confusion_top1.csv",
+                          dir / "confusion_top1.png");
+  save_sequence_confusion(result.sequences.top2, "Top-2 ordered sequences, " + what, dir / "confusion_top2.csv",
+                          dir / "confusion_top2.png");
   if (made_predictions) predictor::write_predictions(*made_predictions, dir / "predictions.bin");
 
   std::string report = fmt::format("# Evaluation of {}\n\n", result.source);

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "actseq/core/error.hpp"
-#include "actseq/core/png.hpp"
+#include "actseq/render/png.hpp"
 #include "opencv_view.hpp"
 
 namespace actseq::render {

@@ -8,9 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "actseq/core/error.hpp"
-#include "actseq/core/png_opencv.hpp"
 #include "actseq/render/canvas.hpp"
 #include "opencv_view.hpp"
+#include "png_opencv.hpp"
 
 namespace actseq::render {
 

@@ -12,12 +12,12 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
-#include "actseq/core/png_opencv.hpp"
 #include "actseq/core/staged_outputs.hpp"
 #include "actseq/render/action_colours.hpp"
 #include "actseq/render/draw.hpp"
 #include "actseq/render/lane_graph_drawing.hpp"
 #include "opencv_view.hpp"
+#include "png_opencv.hpp"
 
 namespace actseq::render {
 

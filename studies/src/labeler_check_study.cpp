@@ -8,6 +8,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/eval/report.hpp"
 #include "actseq/pipeline/label_plots.hpp"
+#include "actseq/render/metric_charts.hpp"
 #include "actseq/studies/labeler_check.hpp"
 
 namespace actseq::studies {
@@ -33,9 +34,12 @@ void write_report_files(const LabelerCheckReport& report, const LabelerCheckOpti
   md += "\nConfusion matrices (5 s windows, rows = truth): ";
   for (const auto& level : report.levels) {
     const std::string tag = fmt::format("noise_{:.1f}", level.sigma_m);
-    eval::write_confusion_csv(level.window_steps.confusion, out / fmt::format("confusion_{}.csv", tag));
-    eval::write_confusion_png(level.window_steps.confusion, out / fmt::format("confusion_{}.png", tag),
-                              fmt::format("{}: labeler vs truth, noise {:.1f} m", report.scenario, level.sigma_m));
+    const eval::ConfusionMatrix& confusion = level.window_steps.confusion;
+    eval::write_confusion_csv(confusion, out / fmt::format("confusion_{}.csv", tag));
+    render::save_action_confusion_png(
+        {fmt::format("{}: labeler vs truth, noise {:.1f} m", report.scenario, level.sigma_m), confusion.counts(),
+         confusion.row_normalised()},
+        out / fmt::format("confusion_{}.png", tag));
     md += fmt::format("[{0}](confusion_{0}.png) ", tag);
     std::size_t n = 0;
     for (const auto& f : level.failures) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -195,7 +196,7 @@ TEST(ScoreSequences, TopNPerSequenceAndLongTruthIsAMiss) {
   EXPECT_THROW(score_sequences(truth, std::span(ranked).first(2)), ConfigError);
 }
 
-TEST(PredictionReport, FiguresCsvAndTablesAreWritten) {
+StepMetrics cruise_heavy_metrics() {
   std::vector<float> p;
   std::vector<Action> truth;
   std::mt19937 rng(1);
@@ -205,12 +206,14 @@ TEST(PredictionReport, FiguresCsvAndTablesAreWritten) {
     p.insert(p.end(), {pc, (1 - pc) / 2, 0.0f, (1 - pc) / 2, 0.0f});
     truth.push_back(u(rng) < pc ? A::cruise : (i % 2 ? A::turn_left : A::change_left));
   }
-  const StepMetrics m = score_steps({p, 10}, truth);
+  return score_steps({p, 10}, truth);
+}
+
+TEST(PredictionReport, CsvFilesAndTablesAreWritten) {
+  const StepMetrics m = cruise_heavy_metrics();
   const test::ScratchDir dir("prediction_report");
-  write_pr_curves(m, dir / "pr.png", dir / "pr.csv", "PR");
-  write_reliability(m, dir / "rel.png", dir / "rel.csv", "reliability");
-  EXPECT_GT(std::filesystem::file_size(dir / "pr.png"), 5000u);
-  EXPECT_GT(std::filesystem::file_size(dir / "rel.png"), 5000u);
+  write_pr_curves_csv(m, dir / "pr.csv");
+  write_calibration_csv(m, dir / "rel.csv");
   const std::string pr = read_file(dir / "pr.csv");
   EXPECT_EQ(pr.rfind("class,threshold,precision,recall\nc,", 0), 0u);
   EXPECT_EQ(pr.find("\ntr,"), std::string::npos);  // tr never occurs: no curve
@@ -219,15 +222,80 @@ TEST(PredictionReport, FiguresCsvAndTablesAreWritten) {
   const std::vector<ActionSequence> seq_truth(12, ActionSequence{A::cruise});
   const std::vector<std::vector<ActionSequence>> ranked(12, {{A::cruise}, {A::turn_left}});
   const SequenceMetrics s = score_sequences(seq_truth, ranked);
-  write_sequence_confusion(s.top2, dir / "cm.png", dir / "cm.csv", "top-2");
+  write_sequence_confusion_csv(s.top2, dir / "cm.csv");
   EXPECT_EQ(read_file(dir / "cm.csv"), "truth\\predicted,samples,\"c\",\"tl\"\n\"c\",12,12,12\n\"tl\",0,0,0\n");
-  EXPECT_GT(std::filesystem::file_size(dir / "cm.png"), 1000u);
   EXPECT_EQ(sequence_table_markdown(s),
             "| Sequence | Samples | Top1 | Top2 | Top3 |\n| --- | --- | --- | --- | --- |\n"
             "| total | 12 | 100.0 | 100.0 | 100.0 |\n| c | 12 | 100.0 | 100.0 | 100.0 |\n");
   const std::string ap = ap_table_markdown({{"knn-9", &m}});
   EXPECT_NE(ap.find("| knn-9 | "), std::string::npos);
   EXPECT_NE(ap.find(" - |"), std::string::npos);  // tr and lr have no positives
+}
+
+// The figures draw what the metrics say: every operating point of the PR curve, every calibration bin with samples.
+TEST(PredictionReport, FigureCurvesAreTheMetricsPoints) {
+  const StepMetrics m = cruise_heavy_metrics();
+  const std::vector<ClassCurve> pr = pr_curves(m);
+  ASSERT_EQ(pr.size(), action_count);
+  for (std::size_t c = 0; c < action_count; ++c) {
+    EXPECT_EQ(pr[c].action, data::all_actions[c]);
+    const std::vector<PrCurvePoint>& points = m.classes[c].pr_curve;
+    ASSERT_EQ(pr[c].x.size(), points.size());
+    ASSERT_EQ(pr[c].y.size(), points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      EXPECT_EQ(pr[c].x[i], points[i].recall);
+      EXPECT_EQ(pr[c].y[i], points[i].precision);
+    }
+  }
+  EXPECT_EQ(pr[0].legend, fmt::format("c  AP {:.1f}", 100 * *m.classes[0].ap));
+  EXPECT_EQ(pr[2].legend, "tr  AP -");  // no positives: no AP, no points
+  EXPECT_TRUE(pr[2].x.empty());
+
+  const std::vector<ClassCurve> reliability = reliability_curves(m);
+  ASSERT_EQ(reliability.size(), action_count);
+  for (std::size_t c = 0; c < action_count; ++c) {
+    std::vector<double> x, y;
+    for (const CalibrationBin& b : m.classes[c].calibration) {
+      if (b.count == 0) continue;
+      x.push_back(b.mean_predicted);
+      y.push_back(b.observed_share);
+    }
+    EXPECT_EQ(reliability[c].x, x);
+    EXPECT_EQ(reliability[c].y, y);
+    EXPECT_EQ(reliability[c].legend,
+              fmt::format("{}  ECE {:.3f}", data::to_code(data::all_actions[c]), m.classes[c].ece));
+  }
+  // tr is predicted 0 everywhere: one bin (the first) holds all its pairs.
+  EXPECT_EQ(reliability[2].x, std::vector<double>{0.0});
+  EXPECT_EQ(reliability[2].y, std::vector<double>{0.0});
+}
+
+// The heat map's cells: rare truths folded into "other", each row in shares of its truth samples (top-2 rows sum to 2).
+TEST(PredictionReport, ShownSequenceConfusionFoldsRareTruthsIntoOther) {
+  std::vector<ActionSequence> truth(12, ActionSequence{A::cruise});
+  std::vector<std::vector<ActionSequence>> ranked(12, {{A::cruise}, {A::turn_left}});
+  truth.push_back({A::change_left});  // 1 sample of ll and 2 of tr: both under "other"
+  ranked.push_back({{A::change_left}, {A::cruise}});
+  for (int i = 0; i < 2; ++i) {
+    truth.push_back({A::turn_right});
+    ranked.push_back({{A::cruise}, {A::turn_right}});
+  }
+  const SequenceMetrics s = score_sequences(truth, ranked);
+  const ShownSequenceConfusion shown = shown_sequence_confusion(s.top2);
+  EXPECT_EQ(shown.ranks, 2u);
+  EXPECT_EQ(shown.min_truth_samples, kMinSequenceSamples);
+  ASSERT_EQ(shown.labels, (std::vector<std::string>{"c", "other"}));
+  ASSERT_EQ(shown.row_shares.size(), 2u);
+  // c: 12 samples, each predicted c then tl (tl is a column of "other" now).
+  EXPECT_EQ(shown.row_shares[0], (std::vector<double>{1.0, 1.0}));
+  // other: 3 samples with 6 predictions: c three times (twice for tr, once for ll), ll once, tr twice.
+  EXPECT_DOUBLE_EQ(shown.row_shares[1][0], 3.0 / 3);
+  EXPECT_DOUBLE_EQ(shown.row_shares[1][1], 3.0 / 3);
+  // Every label shown when the threshold is 0, no "other"; a label never the truth has an all-zero row.
+  const ShownSequenceConfusion all = shown_sequence_confusion(s.top2, 0);
+  EXPECT_EQ(all.labels, s.top2.labels);
+  const auto tl = std::find(all.labels.begin(), all.labels.end(), "tl") - all.labels.begin();
+  EXPECT_EQ(all.row_shares[static_cast<std::size_t>(tl)], std::vector<double>(all.labels.size(), 0.0));
 }
 
 }  // namespace

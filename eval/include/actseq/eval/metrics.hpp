@@ -20,6 +20,8 @@ class ConfusionMatrix {
   void add(Action truth, Action predicted, std::uint64_t count = 1);
   void merge(const ConfusionMatrix& other);
   std::uint64_t at(Action truth, Action predicted) const { return counts_[index(truth)][index(predicted)]; }
+  // Every count: [truth][predicted], both in data::all_actions order.
+  const std::array<std::array<std::uint64_t, action_count>, action_count>& counts() const { return counts_; }
   std::uint64_t total() const;
   std::uint64_t truth_count(Action a) const;
   std::uint64_t predicted_count(Action a) const;

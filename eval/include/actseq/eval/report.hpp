@@ -1,4 +1,4 @@
-// Report writers: confusion matrices as CSV and PNG heat maps, Markdown tables.
+// Report writers: confusion matrices as CSV (render draws their heat maps), Markdown tables.
 #pragma once
 
 #include <filesystem>
@@ -11,8 +11,6 @@ namespace actseq::eval {
 
 // CSV with a header row of predicted codes; one row per truth action: raw counts.
 void write_confusion_csv(const ConfusionMatrix& matrix, const std::filesystem::path& path);
-// Row-normalised heat map in percent, counts in small print; written atomically.
-void write_confusion_png(const ConfusionMatrix& matrix, const std::filesystem::path& path, const std::string& title);
 
 // A Markdown table: header cells, then rows of cells.
 std::string markdown_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);

@@ -98,7 +98,7 @@ class Canvas {
   Colour background_;
 };
 
-// PNG bytes of the image (libpng, actseq::png::encode: the same bytes for the same pixels); ExternalError if libpng
+// PNG bytes of the image (libpng, render::png::encode: the same bytes for the same pixels); ExternalError if libpng
 // fails.
 std::vector<std::uint8_t> encode_png(const Canvas& canvas);
 // Encodes, then writes atomically (temp file + rename): a killed run leaves no half PNG.

@@ -1,12 +1,18 @@
-#include "plot.hpp"
-
+// Line plots on the unit square: precision-recall curves and reliability diagrams, one curve per action.
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string_view>
 
-namespace actseq::eval::plot {
+#include "actseq/core/error.hpp"
+#include "actseq/render/action_colours.hpp"
+#include "actseq/render/metric_charts.hpp"
+#include "opencv_view.hpp"
+#include "png_opencv.hpp"
+
+namespace actseq::render {
 
 namespace {
 
@@ -14,6 +20,21 @@ constexpr int kWidth = 720, kHeight = 600;
 constexpr int kLeft = 70, kRight = 200, kTop = 50, kBottom = 60;  // the legend sits right of the axes
 const cv::Scalar kInk(0, 0, 0), kGrid(225, 225, 225), kMuted(110, 110, 110);
 constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
+
+struct Series {
+  std::string label;                // legend text
+  cv::Scalar colour;                // BGR
+  std::vector<cv::Point2d> points;  // in [0, 1] x [0, 1]
+  bool markers = false;             // a dot at every point (few points: reliability bins)
+};
+
+struct UnitSquarePlot {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  bool diagonal = false;  // the dashed y = x of perfect calibration
+  std::vector<Series> series;
+};
 
 cv::Point to_pixel(const cv::Point2d& p) {
   const double w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
@@ -23,13 +44,6 @@ cv::Point to_pixel(const cv::Point2d& p) {
 
 void text(cv::Mat& image, std::string_view s, cv::Point at, double scale, const cv::Scalar& colour, int thickness = 1) {
   cv::putText(image, std::string(s), at, kFont, scale, colour, thickness, cv::LINE_AA);
-}
-
-}  // namespace
-
-cv::Scalar class_colour(std::size_t class_index) {
-  static const cv::Scalar colours[] = {{120, 120, 120}, {200, 110, 30}, {30, 140, 240}, {60, 160, 60}, {50, 50, 210}};
-  return colours[class_index % 5];
 }
 
 cv::Mat draw(const UnitSquarePlot& plot) {
@@ -74,4 +88,43 @@ cv::Mat draw(const UnitSquarePlot& plot) {
   return image;
 }
 
-}  // namespace actseq::eval::plot
+void check_sizes(const ActionCurve& curve, const std::string& title) {
+  if (curve.x.size() != curve.y.size()) {
+    throw ConfigError(fmt::format("chart \"{}\": curve \"{}\" has {} x values and {} y values", title, curve.legend,
+                                  curve.x.size(), curve.y.size()));
+  }
+}
+
+}  // namespace
+
+void save_precision_recall_png(const std::vector<ActionCurve>& curves, const std::string& title,
+                               const std::filesystem::path& path) {
+  UnitSquarePlot figure{title, "recall", "precision", false, {}};
+  for (const ActionCurve& curve : curves) {
+    check_sizes(curve, title);
+    Series series{curve.legend, detail::bgr(action_colour(curve.action)), {}, false};
+    // Steps: precision holds until recall reaches the next point (the AP sum's rectangles).
+    double previous_recall = 0;
+    for (std::size_t i = 0; i < curve.x.size(); ++i) {
+      series.points.emplace_back(previous_recall, curve.y[i]);
+      series.points.emplace_back(curve.x[i], curve.y[i]);
+      previous_recall = curve.x[i];
+    }
+    figure.series.push_back(std::move(series));
+  }
+  png::save_mat(draw(figure), path);
+}
+
+void save_reliability_png(const std::vector<ActionCurve>& curves, const std::string& title,
+                          const std::filesystem::path& path) {
+  UnitSquarePlot figure{title, "mean predicted probability", "observed share", true, {}};
+  for (const ActionCurve& curve : curves) {
+    check_sizes(curve, title);
+    Series series{curve.legend, detail::bgr(action_colour(curve.action)), {}, true};
+    for (std::size_t i = 0; i < curve.x.size(); ++i) series.points.emplace_back(curve.x[i], curve.y[i]);
+    figure.series.push_back(std::move(series));
+  }
+  png::save_mat(draw(figure), path);
+}
+
+}  // namespace actseq::render

@@ -1,4 +1,4 @@
-#include "actseq/core/png.hpp"
+#include "actseq/render/png.hpp"
 
 #include <fmt/format.h>
 #include <png.h>
@@ -13,7 +13,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 
-namespace actseq::png {
+namespace actseq::render::png {
 
 namespace {
 
@@ -137,4 +137,4 @@ void save(const ImageView& image, const std::filesystem::path& path) {
   write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
-}  // namespace actseq::png
+}  // namespace actseq::render::png

@@ -1,5 +1,4 @@
-// cv::Mat to PNG file, for the modules that draw with OpenCV (render, eval). Header-only: core itself does not link
-// OpenCV, so only code that already includes OpenCV includes this.
+// cv::Mat to PNG file, for render's drawing code (private to render/src, like OpenCV itself).
 #pragma once
 
 #include <fmt/format.h>
@@ -8,9 +7,9 @@
 #include <opencv2/core.hpp>
 
 #include "actseq/core/error.hpp"
-#include "actseq/core/png.hpp"
+#include "actseq/render/png.hpp"
 
-namespace actseq::png {
+namespace actseq::render::png {
 
 // Writes an 8-bit gray, BGR or BGRA image (a sub-image too: rows step[0] bytes apart) atomically as a PNG;
 // ConfigError naming `path` for any other depth or shape.
@@ -21,4 +20,4 @@ inline void save_mat(const cv::Mat& image, const std::filesystem::path& path) {
   save({image.data, image.cols, image.rows, image.channels(), image.step[0], ChannelOrder::bgr}, path);
 }
 
-}  // namespace actseq::png
+}  // namespace actseq::render::png

@@ -1,5 +1,5 @@
-// PNG encoding of 8-bit pixel buffers with libpng, so that drawing modules need not link OpenCV's imgcodecs (which
-// loads GDAL and ~110 more shared libraries into every process that links it).
+// PNG encoding of 8-bit pixel buffers with libpng, so that render need not link OpenCV's imgcodecs (which loads GDAL
+// and ~110 more shared libraries into every process that links it).
 #pragma once
 
 #include <cstddef>
@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <vector>
 
-namespace actseq::png {
+namespace actseq::render::png {
 
 // Order of the colour channels in memory; alpha, when there is one, comes last either way.
 enum class ChannelOrder {
@@ -40,4 +40,4 @@ std::vector<std::uint8_t> encode(const ImageView& image);
 // encode() written atomically to `path` (write_file_atomically: IoError naming the path when it cannot be written).
 void save(const ImageView& image, const std::filesystem::path& path);
 
-}  // namespace actseq::png
+}  // namespace actseq::render::png

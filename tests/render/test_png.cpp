@@ -1,4 +1,5 @@
-// actseq::png::encode read back with libpng's own decoder: exact pixels, channel order, strides, determinism, limits.
+// actseq::render::png::encode read back with libpng's own decoder: exact pixels, channel order, strides, determinism,
+// limits.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <png.h>
@@ -11,10 +12,10 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
-#include "actseq/core/png.hpp"
+#include "actseq/render/png.hpp"
 #include "actseq/test/scratch_dir.hpp"
 
-namespace actseq::png {
+namespace actseq::render::png {
 namespace {
 
 using ::testing::HasSubstr;
@@ -153,4 +154,4 @@ TEST(Png, SaveWritesTheEncodedBytesOrNamesThePath) {
 }
 
 }  // namespace
-}  // namespace actseq::png
+}  // namespace actseq::render::png
