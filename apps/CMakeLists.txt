@@ -44,9 +44,10 @@ if(TARGET actseq::training)  # actseq-torch: train, predict, eval --model (the n
   target_compile_definitions(actseq PRIVATE ACTSEQ_HAVE_TORCH_BINARY=1)
   add_dependencies(actseq actseq-torch)
 endif()
-if(TARGET actseq::replay)  # actseq-replay: replay (SUMO and LibTorch in one process)
+if(TARGET actseq::replay AND TARGET actseq::predictor_torch)  # actseq-replay: replay (SUMO and LibTorch in one process)
   add_executable(actseq-replay main.cpp cmd_replay.cpp ego_options.cpp)
-  target_link_libraries(actseq-replay PRIVATE ${actseq_cli_base_deps} actseq::replay actseq_build_options)
+  target_link_libraries(actseq-replay PRIVATE ${actseq_cli_base_deps} actseq::replay actseq::predictor_torch
+                                              actseq_build_options)
   target_compile_definitions(actseq-replay PRIVATE ACTSEQ_CLI_REPLAY_BINARY=1)
   target_compile_definitions(actseq PRIVATE ACTSEQ_HAVE_REPLAY_BINARY=1)
   add_dependencies(actseq actseq-replay)

@@ -3,11 +3,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "actseq/core/error.hpp"
+#include "actseq/predictor/network.hpp"
 #include "actseq/render/replay_video.hpp"
 #include "actseq/replay/replay.hpp"
 #include "commands.hpp"
@@ -78,6 +80,9 @@ void run_command(const ReplayArgs& args) {
   options.duration_s = args.duration_s;
   options.out = args.out;
   options.threads = args.threads;
+  options.load_model = [](const std::filesystem::path& model, unsigned threads) {
+    return std::make_unique<predictor::Network>(predictor::Network::load(model, threads));
+  };
   options.video = !args.no_video;
   options.sumo_warnings = args.sumo_warnings;
   auto printer = std::make_shared<ProgressPrinter>(args.quiet);

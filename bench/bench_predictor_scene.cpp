@@ -5,9 +5,7 @@
 //
 // The scene: the (scene, t0) of the split with the most samples; when it has fewer than 50, the samples nearest
 // in time of the same scene fill it up (a dataset keeps a share of each moment's vehicles, the mined ones).
-#include <ATen/Parallel.h>
 #include <fmt/format.h>
-#include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
@@ -20,8 +18,7 @@
 #include <vector>
 
 #include "actseq/data/dataset.hpp"
-#include "actseq/predictor/action_net.hpp"
-#include "actseq/predictor/model_files.hpp"
+#include "actseq/predictor/network.hpp"
 #include "actseq/predictor/raster.hpp"
 
 namespace {
@@ -60,7 +57,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    torch::set_num_threads(threads);
     const actseq::data::DatasetReader dataset(dataset_path);
     // The busiest moment of the split, then the same scene's samples nearest in time.
     std::map<std::pair<std::string, long>, std::vector<std::size_t>> moments;
@@ -86,17 +82,13 @@ int main(int argc, char** argv) {
     std::vector<actseq::data::Sample> samples;
     for (std::size_t i : chosen) samples.push_back(dataset.get(split, i));
 
-    const actseq::predictor::ModelConfig config =
-        actseq::predictor::read_model_config(std::filesystem::path(model_path) / "config.json");
-    actseq::predictor::ActionNet net(config);
-    actseq::predictor::load_weights(net, std::filesystem::path(model_path) / "weights.pt");
-    net->eval();
+    actseq::predictor::Network network = actseq::predictor::Network::load(model_path, static_cast<unsigned>(threads));
+    const actseq::predictor::ModelConfig& config = network.config();
     const actseq::predictor::Rasterizer rasterizer(config.raster_spec());
     actseq::predictor::MapCache maps(dataset);
     const auto lanes = maps.get(samples.front().map_key);  // one scene, one map (read once, outside the timing)
     const std::size_t floats = config.raster_spec().floats_per_sample();
     std::vector<float> inputs(samples.size() * floats);
-    const auto n = static_cast<std::int64_t>(samples.size());
     const std::int64_t r = config.resolution_px;
 
     std::vector<double> render_ms;
@@ -116,10 +108,7 @@ int main(int argc, char** argv) {
       }
       for (std::thread& w : workers) w.join();
       const double rendered = ms_since(start);
-      torch::NoGradGuard no_grad;
-      const torch::Tensor input = torch::from_blob(inputs.data(), {n, 5, 7, r, r}, torch::kFloat32);
-      const torch::Tensor probabilities = torch::softmax(net->forward(input), -1);
-      (void)probabilities.sum().item<float>();
+      network.predict(inputs, samples.size());  // forward + softmax (and the copy out)
       const double total = ms_since(start);
       if (rep < 2) continue;
       render_ms.push_back(rendered);

@@ -1,6 +1,7 @@
 # Two targets (DESIGN.md "Layout"): actseq::predictor (rasterizer, batch loader, k-NN, ordered-sequence decoding,
-# predictions file; no LibTorch, so the sanitizer build covers it) and actseq::predictor_torch (the network and
-# the trainer: the only target that includes <torch/torch.h>).
+# predictions file; no LibTorch, so the sanitizer build covers it) and actseq::predictor_torch (the network's whole
+# life: the model folder, Network::load + predict, the Trainer; the only target that includes <torch/torch.h>, and
+# only in its .cpp files and action_net.hpp / model_files.hpp).
 set(actseq_predictor_sources
   src/raster.cpp src/batch_loader.cpp src/sampling.cpp  # h-raster: rasterizer, map cache, loader, sampling
   src/ordered_sequences.cpp src/predictions.cpp src/baselines.cpp  # h-eval: decoding, predictions file, baselines
@@ -16,11 +17,14 @@ if(ACTSEQ_WITH_TORCH)
   set(actseq_predictor_torch_sources
     src/action_net.cpp
     src/model_files.cpp
+    src/model_folder.cpp
+    src/network.cpp
+    src/trainer.cpp
   )
   if(actseq_predictor_torch_sources)
     actseq_module(predictor_torch
       SOURCES ${actseq_predictor_torch_sources}
       PUBLIC_DEPS actseq::predictor ${TORCH_LIBRARIES}
-      PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+      PRIVATE_DEPS actseq::eval fmt::fmt nlohmann_json::nlohmann_json)  # eval: the validation's AP
   endif()
 endif()

@@ -15,7 +15,6 @@
 #include "actseq/predictor/ordered_sequences.hpp"
 #include "actseq/render/canvas.hpp"
 #include "actseq/render/replay_video.hpp"
-#include "actseq/replay/replay_model.hpp"
 #include "actseq/replay/replay_online.hpp"
 #include "actseq/replay/replay_scoring.hpp"
 #include "actseq/sim/libsumo_simulator.hpp"
@@ -164,7 +163,8 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   const auto report = [&](const ReplayProgress& p) {
     if (options.progress) options.progress(p);
   };
-  std::unique_ptr<BatchPredictor> network = load_replay_network(options.model, options.threads);  // before SUMO
+  if (!options.load_model) throw InternalError("replay: ReplayOptions::load_model is not set");
+  const std::unique_ptr<BatchPredictor> network = options.load_model(options.model, options.threads);  // before SUMO
 
   ReplayLoopParams loop;
   loop.ego = options.ego;
@@ -215,7 +215,7 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   summary.mean_ap_truth = scores.sumo.steps.mean_ap;
   summary.mean_ap_labeler = scores.labeler.steps.mean_ap;
 
-  ReplayReportInputs inputs{options, scenario, prepared.draws, engine, replay_network_name(options.model), loop};
+  ReplayReportInputs inputs{options, scenario, prepared.draws, engine, network->name(), loop};
   write_replay_predictions_csv(record, staged / "predictions.csv");
 
   if (options.video && !record.frames.empty()) {

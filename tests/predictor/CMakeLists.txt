@@ -1,4 +1,5 @@
-# Tests of actseq::predictor (also in the sanitizer build) and, with LibTorch, of actseq::predictor_torch.
+# Tests of actseq::predictor (also in the sanitizer build) and, with LibTorch, of actseq::predictor_torch (the
+# network, its files and model folder, Network, and the training runs of actseq::training that drive the Trainer).
 actseq_test(test_predictor_baselines SOURCES test_ordered_sequences.cpp test_predictions_file.cpp test_baselines.cpp
             test_map_heuristic.cpp DEPS actseq::predictor)
 actseq_test(test_predictor_raster SOURCES test_raster.cpp test_batch_loader.cpp test_sampling.cpp DEPS actseq::predictor)
@@ -10,7 +11,7 @@ if(TARGET actseq::training)
     set(Python3_EXECUTABLE /usr/bin/python3)
   endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  actseq_test(test_predictor_torch SOURCES test_action_net.cpp DEPS actseq::training)
+  actseq_test(test_predictor_torch SOURCES test_action_net.cpp test_model_folder.cpp DEPS actseq::training)
   target_compile_definitions(test_predictor_torch PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                           PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
 endif()

@@ -1,5 +1,6 @@
 // The LibTorch network and its training: shapes per configuration, learning on a tiny batch, weight files
-// (round trip, damaged files, Python's torch.load), and train/resume/predict end to end on a tiny dataset.
+// (round trip, damaged files, Python's torch.load), Network::load + predict as the inference path, and
+// train/resume/predict end to end on a tiny dataset.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -13,7 +14,10 @@
 #include "actseq/core/error.hpp"
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_files.hpp"
+#include "actseq/predictor/model_folder.hpp"
+#include "actseq/predictor/network.hpp"
 #include "actseq/predictor/predictions.hpp"
+#include "actseq/predictor/trainer.hpp"
 #include "actseq/test/scratch_dir.hpp"
 #include "actseq/test/tiny_model.hpp"
 #include "actseq/training/train_model.hpp"
@@ -80,8 +84,8 @@ TEST(ModelFiles, WeightsRoundTripGiveIdenticalOutputs) {
   ActionNet other(tiny());
   const torch::Tensor input = input_for(tiny(), 3, 7);
   ASSERT_FALSE(torch::equal(eval_output(trained, input), eval_output(other, input)));  // the check below can fail
-  save_weights(trained, dir / "weights.pt");
-  load_weights(other, dir / "weights.pt");
+  save_weights(trained, dir / "net.pt");
+  load_weights(other, dir / "net.pt");
   EXPECT_TRUE(torch::equal(eval_output(trained, input), eval_output(other, input)));
 }
 
@@ -100,8 +104,8 @@ void expect_input_error(ActionNet& net, const fs::path& path, const std::string&
 TEST(ModelFiles, TruncatedForeignAndMismatchedWeightsAreOneLineErrors) {
   test::ScratchDir dir("bad_weights");
   ActionNet net(tiny());
-  save_weights(net, dir / "weights.pt");
-  const std::string bytes = read_file(dir / "weights.pt");
+  save_weights(net, dir / "net.pt");
+  const std::string bytes = read_file(dir / "net.pt");
   write_file_atomically(dir / "truncated.pt", bytes.substr(0, bytes.size() / 2));
   expect_input_error(net, dir / "truncated.pt", "truncated or damaged");
   write_file_atomically(dir / "text.pt", "this is not a weights file\n");
@@ -110,18 +114,18 @@ TEST(ModelFiles, TruncatedForeignAndMismatchedWeightsAreOneLineErrors) {
   ModelConfig wider = tiny();
   wider.layers[0].channels = 6;  // same names, other shapes
   ActionNet wide(wider);
-  expect_input_error(wide, dir / "weights.pt", "tensor \"layer0.weight\" is [4, 7, 3, 3]");
+  expect_input_error(wide, dir / "net.pt", "tensor \"layer0.weight\" is [4, 7, 3, 3]");
   ModelConfig deeper = tiny();
   deeper.hidden = {16, 16};  // a tensor the file lacks
   ActionNet deep(deeper);
-  expect_input_error(deep, dir / "weights.pt", "has no tensor \"hidden");
+  expect_input_error(deep, dir / "net.pt", "has no tensor \"hidden");
 }
 
 TEST(ModelFiles, PythonsTorchLoadReadsTheStateDict) {
   test::ScratchDir dir("python_load");
   torch::manual_seed(8);
   ActionNet net(tiny());
-  save_weights(net, dir / "weights.pt");
+  save_weights(net, dir / "net.pt");
   double expected = 0;
   for (const auto& item : net->named_parameters()) expected += item.value().sum().item<double>();
   const std::string script = dir.path().string() + "/load.py";
@@ -132,7 +136,7 @@ TEST(ModelFiles, PythonsTorchLoadReadsTheStateDict) {
                            "print(len(state), sum(float(v.sum()) for k, v in state.items() if 'running' not in k "
                            "and 'num_batches' not in k))\n";
   const std::string command =
-      std::string(PYTHON3_EXECUTABLE) + " " + script + " " + (dir / "weights.pt").string() + " 2>&1";
+      std::string(PYTHON3_EXECUTABLE) + " " + script + " " + (dir / "net.pt").string() + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   char line[512] = {};
@@ -144,6 +148,39 @@ TEST(ModelFiles, PythonsTorchLoadReadsTheStateDict) {
   ASSERT_EQ(std::sscanf(output.c_str(), "%zu %lf", &tensors, &sum), 2) << output;
   EXPECT_EQ(tensors, net->named_parameters().size() + net->named_buffers().size());
   EXPECT_NEAR(sum, expected, 1e-3 * (1 + std::abs(expected)));
+}
+
+// A model folder of the tiny config with seeded random weights, and the same network built by hand.
+TEST(Network, LoadAndPredictGiveTheSoftmaxOfTheFoldersNetworkBitForBit) {
+  test::ScratchDir dir("network");
+  const ModelFolder folder(dir.path());
+  torch::manual_seed(9);
+  ActionNet reference(tiny());
+  save_weights(reference, folder.weights_file());
+  folder.write_config(tiny());
+
+  Network network = Network::load(dir.path(), 1);
+  EXPECT_EQ(network.name(), "tiny");
+  EXPECT_EQ(network.raster_spec().floats_per_sample(), tiny().raster_spec().floats_per_sample());
+  const torch::Tensor input = input_for(tiny(), 3, 10);
+  const std::vector<float> rasters(input.data_ptr<float>(), input.data_ptr<float>() + input.numel());
+  const std::vector<float> p = network.predict(rasters, 3);
+  const torch::Tensor expected = torch::softmax(eval_output(reference, input), -1).contiguous();
+  ASSERT_EQ(p.size(), static_cast<std::size_t>(expected.numel()));
+  EXPECT_TRUE(std::equal(p.begin(), p.end(), expected.data_ptr<float>()));
+  EXPECT_THROW(network.predict(std::span<const float>(rasters).first(rasters.size() - 1), 3), Error);
+
+  const ModelFolder untrained(dir / "untrained");  // a config without weights: one line naming weights.pt
+  fs::create_directories(untrained.root());
+  untrained.write_config(tiny());
+  try {
+    Network::load(untrained.root(), 1);
+    FAIL() << "loaded a folder without weights";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(untrained.weights_file().string() + ": no weights: train the model first"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // Training end to end on ten corridor samples (train) and four (val).
@@ -187,8 +224,9 @@ class TrainModelTest : public ::testing::Test {
 };
 
 std::map<std::string, torch::Tensor> weights_of(const fs::path& model) {
-  ActionNet net(read_model_config(model / "config.json"));
-  load_weights(net, model / "weights.pt");
+  const ModelFolder folder(model);
+  ActionNet net(folder.read_config());
+  load_weights(net, folder.weights_file());
   std::map<std::string, torch::Tensor> state;
   for (const auto& item : net->named_parameters()) state[item.key()] = item.value().clone();
   for (const auto& item : net->named_buffers()) state[item.key()] = item.value().clone();
@@ -198,8 +236,10 @@ std::map<std::string, torch::Tensor> weights_of(const fs::path& model) {
 TEST_F(TrainModelTest, ResumingAfterAnEpochGivesTheWeightsOfAnUninterruptedRun) {
   const training::TrainResult whole = training::train_model(options(dir_ / "whole"));
   ASSERT_EQ(whole.history.size(), 2U);
-  for (const char* file : {"config.json", "weights.pt", "checkpoint.pt", "log.csv", "curves.png", "model.json"}) {
-    EXPECT_TRUE(fs::exists(dir_ / "whole" / file)) << file;
+  const ModelFolder whole_folder(dir_ / "whole");
+  for (const fs::path& file : {whole_folder.config_file(), whole_folder.weights_file(), whole_folder.checkpoint_file(),
+                               whole_folder.log_file(), whole_folder.curves_file(), whole_folder.record_file()}) {
+    EXPECT_TRUE(fs::exists(file)) << file;
   }
 
   training::TrainOptions first = options(dir_ / "split");
@@ -248,7 +288,7 @@ TEST_F(TrainModelTest, RefusesToOverwriteAModelOrResumeWithAnotherConfig) {
 TEST_F(TrainModelTest, ARunKilledBeforeItsFirstEpochEndedStartsOverOnResume) {
   training::TrainOptions killed = options(dir_ / "killed");
   fs::create_directories(killed.out);  // what a kill during epoch 1 leaves: the config, no checkpoint
-  write_file_atomically(killed.out / "config.json", format_model_config(tiny()));
+  ModelFolder(killed.out).write_config(tiny());
   killed.resume = true;
   EXPECT_EQ(training::train_model(killed).epochs_run, 2U);
   training::train_model(options(dir_ / "whole"));
@@ -272,10 +312,10 @@ TEST_F(TrainModelTest, TrainingSubsetsSkipSamplesOrLeaveMapsOutAndAreRecorded) {
   for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
   EXPECT_FALSE(torch::equal(a.at("output.weight"), weights_of(dir_ / "all").at("output.weight")));
 
-  const nlohmann::json recorded = nlohmann::json::parse(read_file(dir_ / "excluded" / "model.json"));
+  const nlohmann::json recorded = nlohmann::json::parse(read_file(ModelFolder(dir_ / "excluded").record_file()));
   EXPECT_EQ(recorded.at("exclude_maps"), nlohmann::json::array({"other-"}));
   EXPECT_EQ(recorded.at("train_every"), 1);
-  EXPECT_EQ(nlohmann::json::parse(read_file(dir_ / "every2" / "model.json")).at("train_every"), 2);
+  EXPECT_EQ(nlohmann::json::parse(read_file(ModelFolder(dir_ / "every2").record_file())).at("train_every"), 2);
 
   training::TrainOptions other_subset = excluded;  // continuing with another subset would mix two experiments
   other_subset.resume = true;
@@ -284,8 +324,8 @@ TEST_F(TrainModelTest, TrainingSubsetsSkipSamplesOrLeaveMapsOutAndAreRecorded) {
   EXPECT_THROW(training::train_model(other_subset), ConfigError);
   training::TrainOptions nothing = options(dir_ / "nothing");
   nothing.exclude_map_prefixes = {"corridor", "other-"};
-  EXPECT_THROW(training::train_model(nothing), ConfigError);  // no training sample left
-  EXPECT_FALSE(fs::exists(nothing.out / "config.json"));      // and nothing written
+  EXPECT_THROW(training::train_model(nothing), ConfigError);         // no training sample left
+  EXPECT_FALSE(fs::exists(ModelFolder(nothing.out).config_file()));  // and nothing written
   training::TrainOptions zero = options(dir_ / "zero");
   zero.train_every = 0;
   EXPECT_THROW(training::train_model(zero), ConfigError);
@@ -298,7 +338,7 @@ TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingThe
   training::TrainOptions resume = o;
   resume.resume = true;
   resume.epochs = 2;
-  const fs::path log = dir_ / "model" / "log.csv";
+  const fs::path log = ModelFolder(dir_ / "model").log_file();
   const std::string good_log = read_file(log);
   write_file_atomically(log, "epoch,...\n1,0.0001,x,0,0,0,0,0,0,0,0,0,0\n");
   try {
@@ -308,7 +348,7 @@ TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingThe
     EXPECT_NE(std::string(e.what()).find(log.string() + ":2"), std::string::npos) << e.what();
   }
   write_file_atomically(log, good_log);
-  const fs::path checkpoint = dir_ / "model" / "checkpoint.pt";
+  const fs::path checkpoint = ModelFolder(dir_ / "model").checkpoint_file();
   const std::string bytes = read_file(checkpoint);
   write_file_atomically(checkpoint, bytes.substr(0, bytes.size() / 2));
   try {
@@ -320,6 +360,46 @@ TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingThe
     EXPECT_NE(what.find("not a checkpoint"), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
   }
+}
+
+// The Trainer alone (what train_model drives): an epoch over a loader reports its progress per batch and follows the
+// seed; validation runs without dropout or gradients, so it repeats exactly and leaves the weights alone.
+TEST_F(TrainModelTest, TrainerEpochsFollowTheSeedAndValidationRepeatsExactly) {
+  const data::DatasetReader dataset(data_.path());
+  MapCache maps(dataset);
+  const ModelConfig config = tiny();
+  LoaderOptions loader_options;
+  loader_options.batch_size = config.training.batch_size;
+  const auto epoch = [&](Trainer& trainer, std::vector<std::size_t>* progress = nullptr) {
+    BatchLoader loader(dataset, "train", config.raster_spec(), {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1}, loader_options,
+                       maps);
+    return trainer.train_epoch(loader, [&](std::size_t done, double mean_loss) {
+      EXPECT_GT(mean_loss, 0);
+      if (progress) progress->push_back(done);
+    });
+  };
+  const auto validation = [&](Trainer& trainer) {
+    BatchLoader loader(dataset, "val", config.raster_spec(), {0, 1, 2, 3}, loader_options, maps);
+    return trainer.validate(loader);
+  };
+
+  Trainer trainer(config, 11, 1);
+  std::vector<std::size_t> progress;
+  const EpochLoss first = epoch(trainer, &progress);
+  EXPECT_EQ(first.samples, 12U);
+  EXPECT_EQ(progress, (std::vector<std::size_t>{8, 12}));  // after each batch of 8
+  const Validation v = validation(trainer);
+  EXPECT_GT(v.loss, 0);
+  for (const double ap : v.ap) EXPECT_TRUE(ap >= 0 && ap <= 1) << ap;
+  const Validation again = validation(trainer);
+  EXPECT_EQ(again.loss, v.loss);
+  EXPECT_EQ(again.ap, v.ap);
+
+  Trainer same_seed(config, 11, 1);
+  EXPECT_EQ(epoch(same_seed).mean_loss, first.mean_loss);
+  EXPECT_EQ(validation(same_seed).loss, v.loss);
+  Trainer other_seed(config, 12, 1);
+  EXPECT_NE(epoch(other_seed).mean_loss, first.mean_loss);
 }
 
 TEST_F(TrainModelTest, PredictWritesOneDistributionPerStepForEverySample) {

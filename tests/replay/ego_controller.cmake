@@ -4,9 +4,11 @@ actseq_test(test_replay_ego_metrics SOURCES test_ego_metrics.cpp DEPS actseq::re
 actseq_test(test_replay_ego_controller SOURCES test_ego_controller.cpp DEPS actseq::replay)
 actseq_test(test_replay_ego_sumo SOURCES test_ego_sumo.cpp DEPS actseq::replay actseq::map LABELS sumo)
 target_compile_definitions(test_replay_ego_sumo PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-# --ego-policy through the light actseq (needs the actseq-replay binary).
-actseq_test(test_cli_ego SOURCES test_cli_ego.cpp DEPS nlohmann_json::nlohmann_json LABELS sumo cli)
-target_include_directories(test_cli_ego PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)  # cli_runner.hpp
-target_compile_definitions(test_cli_ego PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
-                                                ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_cli_ego actseq)
+# --ego-policy through the light actseq (needs the actseq-replay binary, which loads the network: LibTorch).
+if(TARGET actseq::predictor_torch)
+  actseq_test(test_cli_ego SOURCES test_cli_ego.cpp DEPS nlohmann_json::nlohmann_json LABELS sumo cli)
+  target_include_directories(test_cli_ego PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)  # cli_runner.hpp
+  target_compile_definitions(test_cli_ego PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+                                                  ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_cli_ego actseq)
+endif()

@@ -19,8 +19,9 @@
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/model_files.hpp"
+#include "actseq/predictor/model_folder.hpp"
+#include "actseq/predictor/network.hpp"
 #include "actseq/replay/replay.hpp"
-#include "actseq/replay/replay_model.hpp"
 #include "actseq/replay/replay_online.hpp"
 #include "actseq/replay/replay_scoring.hpp"
 #include "actseq/sim/fake_simulator.hpp"
@@ -38,12 +39,13 @@ const std::string kTinyConfig = test::tiny_model_config(R"({"batch_size": 8, "ep
 // A model folder with the tiny configuration and random weights (seeded): what a replay loads. Removed at exit.
 const fs::path& tiny_model_folder() {
   static const test::ScratchDir dir("replay_model");
-  if (fs::exists(dir / "weights.pt")) return dir.path();
+  const predictor::ModelFolder folder(dir.path());
+  if (fs::exists(folder.weights_file())) return dir.path();
   const predictor::ModelConfig config = predictor::parse_model_config(kTinyConfig, "tiny");
   torch::manual_seed(3);
   predictor::ActionNet net(config);
-  predictor::save_weights(net, dir / "weights.pt");
-  write_file_atomically(dir / "config.json", predictor::format_model_config(config));
+  predictor::save_weights(net, folder.weights_file());
+  folder.write_config(config);
   return dir.path();
 }
 
@@ -110,10 +112,10 @@ ReplayLoopParams loop_params(double duration_s) {
 ReplayRecord replay_fake(const ScriptOptions& script, const ReplayLoopParams& params, const StepHook& hook = {},
                          labeler::SmoothingMode smoothing = labeler::SmoothingMode::bidirectional) {
   const map::LaneGraph graph = test::three_lane_corridor();
-  static std::unique_ptr<BatchPredictor> network = load_replay_network(tiny_model_folder(), 1);
+  static predictor::Network network = predictor::Network::load(tiny_model_folder(), 1);
   OnlinePredictorParams predictor_params;
   predictor_params.sample.input_smoothing = smoothing;
-  OnlinePredictor predictor(graph, *network, predictor_params);
+  OnlinePredictor predictor(graph, network, predictor_params);
   sim::FakeSimulator simulator(corridor_traffic(script));
   sim::SimulatorConfig config;
   config.step_length_s = 0.1;

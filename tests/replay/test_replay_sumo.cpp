@@ -13,6 +13,8 @@
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/model_files.hpp"
+#include "actseq/predictor/model_folder.hpp"
+#include "actseq/predictor/network.hpp"
 #include "actseq/replay/replay.hpp"
 #include "actseq/test/scratch_dir.hpp"
 #include "actseq/test/tiny_model.hpp"
@@ -31,16 +33,22 @@ class ReplaySumo : public ::testing::Test {
     const predictor::ModelConfig config = predictor::parse_model_config(kTinyConfig, "tiny");
     torch::manual_seed(3);
     predictor::ActionNet net(config);
-    predictor::save_weights(net, root_ / "model" / "weights.pt");
-    write_file_atomically(root_ / "model" / "config.json", predictor::format_model_config(config));
+    predictor::save_weights(net, model_.weights_file());
+    model_.write_config(config);
+  }
+  // What the command passes: the network of the model folder.
+  static std::unique_ptr<predictor::BatchPredictor> load_network(const fs::path& model, unsigned threads) {
+    return std::make_unique<predictor::Network>(predictor::Network::load(model, threads));
   }
   test::ScratchDir root_{"replay_sumo"};
+  const predictor::ModelFolder model_{root_ / "model"};
 };
 
 TEST_F(ReplaySumo, AShortIntersectionRunWritesScoresReportPredictionsAndVideo) {
   ReplayOptions o;
   o.scenario = fs::path(ACTSEQ_SCENARIO_DIR) / "intersection4.json";
   o.model = root_ / "model";
+  o.load_model = load_network;
   o.ego = EgoSelection::parse("none");
   o.duration_s = 25;
   o.threads = 1;
@@ -71,9 +79,10 @@ TEST_F(ReplaySumo, AnOutputFolderThatHoldsTheModelIsRefusedBeforeSumoStarts) {
   ReplayOptions o;
   o.scenario = fs::path(ACTSEQ_SCENARIO_DIR) / "intersection4.json";
   o.model = root_ / "model";
+  o.load_model = load_network;
   o.out = root_;
   EXPECT_THROW(run_replay(o), ConfigError);
-  EXPECT_TRUE(fs::is_regular_file(root_ / "model" / "weights.pt"));
+  EXPECT_TRUE(fs::is_regular_file(model_.weights_file()));
 }
 
 }  // namespace

@@ -1,27 +1,24 @@
 #include "actseq/training/train_model.hpp"
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
-#include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <sstream>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/core/folder_lock.hpp"
 #include "actseq/core/io_paths.hpp"
 #include "actseq/data/dataset.hpp"
-#include "actseq/eval/prediction_metrics.hpp"
-#include "actseq/predictor/action_net.hpp"
-#include "actseq/predictor/model_files.hpp"
+#include "actseq/predictor/model_folder.hpp"
+#include "actseq/predictor/network.hpp"
 #include "actseq/predictor/predictions.hpp"
 #include "actseq/predictor/raster.hpp"
 #include "actseq/predictor/sampling.hpp"
+#include "actseq/predictor/trainer.hpp"
 #include "actseq/render/line_chart.hpp"
 
 namespace actseq::training {
@@ -30,13 +27,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-using predictor::ActionNet;
 using predictor::Batch;
 using predictor::BatchLoader;
 using predictor::ModelConfig;
-
-constexpr std::int64_t kSteps = static_cast<std::int64_t>(predictor::future_step_count);
-constexpr std::int64_t kClasses = static_cast<std::int64_t>(data::action_count);
+using predictor::ModelFolder;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -48,40 +42,10 @@ std::uint64_t mix(std::uint64_t seed, std::uint64_t salt) {
   return z ^ (z >> 31);
 }
 
-// The batch's floats as [n, 5, 7, R, R] without a copy: valid while the batch lives.
-torch::Tensor input_tensor(Batch& batch, const ModelConfig& config) {
-  const std::int64_t r = config.resolution_px;
-  return torch::from_blob(
-      batch.inputs.data(),
-      {static_cast<std::int64_t>(batch.size), static_cast<std::int64_t>(predictor::raster_frame_count),
-       static_cast<std::int64_t>(predictor::raster_channels_per_frame), r, r},
-      torch::kFloat32);
-}
-torch::Tensor label_tensor(Batch& batch) {
-  return torch::from_blob(batch.labels.data(), {static_cast<std::int64_t>(batch.size), kSteps}, torch::kInt64);
-}
-
-// Mean per-step cross entropy: every (sample, step) pair is one classification.
-torch::Tensor step_loss(const torch::Tensor& logits, const torch::Tensor& labels) {
-  return torch::nn::functional::cross_entropy(logits.reshape({-1, kClasses}), labels.reshape({-1}));
-}
-
 double learning_rate_at(const ModelConfig& config, std::size_t epoch_index) {
-  const auto halvings = static_cast<double>(epoch_index / config.training.lr_halve_every);
-  return config.training.learning_rate * std::pow(0.5, halvings);
+  const std::size_t halvings = epoch_index / config.training.lr_halve_every;  // whole periods only
+  return config.training.learning_rate * std::pow(0.5, static_cast<double>(halvings));
 }
-
-// Epochs may be extended on resume; every other field must match the folder's config.
-bool same_but_epochs(ModelConfig a, ModelConfig b) {
-  a.training.epochs = b.training.epochs;
-  return a == b;
-}
-
-struct Validation {
-  double loss = 0;
-  double mean_ap = 0;
-  std::array<double, 5> ap{};
-};
 
 std::vector<std::size_t> validation_positions(std::size_t split_size, std::size_t wanted) {
   std::vector<std::size_t> positions;
@@ -92,44 +56,6 @@ std::vector<std::size_t> validation_positions(std::size_t split_size, std::size_
   }
   for (std::size_t i = 0; i < wanted; ++i) positions.push_back(i * split_size / wanted);  // evenly spread
   return positions;
-}
-
-// Probabilities of `positions` in order (eval mode, no augmentation), and the labels the loader took.
-struct Inference {
-  std::vector<float> probabilities;  // n x 30 x 5
-  std::vector<data::Action> labels;  // n x 30
-  double loss = 0;
-};
-Inference infer(ActionNet& net, const data::DatasetReader& dataset, const std::string& split, const ModelConfig& config,
-                std::vector<std::size_t> positions, predictor::MapCache& maps, predictor::LabelSource labels,
-                std::size_t batch_size, std::size_t workers, const std::function<void(std::size_t)>& done = {}) {
-  predictor::LoaderOptions loader_options;
-  loader_options.batch_size = batch_size;
-  loader_options.workers = workers;
-  loader_options.labels = labels;
-  const std::size_t count = positions.size();
-  BatchLoader loader(dataset, split, config.raster_spec(), std::move(positions), loader_options, maps);
-  Inference result;
-  result.probabilities.reserve(count * kSteps * kClasses);
-  result.labels.reserve(count * kSteps);
-  net->eval();
-  torch::NoGradGuard no_grad;
-  double loss_sum = 0;
-  std::size_t seen = 0;
-  while (std::optional<Batch> batch = loader.next()) {
-    const torch::Tensor logits = net->forward(input_tensor(*batch, config));
-    const torch::Tensor label = label_tensor(*batch);
-    loss_sum += step_loss(logits, label).item<double>() * static_cast<double>(batch->size);
-    const torch::Tensor probabilities = torch::softmax(logits, -1).contiguous();
-    const float* p = probabilities.data_ptr<float>();
-    result.probabilities.insert(result.probabilities.end(), p, p + probabilities.numel());
-    for (std::int64_t value : batch->labels) result.labels.push_back(static_cast<data::Action>(value));
-    seen += batch->size;
-    if (done) done(seen);
-    loader.recycle(std::move(*batch));
-  }
-  result.loss = seen == 0 ? 0 : loss_sum / static_cast<double>(seen);
-  return result;
 }
 
 // Positions of `split` whose map key starts with none of `prefixes` (all of them without prefixes).
@@ -175,67 +101,6 @@ std::vector<double> subset_weights(const data::DatasetReader& dataset, const Tra
   return weights;
 }
 
-Validation validate(ActionNet& net, const data::DatasetReader& dataset, const TrainOptions& options,
-                    const ModelConfig& config, predictor::MapCache& maps, std::vector<std::size_t> positions) {
-  Inference inference = infer(net, dataset, options.val_split, config, positions, maps, options.labels,
-                              config.training.batch_size, config.training.loader_workers);
-  const eval::StepMetrics metrics =
-      eval::score_steps(eval::ProbabilityRows{inference.probabilities, predictor::future_step_count}, inference.labels);
-  Validation v;
-  v.loss = inference.loss;
-  v.mean_ap = metrics.mean_ap.value_or(0.0);
-  for (std::size_t c = 0; c < data::action_count; ++c) v.ap[c] = metrics.classes[c].ap.value_or(0.0);
-  return v;
-}
-
-std::string log_csv(const std::vector<EpochRecord>& history) {
-  std::string text =
-      "epoch,learning_rate,train_loss,val_loss,val_mean_ap,ap_c,ap_tl,ap_tr,ap_ll,ap_lr,samples_per_s,"
-      "data_wait_share,seconds\n";
-  for (const EpochRecord& r : history) {
-    text += fmt::format("{},{:.6g},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.1f},{:.4f},{:.1f}\n",
-                        r.epoch, r.learning_rate, r.train_loss, r.val_loss, r.val_mean_ap, r.val_ap[0], r.val_ap[1],
-                        r.val_ap[2], r.val_ap[3], r.val_ap[4], r.samples_per_s, r.data_wait_share, r.seconds);
-  }
-  return text;
-}
-
-// Reads log.csv back on resume (only the rows of epochs the checkpoint has).
-std::vector<EpochRecord> read_log_csv(const fs::path& path, std::size_t epochs_done) {
-  std::vector<EpochRecord> history;
-  if (!fs::exists(path)) return history;
-  std::istringstream lines(read_file(path));
-  std::string line;
-  std::getline(lines, line);  // header
-  long line_number = 1;
-  while (std::getline(lines, line) && history.size() < epochs_done) {
-    ++line_number;
-    EpochRecord r;
-    std::istringstream fields(line);
-    std::string field;
-    std::vector<double> values;
-    while (std::getline(fields, field, ',')) {
-      try {
-        values.push_back(std::stod(field));
-      } catch (const std::exception&) {
-        throw InputError(path.string(), line_number, "not a number in the training log");
-      }
-    }
-    if (values.size() != 13) throw InputError(path.string(), line_number, "expected 13 columns in the training log");
-    r.epoch = static_cast<std::size_t>(values[0]);
-    r.learning_rate = values[1];
-    r.train_loss = values[2];
-    r.val_loss = values[3];
-    r.val_mean_ap = values[4];
-    for (std::size_t c = 0; c < 5; ++c) r.val_ap[c] = values[5 + c];
-    r.samples_per_s = values[10];
-    r.data_wait_share = values[11];
-    r.seconds = values[12];
-    history.push_back(r);
-  }
-  return history;
-}
-
 void write_curves(const std::vector<EpochRecord>& history, const fs::path& path) {
   render::LineChart loss{"Loss (per-step cross entropy)", "epoch", "loss", {}};
   render::LineChart map{"Validation mAP", "epoch", "mean AP", {}};
@@ -270,7 +135,7 @@ std::string model_json(const TrainOptions& options, const data::Manifest& manife
       {"threads", options.threads},
       {"epochs_done", history.size()},
       {"train_seconds", std::round(train_seconds_total)},
-      {"torch_version", TORCH_VERSION},
+      {"torch_version", predictor::torch_version()},
   };
   if (!history.empty()) {
     j["val_mean_ap"] = history.back().val_mean_ap;
@@ -279,32 +144,12 @@ std::string model_json(const TrainOptions& options, const data::Manifest& manife
   return j.dump(2) + "\n";
 }
 
-// --resume with another training subset than model.json records would continue another experiment.
-void check_same_subset(const TrainOptions& options) {
-  const fs::path path = options.out / "model.json";
-  if (!fs::exists(path)) return;  // killed before the first epoch ended: nothing recorded yet
-  nlohmann::json stored;
-  try {
-    stored = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string(), std::nullopt, fmt::format("not JSON: {}", e.what()));
-  }
-  const std::size_t every = stored.value("train_every", std::size_t{1});
-  const std::vector<std::string> exclude = stored.value("exclude_maps", std::vector<std::string>{});
-  if (every != options.train_every || exclude != options.exclude_map_prefixes)
-    throw ConfigError(
-        fmt::format("train --resume: {} was trained with --train-every {} and --exclude-maps '{}', not {} and '{}'",
-                    options.out.string(), every, fmt::join(exclude, ","), options.train_every,
-                    fmt::join(options.exclude_map_prefixes, ",")));
-}
-
-ModelConfig effective_config(const TrainOptions& options) {
-  const fs::path folder_config = options.out / "config.json";
+ModelConfig effective_config(const TrainOptions& options, const ModelFolder& folder) {
   ModelConfig config;
   if (!options.config.empty()) {
     config = predictor::read_model_config(options.config);
-  } else if (options.resume && fs::exists(folder_config)) {
-    config = predictor::read_model_config(folder_config);
+  } else if (options.resume && fs::exists(folder.config_file())) {
+    config = folder.read_config();
   } else {
     throw ConfigError("train: --config is required (it may be left out only with --resume)");
   }
@@ -324,7 +169,8 @@ TrainResult train_model(const TrainOptions& options) {
   paths.output_folder("--out", options.out, FolderWrite::files_into);
   paths.check();
 
-  const ModelConfig config = effective_config(options);
+  const ModelFolder folder(options.out);
+  const ModelConfig config = effective_config(options, folder);
   const data::DatasetReader dataset(options.dataset);
   for (const std::string& split : {options.train_split, options.val_split}) {
     if (!dataset.has_split(split) || dataset.size(split) == 0) {
@@ -340,51 +186,22 @@ TrainResult train_model(const TrainOptions& options) {
   if (val_positions.empty())
     throw ConfigError(fmt::format("train: --exclude-maps leaves no sample of split \"{}\" of {}", options.val_split,
                                   options.dataset.string()));
-  const fs::path checkpoint_path = options.out / "checkpoint.pt";
-  if (!options.resume && fs::exists(options.out / "config.json")) {
-    throw ConfigError(fmt::format("train: {} already holds a model; --resume continues it, or choose another --out",
-                                  options.out.string()));
-  }
-  // A run killed before its first epoch ended left config.json and no checkpoint: --resume starts it over.
-  const bool from_checkpoint = options.resume && fs::exists(checkpoint_path);
-  if (options.resume && !from_checkpoint && !fs::exists(options.out / "config.json")) {
-    throw ConfigError(fmt::format("train --resume: {} has no checkpoint.pt to continue from", options.out.string()));
-  }
-  if (options.resume) {
-    const ModelConfig stored = predictor::read_model_config(options.out / "config.json");
-    if (!same_but_epochs(stored, config)) {
-      throw ConfigError(fmt::format(
-          "train --resume: the configuration differs from the one {} was trained with (only training.epochs may "
-          "change)",
-          options.out.string()));
-    }
-  }
+  const bool from_checkpoint = folder.check_training_start(options.resume, config);
   const FolderLock lock(options.out, "trained");
 
-  torch::set_num_threads(static_cast<int>(options.threads));
-  torch::manual_seed(options.seed);
-  ActionNet net(config);
-  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(config.training.learning_rate));
+  predictor::Trainer trainer(config, options.seed, options.threads);
   predictor::TrainingState state;
   state.seed = options.seed;
   state.dataset_hash = dataset.manifest().content_hash;
   std::vector<EpochRecord> history;
   if (from_checkpoint) {
-    const predictor::TrainingState stored = predictor::load_checkpoint(net, adam, checkpoint_path);
-    if (stored.dataset_hash != state.dataset_hash) {
-      throw ConfigError(fmt::format("train --resume: {} was trained on dataset {:016x}, {} is {:016x}",
-                                    options.out.string(), stored.dataset_hash, options.dataset.string(),
-                                    state.dataset_hash));
-    }
-    if (stored.seed != options.seed) {
-      throw ConfigError(fmt::format("train --resume: {} was trained with --seed {}, not {}", options.out.string(),
-                                    stored.seed, options.seed));
-    }
-    check_same_subset(options);
+    const predictor::TrainingState stored = trainer.resume(folder);
+    folder.check_resumed_run(
+        stored, {options.dataset, state.dataset_hash, options.seed, options.train_every, options.exclude_map_prefixes});
     state = stored;
-    history = read_log_csv(options.out / "log.csv", state.epochs_done);
+    history = folder.read_log(state.epochs_done);
   } else if (!options.resume) {
-    write_file_atomically(options.out / "config.json", predictor::format_model_config(config));
+    folder.write_config(config);
   }
 
   predictor::MapCache maps(dataset);
@@ -399,9 +216,7 @@ TrainResult train_model(const TrainOptions& options) {
     EpochRecord record;
     record.epoch = e + 1;
     record.learning_rate = learning_rate_at(config, e);
-    for (auto& group : adam.param_groups()) {
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(record.learning_rate);
-    }
+    trainer.set_learning_rate(record.learning_rate);
     // The epoch's draw and rotations depend on (seed, epoch) only: a resumed epoch repeats them exactly.
     const std::uint64_t epoch_seed = mix(options.seed, e);
     predictor::LoaderOptions loader_options;
@@ -413,35 +228,28 @@ TrainResult train_model(const TrainOptions& options) {
     loader_options.labels = options.labels;
     BatchLoader loader(dataset, options.train_split, config.raster_spec(),
                        predictor::weighted_sample_order(weights, epoch_samples, epoch_seed), loader_options, maps);
-    net->train();
-    double loss_sum = 0;
-    std::size_t done = 0;
     auto last_report = Clock::now();
-    while (std::optional<Batch> batch = loader.next()) {
-      adam.zero_grad();
-      const torch::Tensor loss = step_loss(net->forward(input_tensor(*batch, config)), label_tensor(*batch));
-      loss.backward();
-      adam.step();
-      loss_sum += loss.item<double>() * static_cast<double>(batch->size);
-      done += batch->size;
-      loader.recycle(std::move(*batch));
-      if (options.progress && (seconds_since(last_report) >= 1.0 || done == epoch_samples)) {
-        last_report = Clock::now();
-        const double elapsed = seconds_since(epoch_start);
-        const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
-        const double remaining = static_cast<double>(epoch_samples - done + (epochs - e - 1) * epoch_samples);
-        options.progress({e + 1, epochs, done, epoch_samples, loss_sum / static_cast<double>(done), rate,
-                          remaining / std::max(rate, 1e-9), false});
-      }
-    }
+    const predictor::EpochLoss loss = trainer.train_epoch(loader, [&](std::size_t done, double mean_loss) {
+      if (!options.progress || (seconds_since(last_report) < 1.0 && done != epoch_samples)) return;
+      last_report = Clock::now();
+      const double elapsed = seconds_since(epoch_start);
+      const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
+      const double remaining = static_cast<double>(epoch_samples - done + (epochs - e - 1) * epoch_samples);
+      options.progress({e + 1, epochs, done, epoch_samples, mean_loss, rate, remaining / std::max(rate, 1e-9), false});
+    });
     const double train_seconds = seconds_since(epoch_start);
-    record.train_loss = loss_sum / static_cast<double>(std::max<std::size_t>(done, 1));
-    record.samples_per_s = static_cast<double>(done) / std::max(train_seconds, 1e-9);
+    record.train_loss = loss.mean_loss;
+    record.samples_per_s = static_cast<double>(loss.samples) / std::max(train_seconds, 1e-9);
     record.data_wait_share = loader.wait_seconds() / std::max(train_seconds, 1e-9);
     if (options.progress) {
-      options.progress({e + 1, epochs, done, epoch_samples, record.train_loss, record.samples_per_s, 0, true});
+      options.progress({e + 1, epochs, loss.samples, epoch_samples, record.train_loss, record.samples_per_s, 0, true});
     }
-    const Validation v = validate(net, dataset, options, config, maps, val_positions);
+    predictor::LoaderOptions val_options;
+    val_options.batch_size = config.training.batch_size;
+    val_options.workers = config.training.loader_workers;
+    val_options.labels = options.labels;
+    BatchLoader val_loader(dataset, options.val_split, config.raster_spec(), val_positions, val_options, maps);
+    const predictor::Validation v = trainer.validate(val_loader);
     record.val_loss = v.loss;
     record.val_mean_ap = v.mean_ap;
     record.val_ap = v.ap;
@@ -449,12 +257,11 @@ TrainResult train_model(const TrainOptions& options) {
     history.push_back(record);
     state.epochs_done = e + 1;
 
-    predictor::save_checkpoint(net, adam, state, checkpoint_path);
-    predictor::save_weights(net, options.out / "weights.pt");
-    write_file_atomically(options.out / "log.csv", log_csv(history));
-    write_curves(history, options.out / "curves.png");
+    trainer.save(folder, state);
+    folder.write_log(history);
+    write_curves(history, folder.curves_file());
     previous_seconds += record.seconds;
-    write_file_atomically(options.out / "model.json",
+    write_file_atomically(folder.record_file(),
                           model_json(options, dataset.manifest(), config, history, previous_seconds));
     ++result.epochs_run;
     if (options.epoch_finished) options.epoch_finished(record);
@@ -468,25 +275,30 @@ TrainResult train_model(const TrainOptions& options) {
 predictor::Predictions predict_split(const fs::path& model, const data::DatasetReader& dataset,
                                      const std::string& split, unsigned threads, std::size_t batch_size,
                                      const std::function<void(std::size_t, std::size_t)>& progress) {
-  const ModelConfig config = predictor::read_model_config(model / "config.json");
+  predictor::Network network = predictor::Network::load(model, threads);
   const std::size_t count = dataset.size(split);  // ConfigError naming the known splits
-  torch::set_num_threads(static_cast<int>(threads));
-  ActionNet net(config);
-  predictor::load_weights(net, model / "weights.pt");
   predictor::MapCache maps(dataset);
   std::vector<std::size_t> positions(count);
   std::iota(positions.begin(), positions.end(), std::size_t{0});
-  Inference inference = infer(net, dataset, split, config, positions, maps, predictor::LabelSource::automatic,
-                              batch_size, 1, [&](std::size_t done) {
-                                if (progress) progress(done, count);
-                              });
+  predictor::LoaderOptions loader_options;
+  loader_options.batch_size = batch_size;
+  loader_options.workers = 1;
+  BatchLoader loader(dataset, split, network.raster_spec(), std::move(positions), loader_options, maps);
   predictor::Predictions predictions;
   predictions.header.dataset_content_hash = dataset.manifest().content_hash;
   predictions.header.split = split;
-  predictions.header.source = "model:" + config.name;
+  predictions.header.source = "model:" + network.name();
   predictions.positions.resize(count);
   std::iota(predictions.positions.begin(), predictions.positions.end(), std::uint64_t{0});
-  predictions.probabilities = std::move(inference.probabilities);
+  predictions.probabilities.reserve(count * predictor::future_step_count * data::action_count);
+  std::size_t done = 0;
+  while (std::optional<Batch> batch = loader.next()) {
+    const std::vector<float> probabilities = network.predict(batch->inputs, batch->size);
+    predictions.probabilities.insert(predictions.probabilities.end(), probabilities.begin(), probabilities.end());
+    done += batch->size;
+    if (progress) progress(done, count);
+    loader.recycle(std::move(*batch));
+  }
   return predictions;
 }
 

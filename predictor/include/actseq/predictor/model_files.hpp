@@ -1,5 +1,6 @@
-// The files of a trained model: weights.pt (a state dict Python's torch.load reads) and the training checkpoint
-// (weights, Adam state, epoch, random state) that `actseq train --resume` continues from.
+// The LibTorch files of a model folder (model_folder.hpp names them): weights.pt (a state dict Python's torch.load
+// reads) and the training checkpoint (weights, Adam state, epoch, random state) that `actseq train --resume`
+// continues from. Network::load and the Trainer read and write them; tests and benchmarks may too.
 //
 // weights.pt is torch::pickle_save of a dict {parameter or buffer name: tensor}, the format of Python's
 // torch.save(model.state_dict()), so in Python:
@@ -11,9 +12,9 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <string>
 
 #include "actseq/predictor/action_net.hpp"
+#include "actseq/predictor/model_folder.hpp"
 
 namespace actseq::predictor {
 
@@ -22,12 +23,6 @@ void save_weights(ActionNet& net, const std::filesystem::path& path);
 // Copies the file's tensors into net. A truncated or foreign file, a missing or extra name, a shape that differs
 // from net's configuration: one InputError naming the file and the first problem.
 void load_weights(ActionNet& net, const std::filesystem::path& path);
-
-struct TrainingState {
-  std::uint64_t epochs_done = 0;  // the next epoch to run is epochs_done (0-based)
-  std::uint64_t seed = 0;
-  std::uint64_t dataset_hash = 0;
-};
 
 // checkpoint.pt: net, optimizer, TrainingState and the default CPU generator (dropout), written atomically.
 void save_checkpoint(ActionNet& net, torch::optim::Adam& optimizer, const TrainingState& state,

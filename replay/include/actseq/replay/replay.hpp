@@ -17,12 +17,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 
 #include "actseq/data/action.hpp"
 #include "actseq/labeler/smoother.hpp"
+#include "actseq/predictor/batch_predictor.hpp"
 #include "actseq/sim/simulator.hpp"
 
 namespace actseq::replay {
@@ -81,7 +83,12 @@ struct ReplayProgress {
 
 struct ReplayOptions {
   std::filesystem::path scenario;  // scenario JSON (sim/scenario.hpp)
-  std::filesystem::path model;     // model folder: config.json + weights.pt (train_model.hpp)
+  std::filesystem::path model;     // model folder (predictor/model_folder.hpp), for load_model and the report
+  // Loads the predictor of `model` on `threads` threads: predictor::Network::load in the command (replay links no
+  // LibTorch), any BatchPredictor in tests. Called once, after the options and the scenario are checked and before
+  // SUMO starts; what it throws stops the run.
+  std::function<std::unique_ptr<predictor::BatchPredictor>(const std::filesystem::path& model, unsigned threads)>
+      load_model;
   EgoSelection ego;
   AutoEgoRule auto_ego;
   double radius_m = 50.0;  // vehicles within this distance of the ego's recorded position are predicted

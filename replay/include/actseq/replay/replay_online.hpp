@@ -29,7 +29,7 @@
 
 namespace actseq::replay {
 
-// The network as the replay calls it (replay_model.hpp loads a model folder into one; tests may use their own).
+// The network as the replay calls it (predictor::Network loads a model folder into one; tests may use their own).
 using BatchPredictor = predictor::BatchPredictor;
 
 // The recording so far: one track per vehicle, in order of first recorded sample, samples appended in time order.

@@ -1,15 +1,9 @@
 // Training the action-sequence network on a dataset, and predicting with a trained one: where the predictor's
 // network and loader meet eval's AP and render's charts (`actseq train`, `actseq predict`).
 //
-// A model folder:
-//   config.json      the ModelConfig it was trained with (read back by predict and by --resume)
-//   weights.pt       the weights after the last finished epoch, a state dict Python's torch.load reads
-//   checkpoint.pt    weights + Adam state + epoch + random state: what --resume continues from
-//   log.csv          one row per epoch: losses, validation mAP and APs, learning rate, speed, data-wait share
-//   curves.png       the learning curves (loss and validation mAP per epoch)
-//   model.json       the dataset's content hash and path, seed, epochs done, training time, last validation mAP
-// Every file is written atomically at the end of each epoch, so a killed run loses at most the epoch in progress,
-// and --resume continues it with the same weights an uninterrupted run would have reached.
+// The model folder a run writes and its files are predictor/model_folder.hpp's, the network's step is
+// predictor/trainer.hpp's and inference is predictor/network.hpp's; this file keeps the options, the training subset
+// and the epoch loop with its progress.
 #pragma once
 
 #include <cstdint>
@@ -22,21 +16,12 @@
 #include "actseq/data/dataset.hpp"
 #include "actseq/predictor/batch_loader.hpp"
 #include "actseq/predictor/model_config.hpp"
+#include "actseq/predictor/model_folder.hpp"
 #include "actseq/predictor/predictions.hpp"
 
 namespace actseq::training {
 
-struct EpochRecord {
-  std::size_t epoch = 0;  // 1-based
-  double learning_rate = 0;
-  double train_loss = 0;  // mean per-step cross entropy over the epoch
-  double val_loss = 0;
-  double val_mean_ap = 0;
-  std::array<double, 5> val_ap{};  // c, tl, tr, ll, lr (0 for a class absent from the validation labels)
-  double samples_per_s = 0;        // training samples per wall second, data waits included
-  double data_wait_share = 0;      // share of the epoch's training time spent waiting for rendered batches
-  double seconds = 0;              // wall time of the epoch, validation included
-};
+using predictor::EpochRecord;  // a row of log.csv (predictor/model_folder.hpp)
 
 struct TrainProgress {
   std::size_t epoch = 0;  // 1-based
@@ -51,7 +36,7 @@ struct TrainProgress {
 
 struct TrainOptions {
   std::filesystem::path dataset;
-  std::filesystem::path config;  // may be empty with resume: the folder's config.json is used
+  std::filesystem::path config;  // may be empty with resume: the folder's config is used
   std::filesystem::path out;
   bool resume = false;
   std::uint64_t seed = 1;

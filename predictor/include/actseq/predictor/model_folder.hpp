@@ -1,0 +1,99 @@
+// A trained model's folder: its files named once, the checks before a training run writes into it or an inference
+// reads it, and the training log's codec. No LibTorch here (the weights' codec is model_files.hpp); part of
+// actseq::predictor_torch, which owns the network's whole life (DESIGN.md "Layout").
+//
+// A model folder:
+//   config.json      the ModelConfig it was trained with (read back by predict, eval, replay and by --resume)
+//   weights.pt       the weights after the last finished epoch, a state dict Python's torch.load reads
+//   checkpoint.pt    weights + Adam state + epoch + random state: what --resume continues from
+//   log.csv          one row per epoch (EpochRecord): losses, validation mAP and APs, learning rate, speed
+//   curves.png       the learning curves (loss and validation mAP per epoch)
+//   model.json       the dataset's content hash and path, seed, subset, epochs done, training time, last mAP
+// A training run writes every file atomically at the end of each epoch, so a killed run loses at most the epoch in
+// progress, and --resume continues it with the same weights an uninterrupted run would have reached.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "actseq/data/action.hpp"
+#include "actseq/predictor/model_config.hpp"
+
+namespace actseq::predictor {
+
+// One finished epoch of a training run: a row of log.csv.
+struct EpochRecord {
+  std::size_t epoch = 0;  // 1-based
+  double learning_rate = 0;
+  double train_loss = 0;  // mean per-step cross entropy over the epoch
+  double val_loss = 0;
+  double val_mean_ap = 0;
+  std::array<double, data::action_count> val_ap{};  // c, tl, tr, ll, lr (0 for a class absent from the labels)
+  double samples_per_s = 0;                         // training samples per wall second, data waits included
+  double data_wait_share = 0;  // share of the epoch's training time spent waiting for rendered batches
+  double seconds = 0;          // wall time of the epoch, validation included
+};
+
+// log.csv: a header and one row per record, fixed precision per column.
+std::string format_training_log(const std::vector<EpochRecord>& history);
+// The first `max_rows` rows of a log (the epochs a checkpoint has); `source` names the file in errors: InputError
+// with the line for a field that is not a number or a row without 13 columns.
+std::vector<EpochRecord> parse_training_log(const std::string& text, const std::string& source, std::size_t max_rows);
+
+// What checkpoint.pt records beside the weights and the optimizer (model_files.hpp).
+struct TrainingState {
+  std::uint64_t epochs_done = 0;  // the next epoch to run is epochs_done (0-based)
+  std::uint64_t seed = 0;
+  std::uint64_t dataset_hash = 0;
+};
+
+// What a resumed run must share with the run that made the folder.
+struct TrainingRun {
+  std::filesystem::path dataset;  // for messages
+  std::uint64_t dataset_hash = 0;
+  std::uint64_t seed = 0;
+  std::size_t train_every = 1;  // the training subset (TrainOptions), recorded in model.json
+  std::vector<std::string> exclude_map_prefixes;
+};
+
+class ModelFolder {
+ public:
+  explicit ModelFolder(std::filesystem::path root) : root_(std::move(root)) {}
+
+  const std::filesystem::path& root() const { return root_; }
+  std::filesystem::path config_file() const { return root_ / "config.json"; }
+  std::filesystem::path weights_file() const { return root_ / "weights.pt"; }
+  std::filesystem::path checkpoint_file() const { return root_ / "checkpoint.pt"; }
+  std::filesystem::path log_file() const { return root_ / "log.csv"; }
+  std::filesystem::path curves_file() const { return root_ / "curves.png"; }
+  std::filesystem::path record_file() const { return root_ / "model.json"; }
+
+  // A trained model, for inference (predict, eval --model, replay): its configuration, after checking that the
+  // weights are there. InputError naming the file when config.json is missing or damaged or weights.pt is missing.
+  ModelConfig open() const;
+
+  // Before a training run writes into the folder (the caller holds no lock yet). ConfigError when a fresh run
+  // (`resume` false) would overwrite a model (a config.json); with `resume`, when there is neither checkpoint.pt nor
+  // config.json, or when `config` differs from config.json's in more than training.epochs. Returns whether the run
+  // continues checkpoint.pt (false: a fresh run, or one killed before its first epoch ended, which starts over).
+  bool check_training_start(bool resume, const ModelConfig& config) const;
+  // After --resume loaded checkpoint.pt (`stored`): ConfigError when its dataset or seed, or model.json's training
+  // subset, are not `run`'s.
+  void check_resumed_run(const TrainingState& stored, const TrainingRun& run) const;
+
+  ModelConfig read_config() const;  // config.json (InputError / ConfigError naming it)
+  void write_config(const ModelConfig& config) const;
+  // The first `epochs` rows of log.csv; none when there is no log yet.
+  std::vector<EpochRecord> read_log(std::size_t epochs) const;
+  void write_log(const std::vector<EpochRecord>& history) const;
+
+ private:
+  std::filesystem::path root_;
+};
+
+}  // namespace actseq::predictor

@@ -1,0 +1,118 @@
+#include "actseq/predictor/trainer.hpp"
+
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "actseq/eval/prediction_metrics.hpp"
+#include "actseq/predictor/action_net.hpp"
+#include "actseq/predictor/model_files.hpp"
+
+namespace actseq::predictor {
+
+namespace {
+
+constexpr std::int64_t kSteps = static_cast<std::int64_t>(future_step_count);
+constexpr std::int64_t kClasses = static_cast<std::int64_t>(data::action_count);
+
+// The batch's floats as [n, 5, 7, R, R] without a copy: valid while the batch lives.
+torch::Tensor input_tensor(Batch& batch, const ModelConfig& config) {
+  const std::int64_t r = config.resolution_px;
+  return torch::from_blob(batch.inputs.data(),
+                          {static_cast<std::int64_t>(batch.size), static_cast<std::int64_t>(raster_frame_count),
+                           static_cast<std::int64_t>(raster_channels_per_frame), r, r},
+                          torch::kFloat32);
+}
+torch::Tensor label_tensor(Batch& batch) {
+  return torch::from_blob(batch.labels.data(), {static_cast<std::int64_t>(batch.size), kSteps}, torch::kInt64);
+}
+
+// Mean per-step cross entropy: every (sample, step) pair is one classification.
+torch::Tensor step_loss(const torch::Tensor& logits, const torch::Tensor& labels) {
+  return torch::nn::functional::cross_entropy(logits.reshape({-1, kClasses}), labels.reshape({-1}));
+}
+
+}  // namespace
+
+struct Trainer::Parts {
+  ModelConfig config;
+  ActionNet net;
+  torch::optim::Adam optimizer;
+};
+
+Trainer::Trainer(const ModelConfig& config, std::uint64_t seed, unsigned threads) {
+  // Threads, seed, then the net's initial weights: the order of a run's first random draws.
+  torch::set_num_threads(static_cast<int>(threads));
+  torch::manual_seed(seed);
+  ActionNet net(config);
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.training.learning_rate));
+  parts_ = std::make_unique<Parts>(Parts{config, std::move(net), std::move(optimizer)});
+}
+Trainer::Trainer(Trainer&&) noexcept = default;
+Trainer& Trainer::operator=(Trainer&&) noexcept = default;
+Trainer::~Trainer() = default;
+
+const ModelConfig& Trainer::config() const { return parts_->config; }
+
+void Trainer::set_learning_rate(double learning_rate) {
+  for (auto& group : parts_->optimizer.param_groups()) {
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
+  }
+}
+
+EpochLoss Trainer::train_epoch(BatchLoader& loader, const BatchDone& batch_done) {
+  ActionNet& net = parts_->net;
+  torch::optim::Adam& optimizer = parts_->optimizer;
+  net->train();
+  double loss_sum = 0;
+  std::size_t done = 0;
+  while (std::optional<Batch> batch = loader.next()) {
+    optimizer.zero_grad();
+    const torch::Tensor loss = step_loss(net->forward(input_tensor(*batch, parts_->config)), label_tensor(*batch));
+    loss.backward();
+    optimizer.step();
+    loss_sum += loss.item<double>() * static_cast<double>(batch->size);
+    done += batch->size;
+    loader.recycle(std::move(*batch));
+    if (batch_done) batch_done(done, loss_sum / static_cast<double>(done));
+  }
+  return {loss_sum / static_cast<double>(std::max<std::size_t>(done, 1)), done};
+}
+
+Validation Trainer::validate(BatchLoader& loader) {
+  ActionNet& net = parts_->net;
+  std::vector<float> probabilities;  // n x 30 x 5
+  std::vector<data::Action> labels;  // n x 30
+  net->eval();
+  torch::NoGradGuard no_grad;
+  double loss_sum = 0;
+  std::size_t seen = 0;
+  while (std::optional<Batch> batch = loader.next()) {
+    const torch::Tensor logits = net->forward(input_tensor(*batch, parts_->config));
+    loss_sum += step_loss(logits, label_tensor(*batch)).item<double>() * static_cast<double>(batch->size);
+    const torch::Tensor p = torch::softmax(logits, -1).contiguous();
+    probabilities.insert(probabilities.end(), p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
+    for (std::int64_t value : batch->labels) labels.push_back(static_cast<data::Action>(value));
+    seen += batch->size;
+    loader.recycle(std::move(*batch));
+  }
+  const eval::StepMetrics metrics = eval::score_steps(eval::ProbabilityRows{probabilities, future_step_count}, labels);
+  Validation v;
+  v.loss = seen == 0 ? 0 : loss_sum / static_cast<double>(seen);
+  v.mean_ap = metrics.mean_ap.value_or(0.0);
+  for (std::size_t c = 0; c < data::action_count; ++c) v.ap[c] = metrics.classes[c].ap.value_or(0.0);
+  return v;
+}
+
+void Trainer::save(const ModelFolder& folder, const TrainingState& state) {
+  save_checkpoint(parts_->net, parts_->optimizer, state, folder.checkpoint_file());
+  save_weights(parts_->net, folder.weights_file());
+}
+
+TrainingState Trainer::resume(const ModelFolder& folder) {
+  return load_checkpoint(parts_->net, parts_->optimizer, folder.checkpoint_file());
+}
+
+std::string torch_version() { return TORCH_VERSION; }
+
+}  // namespace actseq::predictor
