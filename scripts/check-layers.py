@@ -7,6 +7,7 @@
 - Only predictor_torch's sources include LibTorch; predictor_torch (the trainer's validation) may use eval's metrics,
   which are on its floor and need data only: no cycle.
 - No build switch (ACTSEQ_*) inside a command file apps/cmd_*.cpp.
+- README.md's layout block (after "The modules, ground floor first") names exactly the module folders.
 Prints every breach as FILE:LINE: what, and exits 1 if there is any.
 """
 import re
@@ -63,5 +64,17 @@ for path in sorted((root / "apps").glob("cmd_*.cpp")):
     for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
         if re.match(r"\s*#\s*(if|ifdef|ifndef|elif)\b.*ACTSEQ_", line):
             problems.append(f"{path.relative_to(root)}:{number}: a build switch inside a command file")
+readme = root / "README.md"
+if readme.exists():
+    text = readme.read_text()
+    start = text.find("The modules, ground floor first")
+    block = text[text.find("```", start) + 3 : text.find("```", text.find("```", start) + 3)] if start >= 0 else ""
+    listed = set(re.findall(r"^(\w+)/", block, re.M))
+    folders = {p.parent.parent.parent.name for p in root.glob("*/include/actseq/*") if p.name == p.parent.parent.parent.name}
+    folders.add("apps")
+    for name in sorted(folders - listed):
+        problems.append(f"README.md: the layout block does not name the module folder {name}/")
+    for name in sorted(listed - folders):
+        problems.append(f"README.md: the layout block names {name}/, which is not a module folder")
 print("\n".join(problems) if problems else "layout rules: every module includes only what is below it")
 sys.exit(1 if problems else 0)
