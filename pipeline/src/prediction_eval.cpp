@@ -8,6 +8,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
 #include "actseq/core/message.hpp"
 #include "actseq/core/parallel_for.hpp"
 #include "actseq/core/parse.hpp"
@@ -39,13 +40,14 @@ std::string lowercase(std::string_view s) {
 }  // namespace
 
 void BaselineSpec::validate() const {
-  if (kind == Kind::knn) predictor::KnnParams{k}.validate();
-  if (kind == Kind::map) {
-    if (!train_dataset.empty()) throw ConfigError("baseline: the map heuristic learns nothing: no --train");
-    return;
-  }
-  if (train_dataset.empty()) throw ConfigError("baseline: no training dataset (--train)");
-  if (!data::valid_split_name(train_split))
+  if (kind == Kind::map && !train_dataset.empty())
+    throw ConfigError("--baseline map learns nothing: it takes no --train");
+  if (kind != Kind::map && train_dataset.empty())
+    throw ConfigError(fmt::format("--baseline {} needs --train DS (the dataset it is fitted on)",
+                                  kind == Kind::random ? "random" : "knn"));
+  if (k && kind != Kind::knn) throw ConfigError("--k is for --baseline knn");
+  if (kind == Kind::knn) predictor::KnnParams{k.value_or(kDefaultK)}.validate();
+  if (kind != Kind::map && !data::valid_split_name(train_split))
     throw ConfigError(fmt::format("baseline: {} is not a split name", quote_for_message(train_split)));
 }
 
@@ -61,7 +63,8 @@ predictor::Predictions run_baseline(const BaselineSpec& spec, const data::Datase
                                   reader.root().string(), reader.manifest().build.window.future_steps));
   if (spec.kind == BaselineSpec::Kind::random)
     return predictor::predict_split(predictor::RandomBaseline::fit(train, spec.train_split), reader, split, threads);
-  const predictor::KnnBaseline knn = predictor::KnnBaseline::fit(train, spec.train_split, {spec.k});
+  const predictor::KnnBaseline knn =
+      predictor::KnnBaseline::fit(train, spec.train_split, {spec.k.value_or(BaselineSpec::kDefaultK)});
   return predictor::predict_split(knn, reader, split, threads);
 }
 
@@ -349,6 +352,38 @@ void write_prediction_eval(const PredictionEvalResult& result, const data::Datas
       "(CSV beside each).\n";
   write_file_atomically(dir / "report.md", report);
   outputs.commit();
+}
+
+PredictionEvalResult run_prediction_eval(const PredictionEvalRequest& request, const ModelPredictor& model_predictor) {
+  const auto* file = std::get_if<PredictionsFile>(&request.source);
+  const auto* baseline = std::get_if<BaselineSpec>(&request.source);
+  const auto* model = std::get_if<TrainedModel>(&request.source);
+  if (model && !model_predictor)
+    throw InternalError("run_prediction_eval: a trained model needs a model predictor (training::run_prediction_eval)");
+  const PredictionEvalOptions& options = request.options;
+  IoPaths()
+      .input_folder("--data", request.dataset)
+      .input_folder("--train", baseline ? baseline->train_dataset : std::filesystem::path())
+      .input_folder("--model", model ? model->folder : std::filesystem::path())
+      .input_file("--predictions", file ? file->path : std::filesystem::path())
+      .input_file("--ordered-truth", options.ordered_truth.value_or(std::filesystem::path()))
+      .output_folder("--out", request.out, FolderWrite::replaced)
+      .check();
+  options.validate();
+
+  const data::DatasetReader reader(request.dataset);
+  std::optional<predictor::Predictions> made;  // by a baseline or the model: written beside the scores
+  predictor::Predictions read;
+  if (baseline)
+    made = run_baseline(*baseline, reader, options.split, options.threads);
+  else if (model)
+    made = model_predictor(model->folder, reader, options.split, options.threads);
+  else
+    read = predictor::read_predictions(file->path);
+  const predictor::Predictions& predictions = made ? *made : read;
+  PredictionEvalResult result = evaluate_predictions(reader, predictions, options);
+  write_prediction_eval(result, reader, options, request.out, made ? &*made : nullptr);
+  return result;
 }
 
 }  // namespace actseq::pipeline

@@ -63,6 +63,11 @@ void ReplayOptions::validate() const {
     throw ConfigError(fmt::format("--duration {} is not > 0 s", *duration_s));
   if (ego.kind == EgoSelection::Kind::id && ego.id.empty()) throw ConfigError("--ego names no vehicle");
   if (threads == 0) throw ConfigError("--threads must be at least 1");
+  if (ego_control) {
+    if (ego.kind == EgoSelection::Kind::none) throw ConfigError("--ego-policy needs an ego (not --ego none)");
+    if (on_step) throw ConfigError("replay: an ego policy and a step hook both control the ego: give one");
+    ego_control->validate();
+  }
 }
 
 namespace {
@@ -191,7 +196,10 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   sim::LibsumoSimulator simulator;
   simulator.start(prepared.config);
   const std::string engine = simulator.engine_version();
-  ReplayRecord record = run_replay_loop(simulator, prepared.graph, loop, predictor, options.on_step, report);
+  std::optional<EgoRun> ego_run;  // the ego under a policy, observed (and controlled) every step
+  if (options.ego_control) ego_run.emplace(*options.ego_control);
+  ReplayRecord record =
+      run_replay_loop(simulator, prepared.graph, loop, predictor, ego_run ? ego_run->hook() : options.on_step, report);
   simulator.close();
   if (options.ego.kind == EgoSelection::Kind::id && record.egos.empty())
     throw ConfigError(
@@ -246,6 +254,10 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   }
   write_replay_metrics(record, scores, summary, inputs, staged / "metrics.json");
   write_replay_report(record, scores, summary, inputs, staged / "report.md");
+  if (ego_run) {
+    summary.ego_run = std::move(*ego_run).finish(record.simulated_s);
+    write_ego_outputs(*summary.ego_run, staged);
+  }
   outputs.commit();
   return summary;
 }

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/staged_outputs.hpp"
+#include "actseq/sim/libsumo_simulator.hpp"
 
 namespace actseq::sim {
 
@@ -61,6 +63,19 @@ SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, 
   clean.source = scenario.name;
   run.recording = make_recording(clean, truth_lanes(run.truth, run.graph), run.graph, options.noise,
                                  run.draws.noise_seed, &run.noise_report);
+  return run;
+}
+
+SimulationRun run_into(const Scenario& scenario, RunOptions options, const std::filesystem::path& out,
+                       const ProgressCallback& progress) {
+  StagedOutputs outputs;
+  const std::filesystem::path staged = outputs.replacement_folder(out);
+  options.work_dir = staged / "sumo";
+  LibsumoSimulator simulator;
+  SimulationRun run = run_scenario(scenario, options, simulator, progress);
+  write_run(run, staged);
+  outputs.commit();
+  run.net_file = out / run.net_file.lexically_relative(staged);  // where the commit moved it
   return run;
 }
 

@@ -15,7 +15,6 @@
 #include "actseq/core/error.hpp"
 #include "actseq/core/folder_lock.hpp"
 #include "actseq/sim/child_process.hpp"
-#include "actseq/sim/libsumo_simulator.hpp"
 #include "actseq/sim/run.hpp"
 #include "actseq/sim/scenario.hpp"
 
@@ -43,10 +42,7 @@ int simulate_into(const Scenario& scenario, std::uint64_t seed, std::optional<do
   options.noise.position_sigma_m = 0;
   options.noise.bias_sigma_m = 0;
   options.noise.drop_probability = 0;
-  options.work_dir = dir / "sumo";
-  LibsumoSimulator simulator;
-  const SimulationRun run = run_scenario(scenario, options, simulator);
-  write_run(run, dir);
+  const SimulationRun run = run_into(scenario, options, dir);
   std::fprintf(stderr, "sim: %s seed %llu: %zu vehicles, %zu steps; wrote %s\n", run.scenario_name.c_str(),
                static_cast<unsigned long long>(run.draws.seed), run.truth.vehicles.size(), run.truth.steps,
                dir.c_str());

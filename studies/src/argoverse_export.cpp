@@ -11,6 +11,8 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
+#include "actseq/core/staged_outputs.hpp"
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/map/readers.hpp"
 #include "actseq/sim/noise_json.hpp"
@@ -131,9 +133,18 @@ std::string truth_actions(const sim::VehicleTruthSteps& truth, double t0, const 
 }  // namespace
 
 ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
+  // ROOT is replaced as a whole, so the scenario must not lie inside it.
+  IoPaths()
+      .input_file("--scenario", options.scenario)
+      .output_folder("--out", options.out, FolderWrite::replaced)
+      .check();
   options.validate();
   const sim::Scenario scenario = sim::read_scenario(options.scenario);
-  const fs::path work = options.work_dir.empty() ? options.out / ".runs" : options.work_dir;
+  // Exported beside ROOT and swapped in whole: an export into an old one keeps none of its stale files (which the
+  // next dataset build would read), and a failed export leaves the old one as it was.
+  StagedOutputs outputs;
+  const fs::path root = outputs.replacement_folder(options.out);
+  const fs::path work = options.work_dir.empty() ? root / ".runs" : options.work_dir;
 
   std::vector<std::pair<std::uint64_t, std::size_t>> runs;  // (seed, split) in export order
   std::vector<SplitOutput> splits{{"train"}, {"val"}, {"test_obs", true}};
@@ -161,7 +172,7 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
     const data::Scene recording = run.recording(noise, run.noise_seed);
     const std::string city = argoverse_city_code(scenario.name, seed);
     const std::string map_name = fmt::format("pruned_argoverse_{}_{}_vector_map.xml", city, seed);
-    map::write_argoverse1_xml(run.graph, options.out / "map_files" / map_name);
+    map::write_argoverse1_xml(run.graph, root / "map_files" / map_name);
     report.map_files.push_back(map_name);
 
     std::unordered_map<std::string, const sim::VehicleTruthSteps*> truth_by_id;
@@ -177,7 +188,7 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
         }
         const std::string file = fmt::format("{}.csv", split.next_file++);
         data::write_argoverse_csv(window_scene(recording, agent, t0, city, options, split.observed_only),
-                                  options.out / split.folder / "data" / file);
+                                  root / split.folder / "data" / file);
         const sim::VehicleTruthSteps& truth = *truth_by_id.at(track.id);
         if (!truth.labelable) ++report.agent_truth_unlabelable[split.folder];
         split.truth_csv += fmt::format("{},{},{},{},{}\n", file, track.id, t0, truth.labelable ? 1 : 0,
@@ -200,7 +211,7 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
   }
   for (const SplitOutput& split : splits)
     if (report.files.contains(split.folder))
-      write_file_atomically(options.out / split.folder / "agent_truth.csv", split.truth_csv);
+      write_file_atomically(root / split.folder / "agent_truth.csv", split.truth_csv);
   if (!options.keep_runs) {
     std::error_code ec;
     fs::remove(work, ec);  // only when empty
@@ -217,7 +228,8 @@ ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options) {
       {"runs", runs_json},
       {"files", report.files},
       {"windows_skipped_for_gaps", report.windows_skipped}};
-  write_file_atomically(options.out / "export.json", manifest.dump(2) + "\n");
+  write_file_atomically(root / "export.json", manifest.dump(2) + "\n");
+  outputs.commit();
   return report;
 }
 

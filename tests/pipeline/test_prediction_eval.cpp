@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
@@ -222,6 +224,57 @@ TEST_F(PredictionEval, TheEvaluationFolderReplacesAnOlderOne) {
   const std::string report = read_file(out / "report.md");
   EXPECT_NE(report.find("| knn-1 |"), std::string::npos);
   EXPECT_NE(report.find("| total | 3 |"), std::string::npos);
+}
+
+// run_prediction_eval: each source alternative gives what the steps it stands for give.
+TEST_F(PredictionEval, OneRequestForEachSourceOfPredictions) {
+  const data::DatasetReader reader(ds());
+  predictor::write_predictions(perfect(reader), dir_ / "perfect.bin");
+  PredictionEvalRequest request;
+  request.dataset = ds();
+  request.out = dir_ / "from_file";
+  request.source = PredictionsFile{dir_ / "perfect.bin"};
+  const PredictionEvalResult from_file = run_prediction_eval(request);
+  EXPECT_EQ(from_file.source, "oracle");
+  EXPECT_EQ(read_file(request.out / "metrics.json"),
+            metrics_json(evaluate_predictions(reader, perfect(reader), {}), reader, {}).dump(2) + "\n");
+  EXPECT_FALSE(fs::exists(request.out / "predictions.bin"));  // read, not made
+
+  request.out = dir_ / "from_baseline";
+  request.source = BaselineSpec{BaselineSpec::Kind::knn, 1, ds(), "train"};
+  EXPECT_EQ(run_prediction_eval(request).source, "knn-1");
+  EXPECT_TRUE(fs::exists(request.out / "predictions.bin"));
+
+  // A model is predicted by the predictor the caller passes (training's network), with the request's split.
+  request.out = dir_ / "from_model";
+  request.source = TrainedModel{dir_ / "model"};
+  fs::create_directories(dir_ / "model");
+  std::vector<std::string> asked;
+  const ModelPredictor oracle = [&](const fs::path& model, const data::DatasetReader& dataset, const std::string& split,
+                                    unsigned) {
+    asked.push_back(model.filename().string() + " " + split);
+    return perfect(dataset, split);
+  };
+  EXPECT_EQ(run_prediction_eval(request, oracle).source, "oracle");
+  EXPECT_EQ(asked, std::vector<std::string>{"model test"});
+  EXPECT_TRUE(fs::exists(request.out / "predictions.bin"));
+  EXPECT_THROW(run_prediction_eval(request), InternalError);  // a model source needs a model predictor
+}
+
+TEST_F(PredictionEval, ARequestIsCheckedBeforeAnyWork) {
+  PredictionEvalRequest request;
+  request.dataset = ds();
+  request.source = BaselineSpec{BaselineSpec::Kind::map, std::nullopt, ds(), "train"};
+  request.out = dir_ / "eval";
+  EXPECT_NE(error_of<ConfigError>([&] { run_prediction_eval(request); }).find("--baseline map learns nothing"),
+            std::string::npos);
+  request.source = BaselineSpec{BaselineSpec::Kind::random, 5, ds(), "train"};
+  EXPECT_NE(error_of<ConfigError>([&] { run_prediction_eval(request); }).find("--k is for --baseline knn"),
+            std::string::npos);
+  request.source = BaselineSpec{BaselineSpec::Kind::knn, 1, ds(), "train"};
+  request.out = ds() / "eval";  // inside an input: nothing may be written
+  EXPECT_NE(error_of<ConfigError>([&] { run_prediction_eval(request); }).find("--out"), std::string::npos);
+  EXPECT_FALSE(fs::exists(ds() / "eval"));
 }
 
 }  // namespace

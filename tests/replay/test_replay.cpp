@@ -254,6 +254,14 @@ TEST(ReplayOptionsCheck, BadOptionsAreConfigErrors) {
   o.radius_m = -1;
   EXPECT_THROW(o.validate(), ConfigError);
   EXPECT_THROW(EgoSelection::parse(""), ConfigError);
+  o.radius_m = 50;
+  o.ego_control = EgoRunOptions{};  // an ego policy needs an ego, and is the only controller
+  EXPECT_NO_THROW(o.validate());
+  o.ego = EgoSelection::parse("none");
+  EXPECT_THROW(o.validate(), ConfigError);
+  o.ego = EgoSelection::parse("auto");
+  o.on_step = [](sim::Simulator&, const std::string&, double, std::span<const OnlinePrediction>) {};
+  EXPECT_THROW(o.validate(), ConfigError);
   ReplayLoopParams p = loop_params(5);
   p.every_s = 0.25;  // not a whole number of 0.1 s steps
   EXPECT_THROW(p.validate(), ConfigError);

@@ -35,6 +35,26 @@ SimulationRun run_intersection(const std::filesystem::path& dir, std::uint64_t s
   return run_scenario(scenario, options, sumo);
 }
 
+// What `actseq sim run` does: the run folder is built beside --out and replaces an older one as a whole.
+TEST(SimRun, RunIntoReplacesAnOlderRunFolderWhole) {
+  const ScratchDir dir("run_into");
+  const std::filesystem::path out = dir / "run";
+  std::filesystem::create_directories(out / "sumo");
+  write_file_atomically(out / "sumo" / "stale.log", "an older run's");
+  RunOptions options;
+  options.seed = 3;
+  options.duration_s = 5;
+  const SimulationRun run = run_into(read_scenario(scenario_dir / "intersection4.json"), options, out);
+  EXPECT_FALSE(std::filesystem::exists(out / "sumo" / "stale.log"));
+  for (const char* file : {"tracks.csv", "truth.csv", "vehicles.csv", "map.net.xml", "manifest.json"})
+    EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
+  EXPECT_TRUE(std::filesystem::exists(run.net_file)) << run.net_file;  // where the commit moved it
+  EXPECT_EQ(run.draws.seed, 3u);
+  std::size_t entries = 0;  // no staged folder left beside it
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1u);
+}
+
 TEST(SimRun, ShortIntersectionRunWritesConsistentFiles) {
   const ScratchDir dir("e2e");
   std::size_t progress_calls = 0;

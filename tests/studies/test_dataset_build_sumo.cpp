@@ -327,7 +327,10 @@ TEST(ArgoverseExport, WritesTheArgoverseLayoutThatTheArgoverseBuildReads) {
   o.test_seeds = {3};
   o.duration_s = 60;
   o.quiet = true;
+  fs::create_directories(o.out / "train" / "data");  // an older export's file: ROOT is replaced as a whole
+  write_file_atomically(o.out / "train" / "data" / "999999.csv", "stale");
   const ArgoverseExportReport report = export_argoverse(o);
+  EXPECT_FALSE(fs::exists(o.out / "train" / "data" / "999999.csv"));
   ASSERT_GT(report.files.at("train"), 5u);
   ASSERT_GT(report.files.at("test_obs"), 5u);
   EXPECT_EQ(report.map_files, (std::vector<std::string>{"pruned_argoverse_INTERSECTIONB_1_vector_map.xml",

@@ -17,10 +17,12 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "actseq/data/dataset.hpp"
@@ -35,11 +37,14 @@ enum class EvalTruth { automatic, sumo };  // the labeler's future labels, or th
 // (predictor/map_heuristic.hpp) learns nothing and reads the maps of the dataset it predicts.
 struct BaselineSpec {
   enum class Kind { random, knn, map };
+  static constexpr std::size_t kDefaultK = 9;  // the paper's smallest k
   Kind kind = Kind::knn;
-  std::size_t k = 9;                    // k-NN only
+  std::optional<std::size_t> k;         // k-NN only (default kDefaultK)
   std::filesystem::path train_dataset;  // random, k-NN: its `train_split` is fitted
   std::string train_split = "train";
-  void validate() const;  // ConfigError for a bad k, or a missing (random, k-NN) or needless (map) training dataset
+  // ConfigError (naming --baseline, --train, --k) for a missing (random, k-NN) or needless (map) training dataset, a
+  // k for another kind than k-NN, a bad k or training split name.
+  void validate() const;
 };
 
 // Fits the baseline (random, k-NN) and predicts every sample of `split` (threads: 0 = all cores).
@@ -98,5 +103,36 @@ nlohmann::json sequence_metrics_json(const eval::SequenceMetrics& sequences);
 void write_prediction_eval(const PredictionEvalResult& result, const data::DatasetReader& reader,
                            const PredictionEvalOptions& options, const std::filesystem::path& out,
                            const predictor::Predictions* made_predictions = nullptr);
+
+// Where the predictions to score come from: a predictions file (actseq predict, actseq baseline), a baseline run now,
+// or a trained model run now (LibTorch: training::run_prediction_eval runs that one).
+struct PredictionsFile {
+  std::filesystem::path path;
+};
+struct TrainedModel {
+  std::filesystem::path folder;  // config.json + weights.pt (actseq train)
+};
+using PredictionSource = std::variant<PredictionsFile, BaselineSpec, TrainedModel>;
+
+// `actseq eval`: a dataset split, where its predictions come from, and the evaluation folder to write.
+struct PredictionEvalRequest {
+  std::filesystem::path dataset;
+  PredictionSource source;
+  PredictionEvalOptions options;
+  std::filesystem::path out;  // replaced as a whole
+};
+
+// How a trained model predicts every sample of a split (threads: 0 = all cores); pipeline does not link LibTorch, so
+// training::run_prediction_eval passes one.
+using ModelPredictor =
+    std::function<predictor::Predictions(const std::filesystem::path& model, const data::DatasetReader& dataset,
+                                         const std::string& split, unsigned threads)>;
+
+// The whole evaluation: checks the paths (no input inside OUT) and options before any work, reads the predictions
+// or makes them (the baseline, or `model_predictor` for a TrainedModel), scores them and writes OUT as
+// write_prediction_eval does (the made predictions as predictions.bin). A TrainedModel source without a
+// model_predictor is an InternalError (a caller's bug).
+PredictionEvalResult run_prediction_eval(const PredictionEvalRequest& request,
+                                         const ModelPredictor& model_predictor = {});
 
 }  // namespace actseq::pipeline

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "actseq/replay/ego_controller.hpp"
+#include "actseq/replay/ego_interface.hpp"
 #include "actseq/replay/ego_metrics.hpp"
-#include "actseq/replay/replay.hpp"
 #include "actseq/sim/simulator.hpp"
 
 namespace actseq::replay {
@@ -62,7 +62,7 @@ class EgoRun {
  public:
   explicit EgoRun(EgoRunOptions options);
 
-  // The replay's StepHook (see replay.hpp): called after every simulation step while there is an ego.
+  // The replay's StepHook (see ego_interface.hpp): called after every simulation step while there is an ego.
   void on_step(sim::Simulator& simulator, const std::string& ego_id, double time_s,
                std::span<const OnlinePrediction> neighbour_predictions);
   // A StepHook that forwards to on_step; this EgoRun must outlive the replay that calls it.

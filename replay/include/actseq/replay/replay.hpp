@@ -2,14 +2,15 @@
 // next 3 s of actions of the vehicles around an ego from the noisy recording so far; scored afterwards against the
 // SUMO truth and the labeler's labels, and rendered.
 //
-// THIS HEADER IS ALSO THE EGO'S INTERFACE (issue #12, "Closing the loop"): OnlinePrediction and StepHook are what a
-// prediction-aware ego controller (pipeline/ego_controller.hpp) receives every simulation step. Keep them stable.
+// The ego's interface (OnlinePrediction, StepHook) is ego_interface.hpp; with ReplayOptions::ego_control the replay
+// runs an EgoRun (ego_run.hpp) and writes its files into DIR too.
 //
 // Output folder DIR (staged beside it and swapped in whole, like `sim run`; never an input's folder):
 //   DIR/metrics.json     scores (mAP, top-1/2/3, by lead time, anticipation of maneuvers), counts, real-time factor
 //   DIR/report.md        the same for people, with the command's options
 //   DIR/predictions.csv  every online prediction: vehicle, made_at, 30 x 5 probabilities
 //   DIR/video.mp4 or DIR/frames/  the rendering (render/replay_video.hpp), unless video is off
+//   DIR/ego.json, DIR/ego_series.csv, DIR/lane_changes.csv  the controlled ego's run (ego_run.hpp), with ego_control
 #pragma once
 
 #include <array>
@@ -22,34 +23,13 @@
 #include <span>
 #include <string>
 
-#include "actseq/data/action.hpp"
 #include "actseq/labeler/smoother.hpp"
 #include "actseq/predictor/batch_predictor.hpp"
+#include "actseq/replay/ego_interface.hpp"
+#include "actseq/replay/ego_run.hpp"
 #include "actseq/sim/simulator.hpp"
 
 namespace actseq::replay {
-
-inline constexpr std::size_t kReplayFutureSteps = 30;  // 3 s at 10 Hz: the network's horizon
-
-// One online prediction of one vehicle, from the recording up to then only. made_at_s is its t0: the time of the
-// vehicle's latest recorded sample at the prediction round (the round's time, or up to 0.3 s before it when the
-// detector dropped the latest samples). probabilities[k][a]: probability of action a (data::all_actions order: c,
-// tl, tr, ll, lr) at made_at_s + 0.1 s * (k + 1).
-struct OnlinePrediction {
-  std::string vehicle_id;
-  double made_at_s = 0;
-  std::array<std::array<float, data::action_count>, kReplayFutureSteps> probabilities{};
-
-  // Largest probability of `action` over the steps whose time is at most made_at_s + horizon_s.
-  float max_probability(data::Action action, double horizon_s = 3.0) const;
-};
-
-// Called after every simulation step while there is an ego (never with --ego none), before the next step: the
-// simulator (the ego may be controlled through change_speed / release_speed), the ego's id, the simulation time,
-// and the latest prediction of every vehicle predicted in the most recent prediction round that is still on the road,
-// the ego excluded (its neighbours within the radius), sorted by vehicle id. The span is valid during the call only.
-using StepHook = std::function<void(sim::Simulator& simulator, const std::string& ego_id, double time_s,
-                                    std::span<const OnlinePrediction> neighbour_predictions)>;
 
 // Whose neighbours are predicted: a named vehicle, one chosen by `choose_auto_ego`, or every vehicle (no ego).
 struct EgoSelection {
@@ -103,7 +83,9 @@ struct ReplayOptions {
   bool video = true;
   bool sumo_warnings = false;                           // SUMO prints its warnings (teleports...) on stderr
   std::function<void(const ReplayProgress&)> progress;  // about once per simulated second, and per stage
-  StepHook on_step;                                     // the ego controller, if any
+  // The ego under a policy (--ego-policy): its run's files ego.json, ego_series.csv, lane_changes.csv go into DIR.
+  std::optional<EgoRunOptions> ego_control;
+  StepHook on_step;  // another controller of the ego, if any (not with ego_control)
 
   void validate() const;  // ConfigError naming the option
 };
@@ -120,6 +102,7 @@ struct ReplaySummary {
   std::optional<double> mean_ap_truth;    // against the SUMO truth
   std::optional<double> mean_ap_labeler;  // against the labeler's labels of the whole noisy recording
   std::filesystem::path video;            // the MP4 or the frames folder; empty without video
+  std::optional<EgoRunReport> ego_run;    // with ego_control: what DIR/ego.json holds
 };
 
 // The whole command. ConfigError / InputError before SUMO starts for bad options, a missing model or scenario, an

@@ -64,6 +64,12 @@ GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph,
 SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, Simulator& simulator,
                            const ProgressCallback& progress = {});
 
+// `actseq sim run`: run_scenario in SUMO (a LibsumoSimulator) and write_run into `out`, staged beside it and swapped in
+// whole: a failed run leaves an older `out` as it was, and a new run keeps none of an older run's files. SUMO's
+// generated inputs and logs go to out/sumo (options.work_dir is set here).
+SimulationRun run_into(const Scenario& scenario, RunOptions options, const std::filesystem::path& out,
+                       const ProgressCallback& progress = {});
+
 // Output folder (each file atomic): tracks.csv (noisy, Argoverse 1 CSV), truth.csv, vehicles.csv, map.net.xml,
 // manifest.json. Formats: scenarios/README.md.
 void write_run(const SimulationRun& run, const std::filesystem::path& out_dir);

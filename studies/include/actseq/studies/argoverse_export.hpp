@@ -62,6 +62,9 @@ struct ArgoverseExportReport {
   std::uint64_t windows_skipped = 0;  // candidate windows with a gap in the noisy AGENT track
 };
 
+// ROOT (options.out) is written beside itself and swapped in whole at the end: nothing of an older ROOT survives, and
+// a failed export leaves it as it was. ConfigError before any simulation for bad options or a ROOT that is or holds
+// the scenario file.
 ArgoverseExportReport export_argoverse(const ArgoverseExportOptions& options);
 
 // "grid_town", 3 -> "GRIDTOWND" (see above).
