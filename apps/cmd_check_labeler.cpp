@@ -59,18 +59,9 @@ void run_check(const CheckArgs& args) {
 
 }  // namespace
 
-void register_check_labeler_command(CLI::App& app) {
-  CLI::App* sim = app.get_subcommand("sim");
+void register_check_labeler_command(CLI::App& command) {
   auto args = std::make_shared<CheckArgs>();
-  CLI::App* cmd = sim->add_subcommand(
-      "check-labeler",
-      "Measure the labeler against SUMO ground truth.\n"
-      "Simulates the scenario once per seed (parallel processes, noise-free), adds driver behaviour SUMO lacks\n"
-      "(in-lane wander, corner cutting, tracks cut anywhere; --no-driver-behaviour), then for each noise level adds\n"
-      "detector-like noise (white sigma, drifting bias scaled with it, 2% dropped samples; level 0 = clean),\n"
-      "labels whole tracks and every 5 s window on its own (as Argoverse forces) and compares step by step.\n"
-      "A truth-labelable window the labeler rejects counts as an error. Simulations are reused on a rerun.\n"
-      "Example: actseq sim check-labeler --scenario scenarios/arterial.json --seeds 1,2,3 --out out/check");
+  CLI::App* cmd = &command;
   cmd->add_option("--scenario", args->scenario, "Scenario file (JSON, see scenarios/README.md)")
       ->required()
       ->check(CLI::ExistingFile);

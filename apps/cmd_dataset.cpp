@@ -65,10 +65,8 @@ void run_check(const CheckOptions& options) {
 
 }  // namespace
 
-void register_dataset_commands(CLI::App& app) {
-  CLI::App* group = app.add_subcommand("dataset",
-                                       "Inspect a dataset folder (samples of 5 s windows in shards, with "
-                                       "maps, manifest and index)");
+void register_dataset_commands(CLI::App& dataset_group) {
+  CLI::App* group = &dataset_group;
   group->require_subcommand(1);
 
   auto stats = std::make_shared<StatsOptions>();

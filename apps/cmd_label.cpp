@@ -77,18 +77,9 @@ void run_label(const LabelOptions& options) {
 
 }  // namespace
 
-void register_label_command(CLI::App& app) {
+void register_label_command(CLI::App& command) {
   auto options = std::make_shared<LabelOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "label",
-      "Label tracks with per-step actions: cruise (c), turn left/right (tl/tr), lane change left/right (ll/lr).\n"
-      "Pipeline (paper sec. III): RTS smoothing (constant acceleration) -> lane assignment (HMM over lanes within\n"
-      "5 m, Viterbi) -> action extraction (turns from the lanes' turn direction, lane changes from neighbour\n"
-      "transitions, their extent fitted to the lateral motion). A track whose lane path needs an unconnected\n"
-      "transition, uses a u-turn lane, leaves the map, or is too short is not labelable: it gets no actions and\n"
-      "a reason, never a guess. A track that leaves the map's edge (an Argoverse log map is a crop) only at its\n"
-      "start or end can have its part on the map labelled instead: parameter track.label_on_map_part = true (the cut\n"
-      "steps get no lane and no action; the summary's map_cut and the output say where the cut is).");
+  CLI::App* cmd = &command;
   cmd->add_option("--map", options->map_path, "Lane graph: SUMO .net.xml, Argoverse 1 XML or Argoverse 2 JSON");
   cmd->add_option("--tracks", options->tracks_path,
                   "Argoverse 1 forecasting CSV (TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME)");

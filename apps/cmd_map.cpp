@@ -185,10 +185,8 @@ void run_render(const RenderOptions& options) {
 
 }  // namespace
 
-void register_map_commands(CLI::App& app) {
-  CLI::App* group = app.add_subcommand("map",
-                                       "Inspect and draw lane-graph maps: SUMO .net.xml, Argoverse 1 XML,\n"
-                                       "Argoverse 2 JSON (the format is detected from the content)");
+void register_map_commands(CLI::App& map_group) {
+  CLI::App* group = &map_group;
   group->require_subcommand(1);
 
   auto info = std::make_shared<InfoOptions>();

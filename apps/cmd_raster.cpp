@@ -77,13 +77,9 @@ void run_raster(const RasterOptions& options) {
 
 }  // namespace
 
-void register_raster_command(CLI::App& app) {
+void register_raster_command(CLI::App& command) {
   auto options = std::make_shared<RasterOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "raster",
-      "Draw one dataset sample as the predictor's input: 5 frames (t = -1.9 .. 0 s) x 7 layers (lanes, target, "
-      "target vx/vy, others, others vx/vy), centred on the target at t0 and turned to its heading, as a labelled "
-      "PNG grid (velocity layers in a diverging colour map).");
+  CLI::App* cmd = &command;
   cmd->add_option("--data", options->dataset, "Dataset folder (with manifest.json)")->required();
   cmd->add_option("--sample", options->sample, "Sample position in the split (0 .. size - 1)")->required();
   cmd->add_option("--split", options->split, "Split of the dataset")->capture_default_str();

@@ -14,7 +14,6 @@
 #include "actseq/replay/replay.hpp"
 #include "commands.hpp"
 #include "ego_options.hpp"
-#include "handover.hpp"
 #include "option_ranges.hpp"
 
 namespace actseq::cli {
@@ -87,15 +86,9 @@ void run_command(const ReplayArgs& args) {
   options.sumo_warnings = args.sumo_warnings;
   auto printer = std::make_shared<ProgressPrinter>(args.quiet);
   options.progress = [printer](const replay::ReplayProgress& p) { (*printer)(p); };
-  std::optional<replay::EgoRun> ego_run;  // the ego's controller and metrics, with --ego-policy
-  if (const std::optional<replay::EgoRunOptions> ego_options = ego_run_options(args.ego_control)) {
-    if (options.ego.kind == replay::EgoSelection::Kind::none)
-      throw ConfigError("--ego-policy needs an ego (not --ego none)");
-    ego_run.emplace(*ego_options);
-    options.on_step = ego_run->hook();
-  }
+  options.ego_control = ego_run_options(args.ego_control);
   const replay::ReplaySummary s = replay::run_replay(options);
-  if (ego_run) write_ego_run(std::move(*ego_run), args.out, s.simulated_s, args.quiet);
+  if (s.ego_run && !args.quiet) print_ego_run(*s.ego_run, args.out);
   if (args.quiet) return;
   std::fprintf(stderr,
                "replay: %.0f simulated s in %.1f wall s (real-time factor %.2f, prediction %.0f %% of the time); %zu "
@@ -109,9 +102,9 @@ void run_command(const ReplayArgs& args) {
 
 }  // namespace
 
-void register_replay_command(CLI::App& app) {
+void register_replay_command(CLI::App& command) {
   auto args = std::make_shared<ReplayArgs>();
-  CLI::App* replay = app.add_subcommand("replay", kReplayDescription);
+  CLI::App* replay = &command;
   replay->footer(
       "Every --every seconds, every vehicle within --radius of the ego (every vehicle with --ego none) is predicted "
       "from its noisy recording so far (the recording model applied online, the dataset build's 2 s windows and "

@@ -9,12 +9,9 @@
 
 #include "actseq/core/error.hpp"
 #include "actseq/core/io_paths.hpp"
-#include "actseq/core/staged_outputs.hpp"
-#include "actseq/sim/libsumo_simulator.hpp"
 #include "actseq/sim/run.hpp"
 #include "actseq/sim/scenario.hpp"
 #include "commands.hpp"
-#include "handover.hpp"
 #include "option_ranges.hpp"
 
 namespace actseq::cli {
@@ -61,10 +58,6 @@ void run_command(const SimRunArgs& args) {
   // The run folder is replaced as a whole, so the scenario must not lie inside it.
   IoPaths().input_file("--scenario", args.scenario).output_folder("--out", args.out, FolderWrite::replaced).check();
   const sim::Scenario scenario = sim::read_scenario(args.scenario);
-  // Built beside --out and swapped in at the end: a failed run leaves an older run as it was, and a new run never
-  // keeps an older run's sumo/ files.
-  StagedOutputs outputs;
-  const std::filesystem::path staged = outputs.replacement_folder(args.out);
   sim::RunOptions options;
   options.seed = args.seed;
   options.duration_s = args.duration_s;
@@ -72,16 +65,11 @@ void run_command(const SimRunArgs& args) {
   options.noise.driver = scenario.driver_behaviour;  // then the command line's changes
   for (const std::string& o : args.driver_overrides) sim::apply_driver_behaviour_override(options.noise.driver, o);
   if (args.no_driver_behaviour) options.noise.driver.enabled = false;
-  options.work_dir = staged / "sumo";
   options.show_sumo_warnings = args.sumo_warnings;
-  options.validate();
 
   ProgressPrinter printer(args.quiet);
-  sim::LibsumoSimulator simulator;
   const sim::SimulationRun run =
-      sim::run_scenario(scenario, options, simulator, [&](const sim::RunProgress& p) { printer(p); });
-  sim::write_run(run, staged);
-  outputs.commit();
+      sim::run_into(scenario, options, args.out, [&](const sim::RunProgress& p) { printer(p); });
 
   if (!args.quiet) {
     const auto reasons = run.truth.not_labelable_counts();
@@ -98,8 +86,8 @@ void run_command(const SimRunArgs& args) {
 
 }  // namespace
 
-void register_sim_commands(CLI::App& app) {
-  CLI::App* sim = app.add_subcommand("sim", kSimDescription);
+void register_sim_commands(CLI::App& sim_group) {
+  CLI::App* sim = &sim_group;
   sim->require_subcommand(1);
 
   auto args = std::make_shared<SimRunArgs>();

@@ -172,8 +172,8 @@ void run_info(const InfoOptions& options) {
 
 }  // namespace
 
-void register_tracks_commands(CLI::App& app) {
-  CLI::App* group = app.add_subcommand("tracks", "Inspect trajectory files (Argoverse 1 forecasting CSV)");
+void register_tracks_commands(CLI::App& tracks_group) {
+  CLI::App* group = &tracks_group;
   group->require_subcommand(1);
 
   auto info = std::make_shared<InfoOptions>();

@@ -12,7 +12,6 @@
 #include "actseq/core/error.hpp"
 #include "actseq/training/train_model.hpp"
 #include "commands.hpp"
-#include "handover.hpp"
 #include "option_ranges.hpp"
 #include "predict_progress.hpp"
 
@@ -108,9 +107,9 @@ void run_predict(const PredictCliOptions& cli) {
 
 }  // namespace
 
-void register_train_commands(CLI::App& app) {
+void register_train_command(CLI::App& command) {
   auto train = std::make_shared<TrainCliOptions>();
-  CLI::App* cmd = app.add_subcommand("train", kTrainDescription);
+  CLI::App* cmd = &command;
   cmd->add_option("--data", train->dataset, "Dataset folder (train and val splits)")->required();
   cmd->add_option("--config", train->config,
                   "Model and training configuration (configs/cpu.json, configs/paper.json); optional with --resume");
@@ -142,9 +141,11 @@ void register_train_commands(CLI::App& app) {
       "Example:\n  actseq train --data out/dataset-step6 --config configs/cpu.json --out out/models/cpu\n"
       "  actseq train --data out/dataset-step6 --out out/models/cpu --resume   # after a kill");
   cmd->callback([train] { run_train(*train); });
+}
 
+void register_predict_command(CLI::App& command) {
   auto predict = std::make_shared<PredictCliOptions>();
-  CLI::App* pcmd = app.add_subcommand("predict", kPredictDescription);
+  CLI::App* pcmd = &command;
   pcmd->add_option("--model", predict->model, "Model folder (config.json + weights.pt), e.g. results/models/cpu")
       ->required();
   pcmd->add_option("--data", predict->dataset, "Dataset folder")->required();

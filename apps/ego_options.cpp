@@ -55,10 +55,7 @@ std::optional<replay::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
   return options;
 }
 
-void write_ego_run(replay::EgoRun&& run, const std::filesystem::path& dir, double run_end_s, bool quiet) {
-  const replay::EgoRunReport report = std::move(run).finish(run_end_s);
-  replay::write_ego_outputs(report, dir);
-  if (quiet) return;
+void print_ego_run(const replay::EgoRunReport& report, const std::filesystem::path& dir) {
   const replay::EgoMetrics& m = report.metrics;
   const auto seconds = [](const std::optional<double>& v) { return v ? fmt::format("{:.2f} s", *v) : "-"; };
   std::fprintf(stderr,

@@ -1,5 +1,5 @@
 // The replay's ego-control options (issue #12, "closing the loop"): --ego-policy and the gap opening's parameters,
-// added to `actseq replay`; the ego's run is written beside the replay's outputs.
+// added to `actseq replay`; the replay writes the ego's run beside its outputs.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -23,7 +23,7 @@ void add_ego_options(CLI::App& command, EgoCliArgs& args);
 // reference with another policy), parameters out of range; InputError for a broken reference file.
 std::optional<replay::EgoRunOptions> ego_run_options(const EgoCliArgs& args);
 
-// Finishes the ego's run, writes DIR/ego.json, DIR/ego_series.csv, DIR/lane_changes.csv and prints one line.
-void write_ego_run(replay::EgoRun&& run, const std::filesystem::path& dir, double run_end_s, bool quiet);
+// The ego run's line on stderr: its metrics, and where the replay wrote DIR/ego.json.
+void print_ego_run(const replay::EgoRunReport& report, const std::filesystem::path& dir);
 
 }  // namespace actseq::cli

@@ -1,36 +1,24 @@
-// The light `actseq` and its heavy siblings: which commands live in actseq-sim (SUMO) and actseq-torch (LibTorch),
-// and the hand-over that replaces the light process by the heavy binary beside it (execv, same argv).
+// The light `actseq` and its heavy siblings: the router that finds, in the command table, the heavy binary that runs
+// argv's command, and the hand-over that replaces the light process by that binary beside it (execv, same argv).
 #pragma once
 
 #include <CLI/CLI.hpp>
 
+#include "command_table.hpp"
+
 namespace actseq::cli {
 
-// The one-line descriptions `actseq --help` lists; the heavy binaries register their commands with the same text.
-inline constexpr const char* kSimDescription = "SUMO simulation: recordings with known ground-truth actions";
-inline constexpr const char* kTrainDescription =
-    "Train the action-sequence network on a dataset: Adam, step decay (the config's learning rate, halved every "
-    "lr_halve_every epochs), a fixed number of samples per epoch drawn by the paper's weighted sampling (x3 with a "
-    "turn, x10 with a lane change in the horizon), per-step cross entropy, validation mAP after every epoch. Each "
-    "epoch ends with checkpoint.pt, weights.pt, log.csv, curves.png and model.json written atomically; --resume "
-    "continues a killed run with the same result.";
-inline constexpr const char* kReplayDescription =
-    "Closed-loop replay: step a SUMO scenario while the network predicts, online, the next 3 s of actions of the "
-    "vehicles around an ego from the noisy recording so far; score the predictions against the SUMO truth and the "
-    "labeler afterwards (mAP, top-N, by lead time, anticipation of maneuvers) and render a video.";
-inline constexpr const char* kPredictDescription =
-    "Per-step action probabilities (30 steps x 5 classes) of every sample of a dataset split from a trained model, "
-    "into a predictions file (predictor/predictions.hpp documents the format; actseq eval reads it).";
+// The row of a heavy binary that runs argv's command (sim ..., train, predict, eval --model, dataset build --sumo,
+// replay), or null for a light command (eval without --model too).
+const CommandRow* heavy_row_for(int argc, char** argv);
 
-// If argv names a command of a heavy binary (sim ..., train, predict, eval --model, dataset build --sumo, replay),
-// execv()s that binary from the folder of /proc/self/exe with the same argv and never returns; throws ConfigError (exit
-// code 2) naming what to build when it is missing. Returns normally for the light commands (eval without --model too).
+// If argv names a command of a heavy binary, execv()s that binary from the folder of /proc/self/exe with the same argv
+// and never returns; throws ConfigError (exit code 2) naming what to build when it is missing. Returns normally for
+// the light commands.
 void hand_over_heavy_command(int argc, char** argv);
 
-// Entries for `actseq --help`: sim (after label), train and predict (after eval). Parsing never reaches them
-// because hand_over_heavy_command runs first; if it did, they hand over too.
-void register_sim_handover(CLI::App& app, int argc, char** argv);
-void register_torch_handover(CLI::App& app, int argc, char** argv);
-void register_replay_handover(CLI::App& app, int argc, char** argv);  // replay (actseq-replay: SUMO and LibTorch)
+// The entry of `actseq --help` for a heavy command (`row`: a whole command of another binary, e.g. sim, train). Parsing
+// never reaches it because hand_over_heavy_command runs first; if it did, it hands over too.
+void add_handover_entry(CLI::App& app, const CommandRow& row, int argc, char** argv);
 
 }  // namespace actseq::cli

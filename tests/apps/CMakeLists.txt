@@ -3,6 +3,7 @@ actseq_test(test_cli SOURCES test_cli_map.cpp test_cli_tracks.cpp DEPS nlohmann_
 add_dependencies(test_cli actseq)
 include(${CMAKE_CURRENT_SOURCE_DIR}/dataset.cmake)  # actseq dataset stats | check
 include(${CMAKE_CURRENT_SOURCE_DIR}/handover.cmake)  # actseq -> actseq-sim / actseq-torch
+include(${CMAKE_CURRENT_SOURCE_DIR}/commands.cmake)  # the command table: rows, binaries, hand-over
 include(${CMAKE_CURRENT_SOURCE_DIR}/label.cmake)  # actseq label
 if(TARGET actseq::predictor AND TARGET actseq::render)
   include(${CMAKE_CURRENT_SOURCE_DIR}/raster.cmake)  # actseq raster

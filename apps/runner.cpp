@@ -1,4 +1,7 @@
-// The actseq command line: parse, validate, call a module, map errors to exit codes.
+// The command line behind every actseq binary: the command table's rows of this binary, parsed by CLI11 (subcommand
+// callbacks run inside parse), errors mapped to exit codes.
+#include "runner.hpp"
+
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -6,13 +9,14 @@
 #include <filesystem>
 #include <iostream>
 #include <new>
+#include <string>
 #include <string_view>
 
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
-#include "commands.hpp"
 #include "handover.hpp"
 
+namespace actseq::cli {
 namespace {
 
 // Exit codes beyond actseq::Error's (error.hpp: 1 check failed, 2 usage, 3 input, 4 id, 5 geometry, 6 I/O,
@@ -34,54 +38,40 @@ int report_error(std::string_view what, int exit_code, std::string_view kind = "
   return exit_code;
 }
 
-// The command line behind main(): every error it can raise becomes one line and an exit code here.
-int run(int argc, char** argv) {
-#if !defined(ACTSEQ_CLI_SIM_BINARY) && !defined(ACTSEQ_CLI_TORCH_BINARY) && !defined(ACTSEQ_CLI_REPLAY_BINARY)
-  try {
-    actseq::cli::hand_over_heavy_command(argc, argv);  // returns only for a light command
-  } catch (const actseq::Error& e) {
-    return report_error(e.what(), e.exit_code(), e.kind());
+// The rows of `self`, in table order; the light binary also lists every whole command of a heavy binary.
+void register_commands(CLI::App& app, Binary self, int argc, char** argv) {
+  for (const CommandRow& row : command_table()) {
+    if (row.binary != self) {
+      if (self == Binary::light && row.subcommand.empty() && is_handed_over(row) && row.selector.empty())
+        add_handover_entry(app, row, argc, argv);
+      continue;
+    }
+    if (!row.registration)  // the table names a binary whose CMake line lacks the command's file
+      throw InternalError(fmt::format("command {} {}: its cmd_*.cpp is not linked into {}", row.group, row.subcommand,
+                                      binary_info(self).file));
+    CLI::App* parent = row.subcommand.empty() ? &app : app.get_subcommand(std::string(row.group));
+    row.registration(*parent->add_subcommand(std::string(row.name()), std::string(row.description)));
   }
-#endif
+}
+
+int run(Binary self, int argc, char** argv) {
+  if (self == Binary::light) {
+    try {
+      hand_over_heavy_command(argc, argv);  // returns only for a light command
+    } catch (const actseq::Error& e) {
+      return report_error(e.what(), e.exit_code(), e.kind());
+    }
+  }
   CLI::App app{
       "actseq: action-sequence labels and predictions for vehicles in urban traffic.\n"
       "Labels trajectories with cruise (c), turn left/right (tl/tr) and lane change left/right (ll/lr)\n"
       "from an HD lane graph, and measures the labeler against SUMO ground truth."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "actseq 0.1.0");
-#if defined(ACTSEQ_CLI_SIM_BINARY)  // actseq-sim: the SUMO commands, handed over by actseq (handover.hpp)
-  actseq::cli::register_dataset_commands(app);
-  actseq::cli::register_sim_commands(app);
-  actseq::cli::register_check_labeler_command(app);
-  actseq::cli::register_dataset_build_commands(app);    // after dataset: adds to its group
-  actseq::cli::register_export_argoverse_command(app);  // after sim and check-labeler: adds to the sim group
-#elif defined(ACTSEQ_CLI_TORCH_BINARY)                  // actseq-torch: the LibTorch commands
-  actseq::cli::register_train_commands(app);
-  actseq::cli::register_eval_command(app);  // for eval --model; the light actseq runs the other sources
-#elif defined(ACTSEQ_CLI_REPLAY_BINARY)                 // actseq-replay: SUMO and LibTorch in one process
-  actseq::cli::register_replay_command(app);
-#else  // the light actseq: links neither libsumo nor LibTorch, lists the heavy commands and hands them over
-  actseq::cli::register_map_commands(app);
-  actseq::cli::register_tracks_commands(app);
-  actseq::cli::register_dataset_commands(app);
-#ifdef ACTSEQ_HAVE_RASTER
-  actseq::cli::register_raster_command(app);
-#endif
-#ifdef ACTSEQ_HAVE_LABELER
-  actseq::cli::register_label_command(app);
-#endif
-  actseq::cli::register_sim_handover(app, argc, argv);
-#ifdef ACTSEQ_HAVE_PIPELINE
-  actseq::cli::register_dataset_build_commands(app);  // after dataset: adds to its group
-  actseq::cli::register_eval_command(app);
-  actseq::cli::register_baseline_command(app);
-#endif
-  actseq::cli::register_torch_handover(app, argc, argv);
-  actseq::cli::register_replay_handover(app, argc, argv);
-#endif
-  app.footer(kErrorFooter);
   try {
-    app.parse(argc, argv);  // subcommand callbacks run inside parse
+    register_commands(app, self, argc, argv);
+    app.footer(kErrorFooter);  // after the commands: a subcommand created later would inherit it
+    app.parse(argc, argv);     // subcommand callbacks run inside parse
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     return report_error(fmt::format("{} (see actseq --help)", e.what()), kUsageExit);
@@ -99,11 +89,13 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run_main(Binary self, int argc, char** argv) {
   try {
-    return run(argc, argv);
+    return run(self, argc, argv);
   } catch (...) {  // only when reporting an error failed itself (e.g. out of memory while formatting it)
     std::fputs("actseq: internal error: an error could not be reported\n", stderr);
     return kInternalExit;
   }
 }
+
+}  // namespace actseq::cli

@@ -1,5 +1,5 @@
-// What the two halves of `actseq dataset build` share: the common arguments, the progress line, and the hooks
-// through which cmd_dataset_build_sumo.cpp (built only with the SUMO harness) adds --sumo's options and build.
+// What the two `actseq dataset build` commands share (the light one builds from Argoverse files, actseq-sim's adds
+// --sumo): the common arguments and their options, the path checks, the progress line and the Argoverse build.
 #pragma once
 
 #include <unistd.h>
@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -19,8 +18,6 @@
 
 namespace actseq::cli {
 
-struct SumoBuildArgs;  // cmd_dataset_build_sumo.cpp: --scenario, --samples, noise, --jobs, --work, ...
-
 struct BuildArgs {
   std::string argoverse;
   bool sumo = false;
@@ -28,16 +25,34 @@ struct BuildArgs {
   std::string out;
   std::string agents = "focal";
   std::size_t files_per_unit = 1000;
-  std::size_t stride_steps = 10;  // set by --stride, which only the SUMO half declares
+  std::size_t stride_steps = 10;  // set by --stride, which only the SUMO build declares
   double radius_m = 50.0;
   LabelerParamOptions labeler;
   unsigned threads = 0;
   bool quiet = false;
-  std::shared_ptr<SumoBuildArgs> sumo_args;  // null in a build without the SUMO harness
 };
+
+// The options, in the order `dataset build --help` lists them; the SUMO build adds its own between them.
+void add_argoverse_option(CLI::App& build, BuildArgs& args);  // --argoverse
+void add_output_options(CLI::App& build, BuildArgs& args);    // --maps, --out, --agents, --chunk
+void add_sample_options(CLI::App& build, BuildArgs& args);    // --radius, --config, --set
+void add_threads_option(CLI::App& build, BuildArgs& args);    // --threads
+void add_quiet_option(CLI::App& build, BuildArgs& args);      // --quiet
+inline constexpr const char* kArgoverseBuildExample =
+    "Examples:\n  actseq dataset build --argoverse ~/argoverse --maps ~/argoverse/map_files --out datasets/av1";
+
+// ConfigError unless exactly one of --argoverse and --sumo is given.
+void require_one_source(const BuildArgs& args);
+// The inputs and the dataset folder: the dataset must not be written into (or over) what it is built from.
+void add_input_paths(IoPaths& paths, const BuildArgs& args);
+void add_output_path(IoPaths& paths, const BuildArgs& args);
 
 // The labeler, window and neighbour parameters of every sample, validated.
 pipeline::SampleParams sample_params(const BuildArgs& args);
+
+// The build from --argoverse ROOT --maps MAPDIR, after the paths are checked: progress and report on stderr, the
+// dataset's Table I on stdout.
+void build_argoverse(const BuildArgs& args);
 
 // One progress line on stderr at most once per second: done/total, rate, ETA (rewritten in place on a terminal).
 class ProgressLine {
@@ -63,17 +78,5 @@ class ProgressLine {
   Clock::time_point last_{};
   std::optional<std::pair<Clock::time_point, std::uint64_t>> first_done_;
 };
-
-#ifdef ACTSEQ_HAVE_PIPELINE_SIM
-// cmd_dataset_build_sumo.cpp. Each add_* declares its options where `dataset build --help` lists them.
-std::shared_ptr<SumoBuildArgs> make_sumo_build_args();
-// --scenario, --samples, --seed, --split, --duration, --stride, --cruise-keep, --no-mining and the noise options.
-void add_sumo_sampling_options(CLI::App& build, BuildArgs& args);
-void add_sumo_jobs_option(CLI::App& build, SumoBuildArgs& sumo);        // --jobs
-void add_sumo_work_options(CLI::App& build, SumoBuildArgs& sumo);       // --work, --keep-work, --max-runs
-void add_sumo_input_paths(IoPaths& paths, const SumoBuildArgs& sumo);   // --scenario files
-void add_sumo_output_paths(IoPaths& paths, const SumoBuildArgs& sumo);  // --work folder
-void build_sumo(const BuildArgs& args);                                 // after the paths are checked
-#endif
 
 }  // namespace actseq::cli

@@ -1,0 +1,122 @@
+// The common half of `actseq dataset build`: options, path checks, progress line, the build from Argoverse files.
+#include "dataset_build_args.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <string>
+
+#include "actseq/core/error.hpp"
+#include "actseq/data/dataset_stats.hpp"
+#include "actseq/pipeline/dataset_build_argoverse.hpp"
+#include "option_ranges.hpp"
+
+namespace actseq::cli {
+
+void ProgressLine::operator()(const pipeline::BuildProgress& p) {
+  if (quiet_) return;
+  const auto now = Clock::now();
+  if (printed_ && now - last_ < std::chrono::seconds(1) && p.stage == stage_) return;
+  // The rate counts from the first report of this session; a count that went back (a new stage) restarts it.
+  if (!first_done_ || p.done < first_done_->second) first_done_ = std::pair{now, p.done};
+  last_ = now;
+  stage_ = p.stage;
+  const double elapsed_s = std::chrono::duration<double>(now - first_done_->first).count();
+  const double rate = elapsed_s > 0.5 ? static_cast<double>(p.done - first_done_->second) / elapsed_s : 0.0;
+  std::string eta = "-";
+  if (rate > 0 && p.total > p.done) {
+    const auto s = static_cast<long long>(static_cast<double>(p.total - p.done) / rate);
+    eta = fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60);
+  }
+  const double percent = p.total ? 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total) : 0.0;
+  std::fprintf(stderr, "%sdataset build: %s: %llu/%llu %s (%.1f %%), %.0f %s/s, ETA %s, %llu samples written%s",
+               tty_ ? "\r" : "", p.stage.c_str(), static_cast<unsigned long long>(p.done),
+               static_cast<unsigned long long>(p.total), unit_.c_str(), percent, rate, unit_.c_str(), eta.c_str(),
+               static_cast<unsigned long long>(p.samples), tty_ ? "\033[K" : "\n");
+  printed_ = true;
+}
+
+void add_argoverse_option(CLI::App& build, BuildArgs& args) {
+  build.add_option("--argoverse", args.argoverse, "Argoverse 1 forecasting root folder")->check(CLI::ExistingDirectory);
+}
+
+void add_output_options(CLI::App& build, BuildArgs& args) {
+  build
+      .add_option("--maps", args.maps,
+                  "Folder of Argoverse 1 vector maps (pruned_argoverse_<CITY>_<ID>_vector_map.xml)")
+      ->check(CLI::ExistingDirectory);
+  build.add_option("--out", args.out, "Dataset folder (created, or resumed with the same options)")->required();
+  build.add_option("--agents", args.agents, "Argoverse: label the focal AGENT or every track")
+      ->check(CLI::IsMember({"focal", "all"}))
+      ->capture_default_str();
+  build.add_option("--chunk", args.files_per_unit, "Argoverse: files per unit (shard)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+}
+
+void add_sample_options(CLI::App& build, BuildArgs& args) {
+  build.add_option("--radius", args.radius_m, "Other agents kept within this distance of the target at t0 (0 = all)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10000.0));
+  add_labeler_param_options(build, args.labeler);
+}
+
+void add_threads_option(CLI::App& build, BuildArgs& args) {
+  build.add_option("--threads", args.threads, "Labeling threads (0 = all cores, at most 1024)")
+      ->capture_default_str()
+      ->check(threads_range());
+}
+
+void add_quiet_option(CLI::App& build, BuildArgs& args) { build.add_flag("--quiet", args.quiet, "No progress line"); }
+
+void require_one_source(const BuildArgs& args) {
+  if (args.argoverse.empty() == !args.sumo)
+    throw ConfigError("give exactly one source: --argoverse ROOT or --sumo --scenario FILE...");
+}
+
+void add_input_paths(IoPaths& paths, const BuildArgs& args) {
+  paths.input_folder("--argoverse", args.argoverse)
+      .input_folder("--maps", args.maps)
+      .input_file("--config", args.labeler.config_path);
+}
+
+void add_output_path(IoPaths& paths, const BuildArgs& args) {
+  paths.output_folder("--out", args.out, FolderWrite::files_into);
+}
+
+pipeline::SampleParams sample_params(const BuildArgs& args) {
+  pipeline::SampleParams p;
+  p.window.stride_steps = args.stride_steps;
+  p.neighbour_radius_m = args.radius_m;
+  p.labeler = args.labeler.params();
+  p.validate();
+  return p;
+}
+
+void build_argoverse(const BuildArgs& args) {
+  if (args.maps.empty()) throw ConfigError("--argoverse needs --maps MAPDIR (the vector-map XML files)");
+  pipeline::ArgoverseBuildOptions options;
+  options.root = args.argoverse;
+  options.maps_dir = args.maps;
+  options.out = args.out;
+  options.agents = args.agents == "all" ? labeler::AgentSelection::all : labeler::AgentSelection::focal;
+  options.sample = sample_params(args);
+  options.files_per_unit = args.files_per_unit;
+  options.threads = args.threads;
+  ProgressLine line(args.quiet, "files");
+  const pipeline::ArgoverseBuildSession session =
+      pipeline::run_argoverse_build(options, [&](const pipeline::BuildProgress& p) { line(p); });
+  line.finish();
+  const pipeline::ArgoverseBuildReport& report = session.build;
+  for (const std::string& e : report.file_errors) std::fprintf(stderr, "dataset build: skipped %s\n", e.c_str());
+  std::fprintf(
+      stderr,
+      "dataset build: %u units (%u built now), %llu files read in %.1f s (%.0f files/s), %llu samples written; "
+      "%llu test_obs files not used (2 s, no future to label)\n",
+      report.units, report.units_built, static_cast<unsigned long long>(report.files_read), report.seconds,
+      report.seconds > 0 ? static_cast<double>(report.files_read) / report.seconds : 0.0,
+      static_cast<unsigned long long>(report.samples_written), static_cast<unsigned long long>(report.test_obs_files));
+  fmt::print("{}", data::format_stats_markdown(session.stats));
+}
+
+}  // namespace actseq::cli

@@ -1,0 +1,4 @@
+// actseq: the light command line: links neither libsumo nor LibTorch, hands the heavy commands over.
+#include "runner.hpp"
+
+int main(int argc, char** argv) { return actseq::cli::run_main(actseq::cli::Binary::light, argc, argv); }

@@ -1,0 +1,4 @@
+// actseq-replay: replay, with SUMO and LibTorch in one process, handed over by actseq.
+#include "runner.hpp"
+
+int main(int argc, char** argv) { return actseq::cli::run_main(actseq::cli::Binary::replay, argc, argv); }

@@ -1,0 +1,4 @@
+// actseq-torch: the LibTorch commands (train, predict, eval --model), handed over by actseq.
+#include "runner.hpp"
+
+int main(int argc, char** argv) { return actseq::cli::run_main(actseq::cli::Binary::torch, argc, argv); }
