@@ -2,6 +2,7 @@
 #include "command_table.hpp"
 
 #include <array>
+#include <string>
 
 #include "built_binaries.hpp"
 #include "commands.hpp"
@@ -43,6 +44,28 @@ constexpr std::string_view kEvalDescription =
     "confusion matrices, precision-recall curves and calibration. Writes OUT/metrics.json, OUT/report.md and the "
     "figures (PNG with CSV); OUT is replaced as a whole.";
 
+// dataset build: one text for both binaries, but for the light one's pointer to the SUMO build's own options.
+constexpr std::string_view kDatasetBuildHead =
+    "Build a dataset folder of labeled 5 s windows (samples in shards, maps, index, manifest).\n"
+    "  --argoverse ROOT --maps MAPDIR: Argoverse 1 forecasting layout (ROOT/train/data/*.csv, val/data/*.csv;\n"
+    "    test_obs is counted, not used: 2 s files have no future to label). Labels the focal AGENT (or every\n"
+    "    track with --agents all) of each file; maps matched to CITY_NAME. Parallel over chunks of files.\n"
+    "  --sumo --scenario FILE... --samples N: simulates run r of every scenario with seed S + r (parallel\n"
+    "    processes), splits by run (--split train,val,test runs per cycle), labels the noisy recordings per\n"
+    "    vehicle every --stride steps, applies the mining rule and stores SUMO's truth labels beside the\n";
+constexpr std::string_view kDatasetBuildTail =
+    "Windows that are not labelable are counted by reason (`actseq dataset stats`). Deterministic: the same\n"
+    "options give the same bytes for any --threads / --jobs; a killed build resumes where it stopped.\n"
+    "Writes OUT/stats/ (Table I), OUT/build_report.json (time, peak memory, load) and, for SUMO, OUT/mining.md.";
+const std::string kDatasetBuildLightDescription =
+    std::string(kDatasetBuildHead) +
+    "    labeler's; stops at the first cycle end with N train samples. Run by actseq-sim (ACTSEQ_WITH_SUMO=ON):\n"
+    "    `actseq dataset build --sumo --help` lists its options.\n" +
+    std::string(kDatasetBuildTail);
+const std::string kDatasetBuildSumoDescription = std::string(kDatasetBuildHead) +
+                                                 "    labeler's; stops at the first cycle end with N train samples.\n" +
+                                                 std::string(kDatasetBuildTail);
+
 const auto kCommands = std::to_array<CommandRow>({
     {"map", "", "", Binary::light,
      "Inspect and draw lane-graph maps: SUMO .net.xml, Argoverse 1 XML,\n"
@@ -78,33 +101,8 @@ const auto kCommands = std::to_array<CommandRow>({
      "A truth-labelable window the labeler rejects counts as an error. Simulations are reused on a rerun.\n"
      "Example: actseq sim check-labeler --scenario scenarios/arterial.json --seeds 1,2,3 --out out/check",
      register_check_labeler_command},
-    {"dataset", "build", "", Binary::light,
-     "Build a dataset folder of labeled 5 s windows (samples in shards, maps, index, manifest).\n"
-     "  --argoverse ROOT --maps MAPDIR: Argoverse 1 forecasting layout (ROOT/train/data/*.csv, val/data/*.csv;\n"
-     "    test_obs is counted, not used: 2 s files have no future to label). Labels the focal AGENT (or every\n"
-     "    track with --agents all) of each file; maps matched to CITY_NAME. Parallel over chunks of files.\n"
-     "  --sumo --scenario FILE... --samples N: simulates run r of every scenario with seed S + r (parallel\n"
-     "    processes), splits by run (--split train,val,test runs per cycle), labels the noisy recordings per\n"
-     "    vehicle every --stride steps, applies the mining rule and stores SUMO's truth labels beside the\n"
-     "    labeler's; stops at the first cycle end with N train samples. Run by actseq-sim (ACTSEQ_WITH_SUMO=ON):\n"
-     "    `actseq dataset build --sumo --help` lists its options.\n"
-     "Windows that are not labelable are counted by reason (`actseq dataset stats`). Deterministic: the same\n"
-     "options give the same bytes for any --threads / --jobs; a killed build resumes where it stopped.\n"
-     "Writes OUT/stats/ (Table I), OUT/build_report.json (time, peak memory, load) and, for SUMO, OUT/mining.md.",
-     register_dataset_build_command},
-    {"dataset", "build", "--sumo", Binary::sim,
-     "Build a dataset folder of labeled 5 s windows (samples in shards, maps, index, manifest).\n"
-     "  --argoverse ROOT --maps MAPDIR: Argoverse 1 forecasting layout (ROOT/train/data/*.csv, val/data/*.csv;\n"
-     "    test_obs is counted, not used: 2 s files have no future to label). Labels the focal AGENT (or every\n"
-     "    track with --agents all) of each file; maps matched to CITY_NAME. Parallel over chunks of files.\n"
-     "  --sumo --scenario FILE... --samples N: simulates run r of every scenario with seed S + r (parallel\n"
-     "    processes), splits by run (--split train,val,test runs per cycle), labels the noisy recordings per\n"
-     "    vehicle every --stride steps, applies the mining rule and stores SUMO's truth labels beside the\n"
-     "    labeler's; stops at the first cycle end with N train samples.\n"
-     "Windows that are not labelable are counted by reason (`actseq dataset stats`). Deterministic: the same\n"
-     "options give the same bytes for any --threads / --jobs; a killed build resumes where it stopped.\n"
-     "Writes OUT/stats/ (Table I), OUT/build_report.json (time, peak memory, load) and, for SUMO, OUT/mining.md.",
-     register_dataset_build_sumo_command},
+    {"dataset", "build", "", Binary::light, kDatasetBuildLightDescription, register_dataset_build_command},
+    {"dataset", "build", "--sumo", Binary::sim, kDatasetBuildSumoDescription, register_dataset_build_sumo_command},
     {"sim", "export-argoverse", "", Binary::sim,
      "Write a SUMO world in Argoverse 1 forecasting layout: ROOT/{train,val}/data/<n>.csv (5 s windows of noisy\n"
      "recordings, one AGENT each, an AV and OTHERS within --radius), ROOT/test_obs/data (2 s files),\n"
