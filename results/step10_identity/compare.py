@@ -6,7 +6,8 @@
 BEFORE_AGAIN is a second make.sh run of the BEFORE binary. A file that differs between BEFORE and BEFORE_AGAIN varies
 from run to run (wall times, speeds, shares of time, SUMO's "generated on" dates and temp-folder names, progress
 lines, the order in which parallel runs finish); such a file is compared with those lines set aside: the lines that
-differ between the two BEFORE runs, after masking temp-folder names. Every other file must have the same bytes.
+differ between the two BEFORE runs, after masking temp-folder names and the numbers of lines that carry wall times,
+speeds or shares of time. Every other file must have the same bytes.
 """
 import re
 import sys
@@ -19,7 +20,9 @@ BINARY = re.compile(r"\.(png|mp4|bin|pt|shard|idx|jpg)$|\.bin\.")
 def lines(path):
     text = path.read_bytes().decode("utf-8", "replace")
     text = re.sub(r"\.tmp\.[0-9]+\.[0-9]+", ".tmp.", text)
-    return text.splitlines()
+    # Wall times, speeds and shares of time: their numbers masked wherever they stand.
+    timing = re.compile(r"seconds|wall|real-time|real_time|per s|/s\b|_per_s|share|\d:\d\d:\d\d|elapsed|\bETA\b|\beta\b")
+    return [re.sub(r"\d+(\.\d+)?", "#", row) if timing.search(row) else row for row in text.splitlines()]
 
 
 def progress_free(rows):

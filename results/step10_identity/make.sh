@@ -9,7 +9,10 @@
 # an Argoverse-layout export and build, a training of the tests' tiny config (3 epochs) and its resume, a short
 # replay with video and with the prediction ego, and a set of bad inputs (message and exit code).
 set -uo pipefail
-B=$(cd "$1" && pwd); O=$2
+O=$2
+# Each build's binaries run from one path, so that `--help`'s "Usage: PATH ..." line is the same for both.
+B=/tmp/actseq-identity-bin
+rm -rf "$B" && mkdir -p "$B" && cp "$1"/actseq "$1"/actseq-sim "$1"/actseq-torch "$1"/actseq-replay "$B"/
 M=$(cd "$(dirname "$0")/../.." && pwd)
 export SUMO_HOME=/usr/share/sumo OMP_WAIT_POLICY=PASSIVE
 rm -rf "$O" && mkdir -p "$O/runs"
