@@ -9,9 +9,6 @@
 #include <variant>
 
 #include "actseq/core/error.hpp"
-#include "actseq/core/io_paths.hpp"
-#include "actseq/core/parallel_for.hpp"
-#include "actseq/data/dataset.hpp"
 #include "actseq/pipeline/prediction_eval.hpp"
 #include "actseq/predictor/predictions.hpp"
 #include "commands.hpp"
@@ -39,17 +36,8 @@ void run_eval(const EvalArgs& args) {
 }
 
 void run_baseline_command(const BaselineCommandArgs& args) {
-  IoPaths()
-      .input_folder("--data", args.data)
-      .input_folder("--train", args.baseline.train)
-      .output_file("--out", args.out)
-      .check();
-  validate_thread_count(args.threads, "--threads");
-  const pipeline::BaselineSpec spec = args.baseline.spec();
-  spec.validate();
-  const data::DatasetReader reader(args.data);
-  const predictor::Predictions predictions = pipeline::run_baseline(spec, reader, args.split, args.threads);
-  predictor::write_predictions(predictions, args.out);
+  const predictor::Predictions predictions =
+      pipeline::write_baseline_predictions({args.baseline.spec(), args.data, args.split, args.threads, args.out});
   fmt::print("wrote {}: {} predictions of {} samples of split '{}'\n", args.out, predictions.header.source,
              predictions.size(), args.split);
 }

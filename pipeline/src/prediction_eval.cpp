@@ -354,6 +354,20 @@ void write_prediction_eval(const PredictionEvalResult& result, const data::Datas
   outputs.commit();
 }
 
+predictor::Predictions write_baseline_predictions(const BaselineRequest& request) {
+  IoPaths()
+      .input_folder("--data", request.dataset)
+      .input_folder("--train", request.spec.train_dataset)
+      .output_file("--out", request.out)
+      .check();
+  validate_thread_count(request.threads, "--threads");
+  request.spec.validate();
+  const data::DatasetReader reader(request.dataset);
+  predictor::Predictions predictions = run_baseline(request.spec, reader, request.split, request.threads);
+  predictor::write_predictions(predictions, request.out);
+  return predictions;
+}
+
 PredictionEvalResult run_prediction_eval(const PredictionEvalRequest& request, const ModelPredictor& model_predictor) {
   const auto* file = std::get_if<PredictionsFile>(&request.source);
   const auto* baseline = std::get_if<BaselineSpec>(&request.source);

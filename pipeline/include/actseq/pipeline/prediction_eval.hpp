@@ -51,6 +51,19 @@ struct BaselineSpec {
 predictor::Predictions run_baseline(const BaselineSpec& spec, const data::DatasetReader& reader,
                                     const std::string& split, unsigned threads = 0);
 
+// `actseq baseline`: a baseline's predictions of one dataset split, written as a predictions file.
+struct BaselineRequest {
+  BaselineSpec spec;
+  std::filesystem::path dataset;
+  std::string split = "test";
+  unsigned threads = 0;       // 0 = all cores
+  std::filesystem::path out;  // predictions file (predictor/predictions.hpp), written atomically
+};
+
+// Checks the paths (--data, --train, --out: no output replaces an input) and options before any work, fits and runs
+// the baseline, writes its predictions. Returns them (their source and count are what the command prints).
+predictor::Predictions write_baseline_predictions(const BaselineRequest& request);
+
 // Hand-made ordered sequences (the paper's annotated test set): CSV "SAMPLE_ID,ORDERED", e.g.
 // "run-3/veh12@104.500,c;ll;c" (data::sample_id; actions separated by ';'); an optional header line
 // "SAMPLE_ID,ORDERED" (any case); blank lines skipped. InputError naming the file and line for a malformed line,
