@@ -268,7 +268,8 @@ nlohmann::json to_json(const LabelerCheckReport& report, const LabelerCheckOptio
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& l : report.levels) {
     nlohmann::json j = scores_json(l.window_steps, l.windows);  // windows are the primary unit (as Argoverse)
-    j["noise"] = sim::to_json(l.noise, sim::DriverInNoiseJson::enabled_only);  // scenarios/README.md, "Driver behaviour"
+    j["noise"] =
+        sim::to_json(l.noise, sim::DriverInNoiseJson::enabled_only);  // scenarios/README.md, "Driver behaviour"
     j["boundary_error_s"] = {{"start", boundary_json(l.lane_change_boundaries_s.start)},
                              {"end", boundary_json(l.lane_change_boundaries_s.end)},
                              {"lane_changes_matched", l.lane_change_boundaries_s.matched},
