@@ -7,9 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
-#include "actseq/core/io_paths.hpp"
 #include "actseq/data/dataset.hpp"
 #include "actseq/data/dataset_stats.hpp"
 #include "commands.hpp"
@@ -30,37 +28,27 @@ struct CheckOptions {
 };
 
 void run_stats(const StatsOptions& options) {
-  const data::DatasetReader reader(options.dataset);
-  reader.verify();  // as dataset check: a shard with a damaged header or checksum is refused, not counted
-  const data::DatasetStats stats = data::compute_stats(reader);
   const std::filesystem::path out = options.out_dir.empty() ? std::filesystem::path(options.dataset) / "stats"
                                                             : std::filesystem::path(options.out_dir);
-  data::write_stats(stats, out);
+  const data::DatasetStats stats = data::write_verified_stats(options.dataset, out);
   fmt::print("{}\nwrote {}, {} and {}\n", data::format_stats_markdown(stats), (out / "label_distribution.md").string(),
              (out / "label_distribution.csv").string(), (out / "windows.csv").string());
 }
 
 void run_check(const CheckOptions& options) {
-  // --write must not replace a file of the dataset it describes (--golden DS/manifest.json).
-  if (options.write)
-    IoPaths().input_folder("the dataset", options.dataset).output_file("--golden", options.golden).check();
-  const data::DatasetReader reader(options.dataset);
-  reader.verify();  // every shard and map against its checksum, before counting anything
-  const data::DatasetStats actual = data::compute_stats(reader);
+  const data::GoldenCheck check = data::check_golden(options.dataset, options.golden, options.write);
   if (options.write) {
-    write_file_atomically(options.golden, data::format_golden(actual));
-    fmt::print("wrote {} (content hash {})\n", options.golden, data::to_hex(actual.content_hash));
+    fmt::print("wrote {} (content hash {})\n", options.golden, data::to_hex(check.content_hash));
     return;
   }
-  const std::vector<std::string> differences = data::golden_differences(data::read_golden(options.golden), actual);
-  if (differences.empty()) {
-    fmt::print("{} matches {} (content hash {})\n", options.dataset, options.golden, data::to_hex(actual.content_hash));
+  if (check.differences.empty()) {
+    fmt::print("{} matches {} (content hash {})\n", options.dataset, options.golden, data::to_hex(check.content_hash));
     return;
   }
-  for (const std::string& line : differences) fmt::print("{}\n", line);
+  for (const std::string& line : check.differences) fmt::print("{}\n", line);
   std::fflush(stdout);  // the lines before main's one-line error
   throw Error(fmt::format("{} differs from {}: {} difference{} (listed above)", options.dataset, options.golden,
-                          differences.size(), differences.size() == 1 ? "" : "s"));
+                          check.differences.size(), check.differences.size() == 1 ? "" : "s"));
 }
 
 }  // namespace

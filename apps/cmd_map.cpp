@@ -10,12 +10,10 @@
 #include <vector>
 
 #include "actseq/core/error.hpp"
-#include "actseq/core/io_paths.hpp"
 #include "actseq/core/message.hpp"
 #include "actseq/core/parse.hpp"
 #include "actseq/map/readers.hpp"
-#include "actseq/render/canvas.hpp"
-#include "actseq/render/lane_graph_drawing.hpp"
+#include "actseq/render/map_picture.hpp"
 #include "commands.hpp"
 
 namespace actseq::cli {
@@ -23,8 +21,6 @@ namespace actseq::cli {
 namespace {
 
 constexpr std::size_t kProblemsListed = 10;  // text output; --json lists them all
-constexpr int kMaxImageSidePx = 16384;       // 16384^2 x 3 bytes = 768 MiB: the largest picture worth drawing
-constexpr double kMaxPixelsPerMetre = 1000.0;
 
 struct MapSummary {
   map::MapFormat format = map::MapFormat::argoverse1;
@@ -155,32 +151,18 @@ geometry::BoundingBox parse_bbox(const std::string& text) {
 }
 
 void run_render(const RenderOptions& options) {
-  // Check the arguments before the (possibly long) map read.
-  std::optional<geometry::BoundingBox> requested;
-  if (!options.bbox.empty()) requested = parse_bbox(options.bbox);
-  if (options.pixels_per_metre && !(*options.pixels_per_metre > 0))
-    throw ConfigError(fmt::format("--px-per-m must be positive, got {}", *options.pixels_per_metre));
-  if (options.max_side_px < 100)
-    throw ConfigError(fmt::format("--max-side must be >= 100 px, got {}", options.max_side_px));
-  if (options.max_side_px > kMaxImageSidePx)
-    throw ConfigError(fmt::format("--max-side must be <= {} px, got {}", kMaxImageSidePx, options.max_side_px));
-  if (options.pixels_per_metre && *options.pixels_per_metre > kMaxPixelsPerMetre)
-    throw ConfigError(fmt::format("--px-per-m must be <= {}, got {}", kMaxPixelsPerMetre, *options.pixels_per_metre));
-  IoPaths().input_file("MAP", options.map_path).output_file("--out", options.out_path).check();
-
-  const map::LoadedMap loaded = map::read_map(options.map_path);
-  if (loaded.graph.empty()) throw InputError(options.map_path, std::nullopt, "the map has no lanes to draw");
-  const geometry::BoundingBox world = requested ? *requested : loaded.graph.bounds();
-  render::Canvas canvas = options.pixels_per_metre ? render::Canvas::at_resolution(world, *options.pixels_per_metre)
-                                                   : render::Canvas::fitting(world, options.max_side_px);
-  render::LaneGraphStyle style;
-  style.draw_lane_ids = options.lane_ids;
-  style.legend_title = std::filesystem::path(options.map_path).filename().string();
-  const std::size_t drawn = render::draw_lane_graph(canvas, loaded.graph, style);
-  render::save_png(canvas, options.out_path);
-  fmt::print("wrote {} ({} x {} px, {:.3g} m per px, {} of {} lanes in view)\n", options.out_path, canvas.width_px(),
-             canvas.height_px(), canvas.metres_per_pixel(), drawn, loaded.graph.size());
-  if (drawn == 0) fmt::print(stderr, "actseq: warning: no lane of {} lies in the requested box\n", options.map_path);
+  render::MapPictureRequest request;
+  request.map = options.map_path;
+  request.out = options.out_path;
+  if (!options.bbox.empty()) request.area = parse_bbox(options.bbox);
+  request.pixels_per_metre = options.pixels_per_metre;
+  request.max_side_px = options.max_side_px;
+  request.lane_ids = options.lane_ids;
+  const render::MapPicture picture = render::draw_map_file(request);
+  fmt::print("wrote {} ({} x {} px, {:.3g} m per px, {} of {} lanes in view)\n", options.out_path, picture.width_px,
+             picture.height_px, picture.metres_per_pixel, picture.lanes_drawn, picture.lanes);
+  if (picture.lanes_drawn == 0)
+    fmt::print(stderr, "actseq: warning: no lane of {} lies in the requested box\n", options.map_path);
 }
 
 }  // namespace

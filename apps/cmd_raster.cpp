@@ -3,15 +3,9 @@
 
 #include <CLI/CLI.hpp>
 #include <memory>
-#include <numbers>
 #include <string>
-#include <vector>
 
-#include "actseq/core/error.hpp"
-#include "actseq/core/io_paths.hpp"
-#include "actseq/data/dataset.hpp"
-#include "actseq/predictor/raster.hpp"
-#include "actseq/render/raster_grid.hpp"
+#include "actseq/pipeline/sample_raster.hpp"
 #include "commands.hpp"
 
 namespace actseq::cli {
@@ -27,52 +21,11 @@ struct RasterOptions {
   std::string out_path;
 };
 
-constexpr double kStepS = 0.1;  // observed steps are 10 Hz; the last one is t0
-
 void run_raster(const RasterOptions& options) {
-  IoPaths().input_folder("--data", options.dataset).output_file("--out", options.out_path).check();
-  predictor::RasterSpec spec;
-  spec.resolution_px = options.resolution_px;
-  const predictor::Rasterizer rasterizer(spec);
-
-  const data::DatasetReader reader(options.dataset);
-  if (!reader.has_split(options.split)) reader.size(options.split);  // throws, naming the splits it has
-  const std::size_t size = reader.size(options.split);
-  if (options.sample >= size)
-    throw ConfigError(size == 0 ? fmt::format("--sample {}: split '{}' has no samples", options.sample, options.split)
-                                : fmt::format("--sample {}: split '{}' has {} samples (0..{})", options.sample,
-                                              options.split, size, size - 1));
-  const data::Sample sample = reader.get(options.split, options.sample);
-  predictor::MapCache maps(reader);
-  const std::shared_ptr<const map::LaneGraph> lanes = maps.get(sample.map_key);
-
-  std::vector<float> layers(spec.floats_per_sample());
-  rasterizer.render(sample, lanes.get(), options.rotation_deg * std::numbers::pi / 180, layers);
-
-  render::RasterGridLayout layout;
-  layout.resolution_px = spec.resolution_px;
-  const std::size_t t0_step = predictor::raster_frame_steps.back();
-  for (const std::size_t step : predictor::raster_frame_steps)
-    layout.row_labels.push_back(  // + 0.0: t0 reads "0.0", not "-0.0"
-        fmt::format("t = {:.1f} s (step {})", -kStepS * static_cast<double>(t0_step - step) + 0.0, step));
-  for (const predictor::RasterChannel channel : predictor::all_raster_channels) {
-    layout.column_labels.emplace_back(predictor::to_string(channel));
-    layout.signed_columns.push_back(predictor::is_velocity(channel));
-  }
-  layout.signed_unit = spec.velocity_scale_mps;
-  layout.signed_unit_name = "m/s";
-  layout.unsigned_legend = "lanes, indicators";
-  layout.signed_legend = "velocity (x: right, y: ahead)";
-  layout.title = fmt::format("{} sample {}: {} ({} agents, map {})", options.split, options.sample,
-                             data::sample_id(sample), sample.agents.size(), sample.map_key);
-  layout.subtitle =
-      fmt::format("{} x {} px over {:.0f} x {:.0f} m, centred on the target at t0, heading up{}; future: {}",
-                  spec.resolution_px, spec.resolution_px, spec.extent_m, spec.extent_m,
-                  options.rotation_deg == 0 ? std::string() : fmt::format(", turned {:+.1f} deg", options.rotation_deg),
-                  data::format_sequence(sample.ordered_future()));
-  render::save_png(render::draw_raster_grid(layers, layout), options.out_path);
-  fmt::print("wrote {} ({} of {}, {} agents, {} x {} px)\n", options.out_path, data::sample_id(sample), options.split,
-             sample.agents.size(), spec.resolution_px, spec.resolution_px);
+  const pipeline::SampleRaster raster = pipeline::draw_sample_raster(
+      {options.dataset, options.split, options.sample, options.rotation_deg, options.resolution_px, options.out_path});
+  fmt::print("wrote {} ({} of {}, {} agents, {} x {} px)\n", options.out_path, raster.sample_id, options.split,
+             raster.agents, raster.resolution_px, raster.resolution_px);
 }
 
 }  // namespace

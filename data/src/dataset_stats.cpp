@@ -8,6 +8,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
 
 namespace actseq::data {
 
@@ -265,6 +266,27 @@ std::vector<std::string> golden_differences(const DatasetStats& expected, const 
     out.push_back(
         fmt::format("content hash {} expected, {} actual", to_hex(expected.content_hash), to_hex(actual.content_hash)));
   return out;
+}
+
+DatasetStats write_verified_stats(const std::filesystem::path& dataset, const std::filesystem::path& dir) {
+  const DatasetReader reader(dataset);
+  reader.verify();  // as dataset check: a shard with a damaged header or checksum is refused, not counted
+  DatasetStats stats = compute_stats(reader);
+  write_stats(stats, dir);
+  return stats;
+}
+
+GoldenCheck check_golden(const std::filesystem::path& dataset, const std::filesystem::path& golden, bool write) {
+  // --write must not replace a file of the dataset it describes (--golden DS/manifest.json).
+  if (write) IoPaths().input_folder("the dataset", dataset).output_file("--golden", golden).check();
+  const DatasetReader reader(dataset);
+  reader.verify();  // every shard and map against its checksum, before counting anything
+  const DatasetStats actual = compute_stats(reader);
+  if (write) {
+    write_file_atomically(golden, format_golden(actual));
+    return {actual.content_hash, {}};
+  }
+  return {actual.content_hash, golden_differences(read_golden(golden), actual)};
 }
 
 }  // namespace actseq::data

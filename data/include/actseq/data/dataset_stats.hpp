@@ -57,4 +57,16 @@ DatasetStats read_golden(const std::filesystem::path& path);
 // (with the counts behind it), each exclusion reason, split hashes and the content hash.
 std::vector<std::string> golden_differences(const DatasetStats& expected, const DatasetStats& actual);
 
+// `actseq dataset stats`: every shard and map verified against its checksum (a damaged one is refused, not
+// counted), the statistics computed and written into `dir` (write_stats).
+DatasetStats write_verified_stats(const std::filesystem::path& dataset, const std::filesystem::path& dir);
+
+// `actseq dataset check`: the dataset verified and counted, then compared with the golden file (its differences,
+// golden_differences), or with `write` the golden file written instead (atomically; never inside the dataset).
+struct GoldenCheck {
+  std::uint64_t content_hash = 0;
+  std::vector<std::string> differences;  // empty when it matches, or when the golden file was written
+};
+GoldenCheck check_golden(const std::filesystem::path& dataset, const std::filesystem::path& golden, bool write);
+
 }  // namespace actseq::data
