@@ -21,7 +21,7 @@ def lines(path):
     text = path.read_bytes().decode("utf-8", "replace")
     text = re.sub(r"\.tmp\.[0-9]+\.[0-9]+", ".tmp.", text)
     # Wall times, speeds and shares of time: their numbers masked wherever they stand.
-    timing = re.compile(r"seconds|wall|real-time|real_time|per s|/s\b|_per_s|share|\d:\d\d:\d\d|elapsed|\bETA\b|\beta\b")
+    timing = re.compile(r"\d s\b|seconds|wall|real-time|real_time|per s|/s\b|_per_s|share|\d:\d\d:\d\d|elapsed|\bETA\b|\beta\b")
     return [re.sub(r"\d+(\.\d+)?", "#", row) if timing.search(row) else row for row in text.splitlines()]
 
 
@@ -43,6 +43,9 @@ for f in files:
         same += 1
         continue
     runs_differ = r.exists() and a.read_bytes() != r.read_bytes()
+    if not BINARY.search(str(f)) and lines(a) == lines(n):
+        varies += 1  # equal but for wall times and temp-folder names
+        continue
     if not runs_differ:
         report.append(f"DIFF {f}")
         differ += 1
