@@ -12,6 +12,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
 #include "actseq/core/parse.hpp"
+#include "actseq/map/map_summary.hpp"
 #include "actseq/map/readers.hpp"
 #include "actseq/render/map_picture.hpp"
 #include "commands.hpp"
@@ -22,43 +23,7 @@ namespace {
 
 constexpr std::size_t kProblemsListed = 10;  // text output; --json lists them all
 
-struct MapSummary {
-  map::MapFormat format = map::MapFormat::argoverse1;
-  std::string city;
-  std::size_t lanes = 0;
-  std::size_t intersection_lanes = 0;
-  std::size_t traffic_control_lanes = 0;
-  std::size_t turn_left = 0;
-  std::size_t turn_right = 0;
-  std::size_t turn_uturn = 0;
-  std::size_t successor_links = 0;
-  std::size_t neighbour_links = 0;
-  double total_length_m = 0;
-  geometry::BoundingBox bounds;
-  std::vector<std::string> problems;
-};
-
-MapSummary summarize(const map::LoadedMap& loaded) {
-  MapSummary summary;
-  summary.format = loaded.format;
-  summary.city = loaded.city;
-  summary.lanes = loaded.graph.size();
-  summary.bounds = loaded.graph.bounds();
-  for (const map::Lane& lane : loaded.graph.lanes()) {
-    summary.intersection_lanes += lane.in_intersection;
-    summary.traffic_control_lanes += lane.has_traffic_control;
-    summary.turn_left += lane.turn == map::TurnDirection::left;
-    summary.turn_right += lane.turn == map::TurnDirection::right;
-    summary.turn_uturn += lane.turn == map::TurnDirection::uturn;
-    summary.successor_links += lane.successors.size();
-    summary.neighbour_links += lane.left_neighbour.has_value() + lane.right_neighbour.has_value();
-    summary.total_length_m += lane.length_m();
-  }
-  summary.problems = loaded.graph.validate();
-  return summary;
-}
-
-void print_text(const std::filesystem::path& path, const MapSummary& s) {
+void print_text(const std::filesystem::path& path, const map::MapSummary& s) {
   fmt::print("map:                {}\n", path.string());
   fmt::print("format:             {}\n", map::to_string(s.format));
   fmt::print("city:               {}\n", s.city.empty() ? "(not in the file name)" : s.city);
@@ -83,7 +48,7 @@ void print_text(const std::filesystem::path& path, const MapSummary& s) {
   for (std::size_t i = 0; i < s.problems.size() && i < kProblemsListed; ++i) fmt::print("  - {}\n", s.problems[i]);
 }
 
-nlohmann::json to_json(const std::filesystem::path& path, const MapSummary& s) {
+nlohmann::json to_json(const std::filesystem::path& path, const map::MapSummary& s) {
   nlohmann::json bbox = nlohmann::json::array();
   if (!s.bounds.empty()) bbox = {s.bounds.min.x(), s.bounds.min.y(), s.bounds.max.x(), s.bounds.max.y()};
   return {{"map", path.string()},
@@ -110,7 +75,7 @@ struct InfoOptions {
 
 void run_info(const InfoOptions& options) {
   const map::LoadedMap loaded = map::read_map(options.map_path);
-  const MapSummary summary = summarize(loaded);
+  const map::MapSummary summary = map::summarize_map(loaded);
   if (options.json)
     std::cout << to_json(options.map_path, summary).dump(2) << "\n";
   else

@@ -8,7 +8,6 @@
 #include <string>
 
 #include "actseq/core/error.hpp"
-#include "actseq/core/io_paths.hpp"
 #include "actseq/sim/run.hpp"
 #include "actseq/sim/scenario.hpp"
 #include "commands.hpp"
@@ -55,21 +54,18 @@ class ProgressPrinter {
 };
 
 void run_command(const SimRunArgs& args) {
-  // The run folder is replaced as a whole, so the scenario must not lie inside it.
-  IoPaths().input_file("--scenario", args.scenario).output_folder("--out", args.out, FolderWrite::replaced).check();
-  const sim::Scenario scenario = sim::read_scenario(args.scenario);
-  sim::RunOptions options;
-  options.seed = args.seed;
-  options.duration_s = args.duration_s;
-  options.noise = args.noise;
-  options.noise.driver = scenario.driver_behaviour;  // then the command line's changes
-  for (const std::string& o : args.driver_overrides) sim::apply_driver_behaviour_override(options.noise.driver, o);
-  if (args.no_driver_behaviour) options.noise.driver.enabled = false;
-  options.show_sumo_warnings = args.sumo_warnings;
+  sim::ScenarioRunRequest request;
+  request.scenario = args.scenario;
+  request.options.seed = args.seed;
+  request.options.duration_s = args.duration_s;
+  request.options.noise = args.noise;
+  request.options.show_sumo_warnings = args.sumo_warnings;
+  request.driver_overrides = args.driver_overrides;
+  request.no_driver_behaviour = args.no_driver_behaviour;
+  request.out = args.out;
 
   ProgressPrinter printer(args.quiet);
-  const sim::SimulationRun run =
-      sim::run_into(scenario, options, args.out, [&](const sim::RunProgress& p) { printer(p); });
+  const sim::SimulationRun run = sim::run_scenario_file(request, [&](const sim::RunProgress& p) { printer(p); });
 
   if (!args.quiet) {
     const auto reasons = run.truth.not_labelable_counts();

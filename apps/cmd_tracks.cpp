@@ -13,85 +13,17 @@
 #include <vector>
 
 #include "actseq/data/argoverse_csv.hpp"
+#include "actseq/data/tracks_summary.hpp"
 #include "commands.hpp"
 
 namespace actseq::cli {
 
 namespace {
 
-// A step longer than this many median steps counts as a gap (a dropped sample at 10 Hz gives 2x).
-constexpr double kGapFactor = 1.5;
-
 // Argoverse timestamps have microsecond resolution; differences of 3e8-second doubles carry ~1e-8 s of noise.
 double microseconds(double seconds) { return std::round(seconds * 1e6) / 1e6; }
 
-struct Gap {
-  double dt_s = 0;
-  std::string track_id;
-  double after_t_s = 0;  // timestamp of the sample before the gap
-};
-
-struct TracksSummary {
-  std::string city;
-  std::size_t tracks = 0;
-  std::size_t samples = 0;
-  std::array<std::size_t, 3> per_type{};  // indexed by ObjectType
-  double duration_min_s = 0;
-  double duration_mean_s = 0;
-  double duration_max_s = 0;
-  double first_t_s = 0;
-  double last_t_s = 0;
-  std::optional<double> median_dt_s;  // none when no track has two samples
-  std::size_t gap_count = 0;
-  std::optional<Gap> largest_gap;
-  std::optional<std::string> focal_id;
-  double focal_duration_s = 0;
-  std::size_t focal_samples = 0;
-};
-
-TracksSummary summarize(const data::Scene& scene) {
-  TracksSummary s;
-  s.city = scene.city;
-  s.tracks = scene.tracks.size();
-  s.first_t_s = std::numeric_limits<double>::infinity();
-  s.last_t_s = -std::numeric_limits<double>::infinity();
-  s.duration_min_s = std::numeric_limits<double>::infinity();
-  std::vector<double> steps;
-  for (const data::Track& track : scene.tracks) {
-    s.samples += track.samples.size();
-    ++s.per_type[static_cast<std::size_t>(track.type)];
-    const double duration = track.duration_s();
-    s.duration_min_s = std::min(s.duration_min_s, duration);
-    s.duration_max_s = std::max(s.duration_max_s, duration);
-    s.duration_mean_s += duration / static_cast<double>(scene.tracks.size());
-    s.first_t_s = std::min(s.first_t_s, track.samples.front().t_s);
-    s.last_t_s = std::max(s.last_t_s, track.samples.back().t_s);
-    for (std::size_t i = 1; i < track.samples.size(); ++i)
-      steps.push_back(track.samples[i].t_s - track.samples[i - 1].t_s);
-  }
-  if (const std::optional<data::TrackIndex> focal = scene.focal()) {
-    const data::Track& track = scene.track(*focal);
-    s.focal_id = track.id;
-    s.focal_duration_s = track.duration_s();
-    s.focal_samples = track.samples.size();
-  }
-  if (steps.empty()) return s;
-  std::vector<double> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  s.median_dt_s = sorted[sorted.size() / 2];
-  const double gap_threshold = kGapFactor * *s.median_dt_s;
-  for (const data::Track& track : scene.tracks) {
-    for (std::size_t i = 1; i < track.samples.size(); ++i) {
-      const double dt = track.samples[i].t_s - track.samples[i - 1].t_s;
-      if (dt <= gap_threshold) continue;
-      ++s.gap_count;
-      if (!s.largest_gap || dt > s.largest_gap->dt_s) s.largest_gap = Gap{dt, track.id, track.samples[i - 1].t_s};
-    }
-  }
-  return s;
-}
-
-void print_text(const data::Scene& scene, const TracksSummary& s) {
+void print_text(const data::Scene& scene, const data::TracksSummary& s) {
   using data::ObjectType;
   const auto count = [&](ObjectType type) { return s.per_type[static_cast<std::size_t>(type)]; };
   fmt::print("file:          {}\n", scene.source);
@@ -113,14 +45,14 @@ void print_text(const data::Scene& scene, const TracksSummary& s) {
   fmt::print("sampling:      median step {:.3f} s ({:.1f} Hz)\n", *s.median_dt_s, 1.0 / *s.median_dt_s);
   if (s.largest_gap) {
     fmt::print("gaps:          {} step{} over {:.3f} s; largest {:.3f} s on track {} after t = {:.6f}\n", s.gap_count,
-               s.gap_count == 1 ? "" : "s", kGapFactor * *s.median_dt_s, s.largest_gap->dt_s, s.largest_gap->track_id,
-               s.largest_gap->after_t_s);
+               s.gap_count == 1 ? "" : "s", data::kGapFactor * *s.median_dt_s, s.largest_gap->dt_s,
+               s.largest_gap->track_id, s.largest_gap->after_t_s);
   } else {
-    fmt::print("gaps:          none (no step over {:.3f} s)\n", kGapFactor * *s.median_dt_s);
+    fmt::print("gaps:          none (no step over {:.3f} s)\n", data::kGapFactor * *s.median_dt_s);
   }
 }
 
-nlohmann::json to_json(const data::Scene& scene, const TracksSummary& s) {
+nlohmann::json to_json(const data::Scene& scene, const data::TracksSummary& s) {
   using data::ObjectType;
   const auto count = [&](ObjectType type) { return s.per_type[static_cast<std::size_t>(type)]; };
   const auto optional_number = [](const std::optional<double>& value, double (*transform)(double)) {
@@ -146,7 +78,7 @@ nlohmann::json to_json(const data::Scene& scene, const TracksSummary& s) {
        optional_number(s.median_dt_s, [](double dt) { return std::round(1e3 / microseconds(dt)) / 1e3; })},
   };
   nlohmann::json gaps = {{"count", s.gap_count}};
-  if (s.median_dt_s) gaps["threshold_s"] = microseconds(kGapFactor * *s.median_dt_s);
+  if (s.median_dt_s) gaps["threshold_s"] = microseconds(data::kGapFactor * *s.median_dt_s);
   if (s.largest_gap) {
     gaps["largest_s"] = microseconds(s.largest_gap->dt_s);
     gaps["largest_track"] = s.largest_gap->track_id;
@@ -163,7 +95,7 @@ struct InfoOptions {
 
 void run_info(const InfoOptions& options) {
   const data::Scene scene = data::read_argoverse_csv(options.csv_path);
-  const TracksSummary summary = summarize(scene);
+  const data::TracksSummary summary = data::summarize_tracks(scene);
   if (options.json)
     std::cout << to_json(scene, summary).dump(2) << "\n";
   else

@@ -6,7 +6,9 @@
 #include <cmath>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/io_paths.hpp"
 #include "actseq/core/staged_outputs.hpp"
+#include "actseq/sim/driver_behaviour.hpp"
 #include "actseq/sim/libsumo_simulator.hpp"
 
 namespace actseq::sim {
@@ -67,7 +69,14 @@ SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, 
 }
 
 SimulationRun run_into(const Scenario& scenario, RunOptions options, const std::filesystem::path& out,
-                       const ProgressCallback& progress) {
+                       const ProgressCallback& progress, RunFolderWrite write) {
+  if (write == RunFolderWrite::in_place) {
+    options.work_dir = out / "sumo";
+    LibsumoSimulator simulator;
+    SimulationRun run = run_scenario(scenario, options, simulator, progress);
+    write_run(run, out);
+    return run;
+  }
   StagedOutputs outputs;
   const std::filesystem::path staged = outputs.replacement_folder(out);
   options.work_dir = staged / "sumo";
@@ -77,6 +86,20 @@ SimulationRun run_into(const Scenario& scenario, RunOptions options, const std::
   outputs.commit();
   run.net_file = out / run.net_file.lexically_relative(staged);  // where the commit moved it
   return run;
+}
+
+SimulationRun run_scenario_file(const ScenarioRunRequest& request, const ProgressCallback& progress) {
+  // The run folder is replaced as a whole, so the scenario must not lie inside it.
+  IoPaths()
+      .input_file("--scenario", request.scenario)
+      .output_folder("--out", request.out, FolderWrite::replaced)
+      .check();
+  const Scenario scenario = read_scenario(request.scenario);
+  RunOptions options = request.options;
+  options.noise.driver = scenario.driver_behaviour;  // then the command line's changes
+  for (const std::string& o : request.driver_overrides) apply_driver_behaviour_override(options.noise.driver, o);
+  if (request.no_driver_behaviour) options.noise.driver.enabled = false;
+  return run_into(scenario, std::move(options), request.out, progress);
 }
 
 }  // namespace actseq::sim

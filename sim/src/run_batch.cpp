@@ -42,7 +42,7 @@ int simulate_into(const Scenario& scenario, std::uint64_t seed, std::optional<do
   options.noise.position_sigma_m = 0;
   options.noise.bias_sigma_m = 0;
   options.noise.drop_probability = 0;
-  const SimulationRun run = run_into(scenario, options, dir);
+  const SimulationRun run = run_into(scenario, options, dir, {}, RunFolderWrite::in_place);
   std::fprintf(stderr, "sim: %s seed %llu: %zu vehicles, %zu steps; wrote %s\n", run.scenario_name.c_str(),
                static_cast<unsigned long long>(run.draws.seed), run.truth.vehicles.size(), run.truth.steps,
                dir.c_str());

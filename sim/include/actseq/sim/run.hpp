@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "actseq/data/track.hpp"
 #include "actseq/map/lane_graph.hpp"
@@ -64,11 +65,15 @@ GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph,
 SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, Simulator& simulator,
                            const ProgressCallback& progress = {});
 
-// `actseq sim run`: run_scenario in SUMO (a LibsumoSimulator) and write_run into `out`, staged beside it and swapped in
-// whole: a failed run leaves an older `out` as it was, and a new run keeps none of an older run's files. SUMO's
+// How run_into writes its folder: staged beside it and swapped in whole (`sim run`: a failed run leaves an older
+// folder as it was, and a new run keeps none of an older run's files), or in place (the run batches: their parent
+// folder is locked, and a run counts as done only once its manifest.json, which write_run writes last, exists).
+enum class RunFolderWrite { staged, in_place };
+
+// `actseq sim run` and each run of a batch: run_scenario in SUMO (a LibsumoSimulator) and write_run into `out`. SUMO's
 // generated inputs and logs go to out/sumo (options.work_dir is set here).
 SimulationRun run_into(const Scenario& scenario, RunOptions options, const std::filesystem::path& out,
-                       const ProgressCallback& progress = {});
+                       const ProgressCallback& progress = {}, RunFolderWrite write = RunFolderWrite::staged);
 
 // Output folder (each file atomic): tracks.csv (noisy, Argoverse 1 CSV), truth.csv, vehicles.csv, map.net.xml,
 // manifest.json. Formats: scenarios/README.md.
@@ -80,5 +85,18 @@ std::string format_vehicles_csv(const GroundTruth& truth);
 std::string format_manifest(const SimulationRun& run);  // JSON text
 // FNV-1a 64 (hex) of a SUMO net file from its <net> element on: the header comment holds a date and local paths.
 std::string network_hash(const std::filesystem::path& net_file);
+
+// `actseq sim run` from its options: the scenario file, the run's options, changes to the scenario's driver
+// behaviour ("key=value", or off), the run folder.
+struct ScenarioRunRequest {
+  std::filesystem::path scenario;
+  RunOptions options;  // options.noise.driver is the scenario's, changed by driver_overrides
+  std::vector<std::string> driver_overrides;
+  bool no_driver_behaviour = false;
+  std::filesystem::path out;  // replaced as a whole (staged)
+};
+
+// Checks the paths (the scenario may not lie inside the run folder) before reading the scenario, then run_into.
+SimulationRun run_scenario_file(const ScenarioRunRequest& request, const ProgressCallback& progress = {});
 
 }  // namespace actseq::sim
