@@ -34,7 +34,8 @@ endif()
 # orchestration floor {pipeline, training, studies, replay} <- apps, one folder per target. core: errors and small
 # utilities every module shares; data does not need map (samples name their map by key); render draws every picture
 # (OpenCV stays inside it); pipeline needs neither SUMO nor LibTorch, training needs LibTorch, studies SUMO, replay
-# both. A target whose engine is off is skipped (its folder's CMakeLists.txt says so).
+# SUMO (its predictor is passed in: actseq-replay gives it predictor_torch's network). A target whose engine is off
+# is skipped (its folder's CMakeLists.txt says so).
 foreach(module core map data render labeler eval sim predictor pipeline training studies replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -1,5 +1,7 @@
 // actseq dataset build (the light actseq): a dataset from Argoverse files. `dataset build --sumo` is actseq-sim's
 // (cmd_dataset_build_sumo.cpp), handed over before parsing.
+#include <fmt/format.h>
+
 #include <memory>
 #include <string>
 
@@ -15,7 +17,9 @@ namespace {
 
 // Why --sumo is not run here, if the hand-over ever let it through.
 std::string no_sumo_here() {
-  return std::string(binary_info(Binary::sim).missing_reason) +
+  const BinaryInfo& sim = binary_info(Binary::sim);
+  if (sim.built) return fmt::format("dataset build --sumo is run by {}, not by this binary", sim.file);
+  return std::string(sim.missing_reason) +
          ": dataset build --sumo is not available; build from Argoverse files with --argoverse ROOT --maps MAPDIR";
 }
 

@@ -1,4 +1,5 @@
 // The command table: every command of every actseq binary, in `actseq --help` order.
+#define ACTSEQ_CLI_REF [[gnu::weak]]  // commands.hpp: null where a row's file is not linked
 #include "command_table.hpp"
 
 #include <array>
@@ -57,90 +58,94 @@ constexpr std::string_view kDatasetBuildTail =
     "Windows that are not labelable are counted by reason (`actseq dataset stats`). Deterministic: the same\n"
     "options give the same bytes for any --threads / --jobs; a killed build resumes where it stopped.\n"
     "Writes OUT/stats/ (Table I), OUT/build_report.json (time, peak memory, load) and, for SUMO, OUT/mining.md.";
-const std::string kDatasetBuildLightDescription =
-    std::string(kDatasetBuildHead) +
-    "    labeler's; stops at the first cycle end with N train samples. Run by actseq-sim (ACTSEQ_WITH_SUMO=ON):\n"
-    "    `actseq dataset build --sumo --help` lists its options.\n" +
-    std::string(kDatasetBuildTail);
-const std::string kDatasetBuildSumoDescription = std::string(kDatasetBuildHead) +
-                                                 "    labeler's; stops at the first cycle end with N train samples.\n" +
-                                                 std::string(kDatasetBuildTail);
-
-const auto kCommands = std::to_array<CommandRow>({
-    {"map", "", "", Binary::light,
-     "Inspect and draw lane-graph maps: SUMO .net.xml, Argoverse 1 XML,\n"
-     "Argoverse 2 JSON (the format is detected from the content)",
-     register_map_commands},
-    {"tracks", "", "", Binary::light, "Inspect trajectory files (Argoverse 1 forecasting CSV)",
-     register_tracks_commands},
-    {"dataset", "", "", Binary::light, kDatasetDescription, register_dataset_commands},
-    // actseq-sim has the group too: dataset build --sumo joins it.
-    {"dataset", "", "", Binary::sim, kDatasetDescription, register_dataset_commands},
-    {"raster", "", "", Binary::light,
-     "Draw one dataset sample as the predictor's input: 5 frames (t = -1.9 .. 0 s) x 7 layers (lanes, target, "
-     "target vx/vy, others, others vx/vy), centred on the target at t0 and turned to its heading, as a labelled "
-     "PNG grid (velocity layers in a diverging colour map).",
-     register_raster_command},
-    {"label", "", "", Binary::light,
-     "Label tracks with per-step actions: cruise (c), turn left/right (tl/tr), lane change left/right (ll/lr).\n"
-     "Pipeline (paper sec. III): RTS smoothing (constant acceleration) -> lane assignment (HMM over lanes within\n"
-     "5 m, Viterbi) -> action extraction (turns from the lanes' turn direction, lane changes from neighbour\n"
-     "transitions, their extent fitted to the lateral motion). A track whose lane path needs an unconnected\n"
-     "transition, uses a u-turn lane, leaves the map, or is too short is not labelable: it gets no actions and\n"
-     "a reason, never a guess. A track that leaves the map's edge (an Argoverse log map is a crop) only at its\n"
-     "start or end can have its part on the map labelled instead: parameter track.label_on_map_part = true (the cut\n"
-     "steps get no lane and no action; the summary's map_cut and the output say where the cut is).",
-     register_label_command},
-    {"sim", "", "", Binary::sim, "SUMO simulation: recordings with known ground-truth actions", register_sim_commands},
-    {"sim", "check-labeler", "", Binary::sim,
-     "Measure the labeler against SUMO ground truth.\n"
-     "Simulates the scenario once per seed (parallel processes, noise-free), adds driver behaviour SUMO lacks\n"
-     "(in-lane wander, corner cutting, tracks cut anywhere; --no-driver-behaviour), then for each noise level adds\n"
-     "detector-like noise (white sigma, drifting bias scaled with it, 2% dropped samples; level 0 = clean),\n"
-     "labels whole tracks and every 5 s window on its own (as Argoverse forces) and compares step by step.\n"
-     "A truth-labelable window the labeler rejects counts as an error. Simulations are reused on a rerun.\n"
-     "Example: actseq sim check-labeler --scenario scenarios/arterial.json --seeds 1,2,3 --out out/check",
-     register_check_labeler_command},
-    {"dataset", "build", "", Binary::light, kDatasetBuildLightDescription, register_dataset_build_command},
-    {"dataset", "build", "--sumo", Binary::sim, kDatasetBuildSumoDescription, register_dataset_build_sumo_command},
-    {"sim", "export-argoverse", "", Binary::sim,
-     "Write a SUMO world in Argoverse 1 forecasting layout: ROOT/{train,val}/data/<n>.csv (5 s windows of noisy\n"
-     "recordings, one AGENT each, an AV and OTHERS within --radius), ROOT/test_obs/data (2 s files),\n"
-     "ROOT/<split>/agent_truth.csv (SUMO's actions of each AGENT), ROOT/map_files/ (each run's network as\n"
-     "Argoverse 1 XML; one city per run) and ROOT/export.json. Seeds of different splits are different runs.",
-     register_export_argoverse_command},
-    {"eval", "", "", Binary::light, kEvalDescription, register_eval_command},
-    {"baseline", "", "", Binary::light,
-     "Run a baseline (k-NN or random, fitted on a training split; or the map heuristic) and write its predictions "
-     "of a dataset split as a predictions file, for actseq eval --predictions.",
-     register_baseline_command},
-    {"train", "", "", Binary::torch,
-     "Train the action-sequence network on a dataset: Adam, step decay (the config's learning rate, halved every "
-     "lr_halve_every epochs), a fixed number of samples per epoch drawn by the paper's weighted sampling (x3 with a "
-     "turn, x10 with a lane change in the horizon), per-step cross entropy, validation mAP after every epoch. Each "
-     "epoch ends with checkpoint.pt, weights.pt, log.csv, curves.png and model.json written atomically; --resume "
-     "continues a killed run with the same result.",
-     register_train_command},
-    {"predict", "", "", Binary::torch,
-     "Per-step action probabilities (30 steps x 5 classes) of every sample of a dataset split from a trained model, "
-     "into a predictions file (predictor/predictions.hpp documents the format; actseq eval reads it).",
-     register_predict_command},
-    {"eval", "", "--model", Binary::torch, kEvalDescription, register_eval_model_command},
-    {"replay", "", "", Binary::replay,
-     "Closed-loop replay: step a SUMO scenario while the network predicts, online, the next 3 s of actions of the "
-     "vehicles around an ego from the noisy recording so far; score the predictions against the SUMO truth and the "
-     "labeler afterwards (mAP, top-N, by lead time, anticipation of maneuvers) and render a video.",
-     register_replay_command},
-});
 
 }  // namespace
 
-std::span<const CommandRow> command_table() { return kCommands; }
+// Built on first use, not at start-up: no other file's static initialisation can see it half made.
+std::span<const CommandRow> command_table() {
+  static const std::string dataset_build_light_description =
+      std::string(kDatasetBuildHead) +
+      "    labeler's; stops at the first cycle end with N train samples. Run by actseq-sim (ACTSEQ_WITH_SUMO=ON):\n"
+      "    `actseq dataset build --sumo --help` lists its options.\n" +
+      std::string(kDatasetBuildTail);
+  static const std::string dataset_build_sumo_description =
+      std::string(kDatasetBuildHead) + "    labeler's; stops at the first cycle end with N train samples.\n" +
+      std::string(kDatasetBuildTail);
+
+  static const auto commands = std::to_array<CommandRow>({
+      {"map", "", "", Binary::light,
+       "Inspect and draw lane-graph maps: SUMO .net.xml, Argoverse 1 XML,\n"
+       "Argoverse 2 JSON (the format is detected from the content)",
+       register_map_commands},
+      {"tracks", "", "", Binary::light, "Inspect trajectory files (Argoverse 1 forecasting CSV)",
+       register_tracks_commands},
+      {"dataset", "", "", Binary::light, kDatasetDescription, register_dataset_commands},
+      // actseq-sim has the group too: dataset build --sumo joins it.
+      {"dataset", "", "", Binary::sim, kDatasetDescription, register_dataset_commands},
+      {"raster", "", "", Binary::light,
+       "Draw one dataset sample as the predictor's input: 5 frames (t = -1.9 .. 0 s) x 7 layers (lanes, target, "
+       "target vx/vy, others, others vx/vy), centred on the target at t0 and turned to its heading, as a labelled "
+       "PNG grid (velocity layers in a diverging colour map).",
+       register_raster_command},
+      {"label", "", "", Binary::light,
+       "Label tracks with per-step actions: cruise (c), turn left/right (tl/tr), lane change left/right (ll/lr).\n"
+       "Pipeline (paper sec. III): RTS smoothing (constant acceleration) -> lane assignment (HMM over lanes within\n"
+       "5 m, Viterbi) -> action extraction (turns from the lanes' turn direction, lane changes from neighbour\n"
+       "transitions, their extent fitted to the lateral motion). A track whose lane path needs an unconnected\n"
+       "transition, uses a u-turn lane, leaves the map, or is too short is not labelable: it gets no actions and\n"
+       "a reason, never a guess. A track that leaves the map's edge (an Argoverse log map is a crop) only at its\n"
+       "start or end can have its part on the map labelled instead: parameter track.label_on_map_part = true (the cut\n"
+       "steps get no lane and no action; the summary's map_cut and the output say where the cut is).",
+       register_label_command},
+      {"sim", "", "", Binary::sim, "SUMO simulation: recordings with known ground-truth actions",
+       register_sim_commands},
+      {"sim", "check-labeler", "", Binary::sim,
+       "Measure the labeler against SUMO ground truth.\n"
+       "Simulates the scenario once per seed (parallel processes, noise-free), adds driver behaviour SUMO lacks\n"
+       "(in-lane wander, corner cutting, tracks cut anywhere; --no-driver-behaviour), then for each noise level adds\n"
+       "detector-like noise (white sigma, drifting bias scaled with it, 2% dropped samples; level 0 = clean),\n"
+       "labels whole tracks and every 5 s window on its own (as Argoverse forces) and compares step by step.\n"
+       "A truth-labelable window the labeler rejects counts as an error. Simulations are reused on a rerun.\n"
+       "Example: actseq sim check-labeler --scenario scenarios/arterial.json --seeds 1,2,3 --out out/check",
+       register_check_labeler_command},
+      {"dataset", "build", "", Binary::light, dataset_build_light_description, register_dataset_build_command},
+      {"dataset", "build", "--sumo", Binary::sim, dataset_build_sumo_description, register_dataset_build_sumo_command},
+      {"sim", "export-argoverse", "", Binary::sim,
+       "Write a SUMO world in Argoverse 1 forecasting layout: ROOT/{train,val}/data/<n>.csv (5 s windows of noisy\n"
+       "recordings, one AGENT each, an AV and OTHERS within --radius), ROOT/test_obs/data (2 s files),\n"
+       "ROOT/<split>/agent_truth.csv (SUMO's actions of each AGENT), ROOT/map_files/ (each run's network as\n"
+       "Argoverse 1 XML; one city per run) and ROOT/export.json. Seeds of different splits are different runs.",
+       register_export_argoverse_command},
+      {"eval", "", "", Binary::light, kEvalDescription, register_eval_command},
+      {"baseline", "", "", Binary::light,
+       "Run a baseline (k-NN or random, fitted on a training split; or the map heuristic) and write its predictions "
+       "of a dataset split as a predictions file, for actseq eval --predictions.",
+       register_baseline_command},
+      {"train", "", "", Binary::torch,
+       "Train the action-sequence network on a dataset: Adam, step decay (the config's learning rate, halved every "
+       "lr_halve_every epochs), a fixed number of samples per epoch drawn by the paper's weighted sampling (x3 with a "
+       "turn, x10 with a lane change in the horizon), per-step cross entropy, validation mAP after every epoch. Each "
+       "epoch ends with checkpoint.pt, weights.pt, log.csv, curves.png and model.json written atomically; --resume "
+       "continues a killed run with the same result.",
+       register_train_command},
+      {"predict", "", "", Binary::torch,
+       "Per-step action probabilities (30 steps x 5 classes) of every sample of a dataset split from a trained model, "
+       "into a predictions file (predictor/predictions.hpp documents the format; actseq eval reads it).",
+       register_predict_command},
+      {"eval", "", "--model", Binary::torch, kEvalDescription, register_eval_model_command},
+      {"replay", "", "", Binary::replay,
+       "Closed-loop replay: step a SUMO scenario while the network predicts, online, the next 3 s of actions of the "
+       "vehicles around an ego from the noisy recording so far; score the predictions against the SUMO truth and the "
+       "labeler afterwards (mAP, top-N, by lead time, anticipation of maneuvers) and render a video.",
+       register_replay_command},
+  });
+  return commands;
+}
 
 bool is_handed_over(const CommandRow& row) {
   if (row.binary == Binary::light) return false;
   if (!row.selector.empty()) return true;
-  for (const CommandRow& light : kCommands)
+  for (const CommandRow& light : command_table())
     if (light.binary == Binary::light && light.group == row.group && light.subcommand == row.subcommand) return false;
   return true;
 }

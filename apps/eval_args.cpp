@@ -59,6 +59,9 @@ pipeline::PredictionEvalRequest eval_request(const EvalArgs& args) {
       (args.predictions.empty() ? 0 : 1) + (args.baseline.kind.empty() ? 0 : 1) + (args.model.empty() ? 0 : 1);
   if (sources != 1)
     throw ConfigError("give exactly one of --predictions FILE, --baseline knn|random|map or --model MODEL_DIR");
+  // Nothing would read it (before, its folder only took part in the output-inside-input check).
+  if (args.baseline.kind.empty() && !args.baseline.train.empty())
+    throw ConfigError("--train is for --baseline knn|random (the dataset the baseline is fitted on)");
   pipeline::PredictionEvalRequest request;
   request.dataset = args.data;
   if (!args.baseline.kind.empty())

@@ -47,8 +47,8 @@ void register_commands(CLI::App& app, Binary self, int argc, char** argv) {
       continue;
     }
     if (!row.registration)  // the table names a binary whose CMake line lacks the command's file
-      throw InternalError(fmt::format("command {} {}: its cmd_*.cpp is not linked into {}", row.group, row.subcommand,
-                                      binary_info(self).file));
+      throw InternalError(fmt::format("command {}{}{}: its cmd_*.cpp is not linked into {}", row.group,
+                                      row.subcommand.empty() ? "" : " ", row.subcommand, binary_info(self).file));
     CLI::App* parent = row.subcommand.empty() ? &app : app.get_subcommand(std::string(row.group));
     row.registration(*parent->add_subcommand(std::string(row.name()), std::string(row.description)));
   }

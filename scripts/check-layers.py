@@ -2,7 +2,7 @@
 """The layout's rules, checked on the source tree (DESIGN.md "Layout"; run by ctest as test_layout_rules).
 
 - Each module includes only the modules below it: core <- {map, data} <- {labeler, eval, sim, predictor, render}
-  <- the orchestration floor (pipeline <- {training, studies} <- replay) <- apps.
+  <- the orchestration floor (pipeline <- {training, studies, replay}) <- apps.
 - core includes neither OpenCV nor libpng; eval draws nothing (no OpenCV, no cv::).
 - Only predictor_torch's sources include LibTorch; predictor_torch (the trainer's validation) may use eval's metrics,
   which are on its floor and need data only: no cycle.
@@ -27,7 +27,7 @@ BELOW = {
 }
 BELOW["training"] = BELOW["pipeline"] | {"pipeline"}
 BELOW["studies"] = BELOW["pipeline"] | {"pipeline", "sim"}
-BELOW["replay"] = BELOW["studies"] | {"studies", "training"}
+BELOW["replay"] = BELOW["studies"]  # the closed loop: the predictor is passed in, so no LibTorch (training)
 
 root = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent)
 problems = []

@@ -40,7 +40,7 @@ std::string Network::name() const { return loaded_->config.name; }
 
 std::vector<float> Network::predict(std::span<const float> rasters, std::size_t n) {
   if (rasters.size() != n * loaded_->spec.floats_per_sample())
-    throw Error(
+    throw InternalError(
         fmt::format("network: {} floats for {} samples of {}", rasters.size(), n, loaded_->spec.floats_per_sample()));
   torch::NoGradGuard no_grad;
   const std::int64_t r = loaded_->config.resolution_px;

@@ -47,7 +47,7 @@ void save_sequence_confusion_png(const SequenceConfusionFigure& figure, const st
       figure.row_shares.size() == m && std::all_of(figure.row_shares.begin(), figure.row_shares.end(),
                                                    [m](const std::vector<double>& row) { return row.size() == m; });
   if (!square)
-    throw ConfigError(
+    throw InternalError(
         fmt::format("confusion figure \"{}\": {} labels but the shares are not {} x {}", figure.title, m, m, m));
   const auto& names = figure.labels;
   const int cell = 62, left = 90, top = 90, bottom = 50;

@@ -436,7 +436,7 @@ const std::string& ReplayVideoWriter::codec() const { return state_->codec; }
 
 void ReplayVideoWriter::add(const ReplayFrame& frame) {
   State& s = *state_;
-  if (s.finished) throw ConfigError("replay video: add() after finish()");
+  if (s.finished) throw InternalError("replay video: add() after finish()");
   const Canvas canvas = s.renderer.draw(frame);
   ++s.frame_count;
   if (s.video) {
@@ -449,7 +449,7 @@ void ReplayVideoWriter::add(const ReplayFrame& frame) {
 
 ReplayVideoResult ReplayVideoWriter::finish() {
   State& s = *state_;
-  if (s.finished) throw ConfigError("replay video: finish() called twice");
+  if (s.finished) throw InternalError("replay video: finish() called twice");
   s.finished = true;
   if (s.frame_count == 0) throw ConfigError(fmt::format("replay video {}: no frame was added", s.video_path.string()));
   if (!s.video) {

@@ -90,8 +90,8 @@ cv::Mat draw(const UnitSquarePlot& plot) {
 
 void check_sizes(const ActionCurve& curve, const std::string& title) {
   if (curve.x.size() != curve.y.size()) {
-    throw ConfigError(fmt::format("chart \"{}\": curve \"{}\" has {} x values and {} y values", title, curve.legend,
-                                  curve.x.size(), curve.y.size()));
+    throw InternalError(fmt::format("chart \"{}\": curve \"{}\" has {} x values and {} y values", title, curve.legend,
+                                    curve.x.size(), curve.y.size()));
   }
 }
 

@@ -56,7 +56,7 @@ void EgoRun::on_step(sim::Simulator& simulator, const std::string& ego_id, doubl
   if (report_.arrived_s) return;
   if (report_.ego_id.empty()) report_.ego_id = ego_id;
   if (ego_id != report_.ego_id)
-    throw ConfigError(fmt::format("ego: the replay's ego changed from {} to {}", report_.ego_id, ego_id));
+    throw InternalError(fmt::format("ego: the replay's ego changed from {} to {}", report_.ego_id, ego_id));
   const std::vector<std::string> ids = simulator.vehicle_ids();
   if (std::find(ids.begin(), ids.end(), ego_id) == ids.end()) {
     const std::vector<std::string> arrived = simulator.arrived_ids();

@@ -127,7 +127,7 @@ std::optional<data::Sample> online_sample(const pipeline::WindowSampler& sampler
 }
 
 OnlinePredictor::OnlinePredictor(const map::LaneGraph& graph, BatchPredictor& model, OnlinePredictorParams params)
-    : graph_(graph), model_(model), params_(params), rasterizer_(model.raster_spec()) {
+    : graph_(graph), model_(model), params_(std::move(params)), rasterizer_(model.raster_spec()) {
   params_.validate();
 }
 

@@ -160,13 +160,18 @@ pid_t fork_child(const std::function<int()>& body, const std::filesystem::path& 
     code = e.exit_code();
     kind = e.kind();
   } catch (const std::exception& e) {
-    error = fmt::format("internal error: {}", e.what());
+    error = fmt::format("internal error: {}", e.what());  // the parent's message names the kind too
+    kind = nullptr;
   } catch (...) {
     error = "internal error: unknown exception";
+    kind = nullptr;
   }
   if (!error.empty()) {
     error = one_line(error);
-    std::fprintf(stderr, "actseq: %s: %s\n", kind, error.c_str());
+    if (kind)
+      std::fprintf(stderr, "actseq: %s: %s\n", kind, error.c_str());
+    else
+      std::fprintf(stderr, "actseq: %s\n", error.c_str());
     std::ofstream(error_file) << error << '\n';
   }
   flush_stdio();

@@ -121,6 +121,11 @@ TEST_F(CliEval, WrongUseIsOneLineAndExitTwo) {
                        at("train.bin"))
                 .exit_code,
             0);
+  // A --train that no baseline reads is refused, not ignored.
+  r = run_actseq("eval " + data + " --predictions " + at("train.bin") + " --train '" + ds().string() + "' --out " +
+                 at("x"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--train is for --baseline knn|random"), std::string::npos) << r.err;
   r = run_actseq("eval " + data + " --predictions " + at("train.bin") + " --out " + at("x"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("of split 'train', not 'test'"), std::string::npos) << r.err;

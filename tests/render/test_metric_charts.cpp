@@ -67,8 +67,8 @@ TEST(MetricCharts, ReliabilityDotsPerBinAndTheDashedDiagonal) {
 TEST(MetricCharts, CurvesWithMoreXThanYAreRefusedAndNothingIsWritten) {
   const test::ScratchDir dir("metric_charts_bad");
   const std::vector<ActionCurve> bad = {{Action::cruise, "c", {0.1, 0.2}, {0.5}}};
-  EXPECT_THROW(save_precision_recall_png(bad, "PR", dir / "pr.png"), ConfigError);
-  EXPECT_THROW(save_reliability_png(bad, "Reliability", dir / "rel.png"), ConfigError);
+  EXPECT_THROW(save_precision_recall_png(bad, "PR", dir / "pr.png"), InternalError);
+  EXPECT_THROW(save_reliability_png(bad, "Reliability", dir / "rel.png"), InternalError);
   EXPECT_FALSE(std::filesystem::exists(dir / "pr.png"));
   EXPECT_FALSE(std::filesystem::exists(dir / "rel.png"));
 }
@@ -104,7 +104,7 @@ TEST(MetricCharts, SequenceConfusionIsAtLeast520PxWideAndRefusesRaggedShares) {
   EXPECT_EQ(cell(1, 0), cv::Vec3b(255, 255, 255));
 
   figure.row_shares.pop_back();
-  EXPECT_THROW(save_sequence_confusion_png(figure, dir / "ragged.png"), ConfigError);
+  EXPECT_THROW(save_sequence_confusion_png(figure, dir / "ragged.png"), InternalError);
   EXPECT_FALSE(std::filesystem::exists(dir / "ragged.png"));
 }
 

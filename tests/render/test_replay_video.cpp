@@ -255,8 +255,8 @@ TEST_F(ReplayFrames, AnUnfinishedVideoLeavesNothingBehind) {
   ReplayVideoWriter finished(dir / "replay.mp4", graph, small_video());
   finished.add(frame_at(0.0, 20.0));
   finished.finish();
-  EXPECT_THROW(finished.add(frame_at(0.1, 21.0)), ConfigError);
-  EXPECT_THROW(finished.finish(), ConfigError);
+  EXPECT_THROW(finished.add(frame_at(0.1, 21.0)), InternalError);  // the replay calling it wrongly: a bug
+  EXPECT_THROW(finished.finish(), InternalError);
 }
 
 TEST_F(ReplayFrames, BadOptionsAndVehiclesAreErrors) {

@@ -38,7 +38,7 @@ const std::string kTinyConfig = test::tiny_model_config(R"({"batch_size": 8, "ep
 
 // A model folder with the tiny configuration and random weights (seeded): what a replay loads. Removed at exit.
 const fs::path& tiny_model_folder() {
-  static const test::ScratchDir dir("replay_model");
+  static const test::ScratchDir dir("replay_network");
   const predictor::ModelFolder folder(dir.path());
   if (fs::exists(folder.weights_file())) return dir.path();
   const predictor::ModelConfig config = predictor::parse_model_config(kTinyConfig, "tiny");

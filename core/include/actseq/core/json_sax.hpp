@@ -11,7 +11,8 @@
 
 namespace actseq {
 
-// A key of an object, as the parser reads it.
+// A key of an object, as the parser reads it. name and object_key point into the parser's buffers: valid only during
+// the callback that receives the key (copy what must outlive it).
 struct JsonKey {
   std::string_view name;
   int depth = 0;           // objects and arrays open, the key's own object included: 1 = a key of the top level

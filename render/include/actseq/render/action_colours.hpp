@@ -1,4 +1,5 @@
-// The colour of each driving action, shared by every picture that colours by action (labelled tracks, the replay).
+// The colour of each driving action, shared by every picture that colours by action (labelled tracks, the replay,
+// PR and reliability curves).
 #pragma once
 
 #include <optional>

@@ -1,4 +1,4 @@
-// `actseq dataset build --sumo` as one call: the SUMO build, then OUT/build_report.json and OUT/stats/.
+// `actseq dataset build --sumo`'s build and reports: the SUMO build, then OUT/build_report.json and OUT/stats/.
 #pragma once
 
 #include "actseq/data/dataset_stats.hpp"

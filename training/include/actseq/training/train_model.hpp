@@ -1,5 +1,6 @@
-// Training the action-sequence network on a dataset, and predicting with a trained one: where the predictor's
-// network and loader meet eval's AP and render's charts (`actseq train`, `actseq predict`).
+// Training the action-sequence network on a dataset, and predicting with a trained one (`actseq train`, `actseq
+// predict`): the option checks, the training subset and the epoch loop with its progress, over predictor_torch's
+// ModelFolder, Trainer and Network, and render's learning curves.
 //
 // The model folder a run writes and its files are predictor/model_folder.hpp's, the network's step is
 // predictor/trainer.hpp's and inference is predictor/network.hpp's; this file keeps the options, the training subset
