@@ -20,6 +20,7 @@ BINARY = re.compile(r"\.(png|mp4|bin|pt|shard|idx|jpg)$|\.bin\.")
 def lines(path):
     text = path.read_bytes().decode("utf-8", "replace")
     text = re.sub(r"\.tmp\.[0-9]+\.[0-9]+", ".tmp.", text)
+    text = re.sub(r"done \(\d+/(\d+)\)", r"done (#/\1)", text)  # the count of runs finished so far
     # Wall times, speeds and shares of time: their numbers masked wherever they stand.
     timing = re.compile(r"\d s\b|seconds|wall|real-time|real_time|per s|/s\b|_per_s|share|\d:\d\d:\d\d|elapsed|\bETA\b|\beta\b")
     return [re.sub(r"\d+(\.\d+)?", "#", row) if timing.search(row) else row for row in text.splitlines()]
@@ -45,6 +46,9 @@ for f in files:
     runs_differ = r.exists() and a.read_bytes() != r.read_bytes()
     if not BINARY.search(str(f)) and lines(a) == lines(n):
         varies += 1  # equal but for wall times and temp-folder names
+        continue
+    if str(f).startswith("runs/") and sorted(lines(a)) == sorted(lines(n)):
+        varies += 1  # a command's stderr: the same lines, as its parallel runs finished in another order
         continue
     if not runs_differ:
         report.append(f"DIFF {f}")
