@@ -166,4 +166,13 @@ int last_step(const std::vector<data::Action>& actions, data::Action a) {
   return -1;
 }
 
+std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no ConfigError)";
+}
+
 }  // namespace actseq::test

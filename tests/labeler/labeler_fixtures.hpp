@@ -12,6 +12,9 @@
 
 namespace actseq::test {
 
+// The message of the ConfigError that f throws, or "(no ConfigError)" when it throws none.
+std::string config_error(const std::function<void()>& f);
+
 // A curved road: a 90-degree left bend of radius 60 m between two straights, as three lanes in a row.
 //
 //                     | c2 (north, x = 60)

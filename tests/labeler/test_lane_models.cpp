@@ -18,15 +18,6 @@ namespace {
 
 using data::Action;
 
-std::string config_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no ConfigError)";
-}
-
 // The lanes a track's steps are on, each run of steps once.
 std::vector<std::string> lane_runs(const map::LaneGraph& g, const TrackLabels& labels) {
   std::vector<std::string> out;
@@ -82,16 +73,16 @@ TEST(LaneModels, AnUnknownModelNameIsAConfigErrorNamingIt) {
   const std::string expected =
       "labeler parameter lanes.emission_model: unknown model 'kalman_lateral' (known: lateral_heading, "
       "laplace_lateral_heading)";
-  EXPECT_EQ(config_error([&] { params.validate(); }), expected);
-  EXPECT_EQ(config_error([&] { make_lane_models(params.lanes); }), expected);
+  EXPECT_EQ(test::config_error([&] { params.validate(); }), expected);
+  EXPECT_EQ(test::config_error([&] { make_lane_models(params.lanes); }), expected);
   params = {};
   params.lanes.transition_model = "uniform";
-  EXPECT_EQ(config_error([&] { params.validate(); }),
+  EXPECT_EQ(test::config_error([&] { params.validate(); }),
             "labeler parameter lanes.transition_model: unknown model 'uniform' (known: graph)");
-  EXPECT_EQ(
-      config_error([] { labeler_params_from_json(nlohmann::json::parse(R"({"lanes": {"emission_model": 3}})")); }),
-      "labeler config: labeler parameter lanes.emission_model: expected a model name (a string), got 3");
-  EXPECT_EQ(config_error([] {
+  EXPECT_EQ(test::config_error(
+                [] { labeler_params_from_json(nlohmann::json::parse(R"({"lanes": {"emission_model": 3}})")); }),
+            "labeler config: labeler parameter lanes.emission_model: expected a model name (a string), got 3");
+  EXPECT_EQ(test::config_error([] {
               labeler_params_from_json(nlohmann::json::parse(R"({"lanes": {"transition_model": "x"}})"), "my.json");
             }),
             "my.json: labeler parameter lanes.transition_model: unknown model 'x' (known: graph)");

@@ -9,18 +9,10 @@
 #include "actseq/core/error.hpp"
 #include "actseq/labeler/params.hpp"
 #include "actseq/test/scratch_dir.hpp"
+#include "labeler_fixtures.hpp"
 
 namespace actseq::labeler {
 namespace {
-
-std::string config_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no ConfigError)";
-}
 
 TEST(LabelerParams, DefaultsAreThePapersAndValid) {
   const LabelerParams p;
@@ -35,20 +27,20 @@ TEST(LabelerParams, DefaultsAreThePapersAndValid) {
 TEST(LabelerParams, ValidationNamesTheBadKey) {
   LabelerParams p;
   p.lanes.neighbour_weight = 1.5;
-  EXPECT_NE(config_error([&] { p.validate(); }).find("lanes.neighbour_weight"), std::string::npos);
+  EXPECT_NE(test::config_error([&] { p.validate(); }).find("lanes.neighbour_weight"), std::string::npos);
   p = {};
   p.smoother.measurement_sigma_m = -1;
-  EXPECT_NE(config_error([&] { p.validate(); }).find("smoother.measurement_sigma_m"), std::string::npos);
+  EXPECT_NE(test::config_error([&] { p.validate(); }).find("smoother.measurement_sigma_m"), std::string::npos);
   p = {};
   p.actions.lane_change_max_duration_s = 0.5;
-  EXPECT_NE(config_error([&] { p.validate(); }).find("actions.lane_change_max_duration_s"), std::string::npos);
+  EXPECT_NE(test::config_error([&] { p.validate(); }).find("actions.lane_change_max_duration_s"), std::string::npos);
   p = {};
   p.actions.yaw_lag_half_length_m = -0.5;
-  EXPECT_NE(config_error([&] { p.validate(); }).find("actions.yaw_lag_half_length_m"), std::string::npos);
+  EXPECT_NE(test::config_error([&] { p.validate(); }).find("actions.yaw_lag_half_length_m"), std::string::npos);
   for (const double gap_s : {0.0, -1.0, 1e9, std::nan("")}) {  // positive, at most a day
     p = {};
     p.track.max_gap_s = gap_s;
-    EXPECT_NE(config_error([&] { p.validate(); }).find("track.max_gap_s"), std::string::npos) << gap_s;
+    EXPECT_NE(test::config_error([&] { p.validate(); }).find("track.max_gap_s"), std::string::npos) << gap_s;
   }
   p = {};
   p.track.max_gap_s = 86400;
@@ -78,9 +70,9 @@ TEST(LabelerParams, ConfigFileKeepsDefaultsForMissingKeysAndRejectsUnknownOnes) 
   EXPECT_EQ(p.lanes.predecessor_weight, 0.5);
 
   write_file_atomically(path, R"({"lanes": {"neighbor_weight": 0.2}})");
-  EXPECT_NE(config_error([&] { load_labeler_params(path); }).find("lanes.neighbor_weight"), std::string::npos);
+  EXPECT_NE(test::config_error([&] { load_labeler_params(path); }).find("lanes.neighbor_weight"), std::string::npos);
   write_file_atomically(path, R"({"lanes": {"use_heading": "yes"}})");
-  EXPECT_NE(config_error([&] { load_labeler_params(path); }).find("expected true or false"), std::string::npos);
+  EXPECT_NE(test::config_error([&] { load_labeler_params(path); }).find("expected true or false"), std::string::npos);
   write_file_atomically(path, R"({"lanes": )");
   EXPECT_THROW(load_labeler_params(path), InputError);
 }
@@ -93,11 +85,14 @@ TEST(LabelerParams, SetOverridesOneKeyAndValidates) {
   EXPECT_FALSE(p.lanes.use_heading);
   EXPECT_EQ(p.actions.lane_change_profile, LateralProfile::cosine);
   EXPECT_EQ(p.smoother.measurement_sigma_m, 0.5);
-  EXPECT_NE(config_error([&] { apply_param_override(p, "lanes.alpha=0.1"); }).find("unknown parameter lanes.alpha"),
+  EXPECT_NE(
+      test::config_error([&] { apply_param_override(p, "lanes.alpha=0.1"); }).find("unknown parameter lanes.alpha"),
+      std::string::npos);
+  EXPECT_NE(
+      test::config_error([&] { apply_param_override(p, "lanes.unconnected_weight=0"); }).find("unconnected_weight"),
+      std::string::npos);
+  EXPECT_NE(test::config_error([&] { apply_param_override(p, "use_heading"); }).find("section.key=value"),
             std::string::npos);
-  EXPECT_NE(config_error([&] { apply_param_override(p, "lanes.unconnected_weight=0"); }).find("unconnected_weight"),
-            std::string::npos);
-  EXPECT_NE(config_error([&] { apply_param_override(p, "use_heading"); }).find("section.key=value"), std::string::npos);
   EXPECT_EQ(p.lanes.unconnected_weight, 0.001);  // a rejected override leaves the parameters as they were
 }
 
