@@ -98,6 +98,57 @@ TEST(OrderedSequences, OneStepHasOnlySingleActions) {
   EXPECT_EQ(codes(most_likely_sequences(one, 10)), (std::vector<std::string>{"tr", "ll", "tl", "lr", "c"}));
 }
 
+// 30 steps in three blocks: `first` before `second_from`, `second` before `third_from`, then `third`.
+std::vector<float> three_blocks(const Row& first, const Row& second, const Row& third, std::size_t second_from,
+                                std::size_t third_from) {
+  std::vector<float> out;
+  for (std::size_t t = 0; t < 30; ++t)
+    for (float v : t < second_from ? first : t < third_from ? second : third) out.push_back(v);
+  return out;
+}
+
+TEST(OrderedSequences, ThreeActionDecoderFindsCruiseTurnCruiseThatThePaperDecoderCannot) {
+  // c 0.9 on steps 0-9 and 20-29, tr 0.8 on 10-19 (c 0.1 there). Triple (c, tr, c): 0.9 x 0.8 x 0.9 = 0.648,
+  // switching at 10 and 20. The best pairs: (c, tr) and (tr, c) need tr (or c) on a whole end block whose weakest
+  // step is 0.025 (or 0.1): (c, tr) = 0.9 x 0.025, (tr, c) = 0.025 x 0.9; c alone = 0.1.
+  const Row cruise = {0.9f, 0.025f, 0.025f, 0.025f, 0.025f};
+  const Row right = {0.1f, 0.05f, 0.8f, 0.025f, 0.025f};
+  const auto probabilities = three_blocks(cruise, right, cruise, 10, 20);
+  const auto with_triples = most_likely_sequences(probabilities, 3, 3);
+  ASSERT_EQ(codes(with_triples)[0], "c,tr,c");
+  EXPECT_NEAR(with_triples[0].score, 0.9 * 0.8 * 0.9, 1e-6);
+  EXPECT_EQ(with_triples[0].second_action_from_step, 10u);
+  EXPECT_EQ(with_triples[0].third_action_from_step, 20u);
+  EXPECT_EQ(codes(with_triples)[1], "c");  // 0.1, the next best
+  // The paper's decoder proposes no triple: c alone is its best.
+  const auto paper = most_likely_sequences(probabilities, kOrderedSequenceCandidatesWithTriples);
+  EXPECT_EQ(paper.size(), kOrderedSequenceCandidates);
+  EXPECT_EQ(codes(paper)[0], "c");
+  for (const ScoredSequence& s : paper) EXPECT_LE(s.actions.size(), 2u);
+}
+
+TEST(OrderedSequences, ThreeActionDecoderRanksEveryCandidateOnceAndTiesInClassOrder) {
+  // Every step equal: every single scores 0.2, every pair 0.04, every triple 0.008; ties in class order.
+  const auto all = most_likely_sequences(table({0.2f, 0.2f, 0.2f, 0.2f, 0.2f}), 1000, 3);
+  ASSERT_EQ(all.size(), kOrderedSequenceCandidatesWithTriples);
+  EXPECT_EQ(codes(all)[5], "c,tl");
+  EXPECT_EQ(codes(all)[25], "c,tl,c");  // a1 may come back as a3
+  EXPECT_EQ(codes(all)[26], "c,tl,tr");
+  auto names = codes(all);
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(std::unique(names.begin(), names.end()), names.end());
+  for (const ScoredSequence& s : all)
+    for (std::size_t i = 1; i < s.actions.size(); ++i) EXPECT_NE(s.actions[i], s.actions[i - 1]);
+  // Two steps have no room for three blocks.
+  const std::vector<float> two(10, 0.2f);
+  EXPECT_EQ(most_likely_sequences(two, 1000, 3).size(), kOrderedSequenceCandidates);
+}
+
+TEST(OrderedSequences, UnknownMaximumLengthIsAConfigError) {
+  EXPECT_THROW(most_likely_sequences(table({0.2f, 0.2f, 0.2f, 0.2f, 0.2f}), 3, 4), ConfigError);
+  EXPECT_THROW(most_likely_sequences(table({0.2f, 0.2f, 0.2f, 0.2f, 0.2f}), 3, 0), ConfigError);
+}
+
 TEST(OrderedSequences, MalformedTablesAreConfigErrors) {
   EXPECT_THROW(most_likely_sequences(std::vector<float>(7, 0.2f), 3), ConfigError);
   EXPECT_THROW(most_likely_sequences(std::vector<float>{}, 3), ConfigError);
