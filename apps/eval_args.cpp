@@ -40,6 +40,8 @@ void add_eval_options(CLI::App& eval, EvalArgs& args) {
   eval.add_option("--model", args.model,
                   "Model folder (config.json + weights.pt, actseq train): the network predicts the split "
                   "(LibTorch; run by actseq-torch)");
+  eval.add_flag("--no-calibration", args.no_calibration,
+                "With --model: the network's plain softmax, without the folder's calibration.json");
   eval.add_option("--truth", args.truth,
                   "Truth to score against: auto (the automatic labels, default) or sumo (the simulator's; "
                   "SUMO datasets only)")
@@ -50,6 +52,15 @@ void add_eval_options(CLI::App& eval, EvalArgs& args) {
   eval.add_option("--maps", args.map_prefix,
                   "Score only the samples whose map key starts with this, e.g. irregular- (one SUMO scenario's "
                   "share of the split; the predictions still cover the whole split)");
+  eval.add_option("--sequence-actions", args.sequence_actions,
+                  "3: also decode ordered sequences of up to three actions (c,tr,c ...; extra Table III rows, "
+                  "beyond the paper); 2: the paper's decoder only (default). Headline top-N is always the paper's")
+      ->check(CLI::IsMember({std::size_t{2}, std::size_t{3}}));
+  eval.add_option("--bootstrap", args.bootstrap,
+                  "Resample the vehicles N times for 95 % intervals of mAP, AP and top-1 (e.g. 1000; 0 = off, "
+                  "default). Vehicles, not samples: one vehicle's windows are not independent")
+      ->check(CLI::Range(std::size_t{0}, pipeline::kMaxBootstrapResamples));
+  eval.add_option("--bootstrap-seed", args.bootstrap_seed, "Seed of the vehicle resampling (default 1)");
   eval.add_option("--threads", args.threads, "Threads (0 = all cores)")->check(threads_range());
   eval.add_option("--out", args.out, "Output folder")->required();
 }
@@ -62,12 +73,14 @@ pipeline::PredictionEvalRequest eval_request(const EvalArgs& args) {
   // Nothing would read it (before, its folder only took part in the output-inside-input check).
   if (args.baseline.kind.empty() && !args.baseline.train.empty())
     throw ConfigError("--train is for --baseline knn|random (the dataset the baseline is fitted on)");
+  if (args.no_calibration && args.model.empty())
+    throw ConfigError("--no-calibration is for --model (a predictions file or a baseline has no calibration)");
   pipeline::PredictionEvalRequest request;
   request.dataset = args.data;
   if (!args.baseline.kind.empty())
     request.source = args.baseline.spec();
   else if (!args.model.empty())
-    request.source = pipeline::TrainedModel{args.model};
+    request.source = pipeline::TrainedModel{args.model, !args.no_calibration};
   else
     request.source = pipeline::PredictionsFile{args.predictions};
   pipeline::PredictionEvalOptions& options = request.options;
@@ -75,6 +88,9 @@ pipeline::PredictionEvalRequest eval_request(const EvalArgs& args) {
   options.truth = args.truth == "sumo" ? pipeline::EvalTruth::sumo : pipeline::EvalTruth::automatic;
   if (!args.ordered_truth.empty()) options.ordered_truth = args.ordered_truth;
   options.map_prefix = args.map_prefix;
+  options.sequence_actions = args.sequence_actions;
+  options.bootstrap = args.bootstrap;
+  options.bootstrap_seed = args.bootstrap_seed;
   options.threads = args.threads;
   request.out = args.out;
   return request;

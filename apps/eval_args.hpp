@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -29,9 +30,13 @@ struct EvalArgs {
   std::string predictions;
   BaselineArgs baseline;
   std::string model;
+  bool no_calibration = false;  // with --model
   std::string truth = "auto";
   std::string ordered_truth;
   std::string map_prefix;
+  std::size_t sequence_actions = 2;
+  std::size_t bootstrap = 0;
+  std::uint64_t bootstrap_seed = 1;
   unsigned threads = 0;
   std::string out;
 };

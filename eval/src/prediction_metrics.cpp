@@ -153,9 +153,10 @@ SequenceMetrics score_sequences(std::span<const ActionSequence> truth,
   for (std::size_t i = 0; i < truth.size(); ++i) {
     if (truth[i].empty()) throw ConfigError(fmt::format("score_sequences: sample {} has an empty truth sequence", i));
     TopNCounts& row = out.per_sequence[data::format_sequence(truth[i])];
+    const bool maneuver = truth[i] != ActionSequence{Action::cruise};
     ++row.count;
     ++out.total.count;
-    if (truth[i].size() > 2) continue;  // the paper: always a miss
+    if (maneuver) ++out.maneuvers.count;
     const auto& predictions = ranked[i];
     const auto hit = std::find(predictions.begin(), predictions.end(), truth[i]);
     if (hit == predictions.end()) continue;
@@ -163,6 +164,7 @@ SequenceMetrics score_sequences(std::span<const ActionSequence> truth,
     for (std::size_t n = rank + 1; n <= kTopRanks; ++n) {
       ++row.hits[n - 1];
       ++out.total.hits[n - 1];
+      if (maneuver) ++out.maneuvers.hits[n - 1];
     }
   }
   out.top1 = confusion(truth, ranked, 1);

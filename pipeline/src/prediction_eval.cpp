@@ -111,6 +111,14 @@ void PredictionEvalOptions::validate() const {
   if (!data::valid_split_name(split))
     throw ConfigError(fmt::format("{} is not a split name", quote_for_message(split)));
   validate_thread_count(threads, "--threads");
+  if (sequence_actions != predictor::kPaperSequenceActions && sequence_actions != predictor::kMaxSequenceActions)
+    throw ConfigError(
+        fmt::format("--sequence-actions {}: the decoder proposes sequences of at most 2 (the paper) or 3 "
+                    "actions",
+                    sequence_actions));
+  if (bootstrap == 1) throw ConfigError("--bootstrap 1: one resample gives no spread (0 = off, or at least 2)");
+  if (bootstrap > kMaxBootstrapResamples)
+    throw ConfigError(fmt::format("--bootstrap {}: at most {} resamples", bootstrap, kMaxBootstrapResamples));
 }
 
 PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, const predictor::Predictions& predictions,
@@ -146,6 +154,9 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
   std::vector<std::size_t> kept_positions;    // samples of the map prefix (every sample without one)
   std::vector<std::string> scored_ids;
   std::unordered_map<std::string, std::size_t> found;
+  std::vector<std::uint32_t> vehicle_of_kept;  // dense ids of "scene/target" (the bootstrap's groups)
+  std::unordered_map<std::string, std::uint32_t> vehicle_ids;
+  std::vector<std::size_t> kept_index_of_scored;
   std::size_t position = 0;
   reader.for_each(split, [&](const data::Sample& s) {
     if (!options.map_prefix.empty() && !s.map_key.starts_with(options.map_prefix)) {
@@ -153,6 +164,8 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
       return;
     }
     kept_positions.push_back(position);
+    const auto vehicle = vehicle_ids.try_emplace(s.scene + "/" + s.target_id, vehicle_ids.size()).first;
+    vehicle_of_kept.push_back(vehicle->second);
     if (options.truth == EvalTruth::sumo && !s.truth_labels)
       throw ConfigError(
           position == 0 ? fmt::format("--truth sumo: dataset {} has no SUMO truth labels (its first "
@@ -165,10 +178,12 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
       truth_sequences.push_back(data::ordered_sequence(labels));
       scored_positions.push_back(position);
       scored_ids.push_back(data::sample_id(s));
+      kept_index_of_scored.push_back(kept_positions.size() - 1);
     } else if (const auto it = hand->find(data::sample_id(s)); it != hand->end()) {
       truth_sequences.push_back(it->second);
       scored_positions.push_back(position);
       scored_ids.push_back(it->first);
+      kept_index_of_scored.push_back(kept_positions.size() - 1);
       found.emplace(it->first, position);
     }
     ++position;
@@ -188,26 +203,40 @@ PredictionEvalResult evaluate_predictions(const data::DatasetReader& reader, con
   out.source = header.source;
   out.samples = kept_positions.size();
   out.sequences_scored = scored_positions.size();
-  if (kept_positions.size() == n) {
-    out.steps = eval::score_steps({predictions.probabilities, steps}, truth);
-  } else {  // the kept samples' rows, in order, beside their truth
-    std::vector<float> kept_rows;
+  std::vector<float> kept_rows;  // the kept samples' rows, in order, beside their truth (when not all are kept)
+  if (kept_positions.size() != n) {
     kept_rows.reserve(kept_positions.size() * steps * data::action_count);
     for (std::size_t p : kept_positions) {
       const auto row = predictions.row(p);
       kept_rows.insert(kept_rows.end(), row.begin(), row.end());
     }
-    out.steps = eval::score_steps({kept_rows, steps}, truth);
   }
-  const auto ranked = parallel_transform<std::vector<eval::ActionSequence>>(
-      scored_positions.size(), options.threads, [&](std::size_t i) {
-        std::vector<eval::ActionSequence> sequences;
-        for (predictor::ScoredSequence& s :
-             predictor::most_likely_sequences(predictions.row(scored_positions[i]), eval::kTopRanks))
-          sequences.push_back(std::move(s.actions));
-        return sequences;
-      });
+  const eval::ProbabilityRows rows{kept_positions.size() == n ? std::span<const float>(predictions.probabilities)
+                                                              : std::span<const float>(kept_rows),
+                                   steps};
+  out.steps = eval::score_steps(rows, truth);
+  const auto decode = [&](std::size_t max_actions) {
+    return parallel_transform<std::vector<eval::ActionSequence>>(
+        scored_positions.size(), options.threads, [&](std::size_t i) {
+          std::vector<eval::ActionSequence> sequences;
+          for (predictor::ScoredSequence& s :
+               predictor::most_likely_sequences(predictions.row(scored_positions[i]), eval::kTopRanks, max_actions))
+            sequences.push_back(std::move(s.actions));
+          return sequences;
+        });
+  };
+  const auto ranked = decode(predictor::kPaperSequenceActions);
   out.sequences = eval::score_sequences(truth_sequences, ranked);
+  if (options.sequence_actions == predictor::kMaxSequenceActions)
+    out.sequences_three_actions = eval::score_sequences(truth_sequences, decode(predictor::kMaxSequenceActions));
+  if (options.bootstrap > 0) {
+    std::vector<eval::SequenceOutcomeFlags> flags(kept_positions.size());
+    for (std::size_t i = 0; i < scored_positions.size(); ++i)
+      flags[kept_index_of_scored[i]] = {true, !ranked[i].empty() && ranked[i].front() == truth_sequences[i],
+                                        truth_sequences[i] != eval::ActionSequence{data::Action::cruise}};
+    out.spread = eval::bootstrap_by_group(rows, truth, vehicle_of_kept, flags,
+                                          {options.bootstrap, options.bootstrap_seed, 0.95});
+  }
   out.outcomes.reserve(scored_positions.size());
   for (std::size_t i = 0; i < scored_positions.size(); ++i)
     out.outcomes.push_back({scored_positions[i], std::move(scored_ids[i]), truth_sequences[i], ranked[i]});
@@ -255,6 +284,26 @@ void save_sequence_confusion(const eval::SequenceConfusion& matrix, std::string 
       png);
 }
 
+// The headline numbers with their percentile intervals over resampled vehicles.
+std::string spread_markdown(const PredictionEvalResult& result, const eval::BootstrapSpread& spread) {
+  const auto cell = [](std::optional<double> value, const std::optional<eval::Interval>& interval) {
+    if (!value || !interval) return std::string("-");
+    return fmt::format("{:.1f} [{:.1f}, {:.1f}]", 100 * *value, 100 * interval->low, 100 * interval->high);
+  };
+  std::string text = fmt::format(
+      "## Spread over vehicles ({} bootstrap resamples of {} vehicles, {:.0f} % percentile intervals), in %\n\n"
+      "| metric | value [interval] |\n|:--|--:|\n",
+      spread.resamples, spread.groups, 100 * spread.confidence);
+  text += fmt::format("| mAP | {} |\n", cell(result.steps.mean_ap, spread.mean_ap));
+  for (std::size_t c = 0; c < data::action_count; ++c)
+    text += fmt::format("| AP {} | {} |\n", data::to_code(data::all_actions[c]),
+                        cell(result.steps.classes[c].ap, spread.ap[c]));
+  text += fmt::format("| top-1 | {} |\n", cell(result.sequences.total.accuracy(1), spread.top1));
+  text += fmt::format("| top-1, samples with a maneuver | {} |\n\n",
+                      cell(result.sequences.maneuvers.accuracy(1), spread.maneuver_top1));
+  return text;
+}
+
 }  // namespace
 
 nlohmann::json step_metrics_json(const eval::StepMetrics& steps) {
@@ -280,7 +329,24 @@ nlohmann::json sequence_metrics_json(const eval::SequenceMetrics& sequences) {
   return {{"top1", sequences.total.accuracy(1)},
           {"top2", sequences.total.accuracy(2)},
           {"top3", sequences.total.accuracy(3)},
+          {"maneuvers", top_n(sequences.maneuvers)},
           {"per_sequence", per_sequence}};
+}
+
+nlohmann::json bootstrap_json(const eval::BootstrapSpread& spread) {
+  const auto interval = [](const std::optional<eval::Interval>& i) {
+    return i ? nlohmann::json::array({i->low, i->high}) : nlohmann::json(nullptr);
+  };
+  nlohmann::json ap = nlohmann::json::object();
+  for (std::size_t c = 0; c < data::action_count; ++c)
+    ap[std::string(data::to_code(data::all_actions[c]))] = interval(spread.ap[c]);
+  return {{"resamples", spread.resamples},
+          {"vehicles", spread.groups},
+          {"confidence", spread.confidence},
+          {"mean_ap", interval(spread.mean_ap)},
+          {"ap", ap},
+          {"top1", interval(spread.top1)},
+          {"maneuver_top1", interval(spread.maneuver_top1)}};
 }
 
 nlohmann::json metrics_json(const PredictionEvalResult& result, const data::DatasetReader& reader,
@@ -293,10 +359,14 @@ nlohmann::json metrics_json(const PredictionEvalResult& result, const data::Data
       {"truth", truth_name(options.truth)},
       {"ordered_truth", options.ordered_truth ? nlohmann::json(options.ordered_truth->string()) : nlohmann::json()},
       {"map_prefix", options.map_prefix.empty() ? nlohmann::json() : nlohmann::json(options.map_prefix)},
+      {"sequence_actions", options.sequence_actions},
       {"samples", result.samples},
       {"sequences_scored", result.sequences_scored}};
   out.update(step_metrics_json(result.steps));
   out.update(sequence_metrics_json(result.sequences));
+  if (result.sequences_three_actions)
+    out["three_action_decoder"] = sequence_metrics_json(*result.sequences_three_actions);
+  if (result.spread) out["bootstrap"] = bootstrap_json(*result.spread);
   return out;
 }
 
@@ -346,10 +416,23 @@ void write_prediction_eval(const PredictionEvalResult& result, const data::Datas
                           c + 1 < data::action_count ? "," : ".\n\n");
   report += "## Top-N ordered sequences (Table III), accuracy in %\n\n";
   report += eval::sequence_table_markdown(result.sequences, 10);
-  report +=
+  report += fmt::format(
       "\nSequences with at least 10 samples, by count (all of them in sequences.csv). Truth with more than two "
-      "actions is always a miss.\n\nFigures: pr_curves.png, reliability.png, confusion_top1.png, confusion_top2.png "
-      "(CSV beside each).\n";
+      "actions is always a miss. Samples with a maneuver (truth not plain cruise): {}, top-1 {:.1f} %, top-2 "
+      "{:.1f} %, top-3 {:.1f} %.\n\n",
+      result.sequences.maneuvers.count, 100 * result.sequences.maneuvers.accuracy(1),
+      100 * result.sequences.maneuvers.accuracy(2), 100 * result.sequences.maneuvers.accuracy(3));
+  if (result.sequences_three_actions) {
+    const eval::SequenceMetrics& three = *result.sequences_three_actions;
+    report += "### Extra rows: the three-action decoder (beyond the paper)\n\n";
+    report += eval::sequence_table_markdown(three, 10);
+    report += fmt::format(
+        "\nThe same samples decoded into sequences of up to three actions (c, tr, c and the like can now hit). "
+        "Samples with a maneuver: top-1 {:.1f} %, top-2 {:.1f} %, top-3 {:.1f} %.\n\n",
+        100 * three.maneuvers.accuracy(1), 100 * three.maneuvers.accuracy(2), 100 * three.maneuvers.accuracy(3));
+  }
+  if (result.spread) report += spread_markdown(result, *result.spread);
+  report += "Figures: pr_curves.png, reliability.png, confusion_top1.png, confusion_top2.png (CSV beside each).\n";
   write_file_atomically(dir / "report.md", report);
   outputs.commit();
 }

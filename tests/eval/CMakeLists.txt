@@ -10,3 +10,5 @@ target_compile_definitions(test_eval_metrics PRIVATE PYTHON3_EXECUTABLE="${Pytho
 # probability scores: the precision-recall curve and calibration bins are cross-checked against scikit-learn
 actseq_test(test_eval_prediction_metrics SOURCES test_prediction_metrics.cpp DEPS actseq::eval fmt::fmt)
 target_compile_definitions(test_eval_prediction_metrics PRIVATE PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
+# the spread over vehicles (bootstrap): weighted AP against score_steps, vehicles vs samples, seeds
+actseq_test(test_eval_bootstrap SOURCES test_bootstrap.cpp DEPS actseq::eval)

@@ -115,6 +115,60 @@ TEST_F(PredictionEval, SumoTruthScoresWhereTheLabelsDiffer) {
             std::string::npos);
 }
 
+TEST_F(PredictionEval, TheThreeActionDecoderAddsRowsAndHitsCruiseChangeCruise) {
+  const data::DatasetReader reader(ds());
+  PredictionEvalOptions three;
+  three.sequence_actions = 3;
+  const PredictionEvalResult r = evaluate_predictions(reader, perfect(reader), three);
+  // The headline stays the paper's decoder: c,ll,c is a miss there.
+  EXPECT_DOUBLE_EQ(r.sequences.total.accuracy(1), 2.0 / 3);
+  ASSERT_TRUE(r.sequences_three_actions);
+  EXPECT_DOUBLE_EQ(r.sequences_three_actions->total.accuracy(1), 1.0);
+  EXPECT_DOUBLE_EQ(r.sequences_three_actions->per_sequence.at("c,ll,c").accuracy(1), 1.0);
+  // Samples with a maneuver: c,ll,c and tl,c (not the cruise one); the paper's decoder hits only tl,c.
+  EXPECT_EQ(r.sequences.maneuvers.count, 2u);
+  EXPECT_DOUBLE_EQ(r.sequences.maneuvers.accuracy(1), 0.5);
+  EXPECT_DOUBLE_EQ(r.sequences_three_actions->maneuvers.accuracy(1), 1.0);
+  const nlohmann::json j = metrics_json(r, reader, three);
+  EXPECT_EQ(j["sequence_actions"], 3);
+  EXPECT_DOUBLE_EQ(j["three_action_decoder"]["top1"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["maneuvers"]["top1"].get<double>(), 0.5);
+  // Without the option there are no extra rows.
+  const PredictionEvalResult paper = evaluate_predictions(reader, perfect(reader), {});
+  EXPECT_FALSE(paper.sequences_three_actions);
+  EXPECT_FALSE(metrics_json(paper, reader, {}).contains("three_action_decoder"));
+}
+
+TEST_F(PredictionEval, TheBootstrapResamplesVehiclesAndIsWrittenOnlyWhenAsked) {
+  const data::DatasetReader reader(ds());
+  PredictionEvalOptions spread;
+  spread.bootstrap = 200;
+  const PredictionEvalResult r = evaluate_predictions(reader, perfect(reader), spread);
+  ASSERT_TRUE(r.spread);
+  EXPECT_EQ(r.spread->groups, 3u);  // test-a/0, test-a/1, test-b/2
+  EXPECT_EQ(r.spread->resamples, 200u);
+  // Perfect predictions: AP 1 in every resample that has the class; top-1 varies with how often c,ll,c is drawn.
+  ASSERT_TRUE(r.spread->mean_ap);
+  EXPECT_DOUBLE_EQ(r.spread->mean_ap->low, 1.0);
+  ASSERT_TRUE(r.spread->top1);
+  EXPECT_LT(r.spread->top1->low, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(r.spread->top1->high, 1.0);
+  const nlohmann::json j = metrics_json(r, reader, spread);
+  EXPECT_EQ(j["bootstrap"]["vehicles"], 3);
+  EXPECT_EQ(j["bootstrap"]["mean_ap"].size(), 2u);
+  EXPECT_FALSE(metrics_json(evaluate_predictions(reader, perfect(reader), {}), reader, {}).contains("bootstrap"));
+}
+
+TEST_F(PredictionEval, DecoderLengthAndResampleCountAreChecked) {
+  const data::DatasetReader reader(ds());
+  PredictionEvalOptions bad;
+  bad.sequence_actions = 4;
+  EXPECT_NE(error_of<ConfigError>([&] { bad.validate(); }).find("--sequence-actions 4"), std::string::npos);
+  bad.sequence_actions = 2;
+  bad.bootstrap = 1;
+  EXPECT_NE(error_of<ConfigError>([&] { bad.validate(); }).find("--bootstrap 1"), std::string::npos);
+}
+
 TEST_F(PredictionEval, PredictionsOfAnotherDatasetSplitOrSizeAreRefused) {
   const data::DatasetReader reader(ds());
   predictor::Predictions p = perfect(reader);

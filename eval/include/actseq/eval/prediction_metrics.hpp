@@ -92,6 +92,9 @@ struct SequenceConfusion {
 
 struct SequenceMetrics {
   TopNCounts total;
+  // The samples whose truth is not plain cruise: where a predictor must do more than say "c" (beyond the paper; the
+  // map heuristic is the bar to beat there).
+  TopNCounts maneuvers;
   std::map<std::string, TopNCounts> per_sequence;  // keyed data::format_sequence(truth), e.g. "c,ll"
   SequenceConfusion top1;
   SequenceConfusion top2;
@@ -100,7 +103,7 @@ struct SequenceMetrics {
 };
 
 // ranked[i]: the predicted sequences of sample i, best first (fewer than 3 are misses at the missing ranks). A truth
-// of more than two actions is always a miss (the decoder never proposes one). ConfigError when sizes disagree.
+// of more than two actions is a miss unless the three-action decoder proposed it. ConfigError when sizes disagree.
 SequenceMetrics score_sequences(std::span<const ActionSequence> truth,
                                 std::span<const std::vector<ActionSequence>> ranked);
 

@@ -1,9 +1,14 @@
 // `actseq eval` and `actseq baseline`: predictions of one dataset split (read from a predictions file, or made now
 // by a baseline) scored against the split's automatic labels or SUMO truth, and the evaluation folder:
 //
-//   OUT/metrics.json        mean_ap, ap{c,tl,tr,ll,lr}, top1, top2, top3, per_sequence{seq: {count, top1, top2,
-//                           top3}}, ece{c,...}, mean_ece, and what was scored (dataset, hash, split, source, truth)
-//   OUT/report.md           Table II row (AP per class, mAP) and Table III (top-N per sequence with >= 10 samples)
+//   OUT/metrics.json        mean_ap, ap{c,tl,tr,ll,lr}, top1, top2, top3, maneuvers{count, top1, top2, top3} (the
+//                           samples whose truth is not plain cruise), per_sequence{seq: {count, top1, top2, top3}},
+//                           ece{c,...}, mean_ece, and what was scored (dataset, hash, split, source, truth); with
+//                           --sequence-actions 3 three_action_decoder{the same top-N keys}; with --bootstrap N
+//                           bootstrap{resamples, vehicles, confidence, mean_ap, ap{..}, top1, maneuver_top1: [low,
+//                           high]}
+//   OUT/report.md           Table II row (AP per class, mAP) and Table III (top-N per sequence with >= 10 samples),
+//                           the three-action decoder's rows and the spread over vehicles when asked for
 //   OUT/sequences.csv       top-N per truth sequence, every sequence
 //   OUT/samples.csv         per scored sample: position, id, truth, top-1/2/3 sequences, the rank that hit (0: none)
 //   OUT/pr_curves.png/.csv, OUT/reliability.png + calibration.csv, OUT/confusion_top1.png/.csv,
@@ -26,7 +31,9 @@
 #include <vector>
 
 #include "actseq/data/dataset.hpp"
+#include "actseq/eval/bootstrap.hpp"
 #include "actseq/eval/prediction_metrics.hpp"
+#include "actseq/predictor/ordered_sequences.hpp"
 #include "actseq/predictor/predictions.hpp"
 
 namespace actseq::pipeline {
@@ -70,6 +77,8 @@ predictor::Predictions write_baseline_predictions(const BaselineRequest& request
 // an unknown action, an action repeated next to itself, or a sample id given twice.
 std::map<std::string, eval::ActionSequence> read_ordered_truth(const std::filesystem::path& path);
 
+inline constexpr std::size_t kMaxBootstrapResamples = 100000;
+
 struct PredictionEvalOptions {
   std::string split = "test";
   EvalTruth truth = EvalTruth::automatic;
@@ -77,6 +86,12 @@ struct PredictionEvalOptions {
   // Score only the samples whose map key starts with this (a SUMO dataset's map keys are "<scenario>-seed-<n>...":
   // one scenario's share of the split, e.g. for a model trained without that scenario). Empty: every sample.
   std::string map_prefix;
+  // 3: also score the three-action decoder (extra Table III rows, beyond the paper; 2 % of SUMO futures are
+  // c, tr, c and the like). 2: the paper's decoder only. The headline top-N is always the paper's decoder.
+  std::size_t sequence_actions = predictor::kPaperSequenceActions;
+  // Vehicles resampled for the spread of mAP, AP and top-1 (eval/bootstrap.hpp); 0: no spread.
+  std::size_t bootstrap = 0;
+  std::uint64_t bootstrap_seed = 1;
   unsigned threads = 0;
   void validate() const;
 };
@@ -95,6 +110,8 @@ struct PredictionEvalResult {
   std::size_t sequences_scored = 0;  // the ordered-truth samples, or every sample
   eval::StepMetrics steps;
   eval::SequenceMetrics sequences;
+  std::optional<eval::SequenceMetrics> sequences_three_actions;  // sequence_actions 3: the three-action decoder
+  std::optional<eval::BootstrapSpread> spread;                   // bootstrap > 0
   std::vector<SampleOutcome> outcomes;  // every sample whose sequence is scored, in split order
 };
 
@@ -124,6 +141,7 @@ struct PredictionsFile {
 };
 struct TrainedModel {
   std::filesystem::path folder;  // config.json + weights.pt (actseq train)
+  bool calibrated = true;        // apply the folder's calibration.json (false: --no-calibration)
 };
 using PredictionSource = std::variant<PredictionsFile, BaselineSpec, TrainedModel>;
 
