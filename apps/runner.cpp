@@ -14,6 +14,7 @@
 
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
+#include "actseq/core/process_tuning.hpp"
 #include "handover.hpp"
 
 namespace actseq::cli {
@@ -90,6 +91,7 @@ int run(Binary self, int argc, char** argv) {
 }  // namespace
 
 int run_main(Binary self, int argc, char** argv) {
+  actseq::tune_process_for_batches();  // allocator and BLAS threads for batch work: measured 2.5-3x faster
   try {
     return run(self, argc, argv);
   } catch (...) {  // only when reporting an error failed itself (e.g. out of memory while formatting it)

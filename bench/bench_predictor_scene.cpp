@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "actseq/core/process_tuning.hpp"
 #include "actseq/data/dataset.hpp"
 #include "actseq/predictor/network.hpp"
 #include "actseq/predictor/raster.hpp"
@@ -38,6 +39,7 @@ double percentile(std::vector<double> values, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  actseq::tune_process_for_batches();  // as every actseq binary does at start-up
   std::string dataset_path;
   std::string model_path;
   std::string split = "test";

@@ -14,4 +14,7 @@ if(TARGET actseq::training)
   actseq_test(test_predictor_torch SOURCES test_action_net.cpp test_model_folder.cpp DEPS actseq::training)
   target_compile_definitions(test_predictor_torch PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                           PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
+  # The start-up tuning (core/process_tuning.hpp) changes no prediction and no trained weight.
+  actseq_test(test_predictor_process_tuning SOURCES test_process_tuning.cpp DEPS actseq::predictor_torch)
+  target_compile_definitions(test_predictor_process_tuning PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

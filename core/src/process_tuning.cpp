@@ -1,0 +1,53 @@
+// Start-up settings of the allocator and of OpenBLAS (see process_tuning.hpp); measured on the 2-core VM,
+// results/bench_predictor.md "Step 11".
+#include "actseq/core/process_tuning.hpp"
+
+#include <cstdlib>  // defines __GLIBC__ on glibc
+
+#if defined(__GLIBC__)
+#include <dlfcn.h>
+#include <malloc.h>
+#endif
+
+namespace actseq {
+
+namespace {
+
+// glibc serves blocks above its mmap threshold (dynamic, 128 kB to 32 MB) with a fresh mmap and hands them back
+// with munmap on free, and trims the heap top above 128 kB: every batch's tensors (a 64-sample batch at 64 px is a
+// 37 MB input and tens of MB of activations) then cost a page fault per 4 kB page, every time. Measured on one
+// cpu.json epoch of 3,200 samples: 867,000 minor page faults and 6.4 s system time before, 58,000 and 1.3 s
+// after; training 410 -> 1,175 samples/s, predict 20.6 -> 11.5 s CPU time for 18,031 samples, byte-identical
+// weights and predictions. The price: the process keeps its peak heap (the same peak RSS, about 0.5 GB).
+constexpr int kKeepBlocksInHeapBelow = 1 << 30;
+constexpr int kTrimHeapTopAbove = 1 << 30;
+
+// OpenBLAS (LibTorch's BLAS for the fully connected layers) keeps a worker thread per extra core spinning on
+// sched_yield for 2^28 cycles after each call, which is always on between batches: a quarter of predict's CPU
+// samples went there, competing with LibTorch's own threads for the 2 cores. 2^4 cycles lets it sleep at once
+// (predict 12.7 -> 9.7 s CPU time, byte-identical; fewer OpenBLAS threads would change the sums' order and so
+// the numbers). OpenBLAS reads the setting when its threads start, so they are restarted with it. Looked up at
+// run time: a binary without OpenBLAS (the light actseq) skips it; a user's OPENBLAS_THREAD_TIMEOUT wins.
+void let_idle_blas_threads_sleep() {
+#if defined(__GLIBC__)
+  using Function = void (*)();
+  const auto read_env = reinterpret_cast<Function>(::dlsym(RTLD_DEFAULT, "openblas_read_env"));
+  const auto shutdown = reinterpret_cast<Function>(::dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"));
+  if (read_env == nullptr || shutdown == nullptr) return;
+  if (::setenv("OPENBLAS_THREAD_TIMEOUT", "4", /*overwrite=*/0) != 0) return;
+  read_env();
+  shutdown();  // the next multi-threaded BLAS call starts the threads again, with the short timeout
+#endif
+}
+
+}  // namespace
+
+void tune_process_for_batches() {
+#if defined(__GLIBC__)
+  ::mallopt(M_MMAP_THRESHOLD, kKeepBlocksInHeapBelow);
+  ::mallopt(M_TRIM_THRESHOLD, kTrimHeapTopAbove);
+#endif
+  let_idle_blas_threads_sleep();
+}
+
+}  // namespace actseq
