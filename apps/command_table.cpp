@@ -45,12 +45,24 @@ constexpr std::string_view kEvalDescription =
     "confusion matrices, precision-recall curves and calibration. Writes OUT/metrics.json, OUT/report.md and the "
     "figures (PNG with CSV); OUT is replaced as a whole.";
 
-// dataset build: one text for both binaries, but for the light one's pointer to the SUMO build's own options.
+// dataset build: one text for both binaries, but for the light one's --tracks and pointer to the SUMO build's own
+// options.
 constexpr std::string_view kDatasetBuildHead =
     "Build a dataset folder of labeled 5 s windows (samples in shards, maps, index, manifest).\n"
     "  --argoverse ROOT --maps MAPDIR: Argoverse 1 forecasting layout (ROOT/train/data/*.csv, val/data/*.csv;\n"
     "    test_obs is counted, not used: 2 s files have no future to label). Labels the focal AGENT (or every\n"
-    "    track with --agents all) of each file; maps matched to CITY_NAME. Parallel over chunks of files.\n"
+    "    track with --agents all) of each file; maps matched to CITY_NAME. Parallel over chunks of files.\n";
+// The build from track CSV files is the light binary's only.
+constexpr std::string_view kDatasetBuildTracks =
+    "  --tracks CSV... --map MAP: track CSV files of any length in the Argoverse 1 columns (your own logs,\n"
+    "    Argoverse 2 logs converted to CSV, `sim run` recordings) on one map file, or a folder of maps matched\n"
+    "    to each CSV by name (the map's log id = the CSV's stem) or else by CITY_NAME; SUMO .net.xml, Argoverse\n"
+    "    1 XML or Argoverse 2 JSON, detected from the content as `actseq label` does. Labels every track (the\n"
+    "    AGENT only with --agents focal) every --stride steps. One unit per file; files in sorted order (2.csv\n"
+    "    before 10.csv) are split by --split train,val,test files per cycle (8,1,1: files 0-7 train, 8 val,\n"
+    "    9 test, 10-17 train, ...), or all go into one split with --one-split NAME. A malformed CSV row stops\n"
+    "    the build naming file and line; fix it and rerun: the files already built are kept.\n";
+constexpr std::string_view kDatasetBuildSumo =
     "  --sumo --scenario FILE... --samples N: simulates run r of every scenario with seed S + r (parallel\n"
     "    processes), splits by run (--split train,val,test runs per cycle), labels the noisy recordings per\n"
     "    vehicle every --stride steps, applies the mining rule and stores SUMO's truth labels beside the\n";
@@ -64,13 +76,13 @@ constexpr std::string_view kDatasetBuildTail =
 // Built on first use, not at start-up: no other file's static initialisation can see it half made.
 std::span<const CommandRow> command_table() {
   static const std::string dataset_build_light_description =
-      std::string(kDatasetBuildHead) +
+      std::string(kDatasetBuildHead) + std::string(kDatasetBuildTracks) + std::string(kDatasetBuildSumo) +
       "    labeler's; stops at the first cycle end with N train samples. Run by actseq-sim (ACTSEQ_WITH_SUMO=ON):\n"
       "    `actseq dataset build --sumo --help` lists its options.\n" +
       std::string(kDatasetBuildTail);
   static const std::string dataset_build_sumo_description =
-      std::string(kDatasetBuildHead) + "    labeler's; stops at the first cycle end with N train samples.\n" +
-      std::string(kDatasetBuildTail);
+      std::string(kDatasetBuildHead) + std::string(kDatasetBuildSumo) +
+      "    labeler's; stops at the first cycle end with N train samples.\n" + std::string(kDatasetBuildTail);
 
   static const auto commands = std::to_array<CommandRow>({
       {"map", "", "", Binary::light,

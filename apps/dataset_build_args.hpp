@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "actseq/core/io_paths.hpp"
 #include "actseq/pipeline/build_report.hpp"
@@ -20,10 +21,14 @@ namespace actseq::cli {
 
 struct BuildArgs {
   std::string argoverse;
+  std::vector<std::string> tracks;  // --tracks CSV..., with map, split, only_split
   bool sumo = false;
+  std::string map;
+  std::vector<std::uint32_t> split{8, 1, 1};
+  std::string only_split;
   std::string maps;
   std::string out;
-  std::string agents = "focal";
+  std::string agents;  // empty: the source's default (Argoverse: focal, --tracks: all)
   std::size_t files_per_unit = 1000;
   std::size_t stride_steps = 10;  // set by --stride, which only the SUMO build declares
   double radius_m = 50.0;
@@ -34,14 +39,18 @@ struct BuildArgs {
 
 // The options, in the order `dataset build --help` lists them; the SUMO build adds its own between them.
 void add_argoverse_option(CLI::App& build, BuildArgs& args);  // --argoverse
+void add_tracks_options(CLI::App& build, BuildArgs& args);    // --tracks, --map, --split, --one-split, --stride
 void add_output_options(CLI::App& build, BuildArgs& args);    // --maps, --out, --agents, --chunk
 void add_sample_options(CLI::App& build, BuildArgs& args);    // --radius, --config, --set
 void add_threads_option(CLI::App& build, BuildArgs& args);    // --threads
 void add_quiet_option(CLI::App& build, BuildArgs& args);      // --quiet
 inline constexpr const char* kArgoverseBuildExample =
     "Examples:\n  actseq dataset build --argoverse ~/argoverse --maps ~/argoverse/map_files --out datasets/av1";
+inline constexpr const char* kTracksBuildExample =
+    "  actseq dataset build --tracks logs/*.csv --map city.net.xml --split 8,1,1 --out datasets/mine\n"
+    "  actseq dataset build --tracks av2_csv/*.csv --map av2_maps/ --agents focal --one-split test --out datasets/av2";
 
-// ConfigError unless exactly one of --argoverse and --sumo is given.
+// ConfigError unless exactly one of --argoverse, --tracks and --sumo is given.
 void require_one_source(const BuildArgs& args);
 // The inputs and the dataset folder: the dataset must not be written into (or over) what it is built from.
 void add_input_paths(IoPaths& paths, const BuildArgs& args);
@@ -53,6 +62,8 @@ pipeline::SampleParams sample_params(const BuildArgs& args);
 // The build from --argoverse ROOT --maps MAPDIR, after the paths are checked: progress and report on stderr, the
 // dataset's Table I on stdout.
 void build_argoverse(const BuildArgs& args);
+// The build from --tracks CSV... --map MAP, after the paths are checked; the same reports.
+void build_tracks(const BuildArgs& args);
 
 // One progress line on stderr at most once per second: done/total, rate, ETA (rewritten in place on a terminal).
 class ProgressLine {

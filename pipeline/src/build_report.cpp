@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "actseq/core/atomic_file.hpp"
+#include "actseq/core/folder_lock.hpp"
 #include "actseq/data/dataset.hpp"
 
 namespace actseq::pipeline {
@@ -43,25 +44,26 @@ bool holds_a_shard(const std::filesystem::path& out) {
   return false;
 }
 
-// A failed first attempt that wrote no shard leaves no folder, so the corrected rerun starts clean.
-ArgoverseBuildReport build_or_leave_nothing(const ArgoverseBuildOptions& options,
-                                            const BuildProgressCallback& progress) {
+}  // namespace
+
+void build_or_leave_nothing(const std::filesystem::path& out, const std::function<void()>& build) {
   std::error_code ec;
-  const bool out_existed = std::filesystem::exists(options.out, ec);
+  const bool out_existed = std::filesystem::exists(out, ec);
   try {
-    return build_argoverse_dataset(options, progress);
+    build();
   } catch (...) {
-    if (!out_existed && !holds_a_shard(options.out)) std::filesystem::remove_all(options.out, ec);
+    if (!out_existed && !holds_a_shard(out)) std::filesystem::remove_all(out, ec);
     throw;
   }
 }
 
-}  // namespace
-
 ArgoverseBuildSession run_argoverse_build(const ArgoverseBuildOptions& options, const BuildProgressCallback& progress) {
   const LoadAverage load_at_start = load_average();
   ArgoverseBuildSession session;
-  session.build = build_or_leave_nothing(options, progress);
+  build_or_leave_nothing(options.out, [&] {
+    const FolderLock lock(options.out);  // a second build into the same folder is refused
+    session.build = build_argoverse_dataset(options, progress);
+  });
   const ArgoverseBuildReport& report = session.build;
   std::uint64_t files = 0;
   for (const auto& [split, n] : report.files_per_split) files += n;

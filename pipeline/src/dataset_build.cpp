@@ -4,9 +4,12 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <variant>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/parallel_for.hpp"
 #include "actseq/labeler/smoother.hpp"
 
 namespace actseq::pipeline {
@@ -32,6 +35,16 @@ bool MiningRule::keeps(bool has_maneuver, std::string_view scene, std::string_vi
   hash.update(fmt::format("mining|{}|{}|{}|{}", seed, scene, target, std::llround(t0_s * 1000)));
   const double u = static_cast<double>(hash.value() >> 11) * 0x1.0p-53;  // uniform in [0, 1)
   return u < cruise_keep_fraction;
+}
+
+void SplitPattern::validate() const {
+  if (train == 0) throw ConfigError("split pattern: at least one train run per cycle");
+  if (cycle() > 1000) throw ConfigError("split pattern: at most 1000 runs per cycle");
+}
+
+std::string SplitPattern::split_of_run(std::uint64_t run) const {
+  const std::uint64_t k = run % cycle();
+  return k < train ? "train" : k < train + val ? "val" : "test";
 }
 
 void add_labels(ActionCounts& counts, std::span<const Action> labels) {
@@ -149,6 +162,61 @@ data::Sample WindowSampler::assemble(const LabeledWindow& window,
   content.future_labels = window.future_labels;
   content.truth_labels = std::move(truth_labels);
   return data::assemble_sample(content, spec);
+}
+
+std::uint64_t add_scene_samples(data::UnitWriter& shard, const WindowSampler& sampler, const data::Scene& scene,
+                                labeler::AgentSelection agents, const data::WindowSpec& window, unsigned threads) {
+  std::vector<std::size_t> targets;
+  if (agents == labeler::AgentSelection::focal) {
+    if (const auto focal = scene.focal())
+      targets.push_back(focal->value());
+    else
+      shard.add_excluded("no AGENT track");
+  } else {
+    for (std::size_t i = 0; i < scene.tracks.size(); ++i) targets.push_back(i);
+  }
+  // Each target's windows in t0 order: a sample, or the reason the window is none.
+  using Outcome = std::variant<data::Sample, std::string>;
+  const auto per_target = parallel_transform<std::vector<Outcome>>(targets.size(), threads, [&](std::size_t i) {
+    std::vector<Outcome> outcomes;
+    const std::vector<double> t0s = sampler.candidates(targets[i]);
+    // The focal agent is the sequence: one too short to hold a window is counted, never dropped silently.
+    if (t0s.empty() && agents == labeler::AgentSelection::focal)
+      outcomes.emplace_back(data::skip_reason(data::WindowSkip::not_covered, window));
+    for (const double t0 : t0s) {
+      const LabeledWindow labeled = sampler.label(targets[i], t0);
+      if (labeled.excluded)
+        outcomes.emplace_back(*labeled.excluded);
+      else
+        outcomes.emplace_back(sampler.assemble(labeled, std::nullopt));
+    }
+    return outcomes;
+  });
+  std::uint64_t samples = 0;
+  for (const std::vector<Outcome>& outcomes : per_target)
+    for (const Outcome& outcome : outcomes) {
+      if (const auto* reason = std::get_if<std::string>(&outcome)) {
+        shard.add_excluded(*reason);
+      } else {
+        shard.add(std::get<data::Sample>(outcome));
+        ++samples;
+      }
+    }
+  return samples;
+}
+
+bool input_file_order(const std::filesystem::path& a, const std::filesystem::path& b) {
+  const auto number = [](const std::filesystem::path& p) -> std::optional<std::uint64_t> {
+    const std::string stem = p.stem().string();
+    std::uint64_t value = 0;
+    const auto [end, ec] = std::from_chars(stem.data(), stem.data() + stem.size(), value);
+    if (ec != std::errc() || end != stem.data() + stem.size()) return std::nullopt;
+    return value;
+  };
+  const auto na = number(a), nb = number(b);
+  if (na && nb && *na != *nb) return *na < *nb;
+  if (na.has_value() != nb.has_value()) return na.has_value();
+  return a.filename().string() < b.filename().string();
 }
 
 PeakMemory peak_memory() {

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -28,21 +27,6 @@ void ArgoverseBuildOptions::validate() const {
 }
 
 namespace {
-
-// Numeric names by value (Argoverse files are 1.csv .. 205942.csv), then any other name by text.
-bool file_order(const fs::path& a, const fs::path& b) {
-  const auto number = [](const fs::path& p) -> std::optional<std::uint64_t> {
-    const std::string stem = p.stem().string();
-    std::uint64_t value = 0;
-    const auto [end, ec] = std::from_chars(stem.data(), stem.data() + stem.size(), value);
-    if (ec != std::errc() || end != stem.data() + stem.size()) return std::nullopt;
-    return value;
-  };
-  const auto na = number(a), nb = number(b);
-  if (na && nb && *na != *nb) return *na < *nb;
-  if (na.has_value() != nb.has_value()) return na.has_value();
-  return a.filename().string() < b.filename().string();
-}
 
 // One map per city: the file and, once a worker needs it, the lane graph (read once, shared read-only).
 class CityMaps {
@@ -121,30 +105,7 @@ UnitOutcome build_unit(data::DatasetWriter& writer, const Unit& unit, CityMaps& 
     // Relative to ROOT ("train/data/1.csv"): train and val both have a 1.csv.
     const std::string scene_name = (fs::path(unit.split) / "data" / file.filename()).generic_string();
     const WindowSampler sampler(graph, scene, scene_name, maps.key(scene.city), options.sample);
-    std::vector<std::size_t> targets;
-    if (options.agents == labeler::AgentSelection::focal) {
-      if (const auto focal = scene.focal())
-        targets.push_back(focal->value());
-      else
-        shard.add_excluded("no AGENT track");
-    } else {
-      for (std::size_t i = 0; i < scene.tracks.size(); ++i) targets.push_back(i);
-    }
-    for (const std::size_t target : targets) {
-      const std::vector<double> t0s = sampler.candidates(target);
-      // The focal agent is the sequence: one too short to hold a window is counted, never dropped silently.
-      if (t0s.empty() && options.agents == labeler::AgentSelection::focal)
-        shard.add_excluded(data::skip_reason(data::WindowSkip::not_covered, options.sample.window));
-      for (const double t0 : t0s) {
-        const LabeledWindow window = sampler.label(target, t0);
-        if (window.excluded) {
-          shard.add_excluded(*window.excluded);
-          continue;
-        }
-        shard.add(sampler.assemble(window, std::nullopt));
-        ++outcome.samples;
-      }
-    }
+    outcome.samples += add_scene_samples(shard, sampler, scene, options.agents, options.sample.window);
     file_done();
   }
   shard.commit();
@@ -168,7 +129,7 @@ std::vector<fs::path> list_argoverse_files(const fs::path& split_data_dir) {
   if (!fs::is_directory(split_data_dir)) return files;
   for (const fs::directory_entry& entry : fs::directory_iterator(split_data_dir))
     if (entry.is_regular_file() && entry.path().extension() == ".csv") files.push_back(entry.path());
-  std::sort(files.begin(), files.end(), file_order);
+  std::sort(files.begin(), files.end(), input_file_order);
   return files;
 }
 

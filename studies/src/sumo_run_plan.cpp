@@ -6,16 +6,6 @@
 
 namespace actseq::studies {
 
-void SplitPattern::validate() const {
-  if (train == 0) throw ConfigError("split pattern: at least one train run per cycle");
-  if (cycle() > 1000) throw ConfigError("split pattern: at most 1000 runs per cycle");
-}
-
-std::string SplitPattern::split_of_run(std::uint64_t run) const {
-  const std::uint64_t k = run % cycle();
-  return k < train ? "train" : k < train + val ? "val" : "test";
-}
-
 SumoRunPlan::SumoRunPlan(std::size_t scenario_count, std::uint64_t first_seed, SplitPattern split,
                          std::uint32_t max_runs, std::uint64_t train_samples)
     : scenario_count_(scenario_count),

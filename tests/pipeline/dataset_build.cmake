@@ -13,3 +13,6 @@ if(TARGET actseq::studies)
   target_compile_definitions(test_cli_dataset_build PRIVATE ACTSEQ_TEST_HAVE_SUMO=1)
 endif()
 add_dependencies(test_cli_dataset_build actseq)  # it runs the CLI binary
+# dataset build --tracks: track CSV files on the SUMO net and Argoverse 2 fixtures, checked against `actseq label`.
+actseq_test(test_dataset_build_tracks SOURCES test_dataset_build_tracks.cpp
+            DEPS actseq::pipeline actseq_dataset_build_fixtures actseq_labeler_fixtures)

@@ -1,5 +1,5 @@
 // actseq dataset build through the built binary: the golden check on the committed SUMO export in Argoverse layout
-// (tests/fixtures/dataset_sumo_argoverse, see its README.md, built in every build), and usage errors.
+// (tests/fixtures/dataset_sumo_argoverse, see its README.md, built in every build), --tracks, and usage errors.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -42,6 +42,33 @@ TEST(CliDatasetBuild, NeedsExactlyOneSource) {
   EXPECT_EQ(no_samples.exit_code, 2);
   EXPECT_NE(no_samples.err.find("--samples"), std::string::npos) << no_samples.err;
 #endif
+}
+
+// --tracks through the binary: a malformed row is exit code 3 naming file and line, and leaves no folder; a good file
+// on a map from a folder prints Table I and says how the map was read.
+TEST(CliDatasetBuild, TracksBuildNamesABadRowAndSaysHowTheMapWasRead) {
+  const ScratchDir dir;
+  const std::string cli = std::string(TEST_DATA_DIR) + "/cli";
+  const std::string out = (dir / "dataset").string();
+  const CliResult bad = run_actseq("dataset build --tracks '" + cli + "/broken_scene_PIT.csv' --map '" + cli +
+                                   "/pruned_argoverse_PIT_90001_vector_map.xml' --out '" + out + "' --quiet");
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_NE(bad.err.find("broken_scene_PIT.csv:6:"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  const CliResult no_map = run_actseq("dataset build --tracks '" + cli + "/scene_PIT.csv' --out '" + out + "'");
+  EXPECT_EQ(no_map.exit_code, 2);
+  EXPECT_NE(no_map.err.find("--map"), std::string::npos) << no_map.err;
+
+  const CliResult good = run_actseq("dataset build --tracks '" + cli + "/scene_PIT.csv' --map '" + cli +
+                                    "/pruned_argoverse_PIT_90001_vector_map.xml' --agents focal --one-split test "
+                                    "--out '" +
+                                    out + "' --quiet");
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("| test |"), std::string::npos) << good.out;  // Table I
+  EXPECT_NE(good.err.find("map pruned_argoverse_PIT_90001_vector_map.xml read as argoverse1"), std::string::npos)
+      << good.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "dataset" / "stats"));
 }
 
 #ifndef ACTSEQ_TEST_HAVE_SUMO

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "actseq/data/dataset_stats.hpp"
@@ -22,6 +23,10 @@ void write_build_report(const std::filesystem::path& out, nlohmann::json fields,
 
 // Reads the dataset at `out` and writes its statistics to OUT/stats/; returns them.
 data::DatasetStats write_dataset_stats(const std::filesystem::path& out);
+
+// Runs `build`, which writes the dataset at `out`. When it throws and `out` did not exist before and holds no shard,
+// `out` is removed: a failed first attempt leaves no folder, so the corrected rerun starts clean.
+void build_or_leave_nothing(const std::filesystem::path& out, const std::function<void()>& build);
 
 struct ArgoverseBuildSession {
   ArgoverseBuildReport build;

@@ -1,5 +1,5 @@
-// What both dataset builds (Argoverse layout, SUMO) share: one candidate 5 s window -> a labeled Sample or the
-// reason it is not one, the SUMO mining rule, and the progress report of a build.
+// What every dataset build (Argoverse layout, track CSV files, SUMO) shares: one candidate 5 s window -> a
+// labeled Sample or the reason it is not one, the SUMO mining rule, the split pattern, and the progress report.
 //
 // Per window (DESIGN.md "Samples"): check_target_window (gaps, coverage) -> the labeler on the window's own raw
 // samples (observed + future: "each window is labeled on its own") -> labels onto the future grid -> the
@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <span>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "actseq/data/action.hpp"
+#include "actseq/data/dataset.hpp"
 #include "actseq/data/sample.hpp"
 #include "actseq/data/shard.hpp"
 #include "actseq/data/track.hpp"
@@ -52,6 +54,18 @@ struct MiningRule {
 
   void validate() const;  // throws ConfigError
   bool keeps(bool has_maneuver, std::string_view scene, std::string_view target, double t0_s) const;
+};
+
+// How a build splits its units (SUMO runs, track files) in unit order: `train`, then `val`, then `test` of every
+// repeating cycle (8,1,1: 0-7 train, 8 val, 9 test, 10-17 train, ...), so every scene is in one split only.
+struct SplitPattern {
+  std::uint32_t train = 8;
+  std::uint32_t val = 1;
+  std::uint32_t test = 1;
+
+  void validate() const;  // train >= 1, at most 1000 per cycle
+  std::uint32_t cycle() const { return train + val + test; }
+  std::string split_of_run(std::uint64_t run) const;  // "train", "val" or "test" of run (or file) number `run`
 };
 
 // One candidate window after labeling.
@@ -94,6 +108,18 @@ class WindowSampler {
   };
   std::vector<Span> spans_;  // per track, for a cheap overlap test before any search
 };
+
+// The samples of one scene into `shard`, targets in track order: every track (AgentSelection::all) or the AGENT
+// only (focal: a scene without one is counted as "no AGENT track", an AGENT too short for any window as not
+// covered, never dropped silently); every candidate window labeled by `sampler`, the unlabelable ones counted by
+// reason. Targets are labeled on `threads` threads (0: all cores); the shard is the same for any count. Returns the
+// samples written. The builds from Argoverse files and from track CSV files share it.
+std::uint64_t add_scene_samples(data::UnitWriter& shard, const WindowSampler& sampler, const data::Scene& scene,
+                                labeler::AgentSelection agents, const data::WindowSpec& window, unsigned threads = 1);
+
+// The order in which a build takes its input files: numeric names by value (Argoverse files are 1.csv ..
+// 205942.csv, so 2.csv comes before 10.csv), then any other name by text.
+bool input_file_order(const std::filesystem::path& a, const std::filesystem::path& b);
 
 // Future-step counts per action (data::all_actions order), for label shares.
 using ActionCounts = std::array<std::uint64_t, data::action_count>;

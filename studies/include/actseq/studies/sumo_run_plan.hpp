@@ -12,19 +12,12 @@
 #include <vector>
 
 #include "actseq/data/dataset.hpp"
+#include "actseq/pipeline/dataset_build.hpp"
 
 namespace actseq::studies {
 
-// Runs per split in one repeating cycle, in this order.
-struct SplitPattern {
-  std::uint32_t train = 8;
-  std::uint32_t val = 1;
-  std::uint32_t test = 1;
-
-  void validate() const;  // train >= 1
-  std::uint32_t cycle() const { return train + val + test; }
-  std::string split_of_run(std::uint64_t run) const;  // "train", "val" or "test"
-};
+// Runs per split in one repeating cycle (the pattern every split-by-unit build shares).
+using SplitPattern = pipeline::SplitPattern;
 
 // Where a unit's run comes from.
 struct SumoRun {
