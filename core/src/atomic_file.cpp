@@ -9,10 +9,15 @@
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "actseq/core/error.hpp"
 
@@ -31,21 +36,78 @@ std::string reason(int error_number) {
   return error_number == 0 ? std::string("unknown reason") : std::string(std::strerror(error_number));
 }
 
-// pid of a "<name>.tmp.<pid>.<n>" name; nullopt for any other name.
-std::optional<pid_t> temporary_owner(const std::string& name) {
-  const std::size_t at = name.rfind(".tmp.");
-  if (at == std::string::npos) return std::nullopt;
-  const std::string_view rest = std::string_view(name).substr(at + 5);
-  long pid = 0;
-  const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
-  if (ec != std::errc() || end == rest.data() || end == rest.data() + rest.size() || *end != '.' || pid <= 0)
-    return std::nullopt;
-  const std::string_view counter = rest.substr(static_cast<std::size_t>(end - rest.data()) + 1);
-  if (counter.empty() || counter.find_first_not_of("0123456789") != std::string_view::npos) return std::nullopt;
-  return static_cast<pid_t>(pid);
+// The start time of process `pid` in clock ticks since boot (/proc/<pid>/stat field 22); nullopt when there is no
+// such process (or no /proc). A pid and its start time name one process for the life of the machine.
+std::optional<std::uint64_t> process_start_time(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  if (!in) return std::nullopt;
+  const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t comm_end = stat.rfind(')');  // the command name may hold spaces and parentheses
+  if (comm_end == std::string::npos) return std::nullopt;
+  std::istringstream fields(stat.substr(comm_end + 1));
+  std::string field;
+  for (int i = 3; i <= 22 && fields >> field; ++i)
+    if (i == 22) {
+      std::uint64_t ticks = 0;
+      const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), ticks);
+      if (ec == std::errc() && end == field.data() + field.size()) return ticks;
+    }
+  return std::nullopt;
 }
 
-bool process_is_gone(pid_t pid) { return pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH; }
+std::uint64_t own_start_time() {
+  static const std::uint64_t ticks = process_start_time(::getpid()).value_or(0);
+  return ticks;
+}
+
+// FNV-1a over the name's other parts: not a secret, but no name a person picks by hand carries the right tag.
+std::string temporary_tag(std::string_view base, std::string_view owner_and_counter) {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  for (const std::string_view part : {std::string_view("actseq temporary"), base, owner_and_counter})
+    for (const char c : part) {
+      hash ^= static_cast<unsigned char>(c);
+      hash *= 0x100000001b3ULL;
+    }
+  return fmt::format("{:016x}", hash);
+}
+
+struct TemporaryOwner {
+  pid_t pid = 0;
+  std::uint64_t start_time = 0;
+};
+
+bool all_digits(std::string_view s) {
+  return !s.empty() && s.find_first_not_of("0123456789") == std::string_view::npos;
+}
+
+// The writer of a "<name>.tmp.<pid>.<start>.<n>.<tag>" name whose tag checks; nullopt for any other name.
+std::optional<TemporaryOwner> temporary_owner(const std::string& name) {
+  const std::size_t at = name.rfind(".tmp.");
+  if (at == std::string::npos || at == 0) return std::nullopt;
+  std::vector<std::string_view> parts;
+  std::string_view rest = std::string_view(name).substr(at + 5);
+  for (std::size_t dot; (dot = rest.find('.')) != std::string_view::npos; rest.remove_prefix(dot + 1))
+    parts.push_back(rest.substr(0, dot));
+  parts.push_back(rest);
+  if (parts.size() != 4 || !all_digits(parts[0]) || !all_digits(parts[1]) || !all_digits(parts[2])) return std::nullopt;
+  const std::string_view owner_and_counter = std::string_view(name).substr(at + 5, name.size() - at - 5 - 17);
+  if (parts[3] != temporary_tag(std::string_view(name).substr(0, at), owner_and_counter)) return std::nullopt;
+  TemporaryOwner owner;
+  long pid = 0;
+  if (std::from_chars(parts[0].data(), parts[0].data() + parts[0].size(), pid).ec != std::errc() || pid <= 0 ||
+      std::from_chars(parts[1].data(), parts[1].data() + parts[1].size(), owner.start_time).ec != std::errc())
+    return std::nullopt;
+  owner.pid = static_cast<pid_t>(pid);
+  return owner;
+}
+
+// Gone: no process has the pid, or the one that has it started at another time (the pid was reused).
+bool writer_is_gone(const TemporaryOwner& owner) {
+  if (owner.pid == ::getpid()) return false;
+  if (::kill(owner.pid, 0) == -1 && errno == ESRCH) return true;
+  const std::optional<std::uint64_t> start = process_start_time(owner.pid);
+  return start && *start != owner.start_time;
+}
 
 // Stale temporaries are looked for once per folder and process: a folder of many shards is listed once.
 void clean_folder_once(const fs::path& dir) {
@@ -98,8 +160,8 @@ OutputKind output_kind(const fs::path& path) {
 void remove_stale_temporaries(const fs::path& dir) {
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::optional<pid_t> owner = temporary_owner(it->path().filename().string());
-    if (!owner || !process_is_gone(*owner)) continue;
+    const std::optional<TemporaryOwner> owner = temporary_owner(it->path().filename().string());
+    if (!owner || !writer_is_gone(*owner)) continue;
     std::error_code remove_ec;
     const fs::file_status status = it->symlink_status(remove_ec);
     if (fs::is_regular_file(status))
@@ -109,11 +171,21 @@ void remove_stale_temporaries(const fs::path& dir) {
   }
 }
 
-fs::path temporary_name_for(const fs::path& path) {
-  static std::atomic<unsigned> counter{0};
+bool is_temporary_name(const std::string& file_name) { return temporary_owner(file_name).has_value(); }
+
+fs::path detail::temporary_name_for_writer(const fs::path& path, long pid, std::uint64_t start_time, unsigned counter) {
   fs::path base = path;
   if (!base.has_filename()) base = base.parent_path();  // "dir/" names the folder
-  return base.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  const std::string base_name = base.filename().string();
+  const std::string owner_and_counter = fmt::format("{}.{}.{}", pid, start_time, counter);
+  return base.parent_path() /
+         fmt::format("{}.tmp.{}.{}", base_name, owner_and_counter, temporary_tag(base_name, owner_and_counter));
+}
+
+fs::path temporary_name_for(const fs::path& path) {
+  static std::atomic<unsigned> counter{0};
+  return detail::temporary_name_for_writer(path, ::getpid(), own_start_time(),
+                                           counter.fetch_add(1, std::memory_order_relaxed));
 }
 
 AtomicFileWriter::AtomicFileWriter(fs::path path, bool binary) : path_(std::move(path)) {

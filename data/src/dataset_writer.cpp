@@ -44,28 +44,11 @@ std::optional<std::uint32_t> unit_of_shard_name(const std::string& name) {
   return unit;
 }
 
-// AtomicFileWriter temp names are "<file>.tmp.<pid>.<n>": the writing process, if it is still alive.
-std::optional<pid_t> temp_file_owner(const std::string& name) {
-  const std::size_t at = name.rfind(".tmp.");
-  if (at == std::string::npos) return std::nullopt;
-  const std::string_view rest = std::string_view(name).substr(at + 5);
-  long pid = 0;
-  const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
-  if (ec != std::errc() || end == rest.data() || *end != '.') return std::nullopt;
-  return static_cast<pid_t>(pid);
-}
-
-bool process_is_gone(pid_t pid) { return pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH; }
-
-// Temp files of killed writers; files of live processes (a parallel worker) stay.
+// Temp files and folders of killed writers (core's remove_stale_temporaries: only names actseq provably made);
+// those of live processes (a parallel worker) stay.
 void remove_stale_temp_files(const fs::path& dir) {
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return;
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
-    if (!entry.is_regular_file()) continue;
-    const std::optional<pid_t> owner = temp_file_owner(entry.path().filename().string());
-    if (owner && process_is_gone(*owner)) fs::remove(entry.path(), ec);
-  }
+  if (fs::is_directory(dir, ec)) remove_stale_temporaries(dir);
 }
 
 std::vector<fs::path> split_directories(const fs::path& root) {
@@ -244,7 +227,7 @@ Manifest DatasetWriter::finalize() {
   std::set<std::string> map_keys;
   if (fs::is_directory(root_ / kMapsDir, ec))
     for (const fs::directory_entry& entry : fs::directory_iterator(root_ / kMapsDir))
-      if (entry.is_regular_file() && !temp_file_owner(entry.path().filename().string()))
+      if (entry.is_regular_file() && !is_temporary_name(entry.path().filename().string()))
         map_keys.insert(entry.path().filename().string());
   for (const std::string& key : map_keys) {
     const detail::FileChecksum c = detail::checksum_file(root_ / kMapsDir / key);

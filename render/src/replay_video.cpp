@@ -367,7 +367,8 @@ struct ReplayVideoWriter::State {
   fs::path video_target;       // links followed
   std::string codec;
   std::optional<cv::VideoWriter> video;
-  fs::path video_temp_dir;  // "<video>.tmp.<pid>.<n>/" holding video.mp4 (ffmpeg picks the container by extension)
+  fs::path video_temp_dir;  // a temporary folder beside the video, holding video.mp4 (ffmpeg picks the container by
+                            // extension)
   fs::path video_temp_file;
   fs::path frames_dir;
   StagedOutputs staged_frames;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "actseq/core/atomic_file.hpp"
 #include "cli_runner.hpp"
 #include "test_dataset_samples.hpp"
 
@@ -173,11 +174,14 @@ TEST_F(CliHardening, LabelWhoseSummaryFailsLeavesNoLabels) {
 }
 
 TEST_F(CliHardening, KilledWritersTemporariesAreCleanedByTheNextWriter) {
-  const fs::path stale = dir / ("labels.csv.tmp." + std::to_string(dead_pid()) + ".0");
+  const fs::path stale = detail::temporary_name_for_writer(dir / "labels.csv", dead_pid(), 0, 0);
   write_text(stale, "half a file of a killed run");
+  const fs::path lookalike = dir / ("labels.csv.tmp." + std::to_string(dead_pid()) + ".0");  // a user's file
+  write_text(lookalike, "kept");
   const CliResult r = run_actseq(label_inputs() + " --out " + q(dir / "labels.csv"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(lookalike));
 }
 
 TEST(CliHardeningDataset, StatsRefusesADamagedShardHeaderAsCheckDoes) {

@@ -7,8 +7,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
@@ -201,20 +204,75 @@ pid_t dead_pid() {  // a child that has exited and been reaped: its pid names no
   return child;
 }
 
+// The start time /proc gives a process (field 22 of its stat), as the writer records it.
+std::uint64_t start_time_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream fields(stat.substr(stat.rfind(')') + 1));
+  std::string field;
+  for (int i = 3; i <= 22; ++i) fields >> field;
+  return std::stoull(field);
+}
+
 TEST(StaleTemporaries, KilledWritersTempsGoLiveOnesStay) {
   const ScratchDir dir;
-  const std::string dead = std::to_string(dead_pid());
-  const std::string live = std::to_string(::getppid());
-  std::ofstream(dir / ("labels.csv.tmp." + dead + ".0")) << "half";
-  fs::create_directories(dir / ("plots.tmp." + dead + ".3"));
-  std::ofstream(dir / ("other.csv.tmp." + live + ".1")) << "in progress";
-  std::ofstream(dir / "notes.tmp.txt") << "a user's file";
+  // A writer that dies without cleaning up: its file and its staging folder are stale.
+  const pid_t writer = ::fork();
+  if (writer == 0) {
+    std::ofstream(temporary_name_for(dir / "labels.csv")) << "half";
+    fs::create_directories(temporary_name_for(dir / "plots"));
+    ::_exit(0);
+  }
+  int status = 0;
+  ::waitpid(writer, &status, 0);
+  std::size_t left_by_the_writer = 0;
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    left_by_the_writer += entry.path().string().find(".tmp.") != std::string::npos;
+  ASSERT_EQ(left_by_the_writer, 2u);
+  // A live writer's temp (the parent process, started when /proc says), and one of this process.
+  const fs::path live =
+      detail::temporary_name_for_writer(dir / "other.csv", ::getppid(), start_time_of(::getppid()), 1);
+  std::ofstream(live) << "in progress";
+  const fs::path own = temporary_name_for(dir / "mine.csv");
+  std::ofstream(own) << "in progress";
   write_file_atomically(dir / "labels.csv", "whole");
-  EXPECT_FALSE(fs::exists(dir / ("labels.csv.tmp." + dead + ".0")));
-  EXPECT_FALSE(fs::exists(dir / ("plots.tmp." + dead + ".3")));
-  EXPECT_TRUE(fs::exists(dir / ("other.csv.tmp." + live + ".1")));
-  EXPECT_TRUE(fs::exists(dir / "notes.tmp.txt"));
+  std::size_t left = 0;
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    left += entry.path().string().find(".tmp.") != std::string::npos;
+  EXPECT_EQ(left, 2u);  // the live writers' two
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(own));
   EXPECT_EQ(read_file(dir / "labels.csv"), "whole");
+}
+
+TEST(StaleTemporaries, AUsersFilesThatOnlyLookLikeTemporariesAreNeverDeleted) {
+  const ScratchDir dir;
+  const pid_t dead = dead_pid();
+  // The old name form, a wrong tag, a right tag on another base name, a plain name: none is provably ours.
+  const std::string proper = detail::temporary_name_for_writer(dir / "a.csv", dead, 5, 0).filename().string();
+  const std::vector<std::string> lookalikes = {"labels.csv.tmp." + std::to_string(dead) + ".0",
+                                               proper.substr(0, proper.size() - 1) + (proper.back() == '0' ? "1" : "0"),
+                                               "b.csv" + proper.substr(proper.find(".tmp.")), "notes.tmp.txt"};
+  for (const std::string& name : lookalikes) std::ofstream(dir / name) << "a user's file";
+  fs::create_directories(dir / ("results.tmp." + std::to_string(dead) + ".3"));
+  write_file_atomically(dir / "labels.csv", "whole");
+  for (const std::string& name : lookalikes) EXPECT_TRUE(fs::exists(dir / name)) << name;
+  EXPECT_TRUE(fs::exists(dir / ("results.tmp." + std::to_string(dead) + ".3")));
+  for (const std::string& name : lookalikes) EXPECT_FALSE(is_temporary_name(name)) << name;
+  EXPECT_TRUE(is_temporary_name(proper));
+}
+
+TEST(StaleTemporaries, AReusedPidIsNotTakenForTheWriter) {
+  // The pid is alive (the parent), but it started at another time than the writer recorded: the writer is gone.
+  const ScratchDir dir;
+  const pid_t alive = ::getppid();
+  const fs::path reused = detail::temporary_name_for_writer(dir / "x.csv", alive, start_time_of(alive) + 1, 0);
+  const fs::path same = detail::temporary_name_for_writer(dir / "y.csv", alive, start_time_of(alive), 0);
+  std::ofstream(reused) << "of a writer long gone";
+  std::ofstream(same) << "of the live writer";
+  write_file_atomically(dir / "z.csv", "z");
+  EXPECT_FALSE(fs::exists(reused));
+  EXPECT_TRUE(fs::exists(same));
 }
 
 // --- StagedOutputs ------------------------------------------------------------------------------------------

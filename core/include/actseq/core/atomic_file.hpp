@@ -20,15 +20,31 @@ std::filesystem::path resolve_output_path(const std::filesystem::path& path);
 // OutputKind of what `path` names (links followed); IoError naming the path for a folder or another special file.
 OutputKind output_kind(const std::filesystem::path& path);
 
-// Removes "<name>.tmp.<pid>.<n>" files and folders in `dir` whose writer process is gone (a killed run); those of
-// live processes stay. Called once per folder and process by AtomicFileWriter; never throws.
+// Temporaries are named "<name>.tmp.<pid>.<start>.<n>.<tag>": the writing process, its start time (so a reused pid
+// is not taken for the writer), a counter, and a 16-hex tag hashed from the rest. The tag is the proof that actseq
+// made the name: a user's file that merely looks like a temporary ("x.tmp.123.4") never matches, so the clean-up
+// cannot delete it.
+//
+// Removes the temporaries in `dir` (files and folders) whose writing process is gone (a killed run); those of live
+// processes stay, and so does every name that is not provably an actseq temporary. Called once per folder and
+// process by AtomicFileWriter; never throws.
 void remove_stale_temporaries(const std::filesystem::path& dir);
 
-// A unique "<path>.tmp.<pid>.<n>" beside `path` (the name remove_stale_temporaries recognises).
+// Whether `file_name` (no folder) is a temporary this program names (live writer or not).
+bool is_temporary_name(const std::string& file_name);
+
+// A unique temporary name beside `path` (the name remove_stale_temporaries recognises).
 std::filesystem::path temporary_name_for(const std::filesystem::path& path);
 
-// Stream to `<target>.tmp.<pid>.<n>`; commit() flushes and renames over the target (`path` with symlinks
-// followed). A FIFO or character device is written directly. Destroyed without commit: temp removed.
+namespace detail {
+// The temporary name that writer (pid, start time in ticks since boot) gives its n-th file beside `path`: tests make
+// names of other (gone or reused) writers with it.
+std::filesystem::path temporary_name_for_writer(const std::filesystem::path& path, long pid, std::uint64_t start_time,
+                                                unsigned counter);
+}  // namespace detail
+
+// Stream to a temporary beside the target (temporary_name_for); commit() flushes and renames over the target (`path`
+// with symlinks followed). A FIFO or character device is written directly. Destroyed without commit: temp removed.
 class AtomicFileWriter {
  public:
   explicit AtomicFileWriter(std::filesystem::path path, bool binary = false);

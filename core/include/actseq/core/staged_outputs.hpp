@@ -14,7 +14,7 @@ class StagedOutputs {
   StagedOutputs& operator=(const StagedOutputs&) = delete;
   ~StagedOutputs();  // not committed: every temporary removed
 
-  // Where to write the file that `target` will become ("<target>.tmp.<pid>.<n>" beside it).
+  // Where to write the file that `target` will become (a temporary name beside it: core/atomic_file.hpp).
   std::filesystem::path file(const std::filesystem::path& target);
   // A new empty folder beside `target` to write files into; at commit they move into `target` (created if
   // needed, other files in it stay).

@@ -58,8 +58,9 @@ struct RecordLocation {
   std::uint64_t hash = 0;
 };
 
-// Streams one shard to `<path>.tmp.<pid>.<n>`; commit() renames it over `path`. Destroyed without commit
-// (an exception, a stop), the temp file is removed; a killed process leaves it behind (DatasetWriter cleans).
+// Streams one shard to a temporary beside `path` (core/atomic_file.hpp); commit() renames it over `path`. Destroyed
+// without commit (an exception, a stop), the temp file is removed; a killed process leaves it behind (DatasetWriter
+// cleans).
 class ShardWriter {
  public:
   ShardWriter(std::filesystem::path path, std::uint32_t unit, std::string split);
