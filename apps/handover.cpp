@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -46,6 +47,11 @@ std::string command_words(const CommandRow& row, int argc, char** argv) {
   return fmt::format("{} {}", group, plain_word ? std::string(sub) : quote_for_message(sub, 40));  // else escaped
 }
 
+// Set for the heavy binary a hand-over starts (its value: that binary's file name). A binary that finds it and would
+// hand over again is not the heavy binary it claims to be (a copy of or link to the light actseq), and without the
+// marker it would execv itself forever.
+constexpr const char* kHandoverMarker = "ACTSEQ_HANDED_OVER_TO";
+
 [[noreturn]] void exec_heavy(const CommandRow& row, int argc, char** argv) {
   const BinaryInfo& heavy = binary_info(row.binary);
   const std::string what = command_words(row, argc, argv);
@@ -58,7 +64,14 @@ std::string command_words(const CommandRow& row, int argc, char** argv) {
     throw ConfigError(fmt::format("{} is run by {}, but /proc/self/exe cannot be read ({}) to find it", what,
                                   heavy.file, error.message()));
   const std::filesystem::path heavy_path = self.parent_path() / heavy.file;
+  if (arrived_by_handover() || std::filesystem::equivalent(heavy_path, self, error))
+    throw ConfigError(
+        fmt::format("{} is run by {}, but {} is the light actseq (a copy or a link), which would hand it "
+                    "over again; build the real one with `cmake --build BUILD_DIR --target {}`",
+                    what, heavy.file, quote_for_message(heavy_path.string()), heavy.file));
+  ::setenv(kHandoverMarker, std::string(heavy.file).c_str(), 1);
   ::execv(heavy_path.c_str(), argv);  // returns only when it failed
+  ::unsetenv(kHandoverMarker);
   const std::string reason = std::error_code(errno, std::generic_category()).message();
   throw ConfigError(
       fmt::format("{} is run by {}, which cannot be started from {} ({}); build it with "
@@ -67,6 +80,15 @@ std::string command_words(const CommandRow& row, int argc, char** argv) {
 }
 
 }  // namespace
+
+bool arrived_by_handover() {
+  static const bool arrived = [] {
+    const bool marked = std::getenv(kHandoverMarker) != nullptr;
+    ::unsetenv(kHandoverMarker);  // no child process of this one inherits it
+    return marked;
+  }();
+  return arrived;
+}
 
 const CommandRow* heavy_row_for(int argc, char** argv) {
   for (const CommandRow& row : command_table())

@@ -12,6 +12,11 @@ namespace actseq::cli {
 // replay), or null for a light command (eval without --model too).
 const CommandRow* heavy_row_for(int argc, char** argv);
 
+// Whether this process was started by a hand-over (the marker in its environment, removed at the first call so that
+// no child inherits it). Every binary calls it first; a light binary started by a hand-over refuses to hand over
+// again (exit 2) instead of starting itself in a loop.
+bool arrived_by_handover();
+
 // If argv names a command of a heavy binary, execv()s that binary from the folder of /proc/self/exe with the same argv
 // and never returns; throws ConfigError (exit code 2) naming what to build when it is missing. Returns normally for
 // the light commands.

@@ -56,6 +56,7 @@ void register_commands(CLI::App& app, Binary self, int argc, char** argv) {
 }
 
 int run(Binary self, int argc, char** argv) {
+  arrived_by_handover();  // reads and clears the hand-over marker before anything can start a child
   if (self == Binary::light) {
     try {
       hand_over_heavy_command(argc, argv);  // returns only for a light command

@@ -177,5 +177,24 @@ TEST(CliHandover, MissingHeavyBinaryNamesWhatToBuild) {
   EXPECT_NE(eval_help.out.find("--baseline"), std::string::npos) << eval_help.out;
 }
 
+TEST(CliHandover, AHeavyBinaryThatIsTheLightOneIsRefusedNotStartedInALoop) {
+  // actseq-torch / actseq-sim replaced by copies of the light actseq: without the check each would execv itself
+  // forever. A symlink to actseq is refused the same way (it is the same file).
+  const ScratchDir dir;
+  fs::copy_file(ACTSEQ_BINARY, dir / "actseq");
+  fs::copy_file(ACTSEQ_BINARY, dir / "actseq-torch");
+  fs::create_symlink(dir / "actseq", dir / "actseq-sim");
+  for (const auto& [arguments, binary] :
+       {std::pair{"train --help", "actseq-torch"}, std::pair{"sim run --help", "actseq-sim"}}) {
+    const CliResult r = run_binary("timeout", "20 '" + (dir / "actseq").string() + "' " + arguments);
+    EXPECT_EQ(r.exit_code, 2) << arguments << ": " << r.err;
+    ASSERT_EQ(r.err_lines().size(), 1U) << r.err;
+    EXPECT_NE(r.err.find(std::string(binary) + "' is the light actseq"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--target " + std::string(binary)), std::string::npos) << r.err;
+  }
+  // A light command of the copy still runs, and a real heavy binary started by hand is not refused.
+  EXPECT_EQ(run_binary(dir / "actseq-torch", "--version").exit_code, 0);
+}
+
 }  // namespace
 }  // namespace actseq::test
