@@ -53,6 +53,7 @@ SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, 
   prepared.config.show_sumo_warnings = options.show_sumo_warnings;
   run.draws = prepared.draws;
   run.net_file = prepared.net_file;
+  run.layout_json = prepared.layout_json;
 
   simulator.start(prepared.config);
   run.engine_version = simulator.engine_version();

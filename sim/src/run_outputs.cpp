@@ -117,6 +117,8 @@ std::string format_manifest(const SimulationRun& run) {
         {"tracks_lost", run.noise_report.tracks_lost}}},
       {"files", {"tracks.csv", "truth.csv", "vehicles.csv", "map.net.xml", "manifest.json"}},
   };
+  // Only generated layouts: the manifests of the other network kinds stay as they were.
+  if (!run.layout_json.empty()) manifest["layout"] = json::parse(run.layout_json);
   return manifest.dump(2) + "\n";
 }
 

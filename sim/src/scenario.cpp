@@ -2,6 +2,7 @@
 #include "actseq/sim/scenario.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cctype>
@@ -187,15 +188,58 @@ void reject_owned_options(Fields& f, std::string_view key, const std::vector<std
   }
 }
 
+// network.generated: {"family": NAME, KEY: number or {"min", "max"}, ...}; keys the family does not use, ranges
+// outside their bounds and fractional counts are refused naming the key's path.
+LayoutRecipe parse_layout(Fields& parent, const json& value, const std::string& source) {
+  Fields f(value, parent.at("generated"), source);
+  const std::string name = f.string("family", f.require("family"));
+  const std::optional<LayoutFamily> family = layout_family_from_string(name);
+  if (!family) {
+    std::vector<std::string> names;
+    for (const LayoutFamily known : all_layout_families()) names.emplace_back(to_string(known));
+    f.fail(f.at("family"), fmt::format("unknown layout family '{}' (one of {})", name, fmt::join(names, ", ")));
+  }
+  LayoutRecipe recipe{*family, default_layout_ranges(*family)};
+  for (const LayoutKey& key : layout_keys(*family)) {
+    const json* v = f.get(key.name);
+    if (!v) continue;
+    const Range r = f.range(key.name, *v);
+    if (r.min < key.lowest || r.max > key.highest)
+      f.fail(f.at(key.name),
+             fmt::format("[{}, {}] is outside [{}, {}] for family {}", r.min, r.max, key.lowest, key.highest, name));
+    if (key.integer && (r.min != std::floor(r.min) || r.max != std::floor(r.max)))
+      f.fail(f.at(key.name), fmt::format("[{}, {}]: must be whole numbers", r.min, r.max));
+    recipe.ranges.*key.field = r;
+  }
+  for (const auto& item : value.items()) {
+    const std::string& key = item.key();  // a named variable: lambdas cannot capture structured bindings
+    if (key == "family") continue;
+    const auto& keys = layout_keys(*family);
+    if (std::none_of(keys.begin(), keys.end(), [&](const LayoutKey& k) { return k.name == key; })) {
+      std::vector<std::string_view> names;
+      for (const LayoutKey& k : keys) names.push_back(k.name);
+      f.fail(f.at(key),
+             fmt::format("not a key of layout family {} (its keys: family {})", name, fmt::join(names, " ")));
+    }
+  }
+  f.finish();
+  return recipe;
+}
+
 NetworkRecipe parse_network(Fields& parent, const json& value, const std::string& source,
                             const std::filesystem::path& base_dir) {
   Fields f(value, parent.at("network"), source);
   NetworkRecipe recipe;
   const json* plain = f.get("plain");
   const json* generate = f.get("netgenerate");
-  if ((plain != nullptr) == (generate != nullptr))
-    f.fail(f.at("plain"), "give exactly one of network.plain (SUMO plain XML) or network.netgenerate (options)");
-  if (plain) {
+  const json* layout = f.get("generated");
+  if ((plain != nullptr) + (generate != nullptr) + (layout != nullptr) != 1)
+    f.fail(f.at("plain"),
+           "give exactly one of network.plain (SUMO plain XML), network.netgenerate (options) or network.generated "
+           "(a layout family)");
+  if (layout) {
+    recipe.source = parse_layout(f, *layout, source);
+  } else if (plain) {
     Fields p(*plain, f.at("plain"), source);
     PlainNetwork net;
     net.nodes = existing_file(p, "nodes", p.require("nodes"), base_dir);
@@ -331,7 +375,11 @@ void Scenario::validate() const {
     total_probability += type.probability;
   }
   if (!(total_probability > 0)) fail("vehicle type probabilities sum to 0");
-  if (flows.empty() && !random_trips) fail("no demand: give flows, random_trips or both");
+  const bool generated_layout = std::holds_alternative<LayoutRecipe>(network.source);
+  // A generated layout's edge ids are known only once it is drawn: it brings flows over all its entry-exit pairs.
+  if (generated_layout && !flows.empty())
+    fail("flows: a network.generated layout makes its own flows (every entry-exit pair); use random_trips for more");
+  if (flows.empty() && !random_trips && !generated_layout) fail("no demand: give flows, random_trips or both");
   for (std::size_t i = 0; i < flows.size(); ++i) {
     const Flow& flow = flows[i];
     const std::string which = fmt::format("flows[{}] ({} -> {})", i, flow.from, flow.to);

@@ -5,12 +5,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 #include <random>
 #include <set>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/map/readers.hpp"
+#include "actseq/sim/layout_generator.hpp"
 #include "external_tool.hpp"
 
 namespace actseq::sim {
@@ -122,10 +124,26 @@ void check_flow_edges(const Scenario& scenario, const map::LaneGraph& graph, con
                      fmt::format("edges not in the network {}: {}", net_file.string(), join_problems(problems)));
 }
 
+// A drawn layout's plain XML, written into the work folder and then built like a plain network.
+PlainNetwork write_layout_files(const GeneratedLayout& layout, const std::filesystem::path& work_dir) {
+  PlainNetwork plain;
+  plain.nodes = work_dir / "layout.nod.xml";
+  plain.edges = work_dir / "layout.edg.xml";
+  plain.connections = work_dir / "layout.con.xml";
+  write_file_atomically(plain.nodes, layout.nodes_xml);
+  write_file_atomically(plain.edges, layout.edges_xml);
+  write_file_atomically(*plain.connections, layout.connections_xml);
+  write_file_atomically(work_dir / "layout.json", layout.description_json + "\n");
+  return plain;
+}
+
 void run_network_tools(const NetworkRecipe& recipe, const RunDraws& draws, const std::filesystem::path& work_dir,
-                       const std::filesystem::path& net_file) {
+                       const std::filesystem::path& net_file, const GeneratedLayout* layout) {
   std::vector<std::string> netconvert{"netconvert"};
-  if (const auto* plain = std::get_if<PlainNetwork>(&recipe.source)) {
+  std::optional<PlainNetwork> drawn;
+  if (layout) drawn = write_layout_files(*layout, work_dir);
+  const PlainNetwork* plain = drawn ? &*drawn : std::get_if<PlainNetwork>(&recipe.source);
+  if (plain) {
     netconvert.insert(netconvert.end(), {"--node-files", plain->nodes.string(), "--edge-files", plain->edges.string()});
     if (plain->connections) netconvert.insert(netconvert.end(), {"--connection-files", plain->connections->string()});
     if (plain->types) netconvert.insert(netconvert.end(), {"--type-files", plain->types->string()});
@@ -177,14 +195,25 @@ std::filesystem::path build_random_trips(const Scenario& scenario, const RunDraw
 
 }  // namespace
 
+std::optional<GeneratedLayout> draw_layout(const Scenario& scenario, const RunDraws& draws) {
+  const auto* recipe = std::get_if<LayoutRecipe>(&scenario.network.source);
+  if (!recipe) return std::nullopt;
+  return generate_layout(*recipe, draws.network_seed);
+}
+
 std::filesystem::path build_network(const Scenario& scenario, const RunDraws& draws,
-                                    const std::filesystem::path& work_dir) {
+                                    const std::filesystem::path& work_dir, const GeneratedLayout* layout) {
   std::error_code ec;
   std::filesystem::create_directories(work_dir, ec);
   if (ec) throw IoError(fmt::format("cannot create {}: {}", work_dir.string(), ec.message()));
   detail::ensure_sumo_home();
+  std::optional<GeneratedLayout> drawn;
+  if (!layout && std::holds_alternative<LayoutRecipe>(scenario.network.source)) {
+    drawn = draw_layout(scenario, draws);
+    layout = &*drawn;
+  }
   std::filesystem::path net_file = work_dir / "network.net.xml";
-  run_network_tools(scenario.network, draws, work_dir, net_file);
+  run_network_tools(scenario.network, draws, work_dir, net_file, layout);
   return net_file;
 }
 
@@ -207,9 +236,16 @@ PreparedScenario prepare_scenario(const Scenario& scenario, std::uint64_t seed, 
   PreparedScenario prepared;
   prepared.draws = draw_run_values(scenario, seed);
   prepared.duration_s = duration_s;
-  prepared.net_file = build_network(scenario, prepared.draws, work_dir);
+  const std::optional<GeneratedLayout> layout = draw_layout(scenario, prepared.draws);
+  prepared.net_file = build_network(scenario, prepared.draws, work_dir, layout ? &*layout : nullptr);
   prepared.graph = map::read_sumo_net(prepared.net_file);
-  check_flow_edges(scenario, prepared.graph, prepared.net_file);
+  // A drawn layout brings its flows: every entry-exit pair, starting on a random lane (often the wrong one).
+  Scenario with_flows = scenario;
+  if (layout) {
+    prepared.layout_json = layout->description_json;
+    for (const LayoutFlow& f : layout->flows) with_flows.flows.push_back(Flow{f.from, f.to, {}, f.vehicles_per_hour});
+  }
+  check_flow_edges(with_flows, prepared.graph, prepared.net_file);
 
   const std::filesystem::path vtypes = work_dir / "vtypes.add.xml";
   write_file_atomically(vtypes, vtypes_xml(scenario));
@@ -217,9 +253,9 @@ PreparedScenario prepare_scenario(const Scenario& scenario, std::uint64_t seed, 
   SimulatorConfig& config = prepared.config;
   config.net_file = prepared.net_file;
   config.additional_files = {vtypes};
-  if (!scenario.flows.empty()) {
+  if (!with_flows.flows.empty()) {
     const std::filesystem::path flows = work_dir / "flows.rou.xml";
-    write_file_atomically(flows, flows_xml(scenario, duration_s));
+    write_file_atomically(flows, flows_xml(with_flows, duration_s));
     config.route_files.push_back(flows);
   }
   if (scenario.random_trips)

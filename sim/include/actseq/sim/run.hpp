@@ -53,6 +53,7 @@ struct SimulationRun {
   NoiseReport noise_report;
   std::size_t teleports = 0;
   std::size_t arrivals = 0;
+  std::string layout_json;  // network.generated: what the layout drew (manifest "layout"); empty otherwise
 };
 
 // Steps an already started simulator for `duration_s` (rounded to whole steps), recording every step.

@@ -11,14 +11,9 @@
 #include <vector>
 
 #include "actseq/sim/driver_behaviour.hpp"
+#include "actseq/sim/layout_recipe.hpp"  // Range, LayoutRecipe
 
 namespace actseq::sim {
-
-// A closed range a per-run value is drawn from (min == max: fixed).
-struct Range {
-  double min = 0;
-  double max = 0;
-};
 
 // Network from SUMO plain XML (netconvert -n -e -x): used where turn lanes must be reached by real lane changes.
 struct PlainNetwork {
@@ -34,7 +29,8 @@ struct GeneratedNetwork {
 };
 
 struct NetworkRecipe {
-  std::variant<PlainNetwork, GeneratedNetwork> source;
+  // LayoutRecipe: actseq draws the plain XML from the run's network seed (layout_generator.hpp), and the flows.
+  std::variant<PlainNetwork, GeneratedNetwork, LayoutRecipe> source;
   Range rotate_deg{17, 17};                     // never 0: axis-aligned roads give the heading away
   std::vector<std::string> netconvert_options;  // e.g. {"--no-turnarounds"}
   std::optional<std::uint64_t> seed;            // netgenerate --seed; unset: the run's seed (network varies)

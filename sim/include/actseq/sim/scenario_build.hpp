@@ -3,9 +3,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "actseq/map/lane_graph.hpp"
+#include "actseq/sim/layout_generator.hpp"
 #include "actseq/sim/scenario.hpp"
 #include "actseq/sim/simulator.hpp"
 
@@ -23,9 +25,14 @@ struct RunDraws {
 };
 RunDraws draw_run_values(const Scenario& scenario, std::uint64_t seed);
 
-// Only the network: work_dir/network.net.xml, rotated by draws.rotate_deg. Returns its path.
+// The layout a network.generated scenario draws for these run values (from draws.network_seed); nullopt for the
+// other network kinds.
+std::optional<GeneratedLayout> draw_layout(const Scenario& scenario, const RunDraws& draws);
+
+// Only the network: work_dir/network.net.xml, rotated by draws.rotate_deg. Returns its path. A generated layout is
+// drawn here unless `layout` (draw_layout's) is given; its plain XML and layout.json land in work_dir too.
 std::filesystem::path build_network(const Scenario& scenario, const RunDraws& draws,
-                                    const std::filesystem::path& work_dir);
+                                    const std::filesystem::path& work_dir, const GeneratedLayout* layout = nullptr);
 
 struct PreparedScenario {
   RunDraws draws;
@@ -33,6 +40,7 @@ struct PreparedScenario {
   std::filesystem::path net_file;  // the rotated network SUMO runs on
   map::LaneGraph graph;            // read from net_file (internal lanes carry the connection's turn direction)
   SimulatorConfig config;
+  std::string layout_json;  // a generated layout's description (family, what was drawn); empty for other kinds
 };
 
 // Writes into `work_dir` (created): network.net.xml, vtypes.add.xml, flows.rou.xml / trips.rou.xml and one log
