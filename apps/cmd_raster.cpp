@@ -1,4 +1,4 @@
-// actseq raster: one dataset sample drawn as the network sees it (5 frames x 7 layers) into a labelled PNG grid.
+// actseq raster: one dataset sample drawn as the network sees it (5 frames x its layers) into a labelled PNG grid.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -18,12 +18,14 @@ struct RasterOptions {
   std::string split = "train";
   double rotation_deg = 0;
   int resolution_px = 128;
+  std::string config;
   std::string out_path;
 };
 
 void run_raster(const RasterOptions& options) {
-  const pipeline::SampleRaster raster = pipeline::draw_sample_raster(
-      {options.dataset, options.split, options.sample, options.rotation_deg, options.resolution_px, options.out_path});
+  const pipeline::SampleRaster raster =
+      pipeline::draw_sample_raster({options.dataset, options.split, options.sample, options.rotation_deg,
+                                    options.resolution_px, options.config, options.out_path});
   fmt::print("wrote {} ({} of {}, {} agents, {} x {} px)\n", options.out_path, raster.sample_id, options.split,
              raster.agents, raster.resolution_px, raster.resolution_px);
 }
@@ -40,9 +42,14 @@ void register_raster_command(CLI::App& command) {
                   "Extra counter-clockwise rotation, as the training augmentation (+-5 deg) applies it")
       ->check(CLI::Range(-180.0, 180.0))
       ->capture_default_str();
-  cmd->add_option("--resolution", options->resolution_px, "Raster side in pixels (the network's input)")
-      ->check(CLI::Range(8, 512))
-      ->capture_default_str();
+  CLI::Option* resolution =
+      cmd->add_option("--resolution", options->resolution_px, "Raster side in pixels (the network's input)")
+          ->check(CLI::Range(8, 512))
+          ->capture_default_str();
+  cmd->add_option("--config", options->config,
+                  "Model config whose raster to draw (resolution, crop, input groups, lane layers), e.g. "
+                  "configs/ablation/cpu-all.json")
+      ->excludes(resolution);
   cmd->add_option("--out", options->out_path, "PNG file to write")->required();
   cmd->footer("Example:\n  actseq raster --data out/dataset-step6 --sample 12 --split val --out sample12.png");
   cmd->callback([options] { run_raster(*options); });

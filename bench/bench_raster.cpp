@@ -1,7 +1,7 @@
 // Rasterizer and batch loader throughput on a real dataset (e.g. a SUMO one from `actseq dataset build --sumo`):
-// samples/s of one thread at 128, 96 and 64 px (= per core), the cost of reading a sample, and the loader with 1 and
-// 2 workers. The dataset comes from --dataset=DIR or ACTSEQ_BENCH_DATASET; without one the benchmark says so and
-// exits 0.
+// samples/s of one thread at 128, 96 and 64 px (= per core), the raster options of issue #20 (forward crop, lane
+// layers) one by one, the cost of reading a sample, and the loader with 1 and 2 workers. The dataset comes from
+// --dataset=DIR or ACTSEQ_BENCH_DATASET; without one the benchmark says so and exits 0.
 //
 //   ACTSEQ_BENCH_DATASET=out/dataset-step6 build/release/bench/bench_raster
 #include <benchmark/benchmark.h>
@@ -86,6 +86,39 @@ BENCHMARK(BM_Render)
     ->Unit(benchmark::kMicrosecond);
 // Two threads drawing at once, each into its own buffer: how the two cores scale without the loader.
 BENCHMARK(BM_Render)->ArgNames({"px", "map"})->Args({128, 1})->Args({64, 1})->Threads(2)->UseRealTime();
+
+// The raster options one at a time (0 the paper's spec, 1 forward crop 15 m, 2 direction, 3 turns, 4 lane change,
+// 5 traffic lights without states, 6 forward crop + direction + turns + lane change): the cost of each layer.
+RasterSpec option_spec(int option, int resolution_px) {
+  RasterSpec spec;
+  spec.resolution_px = resolution_px;
+  if (option == 1 || option == 6) spec.forward_offset_m = 15;
+  spec.lane_layers.direction = option == 2 || option == 6;
+  spec.lane_layers.turns = option == 3 || option == 6;
+  spec.lane_layers.lane_change = option == 4 || option == 6;
+  spec.lane_layers.traffic_lights = option == 5;
+  return spec;
+}
+void BM_RenderOption(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const RasterSpec spec = option_spec(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const Rasterizer rasterizer(spec);
+  std::vector<float> out(spec.floats_per_sample());
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t i = k++ % f.samples.size();
+    const double rotation = (static_cast<double>(i % 11) - 5.0) * 0.0174533;
+    rasterizer.render(f.samples[i], f.lanes[i].get(), rotation, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["channels"] = static_cast<double>(spec.channels_per_frame());
+}
+BENCHMARK(BM_RenderOption)
+    ->ArgNames({"option", "px"})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6}, {64, 128}})
+    ->Unit(benchmark::kMicrosecond);
 
 // DatasetReader::get: open the shard, read and check one record, decode it.
 void BM_ReadSample(benchmark::State& state) {

@@ -9,6 +9,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/core/io_paths.hpp"
 #include "actseq/data/dataset.hpp"
+#include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/raster.hpp"
 #include "actseq/render/raster_grid.hpp"
 
@@ -19,9 +20,13 @@ constexpr double kStepS = 0.1;  // observed steps are 10 Hz; the last one is t0
 }  // namespace
 
 SampleRaster draw_sample_raster(const SampleRasterRequest& request) {
-  IoPaths().input_folder("--data", request.dataset).output_file("--out", request.out).check();
+  IoPaths paths;
+  paths.input_folder("--data", request.dataset).output_file("--out", request.out);
+  if (!request.config.empty()) paths.input_file("--config", request.config);
+  paths.check();
   predictor::RasterSpec spec;
   spec.resolution_px = request.resolution_px;
+  if (!request.config.empty()) spec = predictor::read_model_config(request.config).raster_spec();
   const predictor::Rasterizer rasterizer(spec);
 
   const data::DatasetReader reader(request.dataset);
@@ -44,19 +49,27 @@ SampleRaster draw_sample_raster(const SampleRasterRequest& request) {
   for (const std::size_t step : predictor::raster_frame_steps)
     layout.row_labels.push_back(  // + 0.0: t0 reads "0.0", not "-0.0"
         fmt::format("t = {:.1f} s (step {})", -kStepS * static_cast<double>(t0_step - step) + 0.0, step));
-  for (const predictor::RasterChannel channel : predictor::all_raster_channels) {
+  for (const predictor::RasterChannel channel : spec.channels()) {
     layout.column_labels.emplace_back(predictor::to_string(channel));
-    layout.signed_columns.push_back(predictor::is_velocity(channel));
+    layout.signed_columns.push_back(predictor::is_signed(channel));
   }
   layout.signed_unit = spec.velocity_scale_mps;
   layout.signed_unit_name = "m/s";
-  layout.unsigned_legend = "lanes, indicators";
-  layout.signed_legend = "velocity (x: right, y: ahead)";
+  const bool lane_layers = spec.lane_layers != predictor::LaneLayers{};
+  layout.unsigned_legend = lane_layers ? "lanes, indicators, turns, lane change" : "lanes, indicators";
+  // Direction and signal layers hold +-1: the legend's +-10 m/s (the velocity scale) is +-1 for them.
+  layout.signed_legend = lane_layers ? fmt::format("velocity (x: right, y: ahead); direction, signal: {:g} m/s = 1",
+                                                   spec.velocity_scale_mps)
+                                     : std::string("velocity (x: right, y: ahead)");
   layout.title = fmt::format("{} sample {}: {} ({} agents, map {})", request.split, request.sample,
                              data::sample_id(sample), sample.agents.size(), sample.map_key);
   layout.subtitle =
-      fmt::format("{} x {} px over {:.0f} x {:.0f} m, centred on the target at t0, heading up{}; future: {}",
-                  spec.resolution_px, spec.resolution_px, spec.extent_m, spec.extent_m,
+      fmt::format("{} x {} px over {:.0f} x {:.0f} m, {} at t0, heading up{}; future: {}", spec.resolution_px,
+                  spec.resolution_px, spec.extent_m, spec.extent_m,
+                  spec.forward_offset_m == 0 ? std::string("centred on the target")
+                                             : fmt::format("{:.0f} m ahead of the target and {:.0f} m behind",
+                                                           spec.extent_m / 2 + spec.forward_offset_m,
+                                                           spec.extent_m / 2 - spec.forward_offset_m),
                   request.rotation_deg == 0 ? std::string() : fmt::format(", turned {:+.1f} deg", request.rotation_deg),
                   data::format_sequence(sample.ordered_future()));
   render::save_png(render::draw_raster_grid(layers, layout), request.out);

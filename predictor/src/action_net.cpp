@@ -11,7 +11,7 @@ namespace nn = torch::nn;
 ActionNetImpl::ActionNetImpl(const ModelConfig& config) : config_(config) {
   config_.validate();
   const std::vector<FeatureShape> shapes = config_.shapes();
-  std::int64_t in_channels = static_cast<std::int64_t>(raster_channels_per_frame);
+  std::int64_t in_channels = static_cast<std::int64_t>(config_.raster_spec().channels_per_frame());
   for (std::size_t i = 0; i < config_.layers.size(); ++i) {
     const LayerSpec& spec = config_.layers[i];
     Layer layer{spec.kind, {}, {}};

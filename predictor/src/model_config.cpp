@@ -114,7 +114,7 @@ LayerSpec parse_layer(const json& value, const std::string& where) {
 
 std::vector<FeatureShape> ModelConfig::shapes() const {
   std::vector<FeatureShape> result;
-  FeatureShape shape{static_cast<std::int64_t>(raster_channels_per_frame),
+  FeatureShape shape{static_cast<std::int64_t>(raster_spec().channels_per_frame()),
                      static_cast<std::int64_t>(raster_frame_count), resolution_px, resolution_px};
   for (std::size_t i = 0; i < layers.size(); ++i) {
     const LayerSpec& layer = layers[i];
@@ -145,6 +145,8 @@ RasterSpec ModelConfig::raster_spec() const {
   spec.resolution_px = resolution_px;
   spec.extent_m = extent_m;
   spec.groups = inputs;
+  spec.forward_offset_m = forward_offset_m;
+  spec.lane_layers = lane_layers;
   return spec;
 }
 
@@ -152,6 +154,8 @@ void ModelConfig::validate() const {
   require(!name.empty() && name.size() <= 64, "name", "must be 1 to 64 characters");
   require(resolution_px >= 8 && resolution_px <= 512, "raster.resolution_px", "must be in 8..512");
   require(std::isfinite(extent_m) && extent_m > 0 && extent_m <= 1000, "raster.extent_m", "must be in (0, 1000]");
+  require(std::isfinite(forward_offset_m) && forward_offset_m >= 0 && forward_offset_m < extent_m / 2,
+          "raster.forward_offset_m", "must be in [0, extent_m / 2) (the target stays inside the crop)");
   require(!layers.empty() && layers.size() <= 64, "layers", "must list 1 to 64 layers");
   for (std::size_t i = 0; i < layers.size(); ++i) {
     const LayerSpec& layer = layers[i];
@@ -203,6 +207,15 @@ ModelConfig parse_model_config(std::string_view json_text, const std::string& so
         in.read("social", config.inputs.social);
         in.read("map", config.inputs.map);
         in.refuse_unknown();
+      }
+      r.read("forward_offset_m", config.forward_offset_m);
+      if (const json* lane_layers = r.find("lane_layers")) {
+        ObjectReader layers(*lane_layers, "raster.lane_layers");
+        layers.read("direction", config.lane_layers.direction);
+        layers.read("turns", config.lane_layers.turns);
+        layers.read("lane_change", config.lane_layers.lane_change);
+        layers.read("traffic_lights", config.lane_layers.traffic_lights);
+        layers.refuse_unknown();
       }
       r.refuse_unknown();
     }
@@ -264,26 +277,35 @@ std::string format_model_config(const ModelConfig& config) {
     layers.push_back(entry);
   }
   const TrainingSchedule& t = config.training;
-  json root = {
-      {"name", config.name},
-      {"raster",
-       {{"resolution_px", config.resolution_px},
-        {"extent_m", config.extent_m},
-        {"inputs", {{"target", config.inputs.target}, {"social", config.inputs.social}, {"map", config.inputs.map}}}}},
-      {"layers", layers},
-      {"hidden", config.hidden},
-      {"dropout", config.dropout},
-      {"batch_norm", config.batch_norm},
-      {"training",
-       {{"batch_size", t.batch_size},
-        {"epochs", t.epochs},
-        {"epoch_samples", t.epoch_samples},
-        {"learning_rate", t.learning_rate},
-        {"lr_halve_every", t.lr_halve_every},
-        {"augment", t.augment},
-        {"max_rotation_deg", t.max_rotation_deg},
-        {"loader_workers", t.loader_workers},
-        {"validation_samples", t.validation_samples}}}};
+  json raster = {
+      {"resolution_px", config.resolution_px},
+      {"extent_m", config.extent_m},
+      {"inputs", {{"target", config.inputs.target}, {"social", config.inputs.social}, {"map", config.inputs.map}}}};
+  // Written only when set, so the model folders of the paper's raster keep the bytes they had before these options.
+  if (config.forward_offset_m != 0) raster["forward_offset_m"] = config.forward_offset_m;
+  if (config.lane_layers != LaneLayers{}) {
+    const LaneLayers& l = config.lane_layers;
+    raster["lane_layers"] = {{"direction", l.direction},
+                             {"turns", l.turns},
+                             {"lane_change", l.lane_change},
+                             {"traffic_lights", l.traffic_lights}};
+  }
+  json root = {{"name", config.name},
+               {"raster", raster},
+               {"layers", layers},
+               {"hidden", config.hidden},
+               {"dropout", config.dropout},
+               {"batch_norm", config.batch_norm},
+               {"training",
+                {{"batch_size", t.batch_size},
+                 {"epochs", t.epochs},
+                 {"epoch_samples", t.epoch_samples},
+                 {"learning_rate", t.learning_rate},
+                 {"lr_halve_every", t.lr_halve_every},
+                 {"augment", t.augment},
+                 {"max_rotation_deg", t.max_rotation_deg},
+                 {"loader_workers", t.loader_workers},
+                 {"validation_samples", t.validation_samples}}}};
   return root.dump(2) + "\n";
 }
 

@@ -48,7 +48,7 @@ std::vector<float> Network::predict(std::span<const float> rasters, std::size_t 
   const torch::Tensor input =
       torch::from_blob(const_cast<float*>(rasters.data()),  // NOLINT: read only (from_blob takes a non-const pointer)
                        {static_cast<std::int64_t>(n), static_cast<std::int64_t>(raster_frame_count),
-                        static_cast<std::int64_t>(raster_channels_per_frame), r, r},
+                        static_cast<std::int64_t>(loaded_->spec.channels_per_frame()), r, r},
                        torch::kFloat32);
   const torch::Tensor probabilities = torch::softmax(loaded_->net->forward(input), -1).contiguous();
   std::vector<float> out(static_cast<std::size_t>(probabilities.numel()));

@@ -1,4 +1,4 @@
-// Drawing a sample's 35 input layers (conventions in raster.hpp) and the per-dataset cache of lane graphs.
+// Drawing a sample's input layers (conventions in raster.hpp) and the per-dataset cache of lane graphs.
 #include "actseq/predictor/raster.hpp"
 
 #include <fmt/format.h>
@@ -23,16 +23,19 @@ constexpr double kMinHeadingDisplacementM = 0.5;
 constexpr double kHeadingLaneRadiusM = 5.0;
 // Centerlines are walked in steps of at most this many pixels, so a 1 px line has no gaps.
 constexpr double kLineStepPx = 0.5;
+// Lane-change boundaries lie up to half a lane beside a centerline: lanes this much beyond the square are queried too.
+constexpr double kBoundaryMarginM = 4.0;
 
 // Map-frame offsets (relative to the origin) -> fractional pixel coordinates (column u, row w).
 struct PixelTransform {
   double cos_a = 1;
   double sin_a = 0;
   double pixels_per_metre = 1;
-  double half_px = 0;  // resolution / 2
+  double half_px = 0;     // resolution / 2
+  double origin_row = 0;  // resolution / 2 + the forward offset in pixels: the target's row
 
   double column(double x, double y) const { return (cos_a * x - sin_a * y) * pixels_per_metre + half_px; }
-  double row(double x, double y) const { return half_px - (sin_a * x + cos_a * y) * pixels_per_metre; }
+  double row(double x, double y) const { return origin_row - (sin_a * x + cos_a * y) * pixels_per_metre; }
   double rotated_x(double x, double y) const { return cos_a * x - sin_a * y; }
   double rotated_y(double x, double y) const { return sin_a * x + cos_a * y; }
 };
@@ -66,8 +69,8 @@ bool clip_to_square(double& u0, double& w0, double& u1, double& w1, double size)
   return true;
 }
 
-// Sets to 1 every pixel the segment passes through, walked in sub-pixel steps (already clipped to the square).
-void draw_segment(float* layer, int resolution, double u0, double w0, double u1, double w1) {
+// Sets to `value` every pixel the segment passes through, walked in sub-pixel steps (already clipped to the square).
+void draw_segment(float* layer, int resolution, double u0, double w0, double u1, double w1, float value = 1.0F) {
   const double length = std::hypot(u1 - u0, w1 - w0);
   const auto steps = static_cast<int>(std::ceil(length / kLineStepPx));
   const int last = resolution - 1;
@@ -76,7 +79,96 @@ void draw_segment(float* layer, int resolution, double u0, double w0, double u1,
     // A clipped end lies on the far border (u == resolution): it belongs to the last pixel.
     const int col = std::min(last, static_cast<int>(u0 + t * (u1 - u0)));
     const int row = std::min(last, static_cast<int>(w0 + t * (w1 - w0)));
-    layer[static_cast<std::size_t>(row) * static_cast<std::size_t>(resolution) + static_cast<std::size_t>(col)] = 1.0F;
+    layer[static_cast<std::size_t>(row) * static_cast<std::size_t>(resolution) + static_cast<std::size_t>(col)] = value;
+  }
+}
+
+// Clips a segment in pixel coordinates to the square and draws it (nothing when it lies outside).
+void draw_clipped(float* layer, int resolution, double u0, double w0, double u1, double w1, float value = 1.0F) {
+  if (clip_to_square(u0, w0, u1, w1, resolution)) draw_segment(layer, resolution, u0, w0, u1, w1, value);
+}
+
+// Draws a lane's centerline (map frame, relative to the origin) into `layer` with `value`.
+void draw_centerline(float* layer, int resolution, const PixelTransform& transform, const map::Lane& lane,
+                     const geometry::Point& origin, float value) {
+  const std::vector<geometry::Point>& line = lane.centerline;
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    const geometry::Point a = line[k - 1] - origin;
+    const geometry::Point b = line[k] - origin;
+    draw_clipped(layer, resolution, transform.column(a.x(), a.y()), transform.row(a.x(), a.y()),
+                 transform.column(b.x(), b.y()), transform.row(b.x(), b.y()), value);
+  }
+}
+
+// The movements a lane makes or leads to (raster.hpp, "turn left, turn straight, turn right").
+struct Movements {
+  bool left = false;
+  bool straight = false;
+  bool right = false;
+};
+bool is_junction_lane(const map::Lane& lane) { return lane.in_intersection || lane.turn != map::TurnDirection::none; }
+void add_movement(Movements& movements, map::TurnDirection turn) {
+  switch (turn) {
+    case map::TurnDirection::none:
+      movements.straight = true;
+      break;
+    case map::TurnDirection::left:
+    case map::TurnDirection::uturn:
+      movements.left = true;
+      break;
+    case map::TurnDirection::right:
+      movements.right = true;
+      break;
+  }
+}
+Movements movements_of(const map::LaneGraph& lanes, const map::Lane& lane) {
+  Movements movements;
+  if (is_junction_lane(lane)) {
+    add_movement(movements, lane.turn);
+    return movements;
+  }
+  for (const map::LaneIndex next : lane.successors) {
+    const map::Lane& successor = lanes.lane(next);
+    if (is_junction_lane(successor)) add_movement(movements, successor.turn);
+  }
+  return movements;
+}
+
+// Draws the lane's boundary on one side (+1 left, -1 right of its driving direction): every centerline segment
+// shifted by half the lane's width along its normal.
+void draw_side_boundary(float* layer, int resolution, const PixelTransform& transform, const map::Lane& lane,
+                        const geometry::Point& origin, double side) {
+  const std::vector<geometry::Point>& line = lane.centerline;
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    const geometry::Point along = line[k] - line[k - 1];
+    const double length = along.norm();
+    if (length == 0) continue;
+    const geometry::Point shift = geometry::Point(-along.y(), along.x()) * (side * lane.width_m / 2 / length);
+    const geometry::Point a = line[k - 1] - origin + shift;
+    const geometry::Point b = line[k] - origin + shift;
+    draw_clipped(layer, resolution, transform.column(a.x(), a.y()), transform.row(a.x(), a.y()),
+                 transform.column(b.x(), b.y()), transform.row(b.x(), b.y()));
+  }
+}
+
+// The direction layers of one lane: each centerline segment drawn with its unit direction in the raster frame.
+void draw_direction(float* layer_x, float* layer_y, int resolution, const PixelTransform& transform,
+                    const map::Lane& lane, const geometry::Point& origin) {
+  const std::vector<geometry::Point>& line = lane.centerline;
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    const geometry::Point along = line[k] - line[k - 1];
+    const double length = along.norm();
+    if (length == 0) continue;
+    const auto dir_x = static_cast<float>(transform.rotated_x(along.x(), along.y()) / length);
+    const auto dir_y = static_cast<float>(transform.rotated_y(along.x(), along.y()) / length);
+    const geometry::Point a = line[k - 1] - origin;
+    const geometry::Point b = line[k] - origin;
+    const double u0 = transform.column(a.x(), a.y());
+    const double w0 = transform.row(a.x(), a.y());
+    const double u1 = transform.column(b.x(), b.y());
+    const double w1 = transform.row(b.x(), b.y());
+    draw_clipped(layer_x, resolution, u0, w0, u1, w1, dir_x);
+    draw_clipped(layer_y, resolution, u0, w0, u1, w1, dir_y);
   }
 }
 
@@ -108,6 +200,20 @@ std::string_view to_string(RasterChannel channel) {
       return "others vx";
     case RasterChannel::others_vy:
       return "others vy";
+    case RasterChannel::lane_direction_x:
+      return "lane direction x";
+    case RasterChannel::lane_direction_y:
+      return "lane direction y";
+    case RasterChannel::turn_left:
+      return "turn left";
+    case RasterChannel::turn_straight:
+      return "turn straight";
+    case RasterChannel::turn_right:
+      return "turn right";
+    case RasterChannel::lane_change:
+      return "lane change";
+    case RasterChannel::traffic_light:
+      return "traffic light";
   }
   return "?";
 }
@@ -119,17 +225,63 @@ void RasterSpec::validate() const {
     throw ConfigError(fmt::format("raster.extent_m must be finite and > 0 (got {})", extent_m));
   if (!std::isfinite(velocity_scale_mps) || velocity_scale_mps <= 0)
     throw ConfigError(fmt::format("raster.velocity_scale_mps must be finite and > 0 (got {})", velocity_scale_mps));
+  if (!std::isfinite(forward_offset_m) || forward_offset_m < 0 || forward_offset_m >= extent_m / 2)
+    throw ConfigError(fmt::format("raster.forward_offset_m must be in [0, extent_m / 2 = {}) (got {})", extent_m / 2,
+                                  forward_offset_m));
 }
 
 std::size_t RasterSpec::pixels_per_layer() const {
   const auto side = static_cast<std::size_t>(resolution_px);
   return side * side;
 }
-std::size_t RasterSpec::floats_per_frame() const { return raster_channels_per_frame * pixels_per_layer(); }
+std::size_t RasterSpec::channels_per_frame() const {
+  return paper_channels_per_frame + (lane_layers.direction ? 2 : 0) + (lane_layers.turns ? 3 : 0) +
+         (lane_layers.lane_change ? 1 : 0) + (lane_layers.traffic_lights ? 1 : 0);
+}
+
+bool RasterSpec::has_channel(RasterChannel channel) const {
+  switch (channel) {
+    case RasterChannel::lane_direction_x:
+    case RasterChannel::lane_direction_y:
+      return lane_layers.direction;
+    case RasterChannel::turn_left:
+    case RasterChannel::turn_straight:
+    case RasterChannel::turn_right:
+      return lane_layers.turns;
+    case RasterChannel::lane_change:
+      return lane_layers.lane_change;
+    case RasterChannel::traffic_light:
+      return lane_layers.traffic_lights;
+    default:
+      return true;  // the paper's 7
+  }
+}
+
+std::vector<RasterChannel> RasterSpec::channels() const {
+  std::vector<RasterChannel> result;
+  for (auto k = 0; k <= static_cast<int>(RasterChannel::traffic_light); ++k) {
+    const auto channel = static_cast<RasterChannel>(k);
+    if (has_channel(channel)) result.push_back(channel);
+  }
+  return result;
+}
+
+std::size_t RasterSpec::floats_per_frame() const { return channels_per_frame() * pixels_per_layer(); }
 std::size_t RasterSpec::floats_per_sample() const { return raster_frame_count * floats_per_frame(); }
 
 std::size_t layer_offset(const RasterSpec& spec, std::size_t frame, RasterChannel channel) {
-  return frame * spec.floats_per_frame() + static_cast<std::size_t>(channel) * spec.pixels_per_layer();
+  // The paper's 7 come first, then the switched-on lane layers in enum order: a layer's slot is its enum value less
+  // the switched-off layers before it.
+  auto slot = static_cast<std::size_t>(channel);
+  if (slot >= paper_channels_per_frame) {
+    if (!spec.has_channel(channel))
+      throw InternalError(fmt::format("raster layer '{}' is not in this spec", to_string(channel)));
+    const LaneLayers& on = spec.lane_layers;
+    if (channel > RasterChannel::lane_direction_y && !on.direction) slot -= 2;
+    if (channel > RasterChannel::turn_right && !on.turns) slot -= 3;
+    if (channel > RasterChannel::lane_change && !on.lane_change) slot -= 1;
+  }
+  return frame * spec.floats_per_frame() + slot * spec.pixels_per_layer();
 }
 
 double target_heading_rad(const data::Sample& sample, const map::LaneGraph* lanes) {
@@ -160,26 +312,39 @@ double target_heading_rad(const data::Sample& sample, const map::LaneGraph* lane
 Rasterizer::Rasterizer(RasterSpec spec) : spec_(spec) { spec_.validate(); }
 
 void Rasterizer::render(const data::Sample& sample, const map::LaneGraph* lanes, double rotation_rad,
-                        std::span<float> out) const {
+                        std::span<float> out, std::span<const LaneSignal> signals) const {
   if (out.size() != spec_.floats_per_sample())
     throw ConfigError(
         fmt::format("raster buffer has {} floats, a sample needs {}", out.size(), spec_.floats_per_sample()));
   if (!std::isfinite(rotation_rad))
     throw ConfigError(fmt::format("raster rotation must be finite (got {})", rotation_rad));
   check_sample(sample);
+  for (const LaneSignal& signal : signals)
+    if (signal.step >= raster_observed_steps || lanes == nullptr || signal.lane.value() >= lanes->size())
+      throw InputError(
+          fmt::format("sample {}: a signal state names step {} and lane {}, which the sample or its map "
+                      "does not have",
+                      data::sample_id(sample), signal.step, signal.lane.value()));
   std::fill(out.begin(), out.end(), 0.0F);
 
   const int resolution = spec_.resolution_px;
   const double size_px = resolution;
   const map::LaneGraph* map_for_heading = spec_.groups.map ? lanes : nullptr;
   const double angle = std::numbers::pi / 2 - target_heading_rad(sample, map_for_heading) + rotation_rad;
-  const PixelTransform transform{std::cos(angle), std::sin(angle), resolution / spec_.extent_m, size_px / 2};
+  const double pixels_per_metre = resolution / spec_.extent_m;
+  const PixelTransform transform{std::cos(angle), std::sin(angle), pixels_per_metre, size_px / 2,
+                                 size_px / 2 + spec_.forward_offset_m * pixels_per_metre};
   const std::size_t side = static_cast<std::size_t>(resolution);
 
   if (spec_.groups.map && lanes != nullptr) {
+    const LaneLayers& extra = spec_.lane_layers;
     thread_local std::vector<map::LaneIndex> lane_ids;  // reused: no allocation per sample
-    const double half_diagonal_m = spec_.extent_m / 2 * std::numbers::sqrt2 + spec_.metres_per_pixel();
-    lanes->lanes_within(geometry::Point(sample.origin_x_m, sample.origin_y_m), half_diagonal_m, lane_ids);
+    const double half_diagonal_m = spec_.extent_m / 2 * std::numbers::sqrt2 + spec_.metres_per_pixel() +
+                                   (extra.lane_change ? kBoundaryMarginM : 0.0);
+    // The square's centre in the map frame: forward_offset_m along the raster's "ahead".
+    const geometry::Point centre(sample.origin_x_m + transform.sin_a * spec_.forward_offset_m,
+                                 sample.origin_y_m + transform.cos_a * spec_.forward_offset_m);
+    lanes->lanes_within(centre, half_diagonal_m, lane_ids);
     float* layer = out.data() + layer_offset(spec_, 0, RasterChannel::lanes);
     for (const map::LaneIndex id : lane_ids) {
       const std::vector<geometry::Point>& line = lanes->lane(id).centerline;
@@ -201,10 +366,63 @@ void Rasterizer::render(const data::Sample& sample, const map::LaneGraph* lanes,
         w_prev = w;
       }
     }
-    for (std::size_t frame = 1; frame < raster_frame_count; ++frame)
-      std::copy_n(layer, spec_.pixels_per_layer(), out.data() + layer_offset(spec_, frame, RasterChannel::lanes));
+    const geometry::Point origin(sample.origin_x_m, sample.origin_y_m);
+    const auto frame0 = [&](RasterChannel channel) { return out.data() + layer_offset(spec_, 0, channel); };
+    if (extra.direction)
+      for (const map::LaneIndex id : lane_ids)
+        draw_direction(frame0(RasterChannel::lane_direction_x), frame0(RasterChannel::lane_direction_y), resolution,
+                       transform, lanes->lane(id), origin);
+    if (extra.turns)
+      for (const map::LaneIndex id : lane_ids) {
+        const map::Lane& lane = lanes->lane(id);
+        const Movements movements = movements_of(*lanes, lane);
+        if (movements.left)
+          draw_centerline(frame0(RasterChannel::turn_left), resolution, transform, lane, origin, 1.0F);
+        if (movements.straight)
+          draw_centerline(frame0(RasterChannel::turn_straight), resolution, transform, lane, origin, 1.0F);
+        if (movements.right)
+          draw_centerline(frame0(RasterChannel::turn_right), resolution, transform, lane, origin, 1.0F);
+      }
+    if (extra.lane_change)
+      for (const map::LaneIndex id : lane_ids) {
+        const map::Lane& lane = lanes->lane(id);
+        if (lane.left_neighbour)
+          draw_side_boundary(frame0(RasterChannel::lane_change), resolution, transform, lane, origin, +1.0);
+        if (lane.right_neighbour)
+          draw_side_boundary(frame0(RasterChannel::lane_change), resolution, transform, lane, origin, -1.0);
+      }
+    if (extra.traffic_lights)
+      for (std::size_t frame = 0; frame < raster_frame_count; ++frame)
+        for (const LaneSignal& signal : signals)
+          if (signal.step == raster_frame_steps[frame])
+            draw_centerline(out.data() + layer_offset(spec_, frame, RasterChannel::traffic_light), resolution,
+                            transform, lanes->lane(signal.lane), origin,
+                            signal.state == SignalState::stop ? 1.0F : -1.0F);
+    // The map layers other than the traffic light are the same in every frame: frame 0's, copied.
+    const auto copy_to_all_frames = [&](RasterChannel channel) {
+      const float* first = frame0(channel);
+      for (std::size_t frame = 1; frame < raster_frame_count; ++frame)
+        std::copy_n(first, spec_.pixels_per_layer(), out.data() + layer_offset(spec_, frame, channel));
+    };
+    copy_to_all_frames(RasterChannel::lanes);
+    if (extra.direction) {
+      copy_to_all_frames(RasterChannel::lane_direction_x);
+      copy_to_all_frames(RasterChannel::lane_direction_y);
+    }
+    if (extra.turns) {
+      copy_to_all_frames(RasterChannel::turn_left);
+      copy_to_all_frames(RasterChannel::turn_straight);
+      copy_to_all_frames(RasterChannel::turn_right);
+    }
+    if (extra.lane_change) copy_to_all_frames(RasterChannel::lane_change);
   }
 
+  // The agent layers are among the paper's 7, whose slot in a frame is their enum value.
+  const std::size_t frame_floats = spec_.floats_per_frame();
+  const std::size_t layer_floats = spec_.pixels_per_layer();
+  const auto offset = [&](std::size_t frame, RasterChannel channel) {
+    return frame * frame_floats + static_cast<std::size_t>(channel) * layer_floats;
+  };
   const double inverse_scale = 1.0 / spec_.velocity_scale_mps;
   for (std::size_t a = 0; a < sample.agents.size(); ++a) {
     const bool is_target = a == sample.target;
@@ -220,10 +438,10 @@ void Rasterizer::render(const data::Sample& sample, const map::LaneGraph* lanes,
       const double w = transform.row(state->x_m, state->y_m);
       if (!(u >= 0 && u < size_px && w >= 0 && w < size_px)) continue;  // outside the square (or not finite)
       const std::size_t pixel = static_cast<std::size_t>(w) * side + static_cast<std::size_t>(u);
-      out[layer_offset(spec_, frame, indicator) + pixel] = 1.0F;
-      out[layer_offset(spec_, frame, vx_layer) + pixel] =
+      out[offset(frame, indicator) + pixel] = 1.0F;
+      out[offset(frame, vx_layer) + pixel] =
           static_cast<float>(transform.rotated_x(state->vx_mps, state->vy_mps) * inverse_scale);
-      out[layer_offset(spec_, frame, vy_layer) + pixel] =
+      out[offset(frame, vy_layer) + pixel] =
           static_cast<float>(transform.rotated_y(state->vx_mps, state->vy_mps) * inverse_scale);
     }
   }

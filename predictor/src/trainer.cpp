@@ -15,12 +15,12 @@ namespace {
 constexpr std::int64_t kSteps = static_cast<std::int64_t>(future_step_count);
 constexpr std::int64_t kClasses = static_cast<std::int64_t>(data::action_count);
 
-// The batch's floats as [n, 5, 7, R, R] without a copy: valid while the batch lives.
+// The batch's floats as [n, 5, channels, R, R] without a copy: valid while the batch lives.
 torch::Tensor input_tensor(Batch& batch, const ModelConfig& config) {
   const std::int64_t r = config.resolution_px;
   return torch::from_blob(batch.inputs.data(),
                           {static_cast<std::int64_t>(batch.size), static_cast<std::int64_t>(raster_frame_count),
-                           static_cast<std::int64_t>(raster_channels_per_frame), r, r},
+                           static_cast<std::int64_t>(config.raster_spec().channels_per_frame()), r, r},
                           torch::kFloat32);
 }
 torch::Tensor label_tensor(Batch& batch) {

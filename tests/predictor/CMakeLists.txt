@@ -3,6 +3,8 @@
 actseq_test(test_predictor_baselines SOURCES test_ordered_sequences.cpp test_predictions_file.cpp test_baselines.cpp
             test_map_heuristic.cpp DEPS actseq::predictor)
 actseq_test(test_predictor_raster SOURCES test_raster.cpp test_batch_loader.cpp test_sampling.cpp DEPS actseq::predictor)
+actseq_test(test_predictor_raster_options SOURCES test_raster_options.cpp DEPS actseq::predictor)
+target_compile_definitions(test_predictor_raster_options PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 actseq_test(test_predictor_model_config SOURCES test_model_config.cpp DEPS actseq::predictor)
 target_compile_definitions(test_predictor_model_config PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET actseq::training)

@@ -1,4 +1,5 @@
-// `actseq raster`: one dataset sample drawn as the network sees it (5 frames x 7 layers) into a labelled PNG grid.
+// `actseq raster`: one dataset sample drawn as the network sees it (5 frames x the paper's 7 layers, or the layers
+// of a model config's raster) into a labelled PNG grid.
 #pragma once
 
 #include <cstddef>
@@ -13,6 +14,9 @@ struct SampleRasterRequest {
   std::size_t sample = 0;   // position in the split
   double rotation_deg = 0;  // the augmentation's turn, for looking at it
   int resolution_px = 128;
+  // A model config (configs/*.json) whose raster to draw: its resolution, extent, input groups, forward offset and
+  // lane layers (resolution_px is then ignored). Empty: the paper's raster at resolution_px.
+  std::filesystem::path config;
   std::filesystem::path out;  // PNG, written atomically
 };
 
@@ -23,7 +27,8 @@ struct SampleRaster {
 };
 
 // Checks the paths (the picture may not lie inside the dataset), the split and the sample's position (ConfigError
-// naming the range), then rasterizes and draws it.
+// naming the range), reads the config if one is named, then rasterizes and draws it: one column per layer of the
+// spec, in buffer order (signed layers in the diverging colours).
 SampleRaster draw_sample_raster(const SampleRasterRequest& request);
 
 }  // namespace actseq::pipeline

@@ -4,6 +4,8 @@
 //
 //   {"name": "cpu",
 //    "raster": {"resolution_px": 64, "extent_m": 50, "inputs": {"target": true, "social": true, "map": true}},
+//               optional: "forward_offset_m": 15, "lane_layers": {"direction": true, "turns": true,
+//                                                                 "lane_change": true, "traffic_lights": false}
 //    "layers": [{"type": "conv2d", "channels": 16, "kernel": 5, "stride": 2},
 //               {"type": "maxpool2d"},
 //               {"type": "conv3d", "channels": 32, "kernel": 3, "kernel_t": 3}, ...],
@@ -67,7 +69,9 @@ struct ModelConfig {
   std::string name = "unnamed";
   int resolution_px = 64;
   double extent_m = 50.0;
-  InputGroups inputs;  // which parts of the input the network sees (step 8's ablation)
+  InputGroups inputs;             // which parts of the input the network sees (step 8's ablation)
+  double forward_offset_m = 0.0;  // the crop's centre ahead of the target (RasterSpec); 0 the paper's
+  LaneLayers lane_layers;         // lane layers beyond the paper's (RasterSpec); all off the paper's
   std::vector<LayerSpec> layers;
   std::vector<int> hidden;  // widths of the fully connected layers before the output
   double dropout = 0.5;
@@ -77,10 +81,12 @@ struct ModelConfig {
   // The shapes after every layer; throws ConfigError (naming the layer) when one does not fit, e.g. a map pooled
   // below 1 pixel or a temporal kernel longer than the frames left.
   std::vector<FeatureShape> shapes() const;
-  // ConfigError naming the key: resolution 8..512, extent finite in (0, 1000], 1..64 layers, channels 1..1024,
-  // kernels odd 1..11, stride 1..4, hidden widths 1..8192, dropout [0, 1), schedule values positive and sane.
+  // ConfigError naming the key: resolution 8..512, extent finite in (0, 1000], forward offset in [0, extent / 2),
+  // 1..64 layers, channels 1..1024, kernels odd 1..11, stride 1..4, hidden widths 1..8192, dropout [0, 1), schedule
+  // values positive and sane.
   void validate() const;
-  // The raster this network reads (resolution, extent, input groups; the rasterizer's other defaults).
+  // The raster this network reads (resolution, extent, input groups, forward offset, lane layers; the rasterizer's
+  // other defaults). Its channels_per_frame() is the network's input channel count.
   RasterSpec raster_spec() const;
   bool operator==(const ModelConfig&) const = default;
 };
