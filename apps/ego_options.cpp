@@ -5,7 +5,6 @@
 
 #include <cstdio>
 
-#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 
 namespace actseq::cli {
@@ -47,7 +46,7 @@ std::optional<replay::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
   if (*policy == replay::EgoPolicy::oracle) {
     if (args.oracle_reference.empty())
       throw ConfigError("--ego-policy oracle needs --oracle-reference (lane_changes.csv of a default-policy replay)");
-    options.reference = replay::parse_lane_changes_csv(read_file(args.oracle_reference), args.oracle_reference);
+    options.reference_file = args.oracle_reference;  // read by the replay after its path checks
   } else if (!args.oracle_reference.empty()) {
     throw ConfigError("--oracle-reference is only for --ego-policy oracle");
   }

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <unordered_map>
 
+#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/core/io_paths.hpp"
 #include "actseq/core/staged_outputs.hpp"
@@ -162,8 +163,14 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   IoPaths()
       .input_file("--scenario", options.scenario)
       .input_folder("--model", options.model)
+      .input_file("--oracle-reference",
+                  options.ego_control ? options.ego_control->reference_file : std::filesystem::path())
       .output_folder("--out", options.out, FolderWrite::replaced)
       .check();
+  std::optional<EgoRunOptions> ego_control = options.ego_control;
+  if (ego_control && !ego_control->reference_file.empty())
+    ego_control->reference =
+        parse_lane_changes_csv(read_file(ego_control->reference_file), ego_control->reference_file.string());
   const sim::Scenario scenario = sim::read_scenario(options.scenario);
   const auto report = [&](const ReplayProgress& p) {
     if (options.progress) options.progress(p);
@@ -197,7 +204,7 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   simulator.start(prepared.config);
   const std::string engine = simulator.engine_version();
   std::optional<EgoRun> ego_run;  // the ego under a policy, observed (and controlled) every step
-  if (options.ego_control) ego_run.emplace(*options.ego_control);
+  if (ego_control) ego_run.emplace(*ego_control);
   ReplayRecord record =
       run_replay_loop(simulator, prepared.graph, loop, predictor, ego_run ? ego_run->hook() : options.on_step, report);
   simulator.close();

@@ -38,6 +38,14 @@ TEST(CliEgo, DefaultThenOracleReplayWriteTheEgosRunAndItsLaneChanges) {
   const nlohmann::json oracle_ego = nlohmann::json::parse(slurp(dir / "oracle" / "ego.json"));
   EXPECT_EQ(oracle_ego["policy"], "oracle");
   EXPECT_EQ(oracle_ego["metrics"]["samples"], ego["metrics"]["samples"]);  // the same ego over the same time
+
+  // The reference inside the folder the replay would replace: refused before any work, and the reference stays.
+  const CliResult inside = run_actseq(replay_arguments(dir / "default", "--ego-policy oracle " + reference));
+  EXPECT_EQ(inside.exit_code, 2) << inside.err;
+  ASSERT_EQ(inside.err_lines().size(), 1U) << inside.err;
+  EXPECT_NE(inside.err.find("--oracle-reference"), std::string::npos) << inside.err;
+  EXPECT_TRUE(fs::exists(dir / "default" / "lane_changes.csv"));
+  EXPECT_TRUE(fs::exists(dir / "default" / "ego.json"));
 }
 
 TEST(CliEgo, BadEgoOptionsAreOneLineAndExitCodeTwo) {

@@ -23,7 +23,9 @@ struct EgoRunOptions {
   EgoMetricsParams metrics;
   double neighbour_radius_m = 60.0;  // vehicles the controller looks at (the predictions cover the replay's radius)
   double leader_range_m = 150.0;     // how far ahead the leader is looked for
-  // The oracle's truth: the lane changes of the reference pass (the default ego on the same scenario and seed).
+  // The oracle's truth: the lane changes of the reference pass (the default ego on the same scenario and seed),
+  // read by run_replay from reference_file (lane_changes.csv; an input of the replay, so it may not lie in --out).
+  std::filesystem::path reference_file;
   LaneChangeTimeline reference;
 
   void validate() const;  // ConfigError
