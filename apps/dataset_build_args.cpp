@@ -123,6 +123,7 @@ pipeline::SampleParams sample_params(const BuildArgs& args) {
 
 void build_argoverse(const BuildArgs& args) {
   if (args.maps.empty()) throw ConfigError("--argoverse needs --maps MAPDIR (the vector-map XML files)");
+  if (!args.map.empty()) throw ConfigError("--map is for --tracks; --argoverse takes --maps MAPDIR");
   pipeline::ArgoverseBuildOptions options;
   options.root = args.argoverse;
   options.maps_dir = args.maps;
@@ -149,6 +150,7 @@ void build_argoverse(const BuildArgs& args) {
 
 void build_tracks(const BuildArgs& args) {
   if (args.map.empty()) throw ConfigError("--tracks needs --map MAP (a map file or a folder of them)");
+  if (!args.maps.empty()) throw ConfigError("--maps is for --argoverse; --tracks takes --map MAP (a file or folder)");
   if (args.split.size() != 3) throw ConfigError("--split takes three file counts: train,val,test (e.g. 8,1,1)");
   pipeline::TracksBuildOptions options;
   for (const std::string& file : args.tracks) options.tracks.emplace_back(file);

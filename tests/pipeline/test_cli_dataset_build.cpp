@@ -59,6 +59,10 @@ TEST(CliDatasetBuild, TracksBuildNamesABadRowAndSaysHowTheMapWasRead) {
   const CliResult no_map = run_actseq("dataset build --tracks '" + cli + "/scene_PIT.csv' --out '" + out + "'");
   EXPECT_EQ(no_map.exit_code, 2);
   EXPECT_NE(no_map.err.find("--map"), std::string::npos) << no_map.err;
+  const CliResult argoverse_maps = run_actseq("dataset build --tracks '" + cli + "/scene_PIT.csv' --maps '" + cli +
+                                              "' --map '" + cli + "' --out '" + out + "'");
+  EXPECT_EQ(argoverse_maps.exit_code, 2);
+  EXPECT_NE(argoverse_maps.err.find("--maps is for --argoverse"), std::string::npos) << argoverse_maps.err;
 
   const CliResult good = run_actseq("dataset build --tracks '" + cli + "/scene_PIT.csv' --map '" + cli +
                                     "/pruned_argoverse_PIT_90001_vector_map.xml' --agents focal --one-split test "
