@@ -16,6 +16,7 @@
 #
 #   scripts/study_transfer.sh [DATASET=out/dataset-transfer]
 #     SAMPLES=200000 EPOCHS=12 EPOCH_SAMPLES=40000 SEEDS="1 2 3" FAMILIES="..." BUILD_ONLY=1 ACTSEQ=path JOBS=2
+#     WORK=out/study-transfer (models, predictions, evaluations, report.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}  # OpenMP threads that spin collapse on a shared machine
@@ -27,7 +28,7 @@ epoch_samples=${EPOCH_SAMPLES:-40000}
 seeds=${SEEDS:-1 2 3}
 families=${FAMILIES:-priority_junction signal_junction merge_road junction_row junction_loop}
 bootstrap=${BOOTSTRAP:-1000}
-work=out/study-transfer
+work=${WORK:-out/study-transfer}
 python=/usr/bin/python3
 mkdir -p "$work/models" "$work/preds" "$work/eval"
 exec 9> "$work/.lock"  # two runs at once would train into the same folders
@@ -107,7 +108,11 @@ def metrics(name):
     count = sum(v['count'] for v in maneuver)
     return {'samples': m['samples'], 'mAP': 100 * m['mean_ap'], 'AP ll': 100 * m['ap']['ll'],
             'AP lr': 100 * m['ap']['lr'], 'top-1': 100 * m['top1'],
-            'maneuver top-1': 100 * sum(v['count'] * v['top1'] for v in maneuver) / count if count else float('nan')}
+            'maneuver top-1': 100 * sum(v['count'] * v['top1'] for v in maneuver) / count if count else float('nan'),
+            'ci': m.get('bootstrap', {}).get('mean_ap')}
+
+def ci(m):  # the 95 % interval of mAP over vehicles (eval --bootstrap), or '-'
+    return f'{100 * m["ci"][0]:.1f}-{100 * m["ci"][1]:.1f}' if m['ci'] else '-'
 
 def spread(values):
     return f'{statistics.mean(values):.1f} ± {statistics.stdev(values):.1f}' if len(values) > 1 else f'{values[0]:.1f}'
@@ -115,17 +120,17 @@ def spread(values):
 keys = ['mAP', 'AP ll', 'AP lr', 'top-1', 'maneuver top-1']
 lines = ['# Leave-one-family-out on generated layouts (issue #20 part 2)', '',
          f'Dataset `{dataset}`, commit {commit}, seeds {" ".join(seeds)} (mean ± sd over seeds); load at the end: `{load}`.',
-         '', '| held-out family | model | test samples | ' + ' | '.join(keys) + ' |',
-         '|:--|:--|--:|' + '--:|' * len(keys)]
+         '', '| held-out family | model | test samples | ' + ' | '.join(keys) + ' | mAP 95 % CI by vehicle (seed ' + seeds[0] + ') |',
+         '|:--|:--|--:|' + '--:|' * (len(keys) + 1)]
 for f in families:
     rows = {'trained on all families': [metrics(f'all-seed-{s}-on-{f}') for s in seeds],
             'trained without it': [metrics(f'without-{f}-seed-{s}-on-{f}') for s in seeds]}
     for label, ms in rows.items():
-        lines.append(f'| {f} | {label} | {ms[0]["samples"]} | ' + ' | '.join(spread([m[k] for m in ms]) for k in keys) + ' |')
+        lines.append(f'| {f} | {label} | {ms[0]["samples"]} | ' + ' | '.join(spread([m[k] for m in ms]) for k in keys) + f' | {ci(ms[0])} |')
     per_key = {k: [rows['trained without it'][i][k] - rows['trained on all families'][i][k] for i in range(len(seeds))] for k in keys}
-    lines.append(f'| {f} | **held-out - in-distribution** | | ' + ' | '.join(spread(per_key[k]) for k in keys) + ' |')
+    lines.append(f'| {f} | **held-out - in-distribution** | | ' + ' | '.join(spread(per_key[k]) for k in keys) + ' | |')
     h = metrics(f'map-heuristic-on-{f}')
-    lines.append(f'| {f} | map heuristic | {h["samples"]} | ' + ' | '.join(f'{h[k]:.1f}' for k in keys) + ' |')
+    lines.append(f'| {f} | map heuristic | {h["samples"]} | ' + ' | '.join(f'{h[k]:.1f}' for k in keys) + f' | {ci(h)} |')
 lines += ['', 'Targets (issue #20): held-out mAP within 5 points of in-distribution, AP ll / lr within 15 %, '
           'maneuver top-1 above the map heuristic. Bootstrap intervals by vehicle, where eval wrote them, are in each '
           f'`{work}/eval/*/metrics.json`.']
