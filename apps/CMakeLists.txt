@@ -25,7 +25,7 @@ if(TARGET actseq::studies)  # actseq-sim: sim run, check-labeler, export-argover
   set(ACTSEQ_SIM_BINARY_BUILT true)
 endif()
 if(TARGET actseq::training)  # actseq-torch: train, predict, eval --model (the network, LibTorch)
-  add_executable(actseq-torch main_torch.cpp cmd_train.cpp cmd_eval_model.cpp eval_args.cpp)
+  add_executable(actseq-torch main_torch.cpp cmd_train.cpp cmd_eval_model.cpp eval_args.cpp cmd_calibrate.cpp)
   target_link_libraries(actseq-torch PRIVATE actseq_cli_runner actseq::training actseq_build_options)
   add_dependencies(actseq actseq-torch)
   set(ACTSEQ_TORCH_BINARY_BUILT true)

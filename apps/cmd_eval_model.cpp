@@ -12,8 +12,9 @@ namespace actseq::cli {
 void register_eval_model_command(CLI::App& eval) {
   auto args = std::make_shared<EvalArgs>();
   add_eval_options(eval, *args);
-  eval.callback(
-      [args] { print_eval(training::run_prediction_eval(eval_request(*args), predict_progress_printer()), *args); });
+  eval.callback([args] {
+    print_eval(training::run_prediction_eval(eval_request(*args), predict_progress_printer(), print_model_note), *args);
+  });
 }
 
 }  // namespace actseq::cli

@@ -33,6 +33,7 @@ struct ReplayArgs {
   bool no_video = false;
   bool quiet = false;
   bool sumo_warnings = false;
+  bool no_calibration = false;
   EgoCliArgs ego_control;  // --ego-policy and the gap opening's parameters (ego_options.hpp)
 };
 
@@ -79,8 +80,13 @@ void run_command(const ReplayArgs& args) {
   options.duration_s = args.duration_s;
   options.out = args.out;
   options.threads = args.threads;
-  options.load_model = [](const std::filesystem::path& model, unsigned threads) {
-    return std::make_unique<predictor::Network>(predictor::Network::load(model, threads));
+  const predictor::CalibrationUse calibration =
+      args.no_calibration ? predictor::CalibrationUse::off : predictor::CalibrationUse::apply;
+  options.load_model = [calibration](const std::filesystem::path& model, unsigned threads) {
+    auto network = std::make_unique<predictor::Network>(predictor::Network::load(model, threads, calibration));
+    if (!network->calibration_note().empty())
+      std::fprintf(stderr, "actseq: note: %s\n", network->calibration_note().c_str());
+    return network;
   };
   options.video = !args.no_video;
   options.sumo_warnings = args.sumo_warnings;
@@ -129,6 +135,8 @@ void register_replay_command(CLI::App& command) {
   replay->add_option("--model", args->model, "Model folder (config.json + weights.pt, from actseq train)")
       ->required()
       ->check(CLI::ExistingDirectory);
+  replay->add_flag("--no-calibration", args->no_calibration,
+                   "The network's plain softmax, without the model folder's calibration.json");
   replay->add_option("--ego", args->ego, "The ego: a vehicle id, auto, or none (predict every vehicle)")->required();
   replay->add_option("--radius", args->radius_m, "Predict the vehicles within this distance of the ego, metres")
       ->capture_default_str()

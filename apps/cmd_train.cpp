@@ -11,6 +11,7 @@
 
 #include "actseq/core/error.hpp"
 #include "actseq/training/train_model.hpp"
+#include "calibration_lines.hpp"
 #include "commands.hpp"
 #include "option_ranges.hpp"
 #include "predict_progress.hpp"
@@ -83,6 +84,7 @@ void run_train(const TrainCliOptions& cli) {
   const training::TrainResult result = training::train_model(options);
   fmt::print("trained {} epoch(s) in {} into {} ({} epochs in the folder)\n", result.epochs_run,
              clock_text(result.train_seconds), cli.out, result.history.size());
+  if (result.calibration) print_calibration(*result.calibration, cli.out);
 }
 
 struct PredictCliOptions {
@@ -91,6 +93,7 @@ struct PredictCliOptions {
   std::string split = "test";
   std::string out;
   unsigned threads = 2;
+  bool no_calibration = false;
 };
 
 void run_predict(const PredictCliOptions& cli) {
@@ -100,7 +103,9 @@ void run_predict(const PredictCliOptions& cli) {
   options.split = cli.split;
   options.out = cli.out;
   options.threads = cli.threads;
+  options.calibration = cli.no_calibration ? predictor::CalibrationUse::off : predictor::CalibrationUse::apply;
   options.progress = predict_progress_printer();
+  options.notice = print_model_note;
   const std::size_t count = training::predict_dataset(options);
   fmt::print("wrote {} ({} samples of split {}, 30 steps x 5 classes each)\n", cli.out, count, cli.split);
 }
@@ -154,6 +159,8 @@ void register_predict_command(CLI::App& command) {
   pcmd->add_option("--threads", predict->threads, "LibTorch threads")
       ->check(CLI::Range(1U, 256U))
       ->capture_default_str();
+  pcmd->add_flag("--no-calibration", predict->no_calibration,
+                 "The network's plain softmax, without the folder's calibration.json");
   pcmd->footer(
       "Example:\n  actseq predict --model results/models/cpu --data out/dataset-step6 --split test --out preds.bin");
   pcmd->callback([predict] { run_predict(*predict); });

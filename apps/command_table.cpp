@@ -138,12 +138,20 @@ std::span<const CommandRow> command_table() {
        "lr_halve_every epochs), a fixed number of samples per epoch drawn by the paper's weighted sampling (x3 with a "
        "turn, x10 with a lane change in the horizon), per-step cross entropy, validation mAP after every epoch. Each "
        "epoch ends with checkpoint.pt, weights.pt, log.csv, curves.png and model.json written atomically; --resume "
-       "continues a killed run with the same result.",
+       "continues a killed run with the same result. At the end, calibration.json is fitted on the validation split "
+       "(actseq calibrate).",
        register_train_command},
       {"predict", "", "", Binary::torch,
        "Per-step action probabilities (30 steps x 5 classes) of every sample of a dataset split from a trained model, "
        "into a predictions file (predictor/predictions.hpp documents the format; actseq eval reads it).",
        register_predict_command},
+      {"calibrate", "", "", Binary::torch,
+       "Fit the calibration of a trained model's probabilities on a dataset split (default val): one temperature and "
+       "a logit bias per class, p = softmax(z / T + b) per future step, by minimising the negative log-likelihood "
+       "(Newton, deterministic). Writes MODEL/calibration.json and rewrites MODEL/model.json with the content hashes "
+       "of config.json, weights.pt and calibration.json; predict, eval --model and replay apply it unless "
+       "--no-calibration. actseq train fits one on its validation split at its end.",
+       register_calibrate_command},
       {"eval", "", "--model", Binary::torch, kEvalDescription, register_eval_model_command},
       {"replay", "", "", Binary::replay,
        "Closed-loop replay: step a SUMO scenario while the network predicts, online, the next 3 s of actions of the "

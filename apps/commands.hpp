@@ -31,10 +31,11 @@ ACTSEQ_CLI_REF void register_sim_commands(CLI::App& group);
 ACTSEQ_CLI_REF void register_check_labeler_command(CLI::App& command);
 ACTSEQ_CLI_REF void register_dataset_build_sumo_command(CLI::App& command);
 ACTSEQ_CLI_REF void register_export_argoverse_command(CLI::App& command);
-// actseq-torch (LibTorch): cmd_train.cpp (train, predict), cmd_eval_model.cpp (eval --model)
+// actseq-torch (LibTorch): cmd_train.cpp (train, predict), cmd_eval_model.cpp (eval --model), cmd_calibrate.cpp
 ACTSEQ_CLI_REF void register_train_command(CLI::App& command);
 ACTSEQ_CLI_REF void register_predict_command(CLI::App& command);
 ACTSEQ_CLI_REF void register_eval_model_command(CLI::App& command);
+ACTSEQ_CLI_REF void register_calibrate_command(CLI::App& command);
 // actseq-replay (SUMO and LibTorch): cmd_replay.cpp
 ACTSEQ_CLI_REF void register_replay_command(CLI::App& command);
 

@@ -1,5 +1,6 @@
-// Progress of a model predicting a split, on stderr (actseq predict, actseq eval --model): every 5,000 samples and
-// at the end; one line rewritten in place on a terminal, one line per report otherwise (a log file stays readable).
+// Progress of a model predicting a split, on stderr (actseq predict, actseq eval --model, actseq calibrate): every
+// 5,000 samples and at the end; one line rewritten in place on a terminal, one line per report otherwise (a log
+// file stays readable). And the note of a model without calibration.
 #pragma once
 
 #include <fmt/format.h>
@@ -8,6 +9,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <functional>
+#include <string>
 
 namespace actseq::cli {
 
@@ -21,5 +23,8 @@ inline std::function<void(std::size_t done, std::size_t total)> predict_progress
                terminal && done != total ? "" : "\n");
   };
 }
+
+// The one line saying a model has no calibration to apply (Network::calibration_note), on stderr.
+inline void print_model_note(const std::string& line) { fmt::print(stderr, "actseq: note: {}\n", line); }
 
 }  // namespace actseq::cli

@@ -7,6 +7,7 @@ set(actseq_predictor_sources
   src/ordered_sequences.cpp src/predictions.cpp src/baselines.cpp  # h-eval: decoding, predictions file, baselines
   src/map_heuristic.cpp
   src/model_config.cpp
+  src/calibration.cpp  # h-calib: temperature + class bias, fitted on validation logits
 )
 actseq_module(predictor
   SOURCES ${actseq_predictor_sources}

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The pretrained CPU-default model of results/models/cpu (issue #10): the step-4 SUMO dataset built with the step-6
 # labeler, configs/cpu.json trained on it for 12 epochs of 40,000 samples, seed 1, and the files a user needs copied
-# into results/models/cpu (config, weights, log, curves, model.json, the dataset's Table I).
+# into results/models/cpu (config, weights, calibration, log, curves, model.json, the dataset's Table I).
 # Resumable: an existing dataset is reused, a killed training continues with --resume.
 #
 #   scripts/train_pretrained.sh [DATASET=out/dataset-step6] [MODEL=out/models/cpu]
@@ -21,6 +21,6 @@ resume=()
 [ -f "$model/checkpoint.pt" ] && resume=(--resume)
 "$actseq" train --data "$dataset" --config configs/cpu.json --out "$model" --seed 1 --epochs 12 "${resume[@]}"
 mkdir -p results/models/cpu
-cp "$model"/{config.json,weights.pt,log.csv,curves.png,model.json} results/models/cpu/
+cp "$model"/{config.json,weights.pt,calibration.json,log.csv,curves.png,model.json} results/models/cpu/
 "$actseq" dataset stats "$dataset" > results/models/cpu/table1.md
 echo "results/models/cpu: $(du -sh results/models/cpu | cut -f1)"

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -39,6 +41,28 @@ void require(bool ok, const std::string& key, std::string_view what) {
   if (!ok) throw ConfigError(fmt::format("model config {}: {}", key, what));
 }
 
+// An integer that fits T, never one wrapped into it (4294967297 is not 1). InputError without location.
+template <typename T>
+T integer_of(const json& value) {
+  if (!value.is_number_integer()) throw InputError("expected an integer");
+  if (value.is_number_unsigned()) {
+    if (value.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<T>::max()))
+      throw InputError(
+          fmt::format("{} is out of range (at most {})", value.get<std::uint64_t>(), std::numeric_limits<T>::max()));
+    return static_cast<T>(value.get<std::uint64_t>());
+  }
+  const auto signed_value = value.get<std::int64_t>();
+  if constexpr (std::is_unsigned_v<T>) {
+    if (signed_value < 0) throw InputError("expected a non-negative integer");
+  } else {
+    if (signed_value < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+        signed_value > static_cast<std::int64_t>(std::numeric_limits<T>::max()))
+      throw InputError(fmt::format("{} is out of range ({} to {})", signed_value, std::numeric_limits<T>::min(),
+                                   std::numeric_limits<T>::max()));
+  }
+  return static_cast<T>(signed_value);
+}
+
 // Reads an object's keys into fields, refusing keys it does not know (a typo must not silently keep a default).
 class ObjectReader {
  public:
@@ -63,11 +87,7 @@ class ObjectReader {
         if (!value->is_boolean()) throw InputError("expected true or false");
         field = value->get<bool>();
       } else if constexpr (std::is_integral_v<T>) {
-        if (!value->is_number_integer()) throw InputError("expected an integer");
-        if constexpr (std::is_unsigned_v<T>) {
-          if (value->get<std::int64_t>() < 0) throw InputError("expected a non-negative integer");
-        }
-        field = value->get<T>();
+        field = integer_of<T>(*value);
       } else if constexpr (std::is_floating_point_v<T>) {
         if (!value->is_number()) throw InputError("expected a number");
         field = value->get<T>();
@@ -99,10 +119,22 @@ LayerSpec parse_layer(const json& value, const std::string& where) {
   reader.read("type", type);
   if (type.empty()) throw InputError(fmt::format("{}: missing \"type\"", where));
   layer.kind = parse_layer_kind(type, where);
-  reader.read("channels", layer.channels);
-  reader.read("kernel", layer.kernel);
-  reader.read("kernel_t", layer.kernel_t);
-  reader.read("stride", layer.stride);
+  // A key the layer's type does not use would be dropped silently (and lost when the config is written back).
+  const auto refuse = [&](const char* key) {
+    if (reader.find(key) != nullptr) throw InputError(fmt::format("{}: a {} has no \"{}\"", where, type, key));
+  };
+  if (layer.kind == LayerKind::maxpool2d) {
+    for (const char* key : {"channels", "kernel", "kernel_t", "stride"}) refuse(key);
+  } else {
+    reader.read("channels", layer.channels);
+    reader.read("kernel", layer.kernel);
+    reader.read("stride", layer.stride);
+    if (layer.kind == LayerKind::conv3d) {
+      reader.read("kernel_t", layer.kernel_t);
+    } else {
+      refuse("kernel_t");
+    }
+  }
   reader.refuse_unknown();
   if (layer.kind != LayerKind::maxpool2d && reader.find("channels") == nullptr) {
     throw InputError(fmt::format("{}: a {} needs \"channels\"", where, type));
@@ -228,7 +260,11 @@ ModelConfig parse_model_config(std::string_view json_text, const std::string& so
       if (!hidden->is_array()) throw InputError("config.hidden: expected an array of integers");
       for (const json& width : *hidden) {
         if (!width.is_number_integer()) throw InputError("config.hidden: expected an array of integers");
-        config.hidden.push_back(width.get<int>());
+        try {
+          config.hidden.push_back(integer_of<int>(width));
+        } catch (const InputError& e) {
+          throw InputError(fmt::format("config.hidden: {}", e.what()));
+        }
       }
     }
     top.read("dropout", config.dropout);

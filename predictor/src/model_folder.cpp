@@ -3,12 +3,18 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <exception>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/message.hpp"
+#include "actseq/core/strict_json.hpp"
+#include "actseq/data/shard.hpp"
 
 namespace actseq::predictor {
 
@@ -22,6 +28,89 @@ constexpr std::size_t kLogColumns = 13;
 bool same_but_epochs(ModelConfig a, const ModelConfig& b) {
   a.training.epochs = b.training.epochs;
   return a == b;
+}
+
+constexpr std::string_view kHashPrefix = "fnv1a64:";
+const std::array<std::string_view, 3> kHashedFiles = {"config.json", "weights.pt", "calibration.json"};
+
+std::string content_hash(const fs::path& file) {
+  return std::string(kHashPrefix) + data::to_hex(data::fnv1a64(read_file(file)));
+}
+
+bool well_formed_hash(const std::string& text) {
+  if (!text.starts_with(kHashPrefix) || text.size() != kHashPrefix.size() + 16) return false;
+  return std::all_of(text.begin() + static_cast<std::ptrdiff_t>(kHashPrefix.size()), text.end(),
+                     [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+// model.json as a JSON object; nullopt when there is none. InputError naming it when it is not one.
+std::optional<nlohmann::json> read_record(const fs::path& record) {
+  if (!fs::exists(record)) return std::nullopt;
+  nlohmann::json root;
+  try {
+    root = parse_json_strict(read_file(record), record.string());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(record.string(), std::nullopt, fmt::format("not JSON: {}", e.what()));
+  }
+  if (!root.is_object()) throw InputError(record.string(), std::nullopt, "expected a JSON object");
+  return root;
+}
+
+// model.json's "files": file name -> hash; empty when it records none. InputError for a malformed entry.
+std::map<std::string, std::string> recorded_hashes(const nlohmann::json& record, const fs::path& source) {
+  std::map<std::string, std::string> hashes;
+  const auto files = record.find("files");
+  if (files == record.end()) return hashes;
+  if (!files->is_object())
+    throw InputError(source.string(), std::nullopt, "\"files\" must map file names to content hashes");
+  for (const auto& [name, value] : files->items()) {
+    if (std::find(kHashedFiles.begin(), kHashedFiles.end(), name) == kHashedFiles.end())
+      throw InputError(source.string(), std::nullopt,
+                       fmt::format("\"files\" names {}, not a file of a model folder (config.json, weights.pt, "
+                                   "calibration.json)",
+                                   quote_for_message(name)));
+    if (!value.is_string() || !well_formed_hash(value.get<std::string>()))
+      throw InputError(source.string(), std::nullopt,
+                       fmt::format("\"files\".{}: expected \"fnv1a64:\" and 16 hex digits", name));
+    hashes[name] = value.get<std::string>();
+  }
+  for (const std::string_view required : {kHashedFiles[0], kHashedFiles[1]})
+    if (hashes.count(std::string(required)) == 0)
+      throw InputError(source.string(), std::nullopt, fmt::format("\"files\" has no hash of {}", required));
+  return hashes;
+}
+
+// What a folder without hashes is told: how to take its files as they are.
+std::string rehash_hint(const fs::path& root) {
+  return fmt::format(
+      "`actseq calibrate --model {} --data DATASET` takes its files as they are, fits a calibration "
+      "and records them",
+      root.string());
+}
+
+// An unsigned integer field of model.json, or `fallback` when absent.
+std::size_t record_count(const nlohmann::json& record, const std::string& key, std::size_t fallback,
+                         const fs::path& source) {
+  const auto it = record.find(key);
+  if (it == record.end()) return fallback;
+  if (!it->is_number_unsigned())
+    throw InputError(source.string(), std::nullopt, fmt::format("\"{}\": expected a non-negative integer", key));
+  return it->get<std::size_t>();
+}
+
+std::vector<std::string> record_strings(const nlohmann::json& record, const std::string& key, const fs::path& source) {
+  std::vector<std::string> values;
+  const auto it = record.find(key);
+  if (it == record.end()) return values;
+  const auto malformed = [&] {
+    return InputError(source.string(), std::nullopt, fmt::format("\"{}\": expected an array of strings", key));
+  };
+  if (!it->is_array()) throw malformed();
+  for (const nlohmann::json& value : *it) {
+    if (!value.is_string()) throw malformed();
+    values.push_back(value.get<std::string>());
+  }
+  return values;
 }
 
 }  // namespace
@@ -72,11 +161,73 @@ std::vector<EpochRecord> parse_training_log(const std::string& text, const std::
   return history;
 }
 
-ModelConfig ModelFolder::open() const {
-  ModelConfig config = read_config();
+ModelConfig ModelFolder::open(FolderCheck check) const {
+  if (!fs::exists(config_file())) read_config();  // the reader's message for a missing file
   if (!fs::is_regular_file(weights_file()))
     throw InputError(weights_file().string(), std::nullopt, "no weights: train the model first (actseq train)");
-  return config;
+  check_files(check);  // before parsing: an edited config.json is named as edited, whatever it says
+  return read_config();
+}
+
+void ModelFolder::check_files(FolderCheck check) const {
+  const fs::path record_path = record_file();
+  const std::optional<nlohmann::json> record = read_record(record_path);
+  if (!record)
+    throw InputError(record_path.string(), std::nullopt,
+                     fmt::format("missing: it records the content hashes that make the folder's files one model; {}",
+                                 rehash_hint(root_)));
+  const std::map<std::string, std::string> hashes = recorded_hashes(*record, record_path);
+  if (hashes.empty())
+    throw InputError(record_path.string(), std::nullopt,
+                     fmt::format("records no content hashes of config.json and weights.pt (a model from before they "
+                                 "were recorded); {}",
+                                 rehash_hint(root_)));
+  for (const std::string_view name : kHashedFiles) {
+    if (check == FolderCheck::model_files && name == "calibration.json") continue;
+    const fs::path file = root_ / name;
+    const auto recorded = hashes.find(std::string(name));
+    if (recorded == hashes.end()) {
+      if (fs::exists(file))
+        throw InputError(file.string(), std::nullopt,
+                         "not recorded in model.json (fitted for other weights, or by a calibrate that did not "
+                         "finish): run actseq calibrate again, or remove it");
+      continue;
+    }
+    if (!fs::is_regular_file(file))
+      throw InputError(file.string(), std::nullopt, "missing, but model.json records it as part of the model");
+    const std::string actual = content_hash(file);
+    if (actual != recorded->second)
+      throw InputError(file.string(), std::nullopt,
+                       fmt::format("content hash {} is not the {} model.json records: the folder's files do not "
+                                   "belong together (changed or copied in after they were saved)",
+                                   actual, recorded->second));
+  }
+}
+
+void ModelFolder::write_record(std::string_view facts) const {
+  nlohmann::json record = nlohmann::json::parse(facts);
+  if (!record.is_object()) throw InternalError("model folder: the training facts are not a JSON object");
+  nlohmann::json files = nlohmann::json::object();
+  for (const std::string_view name : kHashedFiles) {
+    const fs::path file = root_ / name;
+    if (fs::is_regular_file(file)) files[std::string(name)] = content_hash(file);
+  }
+  if (!files.contains("config.json") || !files.contains("weights.pt"))
+    throw InternalError(
+        fmt::format("model folder {}: model.json written before config.json and weights.pt", root_.string()));
+  record["files"] = files;
+  write_file_atomically(record_file(), record.dump(2) + "\n");
+}
+
+void ModelFolder::record_hashes() const {
+  nlohmann::json record = read_record(record_file()).value_or(nlohmann::json::object());
+  record.erase("files");
+  write_record(record.dump());
+}
+
+bool ModelFolder::has_hashes() const {
+  const std::optional<nlohmann::json> record = read_record(record_file());
+  return record && !recorded_hashes(*record, record_file()).empty();
 }
 
 bool ModelFolder::check_training_start(bool resume, const ModelConfig& config) const {
@@ -88,6 +239,17 @@ bool ModelFolder::check_training_start(bool resume, const ModelConfig& config) c
   const bool from_checkpoint = resume && fs::exists(checkpoint_file());
   if (resume && !from_checkpoint && !fs::exists(config_file())) {
     throw ConfigError(fmt::format("train --resume: {} has no checkpoint.pt to continue from", root_.string()));
+  }
+  // An edited config.json is refused as such (same_but_epochs would accept an edit that --config repeats).
+  if (resume && fs::exists(config_file()) && has_hashes()) {
+    const std::optional<nlohmann::json> record = read_record(record_file());
+    const std::string recorded = recorded_hashes(*record, record_file()).at("config.json");
+    const std::string actual = content_hash(config_file());
+    if (actual != recorded)
+      throw InputError(config_file().string(), std::nullopt,
+                       fmt::format("content hash {} is not the {} model.json records: edited after training started; "
+                                   "--resume continues only the configuration it was trained with",
+                                   actual, recorded));
   }
   if (resume && !same_but_epochs(read_config(), config)) {
     throw ConfigError(fmt::format(
@@ -108,16 +270,10 @@ void ModelFolder::check_resumed_run(const TrainingState& stored, const TrainingR
         fmt::format("train --resume: {} was trained with --seed {}, not {}", root_.string(), stored.seed, run.seed));
   }
   // Another training subset than model.json records would continue another experiment.
-  const fs::path record = record_file();
-  if (!fs::exists(record)) return;  // killed before the first epoch ended: nothing recorded yet
-  nlohmann::json stored_record;
-  try {
-    stored_record = nlohmann::json::parse(read_file(record));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(record.string(), std::nullopt, fmt::format("not JSON: {}", e.what()));
-  }
-  const std::size_t every = stored_record.value("train_every", std::size_t{1});
-  const std::vector<std::string> exclude = stored_record.value("exclude_maps", std::vector<std::string>{});
+  const std::optional<nlohmann::json> stored_record = read_record(record_file());
+  if (!stored_record) return;  // killed before the first epoch ended: nothing recorded yet
+  const std::size_t every = record_count(*stored_record, "train_every", 1, record_file());
+  const std::vector<std::string> exclude = record_strings(*stored_record, "exclude_maps", record_file());
   if (every != run.train_every || exclude != run.exclude_map_prefixes)
     throw ConfigError(fmt::format(
         "train --resume: {} was trained with --train-every {} and --exclude-maps '{}', not {} and '{}'", root_.string(),
@@ -125,6 +281,27 @@ void ModelFolder::check_resumed_run(const TrainingState& stored, const TrainingR
 }
 
 ModelConfig ModelFolder::read_config() const { return read_model_config(config_file()); }
+
+RecordedTraining ModelFolder::read_recorded_training() const {
+  RecordedTraining training;
+  const std::optional<nlohmann::json> record = read_record(record_file());
+  if (!record) return training;
+  if (const auto labels = record->find("labels"); labels != record->end()) {
+    if (!labels->is_string() || (*labels != "truth" && *labels != "automatic"))
+      throw InputError(record_file().string(), std::nullopt, "\"labels\": expected \"automatic\" or \"truth\"");
+    training.truth_labels = *labels == "truth";
+  }
+  training.exclude_map_prefixes = record_strings(*record, "exclude_maps", record_file());
+  return training;
+}
+
+void ModelFolder::remove_calibration() const {
+  std::error_code error;
+  fs::remove(calibration_file(), error);
+  if (error)
+    throw IoError(fmt::format("{}: cannot remove the calibration of the previous weights: {}",
+                              calibration_file().string(), error.message()));
+}
 
 void ModelFolder::write_config(const ModelConfig& config) const {
   write_file_atomically(config_file(), format_model_config(config));

@@ -86,7 +86,7 @@ TEST(CliCommands, ActseqHelpListsTheCommandsInTheirOrder) {
   std::vector<std::string> names;
   for (const Listed& l : subcommands_in(output_of(ACTSEQ_BINARY, "--help"))) names.push_back(l.name);
   EXPECT_EQ(names, (std::vector<std::string>{"map", "tracks", "dataset", "raster", "label", "sim", "eval", "baseline",
-                                             "train", "predict", "replay"}));
+                                             "train", "predict", "calibrate", "replay"}));
   EXPECT_EQ(names, expected_top_level(Binary::light));
 }
 

@@ -6,6 +6,7 @@ actseq_test(test_predictor_raster SOURCES test_raster.cpp test_batch_loader.cpp 
 actseq_test(test_predictor_raster_options SOURCES test_raster_options.cpp DEPS actseq::predictor)
 target_compile_definitions(test_predictor_raster_options PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 actseq_test(test_predictor_model_config SOURCES test_model_config.cpp DEPS actseq::predictor)
+actseq_test(test_predictor_calibration SOURCES test_calibration.cpp DEPS actseq::predictor)
 target_compile_definitions(test_predictor_model_config PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET actseq::training)
   # Debian's python3 (with python3-torch) reads weights.pt: not a pyenv/venv one that may lack the package.
@@ -13,7 +14,8 @@ if(TARGET actseq::training)
     set(Python3_EXECUTABLE /usr/bin/python3)
   endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  actseq_test(test_predictor_torch SOURCES test_action_net.cpp test_model_folder.cpp DEPS actseq::training)
+  actseq_test(test_predictor_torch SOURCES test_action_net.cpp test_model_folder.cpp test_model_hashes.cpp
+            DEPS actseq::training)
   target_compile_definitions(test_predictor_torch PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                           PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
   # The start-up tuning (core/process_tuning.hpp) changes no prediction and no trained weight.

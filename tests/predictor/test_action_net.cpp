@@ -13,6 +13,7 @@
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/predictor/action_net.hpp"
+#include "actseq/predictor/calibration.hpp"
 #include "actseq/predictor/model_files.hpp"
 #include "actseq/predictor/model_folder.hpp"
 #include "actseq/predictor/network.hpp"
@@ -20,6 +21,7 @@
 #include "actseq/predictor/trainer.hpp"
 #include "actseq/test/scratch_dir.hpp"
 #include "actseq/test/tiny_model.hpp"
+#include "actseq/training/calibrate_model.hpp"
 #include "actseq/training/train_model.hpp"
 #include "raster_test_data.hpp"
 
@@ -158,9 +160,11 @@ TEST(Network, LoadAndPredictGiveTheSoftmaxOfTheFoldersNetworkBitForBit) {
   ActionNet reference(tiny());
   save_weights(reference, folder.weights_file());
   folder.write_config(tiny());
+  folder.write_record("{}");  // hashed, without a calibration: the plain softmax
 
   Network network = Network::load(dir.path(), 1);
   EXPECT_EQ(network.name(), "tiny");
+  EXPECT_FALSE(network.calibration_note().empty());
   EXPECT_EQ(network.raster_spec().floats_per_sample(), tiny().raster_spec().floats_per_sample());
   const torch::Tensor input = input_for(tiny(), 3, 10);
   const std::vector<float> rasters(input.data_ptr<float>(), input.data_ptr<float>() + input.numel());
@@ -199,13 +203,26 @@ class TrainModelTest : public ::testing::Test {
       if (i % 2 == 1) s.map_key = "other-corridor.xml";  // a second "scenario": the odd positions of each split
       (i < 10 ? train : val).push_back(std::move(s));
     }
+    // Two more splits for the calibration: futures of cruise only, and of a lane change left from the first step.
+    std::vector<data::Sample> cruise;
+    std::vector<data::Sample> changes;
+    for (int i = 0; i < 4; ++i) {
+      data::Sample s = test::target_only_sample("calib-" + std::to_string(i), 7.0F + static_cast<float>(i), 0.0F,
+                                                60.0 + 10 * i, 0.5);
+      cruise.push_back(s);
+      s.scene = "calib-ll-" + std::to_string(i);  // sample ids are unique in a dataset
+      s.future_labels.assign(30, data::Action::change_left);
+      changes.push_back(std::move(s));
+    }
     data::DatasetBuildOptions options;
-    options.unit_count = 2;
+    options.unit_count = 4;
     data::DatasetWriter writer(data_.path(), options);
     writer.add_map("corridor.xml", map::format_argoverse1_xml(test::three_lane_corridor()));
     writer.add_map("other-corridor.xml", map::format_argoverse1_xml(test::three_lane_corridor()));
     writer.write_unit(data::BuildUnit(0), "train", train);
     writer.write_unit(data::BuildUnit(1), "val", val);
+    writer.write_unit(data::BuildUnit(2), "cruise", cruise);
+    writer.write_unit(data::BuildUnit(3), "changes", changes);
     writer.finalize();
     write_file_atomically(dir_ / "tiny.json", kTinyConfig);
   }
@@ -258,6 +275,8 @@ TEST_F(TrainModelTest, ResumingAfterAnEpochGivesTheWeightsOfAnUninterruptedRun) 
   const auto b = weights_of(dir_ / "split");
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [name, tensor] : a) EXPECT_TRUE(torch::equal(tensor, b.at(name))) << name;
+  // The calibration fitted at the end follows from the weights and the data alone.
+  EXPECT_EQ(read_file(whole_folder.calibration_file()), read_file(ModelFolder(dir_ / "split").calibration_file()));
 
   // A different seed gives different weights: the equality above is not trivially true.
   training::TrainOptions other = options(dir_ / "other");
@@ -415,8 +434,87 @@ TEST_F(TrainModelTest, PredictWritesOneDistributionPerStepForEverySample) {
   const Predictions predictions = read_predictions(dir_ / "preds.bin");  // checks every row is a distribution
   EXPECT_EQ(predictions.size(), 4U);
   EXPECT_EQ(predictions.header.split, "val");
-  EXPECT_EQ(predictions.header.source, "model:tiny");
+  EXPECT_EQ(predictions.header.source, "model:tiny+calibration");
   EXPECT_EQ(predictions.positions.back(), 3U);
+
+  // --no-calibration: the network's plain softmax, the bytes predict wrote before calibrations existed.
+  p.calibration = CalibrationUse::off;
+  p.out = dir_ / "plain.bin";
+  training::predict_dataset(p);
+  const Predictions plain = read_predictions(p.out);
+  EXPECT_EQ(plain.header.source, "model:tiny");
+  const data::DatasetReader dataset(data_.path());
+  MapCache maps(dataset);
+  LoaderOptions loader_options;
+  BatchLoader loader(dataset, "val", tiny().raster_spec(), {0, 1, 2, 3}, loader_options, maps);
+  const std::optional<Batch> batch = loader.next();
+  ASSERT_TRUE(batch.has_value());
+  ActionNet reference(tiny());
+  load_weights(reference, ModelFolder(dir_ / "model").weights_file());
+  const torch::Tensor input = torch::from_blob(const_cast<float*>(batch->inputs.data()),  // NOLINT: read only
+                                               {4, 5, 7, 16, 16}, torch::kFloat32);
+  const torch::Tensor expected = torch::softmax(eval_output(reference, input), -1).contiguous();
+  ASSERT_EQ(plain.probabilities.size(), static_cast<std::size_t>(expected.numel()));
+  EXPECT_TRUE(std::equal(plain.probabilities.begin(), plain.probabilities.end(), expected.data_ptr<float>()));
+  EXPECT_NE(plain.probabilities, predictions.probabilities);  // the calibration changed them
+}
+
+// Mean probability of `action` over every (sample, step) pair.
+double mean_probability(const Predictions& p, data::Action action) {
+  double sum = 0;
+  for (std::size_t i = static_cast<std::size_t>(action); i < p.probabilities.size(); i += data::action_count)
+    sum += p.probabilities[i];
+  return sum / static_cast<double>(p.probabilities.size() / data::action_count);
+}
+
+TEST_F(TrainModelTest, TrainingEndsWithACalibrationAndARefitFollowsTheLabelsOfItsSplit) {
+  training::TrainOptions o = options(dir_ / "model");
+  o.epochs = 1;
+  const training::TrainResult trained = training::train_model(o);
+  ASSERT_TRUE(trained.calibration.has_value());
+  EXPECT_EQ(trained.calibration->record.split, "val");
+  EXPECT_EQ(trained.calibration->record.samples, 4U);  // every validation sample
+  EXPECT_EQ(trained.calibration->record.pairs, 120U);
+  EXPECT_LE(trained.calibration->record.nll_after, trained.calibration->record.nll_before);
+  const ModelFolder folder(dir_ / "model");
+  EXPECT_EQ(read_calibration(folder.calibration_file()).calibration, trained.calibration->record.calibration);
+  EXPECT_EQ(nlohmann::json::parse(read_file(folder.record_file())).at("files").size(), 3U);
+
+  const data::DatasetReader dataset(data_.path());
+  const auto predict = [&](CalibrationUse use) {
+    return training::predict_split(folder.root(), dataset, "changes", 1, 64, {}, use);
+  };
+  const Predictions plain = predict(CalibrationUse::off);
+  // Fitted where every future is cruise, the model says cruise more; where every future is a lane change left,
+  // it says ll more: the fit follows the labels, not the class order.
+  training::CalibrateOptions calibrate;
+  calibrate.model = folder.root();
+  calibrate.dataset = data_.path();
+  calibrate.split = "cruise";
+  const training::CalibrateResult on_cruise = training::calibrate_model(calibrate);
+  EXPECT_FALSE(on_cruise.hashes_recorded_now);
+  const auto& cruise_bias = on_cruise.record.calibration.bias;
+  EXPECT_EQ(std::max_element(cruise_bias.begin(), cruise_bias.end()) - cruise_bias.begin(), 0);
+  EXPECT_GT(mean_probability(predict(CalibrationUse::apply), data::Action::cruise),
+            mean_probability(plain, data::Action::cruise) + 0.05);
+  calibrate.split = "changes";
+  const training::CalibrateResult on_changes = training::calibrate_model(calibrate);
+  const auto& changes_bias = on_changes.record.calibration.bias;
+  EXPECT_EQ(std::max_element(changes_bias.begin(), changes_bias.end()) - changes_bias.begin(), 3);
+  const Predictions calibrated = predict(CalibrationUse::apply);
+  EXPECT_GT(mean_probability(calibrated, data::Action::change_left),
+            mean_probability(plain, data::Action::change_left) + 0.05);
+  EXPECT_LT(mean_probability(calibrated, data::Action::cruise), mean_probability(plain, data::Action::cruise));
+  EXPECT_EQ(predict(CalibrationUse::off).probabilities, plain.probabilities);  // off is off
+
+  // Another epoch replaces the weights: the old calibration goes, a new one is fitted on val at the end.
+  training::TrainOptions more = o;
+  more.resume = true;
+  more.epochs = 2;
+  const training::TrainResult resumed = training::train_model(more);
+  ASSERT_TRUE(resumed.calibration.has_value());
+  EXPECT_EQ(read_calibration(folder.calibration_file()).split, "val");
+  EXPECT_NO_THROW(Network::load(folder.root(), 1));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The predictor's configuration file: strict reading, shapes through the layer table, the shipped configs.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 
 #include "actseq/core/error.hpp"
@@ -90,10 +91,42 @@ TEST(ModelConfig, RefusesTyposWrongTypesAndLayersThatDoNotFit) {
   expect_error_mentioning("{\"layers\": [", "not valid JSON");
 }
 
+// Integers that do not fit their field are refused, never wrapped: 4294967300 channels are not 4, 2^64 + 1 epochs
+// are not 1; and a key the layer's type does not use is refused rather than dropped when the config is written back.
+TEST(ModelConfig, RefusesIntegersThatWouldWrapAndKeysALayerDoesNotUse) {
+  const auto expect_input_error = [](const std::string& text, const std::string& needle) {
+    try {
+      parse_model_config(text, "bad.json");
+      FAIL() << "accepted: " << text;
+    } catch (const InputError& e) {  // exit 3: a malformed file, not a bad value
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind("bad.json: ", 0), 0U) << e.what();
+    }
+  };
+  expect_input_error(with("\"channels\": 4,", "\"channels\": 4294967300,"),
+                     "layers[0].channels: 4294967300 is out of range (at most 2147483647)");
+  expect_input_error(with("\"channels\": 4,", "\"channels\": -4294967292,"), "layers[0].channels: -4294967292 is out");
+  expect_input_error(with("\"hidden\": [12]", "\"hidden\": [4294967308]"), "config.hidden: 4294967308 is out");
+  expect_input_error(with("\"epochs\": 3", "\"epochs\": 18446744073709551617"), "epochs");
+  expect_input_error(with("\"epochs\": 3", "\"epochs\": -1"), "training.epochs: expected a non-negative integer");
+  expect_input_error(with("{\"type\": \"maxpool2d\"}", "{\"type\": \"maxpool2d\", \"stride\": 2}"),
+                     "layers[2]: a maxpool2d has no \"stride\"");
+  expect_input_error(with("\"kernel\": 3, \"stride\": 2}", "\"kernel\": 3, \"stride\": 2, \"kernel_t\": 3}"),
+                     "layers[0]: a conv2d has no \"kernel_t\"");
+  // What the reader keeps is what the writer writes: nothing is lost on the way back.
+  const ModelConfig c = parse_model_config(kTiny, "tiny.json");
+  EXPECT_EQ(parse_model_config(format_model_config(c), "again.json"), c);
+}
+
 TEST(ModelConfig, TheShippedConfigsAreValid) {
   for (const char* name : {"paper.json", "cpu.json"}) {
     const ModelConfig c = read_model_config(std::string(ACTSEQ_SOURCE_DIR) + "/configs/" + name);
     EXPECT_FALSE(c.shapes().empty()) << name;
+  }
+  // And every config a committed result was made with still reads (no key the stricter reader refuses).
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(std::string(ACTSEQ_SOURCE_DIR) + "/results")) {
+    if (entry.path().extension() != ".json" || entry.path().parent_path().filename() != "configs") continue;
+    EXPECT_NO_THROW(read_model_config(entry.path())) << entry.path();
   }
   EXPECT_EQ(read_model_config(std::string(ACTSEQ_SOURCE_DIR) + "/configs/paper.json").resolution_px, 128);
 }

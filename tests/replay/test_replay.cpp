@@ -46,6 +46,7 @@ const fs::path& tiny_model_folder() {
   predictor::ActionNet net(config);
   predictor::save_weights(net, folder.weights_file());
   folder.write_config(config);
+  folder.write_record("{}");  // the content hashes every reader of a model folder checks
   return dir.path();
 }
 

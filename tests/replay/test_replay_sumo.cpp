@@ -35,6 +35,7 @@ class ReplaySumo : public ::testing::Test {
     predictor::ActionNet net(config);
     predictor::save_weights(net, model_.weights_file());
     model_.write_config(config);
+    model_.write_record("{}");  // the content hashes every reader of a model folder checks
   }
   // What the command passes: the network of the model folder.
   static std::unique_ptr<predictor::BatchPredictor> load_network(const fs::path& model, unsigned threads) {

@@ -20,6 +20,7 @@
 #include "actseq/predictor/sampling.hpp"
 #include "actseq/predictor/trainer.hpp"
 #include "actseq/render/line_chart.hpp"
+#include "actseq/training/calibrate_model.hpp"
 
 namespace actseq::training {
 
@@ -257,25 +258,38 @@ TrainResult train_model(const TrainOptions& options) {
     history.push_back(record);
     state.epochs_done = e + 1;
 
+    folder.remove_calibration();  // fitted for the weights about to be replaced
     trainer.save(folder, state);
     folder.write_log(history);
     write_curves(history, folder.curves_file());
     previous_seconds += record.seconds;
-    write_file_atomically(folder.record_file(),
-                          model_json(options, dataset.manifest(), config, history, previous_seconds));
+    // Last: model.json records the hashes of the files just written (model_folder.hpp).
+    folder.write_record(model_json(options, dataset.manifest(), config, history, previous_seconds));
     ++result.epochs_run;
     if (options.epoch_finished) options.epoch_finished(record);
     if (options.max_minutes && seconds_since(run_start) >= *options.max_minutes * 60) break;
   }
-  result.history = std::move(history);
   result.train_seconds = seconds_since(run_start);
+  // The calibration of the final weights, on every validation sample outside the excluded maps (calibration.hpp).
+  if (options.calibrate && !history.empty() && (result.epochs_run > 0 || !fs::exists(folder.calibration_file()))) {
+    CalibrateOptions calibrate;
+    calibrate.model = options.out;
+    calibrate.dataset = options.dataset;
+    calibrate.split = options.val_split;
+    calibrate.threads = options.threads;
+    result.calibration = calibrate_locked_model(calibrate, dataset);
+  }
+  result.history = std::move(history);
   return result;
 }
 
 predictor::Predictions predict_split(const fs::path& model, const data::DatasetReader& dataset,
                                      const std::string& split, unsigned threads, std::size_t batch_size,
-                                     const std::function<void(std::size_t, std::size_t)>& progress) {
-  predictor::Network network = predictor::Network::load(model, threads);
+                                     const std::function<void(std::size_t, std::size_t)>& progress,
+                                     predictor::CalibrationUse calibration,
+                                     const std::function<void(const std::string&)>& notice) {
+  predictor::Network network = predictor::Network::load(model, threads, calibration);
+  if (notice && !network.calibration_note().empty()) notice(network.calibration_note());
   const std::size_t count = dataset.size(split);  // ConfigError naming the known splits
   predictor::MapCache maps(dataset);
   std::vector<std::size_t> positions(count);
@@ -310,7 +324,8 @@ std::size_t predict_dataset(const PredictOptions& options) {
   paths.check();
   const data::DatasetReader dataset(options.dataset);
   const predictor::Predictions predictions =
-      predict_split(options.model, dataset, options.split, options.threads, options.batch_size, options.progress);
+      predict_split(options.model, dataset, options.split, options.threads, options.batch_size, options.progress,
+                    options.calibration, options.notice);
   predictor::write_predictions(predictions, options.out);
   return predictions.size();
 }

@@ -1,16 +1,33 @@
 // A trained model's folder: its files named once, the checks before a training run writes into it or an inference
-// reads it, and the training log's codec. No LibTorch here (the weights' codec is model_files.hpp); part of
-// actseq::predictor_torch, which owns the network's whole life (DESIGN.md "Layout").
+// reads it, the content hashes that make its files one model, and the training log's codec. No LibTorch here (the
+// weights' codec is model_files.hpp); part of actseq::predictor_torch, which owns the network's whole life
+// (DESIGN.md "Layout").
 //
 // A model folder:
-//   config.json      the ModelConfig it was trained with (read back by predict, eval, replay and by --resume)
-//   weights.pt       the weights after the last finished epoch, a state dict Python's torch.load reads
-//   checkpoint.pt    weights + Adam state + epoch + random state: what --resume continues from
-//   log.csv          one row per epoch (EpochRecord): losses, validation mAP and APs, learning rate, speed
-//   curves.png       the learning curves (loss and validation mAP per epoch)
-//   model.json       the dataset's content hash and path, seed, subset, epochs done, training time, last mAP
+//   config.json       the ModelConfig it was trained with (read back by predict, eval, replay and by --resume)
+//   weights.pt        the weights after the last finished epoch, a state dict Python's torch.load reads
+//   calibration.json  the calibration of its probabilities (calibration.hpp), fitted on the validation split at the
+//                     end of `actseq train` or by `actseq calibrate`; optional
+//   checkpoint.pt     weights + Adam state + epoch + random state: what --resume continues from
+//   log.csv           one row per epoch (EpochRecord): losses, validation mAP and APs, learning rate, speed
+//   curves.png        the learning curves (loss and validation mAP per epoch)
+//   model.json        the dataset's content hash and path, seed, subset, epochs done, training time, last mAP, and
+//                     "files": the content hashes of config.json, weights.pt and calibration.json
 // A training run writes every file atomically at the end of each epoch, so a killed run loses at most the epoch in
 // progress, and --resume continues it with the same weights an uninterrupted run would have reached.
+//
+// One model, one set of files. model.json's "files" maps config.json, weights.pt and (when there is one)
+// calibration.json to "fnv1a64:<16 hex digits>" of their bytes (FNV-1a 64, as the dataset's content hash: it finds
+// edits and mix-ups, it is no signature). A writer writes the files first and model.json last, each atomically, so
+// model.json names a set that was complete (an epoch removes the previous weights' calibration.json before it
+// writes new weights). Every reader of a model (predict, eval --model, replay, calibrate) checks the set before it
+// uses any of it and refuses with an InputError (exit 3) naming the file: one whose hash differs, a recorded file
+// that is missing, a calibration.json model.json does not record, a model.json that is not JSON or has malformed
+// fields. A folder whose model.json records no hashes (or that has none: made before hashes, or by hand) is refused
+// too, with the way out: `actseq calibrate --model M --data DS` takes the files as they are, fits a calibration and
+// records all three. --resume checks config.json's hash (the weights it continues are checkpoint.pt's; a kill
+// between weights.pt and model.json is what it repairs); a folder from before hashes resumes and is hashed at its
+// next epoch.
 #pragma once
 
 #include <array>
@@ -52,6 +69,13 @@ struct TrainingState {
   std::uint64_t dataset_hash = 0;
 };
 
+// What model.json says of the training run that a calibration must follow: the labels it learnt and the maps it
+// left out (their samples are not the model's validation data either).
+struct RecordedTraining {
+  bool truth_labels = false;  // "labels": "truth" (SUMO's) rather than "automatic"
+  std::vector<std::string> exclude_map_prefixes;
+};
+
 // What a resumed run must share with the run that made the folder.
 struct TrainingRun {
   std::filesystem::path dataset;  // for messages
@@ -60,6 +84,10 @@ struct TrainingRun {
   std::size_t train_every = 1;  // the training subset (TrainOptions), recorded in model.json
   std::vector<std::string> exclude_map_prefixes;
 };
+
+// What open() and check_files() hold to model.json's hashes: every file, or config.json and weights.pt only
+// (actseq calibrate, which replaces calibration.json and so neither reads nor checks the old one).
+enum class FolderCheck : std::uint8_t { every_file, model_files };
 
 class ModelFolder {
  public:
@@ -72,21 +100,42 @@ class ModelFolder {
   std::filesystem::path log_file() const { return root_ / "log.csv"; }
   std::filesystem::path curves_file() const { return root_ / "curves.png"; }
   std::filesystem::path record_file() const { return root_ / "model.json"; }
+  std::filesystem::path calibration_file() const { return root_ / "calibration.json"; }
 
-  // A trained model, for inference (predict, eval --model, replay): its configuration, after checking that the
-  // weights are there. InputError naming the file when config.json is missing or damaged or weights.pt is missing.
-  ModelConfig open() const;
+  // A trained model, for inference (predict, eval --model, replay, calibrate): its configuration, after checking
+  // that the weights are there and that model.json's hashes match (check_files). InputError naming the file when
+  // config.json is missing or damaged, weights.pt is missing, or a file is not the one model.json records.
+  ModelConfig open(FolderCheck check = FolderCheck::every_file) const;
+
+  // The rule of the header: every recorded file is there with its recorded hash, calibration.json is recorded when
+  // it exists, and model.json is a JSON object with a well-formed "files". InputError naming the first bad file.
+  void check_files(FolderCheck check = FolderCheck::every_file) const;
+  // model.json: the fields of `facts` (a JSON object's text: what a training run records) with "files" set to the
+  // hashes of the folder's files as they are now; written atomically, after the files it names.
+  void write_record(std::string_view facts) const;
+  // model.json rewritten with the hashes of the files as they are now, its other fields kept (a folder without a
+  // model.json gets one with "files" only): after calibrate wrote calibration.json, and how a folder from before
+  // hashes is taken as it is. InputError for a model.json that is not a JSON object.
+  void record_hashes() const;
+  // Whether model.json records hashes (false without a model.json); InputError when it is malformed.
+  bool has_hashes() const;
+  // model.json's labels and excluded maps (the defaults without a model.json or the keys); InputError naming it for
+  // a malformed one.
+  RecordedTraining read_recorded_training() const;
 
   // Before a training run writes into the folder (the caller holds no lock yet). ConfigError when a fresh run
   // (`resume` false) would overwrite a model (a config.json); with `resume`, when there is neither checkpoint.pt nor
-  // config.json, or when `config` differs from config.json's in more than training.epochs. Returns whether the run
+  // config.json, or when `config` differs from config.json's in more than training.epochs; with `resume`, InputError
+  // when model.json records hashes and config.json's differs (an edited config). Returns whether the run
   // continues checkpoint.pt (false: a fresh run, or one killed before its first epoch ended, which starts over).
   bool check_training_start(bool resume, const ModelConfig& config) const;
   // After --resume loaded checkpoint.pt (`stored`): ConfigError when its dataset or seed, or model.json's training
-  // subset, are not `run`'s.
+  // subset, are not `run`'s; InputError naming model.json when it is malformed.
   void check_resumed_run(const TrainingState& stored, const TrainingRun& run) const;
 
   ModelConfig read_config() const;  // config.json (InputError / ConfigError naming it)
+  // Removes calibration.json (it belongs to weights about to be replaced); nothing when there is none.
+  void remove_calibration() const;
   void write_config(const ModelConfig& config) const;
   // The first `epochs` rows of log.csv; none when there is no log yet.
   std::vector<EpochRecord> read_log(std::size_t epochs) const;

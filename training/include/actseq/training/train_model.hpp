@@ -18,7 +18,9 @@
 #include "actseq/predictor/batch_loader.hpp"
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/model_folder.hpp"
+#include "actseq/predictor/network.hpp"
 #include "actseq/predictor/predictions.hpp"
+#include "actseq/training/calibrate_model.hpp"
 
 namespace actseq::training {
 
@@ -55,14 +57,18 @@ struct TrainOptions {
   std::size_t train_every = 1;
   std::vector<std::string> exclude_map_prefixes;
   predictor::LabelSource labels = predictor::LabelSource::automatic;
+  // At the end, fit calibration.json on every sample of val_split outside exclude_map_prefixes (calibrate_model.hpp),
+  // when this call trained an epoch or the folder has none.
+  bool calibrate = true;
   std::function<void(const TrainProgress&)> progress;      // about once a second, and at each epoch's end
   std::function<void(const EpochRecord&)> epoch_finished;  // after the epoch's files are written
 };
 
 struct TrainResult {
-  std::vector<EpochRecord> history;  // every epoch of the folder, resumed ones included
-  std::size_t epochs_run = 0;        // by this call
-  double train_seconds = 0;          // by this call
+  std::vector<EpochRecord> history;            // every epoch of the folder, resumed ones included
+  std::size_t epochs_run = 0;                  // by this call
+  double train_seconds = 0;                    // by this call, the calibration excluded
+  std::optional<CalibrateResult> calibration;  // fitted at the end of this call
 };
 
 // ConfigError before any work for: a folder that already holds a model without resume (or resume without a
@@ -78,15 +84,21 @@ struct PredictOptions {
   std::filesystem::path out;  // preds.bin (predictor/predictions.hpp)
   unsigned threads = 2;
   std::size_t batch_size = 64;
+  // The folder's calibration.json applied (default), or the plain softmax (--no-calibration).
+  predictor::CalibrationUse calibration = predictor::CalibrationUse::apply;
   std::function<void(std::size_t done, std::size_t total)> progress;
+  std::function<void(const std::string& line)> notice;  // once, when the folder has no calibration to apply
 };
 
 // Probabilities for every sample of the split, in order, written atomically. Returns the sample count.
 std::size_t predict_dataset(const PredictOptions& options);
 
-// The same in memory (for `actseq eval --model`): source "model:<config name>", the dataset's content hash.
+// The same in memory (for `actseq eval --model`): source "model:" + Network::name() ("model:cpu+calibration" when
+// calibrated), the dataset's content hash. `notice` gets Network::calibration_note() when there is one.
 predictor::Predictions predict_split(const std::filesystem::path& model, const data::DatasetReader& dataset,
                                      const std::string& split, unsigned threads = 2, std::size_t batch_size = 64,
-                                     const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+                                     const std::function<void(std::size_t done, std::size_t total)>& progress = {},
+                                     predictor::CalibrationUse calibration = predictor::CalibrationUse::apply,
+                                     const std::function<void(const std::string& line)>& notice = {});
 
 }  // namespace actseq::training
