@@ -217,6 +217,7 @@ LayoutRecipe parse_layout(Fields& parent, const json& value, const std::string& 
     const auto& keys = layout_keys(*family);
     if (std::none_of(keys.begin(), keys.end(), [&](const LayoutKey& k) { return k.name == key; })) {
       std::vector<std::string_view> names;
+      names.reserve(keys.size());
       for (const LayoutKey& k : keys) names.push_back(k.name);
       f.fail(f.at(key),
              fmt::format("not a key of layout family {} (its keys: family {})", name, fmt::join(names, " ")));
