@@ -181,6 +181,8 @@ class SceneBuilder {
   // `raw` is one line without its '\n' (a trailing '\r' is stripped here).
   void add_line(std::string_view raw) {
     ++line_number_;
+    if (raw.find('\0') != std::string_view::npos)
+      throw InputError(source_, line_number_, "a NUL byte: this is not a text CSV file");
     if (blank_line_) {  // blank lines may only trail the data
       if (raw.find_first_not_of('\r') != std::string_view::npos)
         throw InputError(source_, *blank_line_, "empty line inside the data");
@@ -537,11 +539,18 @@ Scene read_argoverse_csv(const std::filesystem::path& path) {
   SceneBuilder builder(path.string());
   // Pieces of 1 MiB: the text of a big recording is never in memory at once, only its tracks.
   constexpr std::size_t kPieceBytes = std::size_t{1} << 20;
+  constexpr std::size_t kMaxLineBytes = std::size_t{4} << 20;
   std::string buffer(kPieceBytes, '\0');
   std::size_t kept = 0;  // bytes of an unfinished line at the front of `buffer`
   std::uintmax_t total = 0;
+  long lines = 0;  // complete lines so far, for the message of an overlong one
   while (in) {
-    if (kept == buffer.size()) buffer.resize(2 * buffer.size());  // a line longer than the buffer
+    if (kept == buffer.size()) {           // a line longer than the buffer
+      if (buffer.size() >= kMaxLineBytes)  // no track row is that long: binary data, or not line-based text
+        throw InputError(path.string(), lines + 1,
+                         fmt::format("a line of over {} MiB: this is not a track CSV file", kMaxLineBytes >> 20));
+      buffer.resize(2 * buffer.size());
+    }
     in.read(buffer.data() + kept, static_cast<std::streamsize>(buffer.size() - kept));
     const std::size_t end = kept + static_cast<std::size_t>(in.gcount());
     total += static_cast<std::uintmax_t>(in.gcount());
@@ -552,6 +561,7 @@ Scene read_argoverse_csv(const std::filesystem::path& path) {
     while (const void* newline = std::memchr(buffer.data() + line_start, '\n', end - line_start)) {
       const auto newline_at = static_cast<std::size_t>(static_cast<const char*>(newline) - buffer.data());
       builder.add_line(std::string_view(buffer.data() + line_start, newline_at - line_start));
+      ++lines;
       line_start = newline_at + 1;
     }
     kept = end - line_start;

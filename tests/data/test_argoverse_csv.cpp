@@ -129,6 +129,8 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenCase{"AbsurdY", kHeader + "1,a,AV,0,-2e9,PIT\n", "scene.csv:2: Y value '-2e9' is out of range"},
         BrokenCase{"NanosecondTimestamp", kHeader + "1600000000000000000,a,AV,0,0,PIT\n",
                    "scene.csv:2: TIMESTAMP value '1600000000000000000' is out of range (seconds"},
+        BrokenCase{"NulByte", kHeader + "1,a,AV,0,0,PIT\n" + std::string("2,a,AV,0\0,0,PIT\n", 16),
+                   "scene.csv:3: a NUL byte: this is not a text CSV file"},
         BrokenCase{"SecondAgent", kHeader + "1,a,AGENT,0,0,PIT\n1,b,AV,0,0,PIT\n1,c,AGENT,0,0,PIT\n",
                    "scene.csv:4: a second AGENT track, c (track a is the AGENT since line 2)"}),
     [](const ::testing::TestParamInfo<BrokenCase>& info) { return info.param.name; });
@@ -168,6 +170,28 @@ TEST(ArgoverseCsv, FileReadInPiecesEqualsTextParsed) {
   }
   EXPECT_EQ(read.tracks[0].type, ObjectType::agent);
   EXPECT_EQ(read.tracks[3].samples.back().x_m, 39994.25);
+}
+
+TEST(ArgoverseCsv, BinaryDataIsRefusedAtItsFirstMegabytesNotReadWhole) {
+  // 24 MiB of NUL bytes and no newline (a disk image given as CSV): refused at the line limit (4 MiB), before the
+  // reader grows a buffer for the whole file; and a NUL inside a text file is refused on its line.
+  const test::ScratchDir dir;
+  write_file_atomically(dir / "zeros.csv", std::string(std::size_t{24} << 20, '\0'));
+  try {
+    read_argoverse_csv(dir / "zeros.csv");
+    FAIL() << "binary data read as CSV";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("zeros.csv:1: a line of over 4 MiB: this is not a track CSV file"),
+              std::string::npos)
+        << e.what();
+  }
+  write_file_atomically(dir / "nul.csv", many_rows(40000, "") + std::string("5,a,AV,0\0,0,PIT\n", 16));
+  try {
+    read_argoverse_csv(dir / "nul.csv");
+    FAIL() << "a NUL byte accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a NUL byte"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ArgoverseCsv, ErrorFarIntoAFileNamesItsLine) {
