@@ -56,7 +56,7 @@ SampleRaster draw_sample_raster(const SampleRasterRequest& request) {
   layout.signed_unit = spec.velocity_scale_mps;
   layout.signed_unit_name = "m/s";
   const bool lane_layers = spec.lane_layers != predictor::LaneLayers{};
-  layout.unsigned_legend = lane_layers ? "lanes, indicators, turns, lane change" : "lanes, indicators";
+  layout.unsigned_legend = lane_layers ? "0/1 layers" : "lanes, indicators";
   // Direction and signal layers hold +-1: the legend's +-10 m/s (the velocity scale) is +-1 for them.
   layout.signed_legend = lane_layers ? fmt::format("velocity (x: right, y: ahead); direction, signal: {:g} m/s = 1",
                                                    spec.velocity_scale_mps)
