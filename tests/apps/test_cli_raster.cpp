@@ -1,6 +1,8 @@
 // `actseq raster`, run as a user runs it: the PNG grid of a sample, and one-line errors for a bad sample or split.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "cli_runner.hpp"
 #include "raster_test_data.hpp"
 
@@ -33,6 +35,25 @@ TEST_F(CliRaster, WritesTheGridOfASample) {
   const test::CliResult small = run_actseq("raster --data " + dataset() + " --sample 0 --resolution 64 --out " + png);
   ASSERT_EQ(small.exit_code, 0) << small.err;
   EXPECT_EQ(test::png_size(png).first, 16U + 210U + 7U * (192U + 10U) + 16U);  // 64 px zoomed 3x
+}
+
+TEST_F(CliRaster, AConfigDrawsItsRasterWithTheLaneLayersAsExtraColumns) {
+  const std::filesystem::path config = dir_ / "all.json";
+  std::ofstream(config) << R"({"name": "all", "raster": {"resolution_px": 64, "extent_m": 50, "forward_offset_m": 15,
+      "lane_layers": {"direction": true, "turns": true, "lane_change": true}},
+      "layers": [{"type": "conv2d", "channels": 4, "kernel": 3}]})";
+  const std::string png = (dir_ / "all.png").string();
+  const test::CliResult run =
+      run_actseq("raster --data " + dataset() + " --sample 0 --config " + config.string() + " --out " + png);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("64 x 64 px"), std::string::npos) << run.out;
+  // 13 layer columns: the paper's 7, direction x/y, turn left/straight/right, lane change (64 px zoomed 3x).
+  EXPECT_EQ(test::png_size(png).first, 16U + 210U + 13U * (192U + 10U) + 16U);
+  // The config names the resolution: --resolution beside it is a usage error.
+  const test::CliResult both = run_actseq("raster --data " + dataset() + " --sample 0 --config " + config.string() +
+                                          " --resolution 32 --out " + png);
+  EXPECT_NE(both.exit_code, 0);
+  EXPECT_NE(both.err.find("--resolution"), std::string::npos) << both.err;
 }
 
 TEST_F(CliRaster, ASampleOutOfRangeIsOneLineWithTheValidRange) {
