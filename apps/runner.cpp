@@ -55,6 +55,19 @@ void register_commands(CLI::App& app, Binary self, int argc, char** argv) {
   }
 }
 
+// An empty value ("--out ''") is a slip of the shell, never a way to say "none": it is refused by name before any
+// work, for every option that takes a value (an empty --out used to stage in the working folder and fail late).
+void refuse_empty_values(CLI::App& app) {
+  const CLI::Validator non_empty(
+      [](std::string& value) {
+        return value.empty() ? std::string("an empty value: give one, or leave the option out") : std::string();
+      },
+      "", "non-empty");
+  for (CLI::Option* option : app.get_options())
+    if (option->get_expected_min() > 0 && option->get_type_size_min() > 0) option->check(non_empty);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_empty_values(*sub);
+}
+
 int run(Binary self, int argc, char** argv) {
   arrived_by_handover();  // reads and clears the hand-over marker before anything can start a child
   if (self == Binary::light) {
@@ -72,6 +85,7 @@ int run(Binary self, int argc, char** argv) {
   app.set_version_flag("--version", "actseq 0.1.0");
   try {
     register_commands(app, self, argc, argv);
+    refuse_empty_values(app);
     app.footer(kErrorFooter);  // after the commands: a subcommand created later would inherit it
     app.parse(argc, argv);     // subcommand callbacks run inside parse
   } catch (const CLI::ParseError& e) {

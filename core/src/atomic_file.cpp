@@ -176,8 +176,14 @@ bool is_temporary_name(const std::string& file_name) { return temporary_owner(fi
 fs::path detail::temporary_name_for_writer(const fs::path& path, long pid, std::uint64_t start_time, unsigned counter) {
   fs::path base = path;
   if (!base.has_filename()) base = base.parent_path();  // "dir/" names the folder
-  const std::string base_name = base.filename().string();
+  std::string base_name = base.filename().string();
   const std::string owner_and_counter = fmt::format("{}.{}.{}", pid, start_time, counter);
+  // A temporary beside a name of up to NAME_MAX bytes must fit too: its copy of the name is cut to make room for the
+  // suffix (the tag is hashed from the name as cut, so the clean-up still recognises it).
+  constexpr std::size_t kNameMax = 255;
+  const std::size_t suffix_bytes = std::string_view(".tmp.").size() + owner_and_counter.size() + 1 + 16;
+  if (base_name.size() + suffix_bytes > kNameMax)
+    base_name.resize(kNameMax > suffix_bytes ? kNameMax - suffix_bytes : 1);
   return base.parent_path() /
          fmt::format("{}.tmp.{}.{}", base_name, owner_and_counter, temporary_tag(base_name, owner_and_counter));
 }

@@ -104,6 +104,8 @@ std::map<std::string, eval::ActionSequence> read_ordered_truth(const std::filesy
     if (!out.emplace(id, std::move(sequence)).second)
       throw fail(fmt::format("sample {} is given twice", quote_for_message(id)));
   }
+  if (out.empty())  // else top-N would be scored on no sample and read 0 %
+    throw InputError(path.string(), std::nullopt, "no sample: list at least one SAMPLE_ID,ORDERED line");
   return out;
 }
 

@@ -173,6 +173,28 @@ TEST_F(CliHardening, LabelWhoseSummaryFailsLeavesNoLabels) {
     EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
 }
 
+TEST_F(CliHardening, EmptyValuesAreRefusedByNameAndLongValidNamesAreWritten) {
+  // --out '' used to stage in the working folder and fail late with a rename error (exit 6).
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--out", "label --map " + q(map) + " --tracks " + q(tracks) + " --out ''"},
+      {"--tracks", "label --map " + q(map) + " --tracks '' --out " + q(dir / "labels.csv")},
+      {"--map", "label --map '' --tracks " + q(tracks) + " --out " + q(dir / "labels.csv")}};
+  for (const auto& [option, arguments] : cases) {
+    const CliResult r = run_actseq(arguments);
+    EXPECT_EQ(r.exit_code, 2) << arguments << ": " << r.err;
+    ASSERT_EQ(r.err_lines().size(), 1U) << r.err;
+    EXPECT_NE(r.err.find(option + ": an empty value"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "labels.csv"));
+  // Names up to NAME_MAX (255 bytes) are valid outputs: the temporary beside them must fit as well.
+  for (const std::size_t length : {std::size_t{242}, std::size_t{255}}) {
+    const fs::path out = dir / std::string(length, 'n');
+    const CliResult r = run_actseq(label_inputs() + " --out " + q(out));
+    EXPECT_EQ(r.exit_code, 0) << length << ": " << r.err;
+    EXPECT_TRUE(fs::exists(out)) << length;
+  }
+}
+
 TEST_F(CliHardening, KilledWritersTemporariesAreCleanedByTheNextWriter) {
   const fs::path stale = detail::temporary_name_for_writer(dir / "labels.csv", dead_pid(), 0, 0);
   write_text(stale, "half a file of a killed run");

@@ -214,6 +214,9 @@ TEST_F(PredictionEval, HandMadeOrderedSequencesAreScoredInsteadOfTheLabels) {
   EXPECT_NE(error_for("a,c\na,tl\n").find("bad.csv:2: sample 'a' is given twice"), std::string::npos);
   EXPECT_NE(error_for("just one field\n").find("no comma"), std::string::npos);
   EXPECT_NE(error_for("nowhere/car@1.000,c\n").find("'nowhere/car@1.000' is not in split 'test'"), std::string::npos);
+  // A file with a header (or nothing) and no sample would score top-N on no sample: 0 %.
+  EXPECT_NE(error_for("sample_id,ordered\n\n").find("bad.csv: no sample"), std::string::npos);
+  EXPECT_NE(error_for("").find("bad.csv: no sample"), std::string::npos);
 }
 
 TEST(PredictionEvalMaps, AMapPrefixScoresOnlyThoseSamples) {

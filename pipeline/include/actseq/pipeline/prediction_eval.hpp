@@ -74,7 +74,8 @@ predictor::Predictions write_baseline_predictions(const BaselineRequest& request
 // Hand-made ordered sequences (the paper's annotated test set): CSV "SAMPLE_ID,ORDERED", e.g.
 // "run-3/veh12@104.500,c;ll;c" (data::sample_id; actions separated by ';'); an optional header line
 // "SAMPLE_ID,ORDERED" (any case); blank lines skipped. InputError naming the file and line for a malformed line,
-// an unknown action, an action repeated next to itself, or a sample id given twice.
+// an unknown action, an action repeated next to itself, or a sample id given twice; InputError for a file without a
+// sample.
 std::map<std::string, eval::ActionSequence> read_ordered_truth(const std::filesystem::path& path);
 
 inline constexpr std::size_t kMaxBootstrapResamples = 100000;
