@@ -1,4 +1,7 @@
 // actseq-torch: the LibTorch commands (train, predict, eval --model), handed over by actseq.
+#include "actseq/predictor/torch_errors.hpp"
 #include "runner.hpp"
 
-int main(int argc, char** argv) { return actseq::cli::run_main(actseq::cli::Binary::torch, argc, argv); }
+int main(int argc, char** argv) {
+  return actseq::cli::run_main(actseq::cli::Binary::torch, argc, argv, actseq::predictor::torch_error_message);
+}

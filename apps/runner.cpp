@@ -68,7 +68,7 @@ void refuse_empty_values(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_empty_values(*sub);
 }
 
-int run(Binary self, int argc, char** argv) {
+int run(Binary self, int argc, char** argv, ExternalErrorMessage external) {
   arrived_by_handover();  // reads and clears the hand-over marker before anything can start a child
   if (self == Binary::light) {
     try {
@@ -98,6 +98,9 @@ int run(Binary self, int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     return report_error("out of memory (an input or option too large for this machine?)", kOutOfMemoryExit);
   } catch (const std::exception& e) {
+    if (external)
+      if (const std::optional<std::string> engine = external(std::current_exception()))
+        return report_error("LibTorch: " + *engine, actseq::ExternalError("").exit_code());
     return report_error(e.what(), kInternalExit, "internal error");
   }
   return 0;
@@ -105,10 +108,10 @@ int run(Binary self, int argc, char** argv) {
 
 }  // namespace
 
-int run_main(Binary self, int argc, char** argv) {
+int run_main(Binary self, int argc, char** argv, ExternalErrorMessage external) {
   actseq::tune_process_for_batches();  // allocator and BLAS threads for batch work: measured 2.5-3x faster
   try {
-    return run(self, argc, argv);
+    return run(self, argc, argv, external);
   } catch (...) {  // only when reporting an error failed itself (e.g. out of memory while formatting it)
     std::fputs("actseq: internal error: an error could not be reported\n", stderr);
     return kInternalExit;

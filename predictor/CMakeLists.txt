@@ -21,6 +21,7 @@ if(ACTSEQ_WITH_TORCH)
     src/model_folder.cpp
     src/network.cpp
     src/trainer.cpp
+    src/torch_errors.cpp
   )
   if(actseq_predictor_torch_sources)
     actseq_module(predictor_torch

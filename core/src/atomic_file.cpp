@@ -55,9 +55,18 @@ std::optional<std::uint64_t> process_start_time(pid_t pid) {
   return std::nullopt;
 }
 
+// This process's start time, 0 when /proc cannot tell (then a writer is only known gone when its pid is). Cached per
+// pid: a child forked without exec has its own start time, and naming its temporaries with the parent's would let
+// a cleaner take the live child for a reused pid.
 std::uint64_t own_start_time() {
-  static const std::uint64_t ticks = process_start_time(::getpid()).value_or(0);
-  return ticks;
+  static std::atomic<pid_t> cached_pid{0};
+  static std::atomic<std::uint64_t> cached_ticks{0};
+  const pid_t pid = ::getpid();
+  if (cached_pid.load() != pid) {
+    cached_ticks.store(process_start_time(pid).value_or(0));
+    cached_pid.store(pid);
+  }
+  return cached_ticks.load();
 }
 
 // FNV-1a over the name's other parts: not a secret, but no name a person picks by hand carries the right tag.
@@ -105,6 +114,7 @@ std::optional<TemporaryOwner> temporary_owner(const std::string& name) {
 bool writer_is_gone(const TemporaryOwner& owner) {
   if (owner.pid == ::getpid()) return false;
   if (::kill(owner.pid, 0) == -1 && errno == ESRCH) return true;
+  if (owner.start_time == 0) return false;  // the writer could not read its start time: its pid alone decides
   const std::optional<std::uint64_t> start = process_start_time(owner.pid);
   return start && *start != owner.start_time;
 }

@@ -21,6 +21,7 @@ namespace {
 // weights and predictions. The price: the process keeps its peak heap (the same peak RSS, about 0.5 GB).
 constexpr int kKeepBlocksInHeapBelow = 1 << 30;
 constexpr int kTrimHeapTopAbove = 1 << 30;
+constexpr int kOldGlibcMmapThresholdMax = 32 << 20;
 
 // OpenBLAS (LibTorch's BLAS for the fully connected layers) keeps a worker thread per extra core spinning on
 // sched_yield for 2^28 cycles after each call, which is always on between batches: a quarter of predict's CPU
@@ -44,7 +45,9 @@ void let_idle_blas_threads_sleep() {
 
 void tune_process_for_batches() {
 #if defined(__GLIBC__)
-  ::mallopt(M_MMAP_THRESHOLD, kKeepBlocksInHeapBelow);
+  // Older glibc (before 2.35) refuses an mmap threshold above HEAP_MAX / 2 (32 MiB on 64 bits): then take that,
+  // which still keeps a 64-px batch's tensors in the heap.
+  if (::mallopt(M_MMAP_THRESHOLD, kKeepBlocksInHeapBelow) == 0) ::mallopt(M_MMAP_THRESHOLD, kOldGlibcMmapThresholdMax);
   ::mallopt(M_TRIM_THRESHOLD, kTrimHeapTopAbove);
 #endif
   let_idle_blas_threads_sleep();

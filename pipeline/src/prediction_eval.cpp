@@ -420,7 +420,8 @@ void write_prediction_eval(const PredictionEvalResult& result, const data::Datas
   report += eval::sequence_table_markdown(result.sequences, 10);
   report += fmt::format(
       "\nSequences with at least 10 samples, by count (all of them in sequences.csv). Truth with more than two "
-      "actions is always a miss. Samples with a maneuver (truth not plain cruise): {}, top-1 {:.1f} %, top-2 "
+      "actions is always a miss for the paper's decoder. Samples with a maneuver (truth not plain cruise): {}, top-1 "
+      "{:.1f} %, top-2 "
       "{:.1f} %, top-3 {:.1f} %.\n\n",
       result.sequences.maneuvers.count, 100 * result.sequences.maneuvers.accuracy(1),
       100 * result.sequences.maneuvers.accuracy(2), 100 * result.sequences.maneuvers.accuracy(3));

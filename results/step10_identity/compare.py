@@ -19,7 +19,8 @@ BINARY = re.compile(r"\.(png|mp4|bin|pt|shard|idx|jpg)$|\.bin\.")
 
 def lines(path):
     text = path.read_bytes().decode("utf-8", "replace")
-    text = re.sub(r"\.tmp\.[0-9]+\.[0-9]+", ".tmp.", text)
+    # temporaries: <name>.tmp.<pid>.<n> before commit 47256d4, <name>.tmp.<pid>.<start>.<n>.<tag> after
+    text = re.sub(r"\.tmp\.[0-9]+\.[0-9]+(\.[0-9]+\.[0-9a-f]{16})?", ".tmp.", text)
     text = re.sub(r"done \(\d+/(\d+)\)", r"done (#/\1)", text)  # the count of runs finished so far
     # Wall times, speeds and shares of time: their numbers masked wherever they stand.
     timing = re.compile(r"\d s\b|seconds|wall|real-time|real_time|per s|/s\b|_per_s|share|\d:\d\d:\d\d|elapsed|\bETA\b|\beta\b")

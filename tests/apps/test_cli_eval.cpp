@@ -173,9 +173,11 @@ TEST_F(CliEval, ModelPredictsInsideEvalAsPredictThenEvalDoes) {
       run_actseq("eval " + data + " --model " + at("model") + " --threads 1 --out " + at("model-eval"));
   ASSERT_EQ(from_model.exit_code, 0) << from_model.err;
   EXPECT_NE(from_model.err.find("predict: 4/4 samples"), std::string::npos) << from_model.err;
-  EXPECT_EQ(from_model.out.rfind("model:tiny on test (4 samples, auto truth): mAP ", 0), 0U) << from_model.out;
+  // train fitted calibration.json, so the model predicts calibrated (--no-calibration: plain softmax).
+  EXPECT_EQ(from_model.out.rfind("model:tiny+calibration on test (4 samples, auto truth): mAP ", 0), 0U)
+      << from_model.out;
   const nlohmann::json m = metrics(dir_ / "model-eval");
-  EXPECT_EQ(m["source"], "model:tiny");
+  EXPECT_EQ(m["source"], "model:tiny+calibration");
   EXPECT_TRUE(m["mean_ap"].is_number()) << m.dump();
   // The same probabilities, hence the same numbers, as actseq predict then eval --predictions; kept as a file.
   EXPECT_EQ(m, metrics(dir_ / "file"));

@@ -245,6 +245,33 @@ TEST(StaleTemporaries, KilledWritersTempsGoLiveOnesStay) {
   EXPECT_EQ(read_file(dir / "labels.csv"), "whole");
 }
 
+TEST(StaleTemporaries, AForkedChildsTemporariesAreItsOwnAndStayWhileItLives) {
+  // A child forked without exec (the SUMO run batches) names its temporaries with its own start time: with the
+  // parent's, a cleaner would take the live child for a reused pid and delete its files.
+  const ScratchDir dir;
+  (void)temporary_name_for(dir / "warm");  // this process has named a temporary before the fork
+  int to_child[2], from_child[2];
+  ASSERT_EQ(::pipe(to_child), 0);
+  ASSERT_EQ(::pipe(from_child), 0);
+  const pid_t child = ::fork();
+  if (child == 0) {
+    std::ofstream(temporary_name_for(dir / "child.csv")) << "in progress";
+    char byte = 1;
+    if (::write(from_child[1], &byte, 1) != 1 || ::read(to_child[0], &byte, 1) != 1) ::_exit(1);
+    ::_exit(0);
+  }
+  char byte = 0;
+  ASSERT_EQ(::read(from_child[0], &byte, 1), 1);
+  write_file_atomically(dir / "other.csv", "x");  // the first writer into the folder cleans it
+  std::size_t temporaries = 0;
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    temporaries += entry.path().filename().string().starts_with("child.csv.tmp.");
+  EXPECT_EQ(temporaries, 1u);
+  ASSERT_EQ(::write(to_child[1], &byte, 1), 1);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+}
+
 TEST(StaleTemporaries, AUsersFilesThatOnlyLookLikeTemporariesAreNeverDeleted) {
   const ScratchDir dir;
   const pid_t dead = dead_pid();

@@ -20,5 +20,7 @@ if(TARGET actseq::training)
                                                           PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
   # The start-up tuning (core/process_tuning.hpp) changes no prediction and no trained weight.
   actseq_test(test_predictor_process_tuning SOURCES test_process_tuning.cpp DEPS actseq::predictor_torch)
+  # LibTorch's exceptions as one line for the binaries' mains (exit 7, not an internal error)
+  actseq_test(test_predictor_torch_errors SOURCES test_torch_errors.cpp DEPS actseq::predictor_torch)
   target_compile_definitions(test_predictor_process_tuning PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
