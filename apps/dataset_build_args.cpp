@@ -49,11 +49,12 @@ void add_tracks_options(CLI::App& build, BuildArgs& args) {
       .add_option("--map", args.map,
                   "--tracks: a map file (SUMO .net.xml, Argoverse 1 XML, Argoverse 2 JSON) or a folder of them")
       ->check(CLI::ExistingPath);
-  build.add_option("--split", args.split, "--tracks: train,val,test files per repeating cycle (each 0 .. 1000)")
-      ->delimiter(',')
-      ->expected(3)
-      ->capture_default_str()
-      ->check(CLI::Range(std::uint32_t{0}, std::uint32_t{1000}));
+  args.split_option =
+      build.add_option("--split", args.split, "--tracks: train,val,test files per repeating cycle (each 0 .. 1000)")
+          ->delimiter(',')
+          ->expected(3)
+          ->capture_default_str()
+          ->check(CLI::Range(std::uint32_t{0}, std::uint32_t{1000}));
   build.add_option("--one-split", args.only_split, "--tracks: every file into this split (e.g. test) instead");
   build.add_option("--stride", args.stride_steps, "--tracks: steps between window starts of one track (10 = 1 s)")
       ->capture_default_str()
@@ -124,6 +125,11 @@ pipeline::SampleParams sample_params(const BuildArgs& args) {
 void build_argoverse(const BuildArgs& args) {
   if (args.maps.empty()) throw ConfigError("--argoverse needs --maps MAPDIR (the vector-map XML files)");
   if (!args.map.empty()) throw ConfigError("--map is for --tracks; --argoverse takes --maps MAPDIR");
+  // --argoverse keeps its train/val/test folders: a split option would be ignored silently.
+  if (args.split_option != nullptr && args.split_option->count() > 0)
+    throw ConfigError("--split is for --tracks; --argoverse keeps the split of its folders");
+  if (!args.only_split.empty())
+    throw ConfigError("--one-split is for --tracks; --argoverse keeps the split of its folders");
   pipeline::ArgoverseBuildOptions options;
   options.root = args.argoverse;
   options.maps_dir = args.maps;

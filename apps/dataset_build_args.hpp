@@ -25,12 +25,14 @@ struct BuildArgs {
   bool sumo = false;
   std::string map;
   std::vector<std::uint32_t> split{8, 1, 1};
+  const CLI::Option* split_option = nullptr;  // --tracks' --split (it has a default: given is told by its count)
   std::string only_split;
   std::string maps;
   std::string out;
   std::string agents;  // empty: the source's default (Argoverse: focal, --tracks: all)
   std::size_t files_per_unit = 1000;
-  std::size_t stride_steps = 10;  // set by --stride, which only the SUMO build declares
+  // --stride: added by add_tracks_options or by the SUMO build's own options; every source's windows use it.
+  std::size_t stride_steps = 10;
   double radius_m = 50.0;
   LabelerParamOptions labeler;
   unsigned threads = 0;

@@ -155,6 +155,11 @@ std::vector<BuildUnit> DatasetWriter::missing_units() {
   return missing;
 }
 
+bool DatasetWriter::drop_unit(BuildUnit unit) {
+  const std::optional<fs::path> path = find_shard(unit);
+  return path && fs::remove(*path);
+}
+
 void DatasetWriter::add_map(const std::string& key, std::string_view contents) {
   require_map_key(key);
   const fs::path path = root_ / kMapsDir / key;

@@ -13,7 +13,6 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
-#include "actseq/core/folder_lock.hpp"
 #include "actseq/core/parallel_for.hpp"
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/pipeline/build_report.hpp"
@@ -106,12 +105,14 @@ class TrackMaps {
 
   std::string key(std::size_t i) const { return slots_.at(i)->path.filename().string(); }
 
-  // For build.json: every map file's name and size (a folder), or its checksum (one file, read anyway).
+  // For build.json: every map file's name and content checksum (a folder), or its checksum (one file); so a map edited
+  // in place, even to the same size, refuses the resume instead of mixing two versions of a map in one dataset.
   std::string fingerprint() const {
     if (single_file_) return data::to_hex(data::fnv1a64(read_file(slots_.front()->path)));
     data::Fnv1a64 hash;
     for (const auto& slot : slots_)
-      hash.update(fmt::format("{}|{}\n", slot->path.filename().string(), fs::file_size(slot->path)));
+      hash.update(
+          fmt::format("{}|{}\n", slot->path.filename().string(), data::to_hex(data::fnv1a64(read_file(slot->path)))));
     return fmt::format("{} files, fingerprint {}", slots_.size(), data::to_hex(hash.value()));
   }
 
@@ -162,26 +163,27 @@ std::string split_of(const TracksBuildOptions& options, std::size_t unit) {
 
 // Each unit's input as it was when its shard was written (OUT/.inputs/unit-N.txt, written before the shard): build.json
 // names the files only, so a file fixed after a bad row resumes the build, and a file changed after its shard was
-// written is built again instead of kept stale.
+// written (even to the same size) is built again instead of kept stale.
 class UnitInputs {
  public:
   UnitInputs(const fs::path& out, const std::vector<fs::path>& files) : dir_(out / ".inputs"), files_(files) {}
 
+  // Name, size and content checksum of the unit's file as it is now.
   std::string current(std::size_t unit) const {
     const fs::path& file = files_.at(unit);
-    return fmt::format("{}|{}\n", file.filename().string(), fs::file_size(file));
+    const std::string contents = read_file(file);
+    return fmt::format("{}|{}|{}\n", file.filename().string(), contents.size(), data::to_hex(data::fnv1a64(contents)));
   }
-  void record(std::size_t unit) const { write_file_atomically(path(unit), current(unit)); }
+  void record(std::size_t unit, const std::string& fingerprint) const {
+    write_file_atomically(path(unit), fingerprint);
+  }
 
   // Removes the shard of every unit whose file is not the one it was built from; returns how many.
-  std::uint32_t drop_changed(const fs::path& out, const TracksBuildOptions& options) const {
+  std::uint32_t drop_changed(data::DatasetWriter& writer) const {
     std::uint32_t dropped = 0;
     for (std::size_t u = 0; u < files_.size(); ++u) {
-      const fs::path shard = out / split_of(options, u) / fmt::format("shard-{:06}.bin", u);
-      if (!fs::exists(shard)) continue;
       if (fs::exists(path(u)) && read_file(path(u)) == current(u)) continue;
-      fs::remove(shard);
-      ++dropped;
+      dropped += writer.drop_unit(data::BuildUnit{static_cast<std::uint32_t>(u)}) ? 1 : 0;
     }
     return dropped;
   }
@@ -222,7 +224,7 @@ TracksBuildReport build_tracks_dataset(const TracksBuildOptions& options, const 
   data::DatasetWriter writer(options.out, build);
   report.units = build.unit_count;
   const UnitInputs unit_inputs(options.out, files);
-  report.files_changed = unit_inputs.drop_changed(options.out, options);
+  report.files_changed = unit_inputs.drop_changed(writer);
   const std::vector<data::BuildUnit> missing = writer.missing_units();
 
   // A unit per file: with fewer files to build than threads, each file's tracks share the rest.
@@ -234,11 +236,13 @@ TracksBuildReport build_tracks_dataset(const TracksBuildOptions& options, const 
   parallel_for(missing.size(), threads, [&](std::size_t i) {
     const data::BuildUnit unit = missing[i];
     const fs::path& file = files[unit.value()];
+    // Taken before the file is read: a file changed while it is read is recorded as it was before, so built again.
+    const std::string input = unit_inputs.current(unit.value());
     const data::Scene scene = data::read_argoverse_csv(file);  // InputError naming file and line
     const std::size_t map_index = maps.choose(file, scene.city);
     const map::LoadedMap& loaded = maps.load(map_index, writer);
     const WindowSampler sampler(loaded.graph, scene, file.filename().string(), maps.key(map_index), options.sample);
-    unit_inputs.record(unit.value());
+    unit_inputs.record(unit.value(), input);
     data::UnitWriter shard = writer.begin_unit(unit, split_of(options, unit.value()));
     const std::uint64_t samples =
         add_scene_samples(shard, sampler, scene, options.agents, options.sample.window, threads_per_file);
@@ -262,26 +266,27 @@ TracksBuildReport build_tracks_dataset(const TracksBuildOptions& options, const 
 
 TracksBuildSession run_tracks_build(const TracksBuildOptions& options, const BuildProgressCallback& progress) {
   const LoadAverage load_at_start = load_average();
+  options.validate();  // before the folder is made or locked
   TracksBuildSession session;
+  // The report and the stats are written under the lock too: a second build never sees them half written.
   build_or_leave_nothing(options.out, [&] {
-    const FolderLock lock(options.out);  // a second build into the same folder is refused
     session.build = build_tracks_dataset(options, progress);
+    const TracksBuildReport& report = session.build;
+    write_build_report(options.out,
+                       {{"source", "tracks"},
+                        {"files", options.tracks.size()},
+                        {"files_per_split", report.files_per_split},
+                        {"maps_read", report.map_formats},
+                        {"units", report.units},
+                        {"units_built", report.units_built},
+                        {"files_changed_since_built", report.files_changed},
+                        {"tracks_read", report.tracks_read},
+                        {"samples_written", report.samples_written},
+                        {"threads", options.threads},
+                        {"seconds", report.seconds}},
+                       load_at_start);
+    session.stats = write_dataset_stats(options.out);
   });
-  const TracksBuildReport& report = session.build;
-  write_build_report(options.out,
-                     {{"source", "tracks"},
-                      {"files", options.tracks.size()},
-                      {"files_per_split", report.files_per_split},
-                      {"maps_read", report.map_formats},
-                      {"units", report.units},
-                      {"units_built", report.units_built},
-                      {"files_changed_since_built", report.files_changed},
-                      {"tracks_read", report.tracks_read},
-                      {"samples_written", report.samples_written},
-                      {"threads", options.threads},
-                      {"seconds", report.seconds}},
-                     load_at_start);
-  session.stats = write_dataset_stats(options.out);
   return session;
 }
 

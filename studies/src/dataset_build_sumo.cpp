@@ -422,6 +422,12 @@ SumoBuildReport build_sumo_dataset(const SumoBuildOptions& options, const pipeli
   return Build(options, progress).run();
 }
 
+SumoBuildReport build_sumo_dataset_in_locked_folder(const SumoBuildOptions& options,
+                                                    const pipeline::BuildProgressCallback& progress) {
+  options.validate();
+  return Build(options, progress).run();
+}
+
 std::string format_mining_markdown(const std::map<std::string, MiningCounts>& mining) {
   std::string md =
       "## Mining rule\n\n"

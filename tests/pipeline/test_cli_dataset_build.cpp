@@ -36,6 +36,15 @@ TEST(CliDatasetBuild, NeedsExactlyOneSource) {
       run_actseq("dataset build --argoverse '" + kFixture + "' --out '" + (dir / "x").string() + "'");
   EXPECT_EQ(no_maps.exit_code, 2);
   EXPECT_NE(no_maps.err.find("--maps"), std::string::npos) << no_maps.err;
+  // The split options of --tracks would be ignored by --argoverse (it keeps its folders' split): refused by name.
+  for (const std::string option : {"--split 1,1,1", "--one-split test"}) {
+    const CliResult tracks_only = run_actseq("dataset build --argoverse '" + kFixture + "' --maps '" + kFixture +
+                                             "/map_files' " + option + " --out '" + (dir / "x").string() + "'");
+    EXPECT_EQ(tracks_only.exit_code, 2) << option;
+    const std::string name = option.substr(0, option.find(' '));
+    EXPECT_NE(tracks_only.err.find(name + " is for --tracks"), std::string::npos) << tracks_only.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "x")) << option;
+  }
 #ifdef ACTSEQ_TEST_HAVE_SUMO
   const CliResult no_samples = run_actseq("dataset build --sumo --scenario '" + std::string(ACTSEQ_SCENARIO_DIR) +
                                           "/intersection4.json' --out '" + (dir / "x").string() + "'");

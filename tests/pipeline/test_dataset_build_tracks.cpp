@@ -243,6 +243,60 @@ TEST(DatasetBuildTracks, AResumedBuildGivesTheSameBytesAndOtherOptionsAreRefused
   EXPECT_THAT([&] { run_tracks_build(o); }, ::testing::ThrowsMessage<ConfigError>(HasSubstr("being built")));
 }
 
+// A second build started while the first holds the folder but has no shard yet is refused and touches nothing: the
+// first build's lock, its recorded inputs and its maps stay. A build failing on a folder it made leaves no folder.
+TEST(DatasetBuildTracks, ABuildRefusedByTheLockOfARunningBuildLeavesThatBuildsFolderAlone) {
+  const test::ScratchDir dir("tracks_locked");
+  const fs::path csv = dir / "1.csv";
+  data::write_argoverse_csv(sumo_scene(), csv);
+  const fs::path out = dir / "dataset";
+  const FolderLock running(out);  // the first build, before its first shard
+  fs::create_directories(out / ".inputs");
+  fs::create_directories(out / "maps");
+  write_file_atomically(out / ".inputs" / "unit-000000.txt", "1.csv|1|0\n");
+  write_file_atomically(out / "maps" / "small.net.xml", read_file(kSumoNet));
+  EXPECT_THAT([&] { run_tracks_build(options_for({csv}, kSumoNet, out)); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("being built")));
+  EXPECT_TRUE(fs::exists(out / FolderLock::file_name));
+  EXPECT_TRUE(fs::exists(out / ".inputs" / "unit-000000.txt"));
+  EXPECT_TRUE(fs::exists(out / "maps" / "small.net.xml"));
+
+  const fs::path bad = dir / "2.csv";
+  write_file_atomically(bad, "TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME\n1000.0,a,OTHERS,not-a-number,0,SUMO\n");
+  EXPECT_THROW(run_tracks_build(options_for({bad}, kSumoNet, dir / "fresh")), InputError);
+  EXPECT_FALSE(fs::exists(dir / "fresh"));
+}
+
+// A file edited in place to the same size (one digit) is built again on resume, as a fresh build of it would be.
+TEST(DatasetBuildTracks, AFileEditedToTheSameSizeIsBuiltAgain) {
+  const test::ScratchDir dir("tracks_same_size");
+  std::vector<fs::path> files;
+  for (int i = 1; i <= 2; ++i) {
+    files.push_back(dir / (std::to_string(i) + ".csv"));
+    data::write_argoverse_csv(sumo_scene(1000.0 + i), files.back());
+  }
+  TracksBuildOptions o = options_for(files, kSumoNet, dir / "dataset");
+  const TracksBuildSession first = run_tracks_build(o);
+
+  std::string csv = read_file(files[0]);
+  const std::size_t row = csv.find('\n') + 1;
+  std::size_t comma = row;
+  for (int c = 0; c < 4; ++c) comma = csv.find(',', comma) + 1;
+  char& digit = csv[comma - 2];  // the last digit of X in the first row
+  ASSERT_TRUE(digit >= '0' && digit <= '9') << csv.substr(row, 80);
+  const std::uintmax_t size = fs::file_size(files[0]);
+  digit = digit == '9' ? '8' : static_cast<char>(digit + 1);
+  write_file_atomically(files[0], csv);
+  ASSERT_EQ(fs::file_size(files[0]), size);
+
+  const TracksBuildSession resumed = run_tracks_build(o);
+  EXPECT_EQ(resumed.build.files_changed, 1u);
+  EXPECT_EQ(resumed.build.units_built, 1u);
+  EXPECT_NE(resumed.build.manifest.content_hash, first.build.manifest.content_hash);
+  const TracksBuildSession fresh = run_tracks_build(options_for(files, kSumoNet, dir / "fresh"));
+  EXPECT_EQ(resumed.build.manifest.content_hash, fresh.build.manifest.content_hash);
+}
+
 TEST(DatasetBuildTracks, FilesAreSplitInSortedOrderByThePatternOrAllIntoOneSplit) {
   const test::ScratchDir dir("tracks_split");
   std::vector<fs::path> files;

@@ -130,6 +130,9 @@ class DatasetWriter {
   // is deleted and reported by discarded_shards(), so the unit is built again.
   bool has_unit(BuildUnit unit);
   std::vector<BuildUnit> missing_units();
+  // Removes the unit's shard from whichever split folder holds it, so that the unit is built again; false when it
+  // has none.
+  bool drop_unit(BuildUnit unit);
   const std::vector<std::string>& discarded_shards() const { return discarded_; }
 
   // Stores a map under OUT/maps/<key> (atomically). Storing the same bytes again is a no-op; different bytes

@@ -24,8 +24,10 @@ void write_build_report(const std::filesystem::path& out, nlohmann::json fields,
 // Reads the dataset at `out` and writes its statistics to OUT/stats/; returns them.
 data::DatasetStats write_dataset_stats(const std::filesystem::path& out);
 
-// Runs `build`, which writes the dataset at `out`. When it throws and `out` did not exist before and holds no shard,
-// `out` is removed: a failed first attempt leaves no folder, so the corrected rerun starts clean.
+// Takes the folder lock of `out` (ConfigError "... is being built by pid N" while another build holds it: nothing is
+// touched then) and runs `build`, which writes the dataset at `out`, under it. When `build` throws, `out` was made by
+// this call and holds no shard, it is emptied while still locked and then removed: a failed first attempt leaves no
+// folder, so the corrected rerun starts clean.
 void build_or_leave_nothing(const std::filesystem::path& out, const std::function<void()>& build);
 
 struct ArgoverseBuildSession {

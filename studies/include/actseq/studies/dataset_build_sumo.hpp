@@ -86,6 +86,10 @@ struct SumoBuildReport {
 
 SumoBuildReport build_sumo_dataset(const SumoBuildOptions& options,
                                    const pipeline::BuildProgressCallback& progress = {});
+// The same build for a caller that already holds OUT's FolderLock (run_sumo_build: its report and stats are written
+// under the lock too).
+SumoBuildReport build_sumo_dataset_in_locked_folder(const SumoBuildOptions& options,
+                                                    const pipeline::BuildProgressCallback& progress = {});
 
 // mining.md: per split, windows kept and mined out, label shares without and with mining, and truth shares.
 std::string format_mining_markdown(const std::map<std::string, MiningCounts>& mining);
