@@ -48,10 +48,13 @@ measure() {
     { cat "$work/$name.train_err" >&2; exit 1; }
   tail -n 1 "$work/$name-model/log.csv" | cut -d, -f11 > "$work/$name.train"
   load > "$work/$name.predict_load"
-  local start end
+  local start end plain=()
+  # A binary that applies calibration.json predicts without it here, so its bytes compare with an older binary's.
+  if "$dir/apps/actseq" predict --help 2>/dev/null | grep -q -- --no-calibration; then plain=(--no-calibration); fi
   start=$(now)
   "$dir/apps/actseq" predict --model "$model" --data "$dataset" --split test --out "$work/$name.preds.bin" \
-    --threads 2 > /dev/null 2> "$work/$name.predict_err" || { cat "$work/$name.predict_err" >&2; exit 1; }
+    --threads 2 "${plain[@]}" > /dev/null 2> "$work/$name.predict_err" ||
+    { cat "$work/$name.predict_err" >&2; exit 1; }
   end=$(now)
   awk -v s="$start" -v e="$end" -v n="$count" 'BEGIN { printf "%.0f\n", n / (e - s) }' > "$work/$name.predict"
   load > "$work/$name.scene_load"
