@@ -46,7 +46,8 @@ struct BootstrapSpread {
 // `group_of_sample[i]` is the vehicle of sample i (ids 0 .. groups - 1, every id used), `outcomes[i]` its sequence
 // outcome; probabilities and truth as for score_steps. The resample with every vehicle once reproduces score_steps'
 // AP exactly (same tie handling). Deterministic for a seed with one standard library (the draw uses
-// std::uniform_int_distribution, whose mapping differs between libstdc++ and libc++). ConfigError when sizes disagree or an id is out of range.
+// std::uniform_int_distribution, whose mapping differs between libstdc++ and libc++). ConfigError when sizes disagree
+// or an id is out of range.
 BootstrapSpread bootstrap_by_group(const ProbabilityRows& probabilities, std::span<const Action> truth,
                                    std::span<const std::uint32_t> group_of_sample,
                                    std::span<const SequenceOutcomeFlags> outcomes, const BootstrapOptions& options);
