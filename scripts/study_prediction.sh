@@ -40,7 +40,8 @@ set_prediction_command() {
     knn-*) command=("$actseq" baseline --baseline knn --k "${1#knn-}" --train "$dataset" --data "$dataset" --split test
                     --out "$2") ;;
     map) command=("$actseq" baseline --baseline map --data "$dataset" --split test --out "$2") ;;
-    model) command=("$actseq" predict --model "$model" --data "$dataset" --split test --out "$2") ;;
+    # the paper's network has no calibration: its tables are of the plain softmax (issue #20 part 4 adds one)
+    model) command=("$actseq" predict --model "$model" --data "$dataset" --split test --no-calibration --out "$2") ;;
   esac
 }
 prediction_inputs() {

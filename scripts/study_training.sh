@@ -83,7 +83,8 @@ PY
   if ! up_to_date "$preds" "$work/$name.predict.run" "$model/weights.pt" "$dataset/manifest.json"; then
     echo "== $name: predicting the test split"
     run_recorded "$work/$name.predict.run" "$model/weights.pt $dataset/manifest.json" -- \
-      "$actseq" predict --model "$model" --data "$dataset" --split test --out "$preds" > "$work/$name.predict.log" 2>&1
+      "$actseq" predict --model "$model" --data "$dataset" --split test --no-calibration --out "$preds" \
+      > "$work/$name.predict.log" 2>&1  # the paper's tables: the plain softmax, as the paper's network has
   fi
   scopes=(all)
   case $name in all|loso-*) scopes+=(irregular- intersection4-) ;; esac
