@@ -9,6 +9,8 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_runner.hpp"
 
@@ -184,15 +186,23 @@ TEST(CliHandover, AHeavyBinaryThatIsTheLightOneIsRefusedNotStartedInALoop) {
   fs::copy_file(ACTSEQ_BINARY, dir / "actseq");
   fs::copy_file(ACTSEQ_BINARY, dir / "actseq-torch");
   fs::create_symlink(dir / "actseq", dir / "actseq-sim");
-  for (const auto& [arguments, binary] :
-       {std::pair{"train --help", "actseq-torch"}, std::pair{"sim run --help", "actseq-sim"}}) {
+  // Only a build that has the heavy binary hands over (without it the light one names the option to configure).
+  std::vector<std::pair<std::string, std::string>> cases;
+#ifdef ACTSEQ_TEST_TORCH_BINARY
+  cases.emplace_back("train --help", "actseq-torch");
+#endif
+#ifdef ACTSEQ_TEST_SIM_BINARY
+  cases.emplace_back("sim run --help", "actseq-sim");
+#endif
+  if (cases.empty()) GTEST_SKIP() << "this build has no heavy binary to stand in for";
+  for (const auto& [arguments, binary] : cases) {
     const CliResult r = run_binary("timeout", "20 '" + (dir / "actseq").string() + "' " + arguments);
     EXPECT_EQ(r.exit_code, 2) << arguments << ": " << r.err;
     ASSERT_EQ(r.err_lines().size(), 1U) << r.err;
     EXPECT_NE(r.err.find(std::string(binary) + "' is the light actseq"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("--target " + std::string(binary)), std::string::npos) << r.err;
   }
-  // A light command of the copy still runs, and a real heavy binary started by hand is not refused.
+  // The stand-in itself still runs the light commands.
   EXPECT_EQ(run_binary(dir / "actseq-torch", "--version").exit_code, 0);
 }
 
