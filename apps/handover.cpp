@@ -47,7 +47,8 @@ std::string command_words(const CommandRow& row, int argc, char** argv) {
   return fmt::format("{} {}", group, plain_word ? std::string(sub) : quote_for_message(sub, 40));  // else escaped
 }
 
-// Set for the heavy binary a hand-over starts (its value: that binary's file name). A binary that finds it and would
+// Set for the heavy binary a hand-over starts (a flag: only its presence is read; the value names that binary for
+// a person looking at the environment). A binary that finds it and would
 // hand over again is not the heavy binary it claims to be (a copy of or link to the light actseq), and without the
 // marker it would execv itself forever.
 constexpr const char* kHandoverMarker = "ACTSEQ_HANDED_OVER_TO";

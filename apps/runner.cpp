@@ -100,7 +100,7 @@ int run(Binary self, int argc, char** argv, ExternalErrorMessage external) {
   } catch (const std::exception& e) {
     if (external)
       if (const std::optional<std::string> engine = external(std::current_exception()))
-        return report_error("LibTorch: " + *engine, actseq::ExternalError("").exit_code());
+        return report_error(*engine, actseq::ExternalError("").exit_code());
     return report_error(e.what(), kInternalExit, "internal error");
   }
   return 0;

@@ -10,7 +10,8 @@
 
 namespace actseq::cli {
 
-// An external engine's exception (LibTorch's c10::Error) as one line, or nullopt for an exception it does not know.
+// An external engine's exception (LibTorch's c10::Error) as one line naming the engine, or nullopt for an exception
+// it does not know.
 using ExternalErrorMessage = std::optional<std::string> (*)(const std::exception_ptr&);
 
 // The whole of `main` for binary `self`. The light binary first hands a heavy command over (handover.hpp) and lists

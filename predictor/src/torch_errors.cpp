@@ -9,7 +9,7 @@ std::optional<std::string> torch_error_message(const std::exception_ptr& error) 
     std::rethrow_exception(error);
   } catch (const c10::Error& e) {
     const std::string what = e.what_without_backtrace();
-    return what.substr(0, what.find('\n'));
+    return "LibTorch: " + what.substr(0, what.find('\n'));
   } catch (...) {
     return std::nullopt;
   }

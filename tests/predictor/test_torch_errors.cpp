@@ -21,6 +21,7 @@ TEST(TorchErrors, ACTenErrorIsOneLineWithoutItsBacktrace) {
   const std::optional<std::string> message = torch_error_message(error);
   ASSERT_TRUE(message);
   EXPECT_NE(message->find("cannot be multiplied (2x3 and 2x3)"), std::string::npos) << *message;
+  EXPECT_EQ(message->rfind("LibTorch: ", 0), 0U) << *message;
   EXPECT_EQ(message->find('\n'), std::string::npos) << *message;
   EXPECT_EQ(message->find("Exception raised from"), std::string::npos) << *message;
 }

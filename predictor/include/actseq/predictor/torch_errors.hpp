@@ -9,8 +9,8 @@
 
 namespace actseq::predictor {
 
-// The first line of LibTorch's message, without its backtrace, when `error` is a c10::Error; nullopt for any other
-// exception.
+// "LibTorch: " and the first line of LibTorch's message, without its backtrace, when `error` is a c10::Error; nullopt
+// for any other exception.
 std::optional<std::string> torch_error_message(const std::exception_ptr& error);
 
 }  // namespace actseq::predictor
