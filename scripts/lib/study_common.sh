@@ -37,3 +37,43 @@ run_recorded() {
   } > "$record.tmp"
   mv "$record.tmp" "$record"
 }
+
+# epochs_done MODEL: how many epochs the model folder's model.json records (0 when there is none).
+epochs_done() {
+  /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('epochs_done', 0))" \
+    "$1/model.json" 2>/dev/null || echo 0
+}
+
+# train_model MODEL LOG CONFIG SEED EPOCHS EPOCH_SAMPLES [TRAIN OPTIONS...]: one model on $dataset, skipped when
+# its model.json has all epochs, continued with --resume when a killed run left its config.json.
+train_model() {
+  local model=$1 log=$2 config=$3 seed=$4 epochs=$5 epoch_samples=$6 done_epochs
+  shift 6
+  done_epochs=$(epochs_done "$model")
+  if [ "$done_epochs" -ge "$epochs" ]; then echo "== $model: trained ($epochs epochs)"; return; fi
+  local resume=()
+  [ -f "$model/config.json" ] && resume=(--resume)
+  echo "== $model: training ($done_epochs of $epochs epochs done) -> $log"
+  run_recorded "$log.run" "$dataset/manifest.json" -- "$actseq" train --data "$dataset" --config "$config" \
+    --out "$model" --seed "$seed" --epochs "$epochs" --epoch-samples "$epoch_samples" "$@" "${resume[@]}" \
+    >> "$log" 2>&1 || { tail -5 "$log" >&2; exit 1; }
+}
+
+# predict_model MODEL PREDS [PREDICT OPTIONS...]: the model's predictions on $dataset's test split, redone only when
+# missing or older than the weights or the dataset.
+predict_model() {
+  local model=$1 preds=$2
+  shift 2
+  up_to_date "$preds" "$preds.run" "$model/weights.pt" "$dataset/manifest.json" && return
+  run_recorded "$preds.run" "$model/weights.pt $dataset/manifest.json" -- "$actseq" predict --model "$model" \
+    --data "$dataset" --split test --out "$preds" "$@" > "$preds.log" 2>&1 || { tail -5 "$preds.log" >&2; exit 1; }
+}
+
+# score_predictions PREDS OUT [EVAL OPTIONS...]: `actseq eval` of PREDS on $dataset's test split into OUT.
+score_predictions() {
+  local preds=$1 out=$2
+  shift 2
+  up_to_date "$out/metrics.json" "$out.run" "$preds" && return
+  run_recorded "$out.run" "$preds" -- "$actseq" eval --data "$dataset" --split test --predictions "$preds" "$@" \
+    --out "$out" > "$out.log" 2>&1 || { tail -5 "$out.log" >&2; exit 1; }
+}
