@@ -29,6 +29,12 @@ void add_ego_options(CLI::App& command, EgoCliArgs& args) {
   command.add_option("--max-decel", args.gap.max_decel_mps2, "Strongest deceleration (m/s^2) the gap opening asks for")
       ->capture_default_str()
       ->check(CLI::Range(0.3, 3.0));
+  command
+      .add_option("--look-behind", args.gap.max_behind_m,
+                  "Also watch neighbours in an adjacent lane whose front is up to this far behind the ego's, metres "
+                  "(a faster car merging beside the ego)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 30.0));
   command.add_option("--oracle-reference", args.oracle_reference,
                      "lane_changes.csv of a --ego-policy default replay of the same scenario, seed and ego (oracle)");
 }

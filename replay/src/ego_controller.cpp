@@ -49,6 +49,7 @@ void GapOpeningParams::validate() const {
   check_range("target_time_gap_s", target_time_gap_s, 0.5, 4.0);
   check_range("max_decel_mps2", max_decel_mps2, 0.3, 3.0);
   check_range("max_gap_ahead_m", max_gap_ahead_m, 5.0, 150.0);
+  check_range("max_behind_m", max_behind_m, 0.0, 30.0);
 }
 
 std::optional<AdjacentAhead> adjacent_ahead(const EgoView& ego, const NeighbourView& neighbour,
@@ -58,7 +59,7 @@ std::optional<AdjacentAhead> adjacent_ahead(const EgoView& ego, const NeighbourV
   if (offset != 1 && offset != -1) return std::nullopt;
   const geometry::Point forward(std::cos(ego.heading_rad), std::sin(ego.heading_rad));
   const double front_ahead_m = (neighbour.front_m - ego.front_m).dot(forward);
-  if (front_ahead_m <= 0) return std::nullopt;
+  if (front_ahead_m <= -params.max_behind_m) return std::nullopt;
   const double gap_m = front_ahead_m - neighbour.length_m;
   if (gap_m > params.max_gap_ahead_m) return std::nullopt;
   return AdjacentAhead{offset > 0 ? Side::left : Side::right, gap_m};

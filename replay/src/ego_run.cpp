@@ -26,6 +26,7 @@ EgoRun::EgoRun(EgoRunOptions options) : options_(std::move(options)), controller
   options_.validate();
   report_.policy = options_.policy;
   report_.gap = options_.gap;
+  report_.metric_params = options_.metrics;
 }
 
 StepHook EgoRun::hook() {
@@ -79,7 +80,14 @@ void EgoRun::on_step(sim::Simulator& simulator, const std::string& ego_id, doubl
   }
 
   const std::optional<sim::Leader> leader = simulator.leader(ego_id, options_.leader_range_m);
-  report_.series.push_back({time_s, ego.speed_mps, leader ? std::optional(leader->gap_m) : std::nullopt});
+  EgoSample sample{time_s, ego.speed_mps, std::nullopt, std::nullopt, false};
+  if (leader) {
+    sample.leader_gap_m = leader->gap_m;
+    sample.leader_speed_mps = simulator.vehicle_state(leader->id).speed_mps;
+  }
+  const std::vector<std::string> colliding = simulator.colliding_ids();
+  sample.colliding = std::find(colliding.begin(), colliding.end(), ego_id) != colliding.end();
+  report_.series.push_back(sample);
   if (leader && (!last_leader_ || *last_leader_ != leader->id))
     report_.cut_ins.push_back({time_s, leader->id, leader->gap_m});  // a candidate: kept if it had changed lanes
   last_leader_ = leader ? std::optional(leader->id) : std::nullopt;
@@ -102,12 +110,23 @@ EgoRunReport EgoRun::finish(double run_end_s, double step_s) && {
   std::erase_if(report_.cut_ins, [&](const CutIn& c) {
     return c.gap_m > options_.gap.max_gap_ahead_m || !changes.changes_lanes(c.vehicle_id, c.t_s - 1.0, c.t_s);
   });
-  for (Intervention& i : report_.interventions)
+  constexpr double conflict_slack_s = 2.0;  // the cut-in is seen when the lane id flips, after the move began
+  for (Intervention& i : report_.interventions) {
     i.cause_changed_lanes = changes.changes_lanes(i.cause_id, i.start_s, i.start_s + options_.gap.horizon_s);
+    i.cause_cut_in = std::any_of(report_.cut_ins.begin(), report_.cut_ins.end(), [&](const CutIn& c) {
+      return c.vehicle_id == i.cause_id && c.t_s >= i.start_s - 1e-9 &&
+             c.t_s <= i.start_s + options_.gap.horizon_s + conflict_slack_s + 1e-9;
+    });
+  }
   std::vector<double> cut_in_times_s;
   for (const CutIn& c : report_.cut_ins) cut_in_times_s.push_back(c.t_s);
   report_.metrics = compute_ego_metrics(report_.series, report_.arrived_s, cut_in_times_s, options_.metrics);
   return std::move(report_);
+}
+
+std::size_t unnecessary_interventions(const std::vector<Intervention>& interventions) {
+  return static_cast<std::size_t>(
+      std::count_if(interventions.begin(), interventions.end(), [](const Intervention& i) { return !i.cause_cut_in; }));
 }
 
 std::string format_ego_report_json(const EgoRunReport& report) {
@@ -117,11 +136,9 @@ std::string format_ego_report_json(const EgoRunReport& report) {
   nlohmann::json j;
   j["ego_id"] = report.ego_id;
   j["policy"] = std::string(to_string(report.policy));
-  j["parameters"] = {{"cut_in_threshold", report.gap.cut_in_threshold},
-                     {"horizon_s", report.gap.horizon_s},
-                     {"target_time_gap_s", report.gap.target_time_gap_s},
-                     {"max_decel_mps2", report.gap.max_decel_mps2},
-                     {"max_gap_ahead_m", report.gap.max_gap_ahead_m}};
+  j["parameters"] = {{"cut_in_threshold", report.gap.cut_in_threshold},   {"horizon_s", report.gap.horizon_s},
+                     {"target_time_gap_s", report.gap.target_time_gap_s}, {"max_decel_mps2", report.gap.max_decel_mps2},
+                     {"max_gap_ahead_m", report.gap.max_gap_ahead_m},     {"max_behind_m", report.gap.max_behind_m}};
   j["first_seen_s"] = optional_number(report.first_seen_s);
   j["arrived_s"] = optional_number(report.arrived_s);
   const EgoMetrics& m = report.metrics;
@@ -134,14 +151,29 @@ std::string format_ego_report_json(const EgoRunReport& report) {
                   {"interventions", report.interventions.size()},
                   {"time_below_1s_gap_s", m.time_below_short_gap_s},
                   {"travel_time_s", optional_number(m.travel_time_s)},
-                  {"samples", m.samples}};
+                  {"samples", m.samples},
+                  {"collisions", m.collisions},
+                  {"min_ttc_s", optional_number(m.min_ttc_s)},
+                  {"time_below_ttc_s", m.time_below_ttc_s},
+                  {"ttc_conflicts", m.ttc_conflicts},
+                  {"max_accel_mps2", m.max_accel_mps2},
+                  {"max_abs_jerk_mps3", m.max_abs_jerk_mps3},
+                  {"time_uncomfortable_s", m.time_uncomfortable_s},
+                  {"unnecessary_interventions", unnecessary_interventions(report.interventions)}};
+  j["metric_parameters"] = {{"hard_braking_mps2", report.metric_params.hard_braking_mps2},
+                            {"ttc_threshold_s", report.metric_params.ttc_threshold_s},
+                            {"comfort_max_accel_mps2", report.metric_params.comfort_max_accel_mps2},
+                            {"comfort_max_decel_mps2", report.metric_params.comfort_max_decel_mps2},
+                            {"comfort_max_jerk_mps3", report.metric_params.comfort_max_jerk_mps3},
+                            {"comfort_window_s", report.metric_params.comfort_window_s}};
   j["steps_intervening"] = report.steps_intervening;
   nlohmann::json interventions = nlohmann::json::array();
   for (const Intervention& i : report.interventions)
     interventions.push_back({{"start_s", i.start_s},
                              {"cause", i.cause_id},
                              {"p", i.cut_in_probability},
-                             {"cause_changed_lanes", i.cause_changed_lanes}});
+                             {"cause_changed_lanes", i.cause_changed_lanes},
+                             {"cause_cut_in", i.cause_cut_in}});
   j["interventions"] = interventions;
   nlohmann::json cut_ins = nlohmann::json::array();
   for (const CutIn& c : report.cut_ins)

@@ -226,6 +226,11 @@ std::vector<std::string> LibsumoSimulator::arrived_ids() const {
   return guarded("arrival list", config_.error_log, [] { return libsumo::Simulation::getArrivedIDList(); });
 }
 
+std::vector<std::string> LibsumoSimulator::colliding_ids() const {
+  require_running("colliding_ids");
+  return guarded("collision list", config_.error_log, [] { return libsumo::Simulation::getCollidingVehiclesIDList(); });
+}
+
 std::size_t LibsumoSimulator::expected_vehicle_count() const {
   require_running("expected_vehicle_count");
   return static_cast<std::size_t>(

@@ -94,6 +94,21 @@ TEST(GapOpening, NeighboursBehindTwoLanesAwayOnAnotherRoadOrFarAheadAreIgnored) 
   EXPECT_FALSE(decide_gap_opening(in_junction, two_lanes, {}).target_speed_mps.has_value());
 }
 
+TEST(GapOpening, LookingBehindSeesAFasterCarMergingBesideTheEgo) {
+  // A car 3 m behind the ego's front on the left, 4 m/s faster, about to change right: ignored by default, watched
+  // with max_behind_m = 10 (the gap it leaves once ahead is too short at first, so the ego eases off).
+  const std::vector<NeighbourOutlook> beside{neighbour("M", 2, -3.0, right(0.9), kEgoSpeed + 4.0)};
+  EXPECT_FALSE(decide_gap_opening(ego_view(), beside, {}).target_speed_mps.has_value());
+  GapOpeningParams look_behind;
+  look_behind.max_behind_m = 10.0;
+  const GapOpeningDecision d = decide_gap_opening(ego_view(), beside, look_behind);
+  ASSERT_TRUE(d.target_speed_mps.has_value());
+  EXPECT_LT(*d.target_speed_mps, kEgoSpeed);
+  EXPECT_EQ(d.cause_id, "M");
+  const std::vector<NeighbourOutlook> far_behind{neighbour("M", 2, -12.0, right(0.9), kEgoSpeed + 4.0)};
+  EXPECT_FALSE(decide_gap_opening(ego_view(), far_behind, look_behind).target_speed_mps.has_value());
+}
+
 TEST(GapOpening, AFasterNeighbourFarEnoughAheadOpensTheGapByItself) {
   // 40 m ahead and 3 m/s faster: after 3 s the gap is 44 m > 1.8 s * 14 m/s.
   const std::vector<NeighbourOutlook> traffic{neighbour("L", 2, 40.0, right(0.9), 17.0)};
@@ -235,7 +250,11 @@ TEST(EgoRunOnFakeSimulator, PredictedCutInFromTheLeftSlowsTheEgoGently) {
   const EgoRunReport report = std::move(run).finish(fake.time_s());
   ASSERT_EQ(report.interventions.size(), 1U);
   EXPECT_EQ(report.interventions[0].cause_id, "other");
+  // The scripted neighbour never moves over: a gap opened for nothing.
+  EXPECT_FALSE(report.interventions[0].cause_cut_in);
+  EXPECT_EQ(unnecessary_interventions(report.interventions), 1U);
   EXPECT_EQ(report.metrics.hard_braking_events, 0U);
+  EXPECT_EQ(report.metrics.collisions, 0U);
   EXPECT_FALSE(report.arrived_s.has_value());
 }
 

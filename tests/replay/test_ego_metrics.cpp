@@ -1,7 +1,9 @@
 // Ego metrics on hand-made speed and gap series: hard braking counted as events, not steps; time gaps only while
-// moving; travel time only when the ego arrived.
+// moving; travel time only when the ego arrived; time-to-collision only while closing in; comfort over 0.5 s;
+// collisions as episodes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "actseq/core/error.hpp"
@@ -81,9 +83,53 @@ TEST(EgoMetrics, HardBrakingNearACutInIsCountedApart) {
 TEST(EgoMetrics, NoAccelerationAcrossAGapInTheSeries) {
   // A teleport: 10 m/s, then 2 s later 2 m/s. Not a braking event.
   std::vector<EgoSample> s = series({10, 10});
-  s.push_back({7.1, 2.0, std::nullopt});
-  s.push_back({7.2, 2.0, std::nullopt});
+  s.push_back({7.1, 2.0, std::nullopt, std::nullopt, false});
+  s.push_back({7.2, 2.0, std::nullopt, std::nullopt, false});
   EXPECT_EQ(compute_ego_metrics(s, std::nullopt).hard_braking_events, 0U);
+}
+
+TEST(EgoMetrics, TimeToCollisionCountsOnlyWhileClosingIn) {
+  // 10 m/s behind a leader: at 8 m/s 20 m ahead (TTC 10 s), then at 4 m/s 6 m ahead (TTC 1 s, 3 steps), then a
+  // leader faster than the ego 2 m ahead (no closing in: no TTC), then the 1 s case again (a second conflict).
+  std::vector<EgoSample> s = series(std::vector<double>(10, 10.0));
+  const auto lead = [&](std::size_t k, double gap_m, double speed_mps) {
+    s[k].leader_gap_m = gap_m;
+    s[k].leader_speed_mps = speed_mps;
+  };
+  lead(0, 20, 8);
+  for (std::size_t k = 1; k <= 3; ++k) lead(k, 6, 4);
+  lead(4, 2, 12);
+  lead(5, 6, 4);
+  const EgoMetrics m = compute_ego_metrics(s, std::nullopt);
+  ASSERT_TRUE(m.min_ttc_s.has_value());
+  EXPECT_NEAR(*m.min_ttc_s, 1.0, 1e-9);
+  EXPECT_NEAR(m.time_below_ttc_s, 0.4, 1e-9);  // 4 steps below 1.5 s
+  EXPECT_EQ(m.ttc_conflicts, 2U);
+  EXPECT_FALSE(compute_ego_metrics(series({10, 10}, {5, 5}), std::nullopt).min_ttc_s.has_value());  // speed unknown
+}
+
+TEST(EgoMetrics, ComfortIsJudgedOverHalfASecond) {
+  // One 0.1 s jolt of -0.6 m/s (-6 m/s^2 over a step) is -1.2 m/s^2 over 0.5 s: hard braking, but comfortable as
+  // acceleration; a steady -5 m/s^2 for 1 s is not.
+  std::vector<double> jolt(30, 10.0);
+  for (std::size_t k = 15; k < 30; ++k) jolt[k] = 9.4;
+  const EgoMetrics j = compute_ego_metrics(series(jolt), std::nullopt);
+  EXPECT_EQ(j.hard_braking_events, 1U);
+  EXPECT_DOUBLE_EQ(j.max_accel_mps2, 0.0);
+  EXPECT_NEAR(j.max_abs_jerk_mps3, 2.4, 1e-9);  // -1.2 m/s^2 reached and left again within 0.5 s
+  EXPECT_DOUBLE_EQ(j.time_uncomfortable_s, 0.0);
+
+  std::vector<double> stop(40, 10.0);
+  for (std::size_t k = 10; k < 40; ++k) stop[k] = std::max(5.0, 10.0 - 0.5 * static_cast<double>(k - 9));
+  const EgoMetrics b = compute_ego_metrics(series(stop), std::nullopt);
+  EXPECT_GT(b.time_uncomfortable_s, 0.4);  // -5 m/s^2 is beyond the -4.05 bound
+  EXPECT_NEAR(b.strongest_deceleration_mps2, 5.0, 1e-9);
+}
+
+TEST(EgoMetrics, ACollisionLastingSeveralStepsIsOne) {
+  std::vector<EgoSample> s = series(std::vector<double>(8, 5.0));
+  for (const std::size_t k : {2U, 3U, 4U, 6U}) s[k].colliding = true;
+  EXPECT_EQ(compute_ego_metrics(s, std::nullopt).collisions, 2U);
 }
 
 TEST(EgoMetrics, TimesThatDoNotIncreaseAreAnError) {
@@ -93,6 +139,9 @@ TEST(EgoMetrics, TimesThatDoNotIncreaseAreAnError) {
   EgoMetricsParams bad;
   bad.moving_speed_mps = 0;
   EXPECT_THROW(compute_ego_metrics(series({1}), std::nullopt, {}, bad), ConfigError);
+  EgoMetricsParams no_window;
+  no_window.comfort_window_s = 0;
+  EXPECT_THROW(compute_ego_metrics(series({1}), std::nullopt, {}, no_window), ConfigError);
 }
 
 }  // namespace

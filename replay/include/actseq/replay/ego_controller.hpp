@@ -41,6 +41,9 @@ struct GapOpeningParams {
   double max_decel_mps2 = 1.5;
   // Neighbours whose rear bumper is at most this far ahead of the ego's front bumper are considered, metres, [5, 150].
   double max_gap_ahead_m = 50.0;
+  // Neighbours whose front bumper is up to this far behind the ego's are considered too, metres, [0, 30]: a merging car
+  // beside the ego, faster than it, cuts in once it is ahead (0: only neighbours already ahead, the issue #12 study).
+  double max_behind_m = 0.0;
 
   void validate() const;  // throws ConfigError naming the parameter and its range
 };
@@ -84,8 +87,8 @@ struct AdjacentAhead {
 };
 
 // Adjacency by SUMO lane index on the same edge (the lane graph's left/right neighbours of a SUMO net); nothing while
-// either vehicle is inside a junction. "Ahead": the neighbour's front bumper is ahead of the ego's and its rear bumper
-// at most params.max_gap_ahead_m ahead.
+// either vehicle is inside a junction. "Ahead": the neighbour's front bumper is ahead of the ego's (or at most
+// params.max_behind_m behind it) and its rear bumper at most params.max_gap_ahead_m ahead.
 std::optional<AdjacentAhead> adjacent_ahead(const EgoView& ego, const NeighbourView& neighbour,
                                             const GapOpeningParams& params);
 

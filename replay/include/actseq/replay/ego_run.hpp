@@ -44,12 +44,19 @@ struct Intervention {
   std::string cause_id;
   double cut_in_probability = 0;
   bool cause_changed_lanes = false;  // the neighbour changed lanes within the horizon after the start (in this pass)
+  // A realised conflict: the neighbour cut in in front of the ego within the horizon + 2 s after the start (this
+  // pass). An intervention without one is unnecessary (issue #21's count).
+  bool cause_cut_in = false;
 };
+
+// Interventions whose cause did not cut in front of the ego (see Intervention::cause_cut_in).
+std::size_t unnecessary_interventions(const std::vector<Intervention>& interventions);
 
 struct EgoRunReport {
   std::string ego_id;
   EgoPolicy policy = EgoPolicy::default_driver;
   GapOpeningParams gap;
+  EgoMetricsParams metric_params;
   std::optional<double> first_seen_s;
   std::optional<double> arrived_s;
   EgoMetrics metrics;

@@ -43,6 +43,7 @@ class LibsumoSimulator final : public Simulator {
   std::optional<Leader> leader(const std::string& id, double max_distance_m) const override;
   std::vector<std::string> teleported_ids() const override;
   std::vector<std::string> arrived_ids() const override;
+  std::vector<std::string> colliding_ids() const override;
   std::size_t expected_vehicle_count() const override;
   std::string engine_version() const override;
   void change_speed(const std::string& id, double speed_mps, double duration_s) override;

@@ -84,6 +84,8 @@ class Simulator {
   // Vehicles that started a teleport / arrived during the last step.
   virtual std::vector<std::string> teleported_ids() const = 0;
   virtual std::vector<std::string> arrived_ids() const = 0;
+  // Vehicles in a collision during the last step (SUMO's collision check, --collision.*); none unless overridden.
+  virtual std::vector<std::string> colliding_ids() const { return {}; }
   // Vehicles on the road plus those still waiting to be inserted: 0 means nothing more will happen.
   virtual std::size_t expected_vehicle_count() const = 0;
   // Name and version of the engine ("SUMO 1.15.0", "fake").
