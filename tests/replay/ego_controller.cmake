@@ -12,3 +12,9 @@ if(TARGET actseq::predictor_torch)
                                                   ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_cli_ego actseq)
 endif()
+# scripts/closed_loop_check.py (issue #21's paired comparison) on hand-made ego.json files; Debian's python3 (scipy).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME test_closed_loop_check COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop_check.py)
+  set_tests_properties(test_closed_loop_check PROPERTIES ENVIRONMENT "ACTSEQ_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                                                         LABELS python SKIP_RETURN_CODE 77 TIMEOUT 60)
+endif()
