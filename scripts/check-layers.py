@@ -2,7 +2,8 @@
 """The layout's rules, checked on the source tree (DESIGN.md "Layout"; run by ctest as test_layout_rules).
 
 - Each module includes only the modules below it: core <- {map, data} <- {labeler, eval, sim, predictor, render}
-  <- the orchestration floor (pipeline <- {training, studies, replay}) <- apps.
+  <- the orchestration floor (pipeline <- {training, studies, replay}) <- apps; python (the pybind11 module) over
+  the floors up to pipeline, without LibTorch or SUMO.
 - core includes neither OpenCV nor libpng; eval draws nothing (no OpenCV, no cv::).
 - Only predictor_torch's sources include LibTorch; predictor_torch (the trainer's validation) may use eval's metrics,
   which are on its floor and need data only: no cycle.
@@ -28,6 +29,8 @@ BELOW = {
 BELOW["training"] = BELOW["pipeline"] | {"pipeline"}
 BELOW["studies"] = BELOW["pipeline"] | {"pipeline", "sim"}
 BELOW["replay"] = BELOW["studies"]  # the closed loop: the predictor is passed in, so no LibTorch (training)
+# The Python module sits beside apps, over the floors without LibTorch or SUMO (it builds wherever the library does).
+BELOW["python"] = BELOW["pipeline"] | {"pipeline"}
 
 root = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent)
 problems = []
@@ -72,6 +75,8 @@ if readme.exists():
     listed = set(re.findall(r"^(\w+)/", block, re.M))
     folders = {p.parent.parent.parent.name for p in root.glob("*/include/actseq/*") if p.name == p.parent.parent.parent.name}
     folders.add("apps")
+    if (root / "python").is_dir():  # the pybind11 module: python/src, no include/actseq/python
+        folders.add("python")
     for name in sorted(folders - listed):
         problems.append(f"README.md: the layout block does not name the module folder {name}/")
     for name in sorted(listed - folders):

@@ -9,6 +9,7 @@ packages=(
   libtorch-dev python3-torch libopenblas0-pthread
   sumo sumo-tools
   python3-matplotlib python3-sklearn python3-numpy gnuplot-nox
+  pybind11-dev python3-pybind11
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -7,7 +7,7 @@ target_compile_definitions(actseq_test_support PUBLIC TEST_DATA_DIR="${CMAKE_CUR
                                                       ACTSEQ_BINARY="$<TARGET_FILE:actseq>")
 
 # One folder per module: tests/<module>/test_<unit>.cpp.
-foreach(module core map data render labeler eval sim predictor pipeline training studies replay apps)
+foreach(module core map data render labeler eval sim predictor pipeline training studies replay apps python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,18 @@
+# The Python module `actseq` (pybind11): maps, the labeler, datasets with their rasters and eval's metrics over the
+# same libraries as the command line, without LibTorch. Built as <build>/python/actseq.<abi>.so with its type stubs
+# beside it: PYTHONPATH=<build>/python makes `import actseq` find both.
+# An extension is a shared object: the libraries it links are built position-independent (the others, and the
+# binaries, are not changed).
+foreach(library core map data labeler eval predictor render pipeline)
+  set_target_properties(actseq_${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endforeach()
+pybind11_add_module(actseq_python MODULE NO_EXTRAS
+  src/module.cpp src/errors.cpp src/map_bindings.cpp src/label_bindings.cpp src/dataset_bindings.cpp
+  src/metrics_bindings.cpp)
+set_target_properties(actseq_python PROPERTIES OUTPUT_NAME actseq LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(actseq_python PRIVATE actseq::pipeline actseq::labeler actseq::predictor actseq::eval
+                                            actseq::map actseq::data actseq::core nlohmann_json::nlohmann_json
+                                            fmt::fmt actseq_build_options)
+add_custom_command(TARGET actseq_python POST_BUILD
+                   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/actseq.pyi
+                           ${CMAKE_CURRENT_BINARY_DIR}/actseq.pyi)

@@ -1,0 +1,109 @@
+"""actseq.Dataset: samples of a dataset folder with the C++ rasterizer's bytes, their labels and SUMO truth, pickled
+and re-opened."""
+import pickle
+import subprocess
+import sys
+import unittest
+
+import numpy as np
+
+import actseq
+from support import HELPER, SOURCE, TempFolder, build_dataset, read_json
+
+CPU_ALL = SOURCE / "configs" / "ablation" / "cpu-all.json"  # 64 px, forward crop, every lane layer
+
+
+def cpp_raster(dataset, split, index, shape, config=None):
+    with TempFolder() as folder:
+        out = folder / "raster.bin"
+        subprocess.run([HELPER, "raster", dataset, split, str(index), out] + ([config] if config else []), check=True)
+        return np.fromfile(out, dtype=np.float32).reshape(shape)
+
+
+class DatasetTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.temp = TempFolder()
+        cls.dataset = build_dataset(cls.temp.__enter__(), with_truth=True)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.temp.__exit__(None, None, None)
+
+    def test_samples_hold_rasters_labels_truth_and_metadata(self):
+        manifest = read_json(self.dataset / "manifest.json")
+        counts = {split["name"]: split["samples"] for split in manifest["splits"]}
+        train = actseq.Dataset(self.dataset)  # split 'train', the paper's raster
+        self.assertEqual(len(train), counts["train"])
+        self.assertEqual(sorted(train.splits), sorted(counts))
+        self.assertEqual(train.shape, (5, 7, 128, 128))
+        self.assertEqual(train.channels[:2], ["lanes", "target"])
+        item = train[0]
+        self.assertEqual(item["raster"].shape, train.shape)
+        self.assertEqual(item["raster"].dtype, np.float32)
+        self.assertTrue(item["raster"].flags.c_contiguous)
+        self.assertEqual(item["labels"].shape, (30,))
+        np.testing.assert_array_equal(item["truth"][1:], item["labels"][:-1])  # the helper's truth
+        self.assertEqual(item["target_history"].shape, (20, 4))
+        self.assertEqual(item["future_positions"].shape, (30, 2))
+        self.assertEqual(item["index"], 0)
+        self.assertIn("/", item["id"])
+        # The target is drawn in its own pixel at t0: the centre of the paper's raster.
+        self.assertEqual(item["raster"][4, 1, 64, 64], 1.0)
+        self.assertEqual(item["raster"][4, 1].sum(), 1.0)
+        self.assertEqual(train[-1]["index"], len(train) - 1)
+        with self.assertRaises(IndexError):
+            train[len(train)]
+        self.assertEqual(len(list(train)), len(train))  # iteration stops at the end
+        weights = train.sampling_weights()
+        self.assertEqual(weights.shape, (len(train),))
+        classes = np.array([train.sample(i)["weight_class"] for i in range(len(train))])
+        np.testing.assert_array_equal(weights, np.choose(classes, [1.0, 3.0, 10.0]))
+
+    def test_rasters_are_the_cpp_rasterizers_bytes(self):
+        for raster, config in ((None, None), (str(CPU_ALL), CPU_ALL)):
+            with self.subTest(raster=raster):
+                val = actseq.Dataset(self.dataset, "val", raster=raster)
+                for i in (0, len(val) - 1):
+                    expected = cpp_raster(self.dataset, "val", i, val.shape, config)
+                    self.assertEqual(val[i]["raster"].tobytes(), expected.tobytes())
+        spec = actseq.Dataset(self.dataset, "val", raster=str(CPU_ALL)).raster_spec
+        self.assertEqual(spec["resolution_px"], 64)
+        by_dict = actseq.Dataset(self.dataset, "val", raster=spec)
+        self.assertEqual(by_dict.shape, (5, 13, 64, 64))
+        self.assertEqual(by_dict[1]["raster"].tobytes(), cpp_raster(self.dataset, "val", 1, by_dict.shape,
+                                                                     CPU_ALL).tobytes())
+
+    def test_rotation_turns_the_scene_around_the_target(self):
+        val = actseq.Dataset(self.dataset, "val", raster={"resolution_px": 64})
+        turned = val.raster(0, rotation_deg=5.0)
+        self.assertFalse(np.array_equal(turned, val.raster(0)))
+        self.assertEqual(turned[4, 1, 32, 32], 1.0)
+
+    def test_pickled_dataset_reopens_with_the_same_samples(self):
+        val = actseq.Dataset(self.dataset, "val", raster={"resolution_px": 32, "inputs": {"social": False}},
+                             rotation_deg=2.0)
+        again = pickle.loads(pickle.dumps(val))
+        self.assertEqual((len(again), again.split, again.raster_spec, again.rotation_deg),
+                         (len(val), val.split, val.raster_spec, val.rotation_deg))
+        self.assertEqual(again[3]["raster"].tobytes(), val[3]["raster"].tobytes())
+        self.assertEqual(val[3]["raster"][:, 4:7].sum(), 0.0)  # the social layers switched off
+
+    def test_samples_without_truth_have_no_truth_key(self):
+        with TempFolder() as folder:
+            plain = actseq.Dataset(build_dataset(folder), "val")
+            self.assertNotIn("truth", plain.sample(0))
+
+    def test_bad_arguments_are_actseq_errors(self):
+        with self.assertRaisesRegex(actseq.ConfigError, "test"):
+            actseq.Dataset(self.dataset, "test")
+        with self.assertRaisesRegex(actseq.ConfigError, "unknown key 'resolution'"):
+            actseq.Dataset(self.dataset, "val", raster={"resolution": 64})
+        with self.assertRaisesRegex(actseq.ConfigError, "resolution_px"):
+            actseq.Dataset(self.dataset, "val", raster={"resolution_px": 4})
+        with self.assertRaises(actseq.Error):
+            actseq.Dataset(self.dataset / "no-such-folder")
+
+
+if __name__ == "__main__":
+    sys.exit(0 if unittest.main(exit=False, verbosity=2).result.wasSuccessful() else 1)
