@@ -8,6 +8,7 @@ set(actseq_predictor_sources
   src/map_heuristic.cpp
   src/model_config.cpp
   src/calibration.cpp  # h-calib: temperature + class bias, fitted on validation logits
+  src/tensor_archive.cpp  # checks weights.pt / checkpoint.pt records before LibTorch reads them
 )
 actseq_module(predictor
   SOURCES ${actseq_predictor_sources}

@@ -9,6 +9,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/predictor/tensor_archive.hpp"
 
 namespace actseq::predictor {
 
@@ -40,6 +41,7 @@ void save_weights(ActionNet& net, const std::filesystem::path& path) {
 void load_weights(ActionNet& net, const std::filesystem::path& path) {
   const std::string text = read_file(path);
   const std::string source = path.string();
+  check_tensor_archive(text, source);  // LibTorch reads past a short tensor record: refuse it first
   torch::IValue value;
   try {
     value = torch::pickle_load(std::vector<char>(text.begin(), text.end()));
@@ -98,6 +100,7 @@ void save_checkpoint(ActionNet& net, torch::optim::Adam& optimizer, const Traini
 
 TrainingState load_checkpoint(ActionNet& net, torch::optim::Adam& optimizer, const std::filesystem::path& path) {
   const std::string text = read_file(path);
+  check_tensor_archive(text, path.string());  // a short tensor or random-state record is refused, not read past
   TrainingState state;
   try {
     std::istringstream bytes(text);

@@ -7,6 +7,8 @@ actseq_test(test_predictor_raster_options SOURCES test_raster_options.cpp DEPS a
 target_compile_definitions(test_predictor_raster_options PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 actseq_test(test_predictor_model_config SOURCES test_model_config.cpp DEPS actseq::predictor)
 actseq_test(test_predictor_calibration SOURCES test_calibration.cpp DEPS actseq::predictor)
+# weights.pt / checkpoint.pt records checked before LibTorch reads them (#24 class 2; no LibTorch needed)
+actseq_test(test_predictor_tensor_archive SOURCES test_tensor_archive.cpp DEPS actseq::predictor)
 target_compile_definitions(test_predictor_model_config PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET actseq::training)
   # Debian's python3 (with python3-torch) reads weights.pt: not a pyenv/venv one that may lack the package.
@@ -15,6 +17,7 @@ if(TARGET actseq::training)
   endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   actseq_test(test_predictor_torch SOURCES test_action_net.cpp test_model_folder.cpp test_model_hashes.cpp
+            test_damaged_tensors.cpp
             DEPS actseq::training)
   target_compile_definitions(test_predictor_torch PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                           PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")

@@ -21,6 +21,7 @@
 #include "actseq/predictor/trainer.hpp"
 #include "actseq/test/scratch_dir.hpp"
 #include "actseq/test/tiny_model.hpp"
+#include "actseq/test/zip_writer.hpp"
 #include "actseq/training/calibrate_model.hpp"
 #include "actseq/training/train_model.hpp"
 #include "raster_test_data.hpp"
@@ -302,6 +303,25 @@ TEST_F(TrainModelTest, RefusesToOverwriteAModelOrResumeWithAnotherConfig) {
   EXPECT_THROW(training::train_model(missing), ConfigError);  // nothing to resume
   training::TrainOptions inside = options(data_ / "model");
   EXPECT_THROW(training::train_model(inside), ConfigError);  // an output inside the dataset
+}
+
+TEST_F(TrainModelTest, ResumeRefusesACheckpointWithAShortTensorRecord) {
+  training::TrainOptions o = options(dir_ / "model");
+  o.epochs = 1;
+  training::train_model(o);
+  const ModelFolder folder(o.out);
+  std::string bytes = read_file(folder.checkpoint_file());
+  ASSERT_TRUE(test::shorten_zip_record(bytes, "archive/data/0", 7));  // the first tensor, cut mid-element
+  write_file_atomically(folder.checkpoint_file(), bytes);
+  o.resume = true;
+  o.epochs = 2;
+  try {
+    training::train_model(o);
+    ADD_FAILURE() << "resumed from a damaged checkpoint";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(folder.checkpoint_file().string() + ": record \"archive/data/0\"", 0), 0U)
+        << e.what();
+  }
 }
 
 TEST_F(TrainModelTest, ARunKilledBeforeItsFirstEpochEndedStartsOverOnResume) {
