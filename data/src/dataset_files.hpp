@@ -17,6 +17,9 @@ inline constexpr const char* kBuildFile = "build.json";
 inline constexpr const char* kManifestFile = "manifest.json";
 inline constexpr const char* kIndexFile = "index.bin";
 inline constexpr const char* kMapsDir = "maps";
+inline constexpr const char* kSignalsDir = "signals";
+// OUT/signals/<map key>.csv
+std::string signals_file_name(const std::string& map_key);
 
 // build.json's "build" object and the manifest's.
 nlohmann::json build_to_json(const DatasetBuildOptions& options);

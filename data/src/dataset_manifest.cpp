@@ -67,6 +67,10 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
   for (const json& e : j.at("maps"))
     m.maps.push_back(
         {e.at("key").get<std::string>(), e.at("bytes").get<std::uint64_t>(), hash_from_json(e.at("checksum"), source)});
+  if (j.contains("signals"))  // datasets before signal records have none
+    for (const json& e : j.at("signals"))
+      m.signals.push_back({e.at("map").get<std::string>(), e.at("bytes").get<std::uint64_t>(),
+                           hash_from_json(e.at("checksum"), source)});
   m.index_bytes = j.at("index").at("bytes").get<std::uint64_t>();
   m.index_checksum = hash_from_json(j.at("index").at("checksum"), source);
   m.content_hash = hash_from_json(j.at("content_hash"), source);
@@ -90,7 +94,7 @@ void ContentHasher::add_split(std::string_view name, std::uint64_t samples, std:
 }
 
 bool valid_split_name(std::string_view name) {
-  if (name.empty() || name.size() > 64 || name == detail::kMapsDir) return false;
+  if (name.empty() || name.size() > 64 || name == detail::kMapsDir || name == detail::kSignalsDir) return false;
   for (const char c : name)
     if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-')) return false;
   return true;
@@ -131,15 +135,27 @@ json manifest_to_json(const Manifest& m) {
   json maps = json::array();
   for (const MapEntry& e : m.maps)
     maps.push_back({{"key", e.key}, {"bytes", e.bytes}, {"checksum", to_hex(e.checksum)}});
-  return {{"format", "actseq-dataset"},
-          {"version", m.version},
-          {"build", build_to_json(m.build)},
-          {"splits", splits},
-          {"shards", shards},
-          {"maps", maps},
-          {"index", {{"file", kIndexFile}, {"bytes", m.index_bytes}, {"checksum", to_hex(m.index_checksum)}}},
-          {"content_hash", to_hex(m.content_hash)}};
+  json out = {{"format", "actseq-dataset"},
+              {"version", m.version},
+              {"build", build_to_json(m.build)},
+              {"splits", splits},
+              {"shards", shards},
+              {"maps", maps},
+              {"index", {{"file", kIndexFile}, {"bytes", m.index_bytes}, {"checksum", to_hex(m.index_checksum)}}},
+              {"content_hash", to_hex(m.content_hash)}};
+  if (!m.signals.empty()) {  // absent otherwise: the manifest of a dataset without signals is the one before them
+    json signals = json::array();
+    for (const SignalEntry& e : m.signals)
+      signals.push_back({{"map", e.map_key},
+                         {"file", std::string(kSignalsDir) + "/" + signals_file_name(e.map_key)},
+                         {"bytes", e.bytes},
+                         {"checksum", to_hex(e.checksum)}});
+    out["signals"] = signals;
+  }
+  return out;
 }
+
+std::string signals_file_name(const std::string& map_key) { return map_key + ".csv"; }
 
 Manifest parse_manifest(const std::string& text, const std::string& source) {
   try {

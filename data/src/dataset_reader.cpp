@@ -17,6 +17,7 @@ using detail::kBuildFile;
 using detail::kIndexFile;
 using detail::kManifestFile;
 using detail::kMapsDir;
+using detail::kSignalsDir;
 
 DatasetReader::DatasetReader(fs::path root) : root_(std::move(root)) {
   const fs::path manifest_path = root_ / kManifestFile;
@@ -42,6 +43,15 @@ DatasetReader::DatasetReader(fs::path root) : root_(std::move(root)) {
       problems.push_back(fmt::format("map {} is missing", m.key));
     else if (size != m.bytes)
       problems.push_back(fmt::format("map {} has {} bytes, the manifest says {}", m.key, size, m.bytes));
+  }
+  for (const SignalEntry& e : manifest_.signals) {
+    std::error_code ec;
+    const std::string file = detail::signals_file_name(e.map_key);
+    const std::uint64_t size = fs::file_size(root_ / kSignalsDir / file, ec);
+    if (ec)
+      problems.push_back(fmt::format("signals {} are missing", file));
+    else if (size != e.bytes)
+      problems.push_back(fmt::format("signals {} have {} bytes, the manifest says {}", file, size, e.bytes));
   }
   if (!problems.empty()) throw InputError(root_.string() + ": " + describe(problems));
 
@@ -155,6 +165,18 @@ fs::path DatasetReader::map_path(const std::string& key) const {
   throw InputError(fmt::format("dataset {} stores no map '{}'", root_.string(), key));
 }
 
+std::optional<SignalRecord> DatasetReader::signals(const std::string& map_key) const {
+  for (const SignalEntry& e : manifest_.signals) {
+    if (e.map_key != map_key) continue;
+    const fs::path path = root_ / kSignalsDir / detail::signals_file_name(map_key);
+    const std::string text = read_file(path);
+    if (text.size() != e.bytes || fnv1a64(text) != e.checksum)
+      throw InputError(path.string(), std::nullopt, "bad checksum (does not match the manifest)");
+    return parse_signal_record(text, path.string());
+  }
+  return std::nullopt;
+}
+
 void DatasetReader::verify() const {
   std::vector<std::string> problems;
   for (const ShardEntry& s : manifest_.shards) {
@@ -169,6 +191,11 @@ void DatasetReader::verify() const {
   for (const MapEntry& m : manifest_.maps)
     if (detail::checksum_file(root_ / kMapsDir / m.key).checksum != m.checksum)
       problems.push_back(fmt::format("map {}: bad checksum (does not match the manifest)", m.key));
+  for (const SignalEntry& e : manifest_.signals) {
+    const std::string file = detail::signals_file_name(e.map_key);
+    if (detail::checksum_file(root_ / kSignalsDir / file).checksum != e.checksum)
+      problems.push_back(fmt::format("signals {}: bad checksum (does not match the manifest)", file));
+  }
   if (!problems.empty()) throw InputError(root_.string() + ": " + describe(problems));
 }
 

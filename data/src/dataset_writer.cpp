@@ -25,6 +25,7 @@ using detail::kBuildFile;
 using detail::kIndexFile;
 using detail::kManifestFile;
 using detail::kMapsDir;
+using detail::kSignalsDir;
 using nlohmann::json;
 
 namespace {
@@ -116,6 +117,7 @@ DatasetWriter::DatasetWriter(fs::path root, DatasetBuildOptions options)
   fs::remove(root_ / kManifestFile, ec);  // from now on the folder is a build in progress
   remove_stale_temp_files(root_);
   remove_stale_temp_files(root_ / kMapsDir);
+  remove_stale_temp_files(root_ / kSignalsDir);
   for (const fs::path& dir : split_directories(root_)) remove_stale_temp_files(dir);
 }
 
@@ -172,6 +174,18 @@ void DatasetWriter::add_map(const std::string& key, std::string_view contents) {
 
 void DatasetWriter::add_map_file(const std::string& key, const fs::path& source) { add_map(key, read_file(source)); }
 
+void DatasetWriter::add_signals(const std::string& map_key, std::string_view contents) {
+  require_map_key(map_key);
+  (void)parse_signal_record(contents, fmt::format("signals for map '{}'", map_key));  // never store a bad record
+  const fs::path path = root_ / kSignalsDir / detail::signals_file_name(map_key);
+  if (fs::exists(path)) {
+    if (read_file(path) == contents) return;
+    throw InputError(
+        fmt::format("signals of map '{}' are already stored in {} with other contents", map_key, path.string()));
+  }
+  write_file_atomically(path, contents);
+}
+
 UnitWriter DatasetWriter::begin_unit(BuildUnit unit, const std::string& split) {
   if (unit.value() >= options_.unit_count)
     throw ConfigError(fmt::format("unit {} is outside the build's {} units", unit.value(), options_.unit_count));
@@ -196,6 +210,7 @@ ShardInfo DatasetWriter::write_unit(BuildUnit unit, const std::string& split, st
 Manifest DatasetWriter::finalize() {
   remove_stale_temp_files(root_);
   remove_stale_temp_files(root_ / kMapsDir);
+  remove_stale_temp_files(root_ / kSignalsDir);
 
   // Shards by unit, with their split from the folder they are in.
   std::map<std::uint32_t, fs::path> shards;
@@ -237,6 +252,21 @@ Manifest DatasetWriter::finalize() {
   for (const std::string& key : map_keys) {
     const detail::FileChecksum c = detail::checksum_file(root_ / kMapsDir / key);
     manifest.maps.push_back({key, c.bytes, c.checksum});
+  }
+  std::set<std::string> signal_keys;  // by map key: the manifest lists them sorted
+  if (fs::is_directory(root_ / kSignalsDir, ec))
+    for (const fs::directory_entry& entry : fs::directory_iterator(root_ / kSignalsDir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_regular_file() && !is_temporary_name(name) && name.ends_with(".csv"))
+        signal_keys.insert(name.substr(0, name.size() - 4));
+    }
+  for (const std::string& key : signal_keys) {
+    if (!map_keys.contains(key))
+      throw InputError(fmt::format("{}: signals for map '{}', which is not stored in {}",
+                                   (root_ / kSignalsDir / detail::signals_file_name(key)).string(), key,
+                                   (root_ / kMapsDir).string()));
+    const detail::FileChecksum c = detail::checksum_file(root_ / kSignalsDir / detail::signals_file_name(key));
+    manifest.signals.push_back({key, c.bytes, c.checksum});
   }
 
   // Per split, in manifest order: its index entries and its hash.

@@ -3,6 +3,8 @@
 //
 //   OUT/build.json               build options, written when a build starts; a resumed build must match it
 //   OUT/maps/<key>               map files the samples refer to (Sample::map_key), as given (e.g. AV1 XML)
+//   OUT/signals/<key>.csv        traffic-light states of the recording on map <key> (signals.hpp), where the
+//                                source has them (SUMO builds); none: the dataset has no signal states
 //   OUT/<split>/shard-000123.bin the samples of unit 123 (shard.hpp)
 //   OUT/index.bin                per split, every sample's (shard, offset, length, hash, weight class)
 //   OUT/manifest.json            written last by finalize(): a folder without it is an unfinished build
@@ -14,6 +16,10 @@
 // index.bin (little-endian): "ACTINDEX" | u32 version | u32 split count | per split: name (u32 length + bytes),
 // u64 count, count x (u32 shard ordinal in the manifest, u64 offset, u32 length, u64 record hash, u8 weight
 // class) | u64 FNV-1a 64 of every byte before it.
+//
+// Signal records are side files: they are in the manifest ("signals", only when there are any, so a dataset
+// without them has the manifest of the format before them) with size and checksum like the maps, and not in the
+// content hash, which covers the samples alone.
 //
 // Content hash: FNV-1a 64 over, per split in manifest order, name (u32 length + bytes), u64 sample count and
 // u64 split hash; a split hash is FNV-1a 64 over its records (u32 length + bytes) in order.
@@ -33,6 +39,7 @@
 #include "actseq/core/strong_type.hpp"
 #include "actseq/data/sample.hpp"
 #include "actseq/data/shard.hpp"
+#include "actseq/data/signals.hpp"
 #include "actseq/data/window.hpp"
 
 namespace actseq::data {
@@ -61,7 +68,8 @@ class ContentHasher {
   std::string bytes_;
 };
 
-// "train", "val", "test_2": lowercase letters, digits, '_' and '-', at most 64 characters, not "maps".
+// "train", "val", "test_2": lowercase letters, digits, '_' and '-', at most 64 characters, not "maps" or
+// "signals".
 bool valid_split_name(std::string_view name);
 
 struct ShardEntry {
@@ -80,6 +88,13 @@ struct MapEntry {
   std::uint64_t checksum = 0;
 };
 
+// The traffic-light states of the recording on one stored map (OUT/signals/<map_key>.csv).
+struct SignalEntry {
+  std::string map_key;
+  std::uint64_t bytes = 0;
+  std::uint64_t checksum = 0;
+};
+
 struct SplitEntry {
   std::string name;
   std::uint64_t samples = 0;
@@ -90,9 +105,10 @@ struct SplitEntry {
 struct Manifest {
   std::uint32_t version = kDatasetFormatVersion;
   DatasetBuildOptions build;
-  std::vector<SplitEntry> splits;  // in order of first appearance in unit order
-  std::vector<ShardEntry> shards;  // in unit order
-  std::vector<MapEntry> maps;      // sorted by key
+  std::vector<SplitEntry> splits;    // in order of first appearance in unit order
+  std::vector<ShardEntry> shards;    // in unit order
+  std::vector<MapEntry> maps;        // sorted by key
+  std::vector<SignalEntry> signals;  // sorted by map key; empty: no signal states (datasets before them, Argoverse)
   std::uint64_t index_bytes = 0;
   std::uint64_t index_checksum = 0;
   std::uint64_t content_hash = 0;
@@ -139,6 +155,10 @@ class DatasetWriter {
   // under an existing key is an InputError.
   void add_map(const std::string& key, std::string_view contents);
   void add_map_file(const std::string& key, const std::filesystem::path& source);
+  // Stores the traffic-light states of the recording on map `map_key` (the text of signals.hpp, checked) under
+  // OUT/signals/<map_key>.csv, atomically; the same bytes again are a no-op, other bytes an InputError. finalize()
+  // refuses a record whose map is not stored.
+  void add_signals(const std::string& map_key, std::string_view contents);
 
   // Streaming: one shard for the unit under OUT/<split>/. Throws ConfigError for a unit outside
   // [0, unit_count), a bad split name, or a unit that already has a shard in another split.
@@ -204,6 +224,12 @@ class DatasetReader {
 
   // Path of a stored map (Sample::map_key); InputError if the manifest has no such map.
   std::filesystem::path map_path(const std::string& key) const;
+  // True when the dataset records traffic-light states (a SUMO build since they exist): then a map without a record
+  // has no signals; false: signal states are unknown for every sample.
+  bool has_signals() const { return !manifest_.signals.empty(); }
+  // The traffic-light states of the recording on map `map_key` (checked against the manifest's checksum and
+  // parsed); nullopt when the dataset has no record for it.
+  std::optional<SignalRecord> signals(const std::string& map_key) const;
 
   // Reads everything: every shard's checksum against the file and the manifest, every map's checksum.
   void verify() const;
