@@ -8,7 +8,7 @@ import unittest
 import numpy as np
 
 import actseq
-from support import HELPER, SOURCE, TempFolder, build_dataset, read_json
+from support import HELPER, SOURCE, TempFolder, build_dataset, cli_error_line, read_json
 
 CPU_ALL = SOURCE / "configs" / "ablation" / "cpu-all.json"  # 64 px, forward crop, every lane layer
 
@@ -95,8 +95,12 @@ class DatasetTest(unittest.TestCase):
             self.assertNotIn("truth", plain.sample(0))
 
     def test_bad_arguments_are_actseq_errors(self):
-        with self.assertRaisesRegex(actseq.ConfigError, "test"):
+        with self.assertRaises(actseq.ConfigError) as caught:
             actseq.Dataset(self.dataset, "test")
+        with TempFolder() as folder:  # the message and exit code of the command line's same refusal
+            code, message = cli_error_line("raster", "--data", self.dataset, "--sample", 0, "--split", "test",
+                                           "--out", folder / "x.png")
+        self.assertEqual((caught.exception.exit_code, str(caught.exception)), (code, message))
         with self.assertRaisesRegex(actseq.ConfigError, "unknown key 'resolution'"):
             actseq.Dataset(self.dataset, "val", raster={"resolution": 64})
         with self.assertRaisesRegex(actseq.ConfigError, "resolution_px"):

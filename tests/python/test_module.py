@@ -107,6 +107,15 @@ class ErrorTest(unittest.TestCase):
                                     ["label", "--map", PIT_MAP, "--tracks", scene, "--out", folder / "l.csv",
                                      "--set", "lanes.candidate_radius_m=1000"], actseq.ConfigError, 2)
 
+    def test_a_malformed_recording_is_an_input_error_with_the_cli_message(self):
+        broken = FIXTURES / "cli" / "broken_scene_PIT.csv"
+        with TempFolder() as folder:
+            with self.assertRaises(actseq.InputError) as caught:
+                actseq.label(PIT_MAP, broken)
+            self.assert_same_as_cli(caught.exception,
+                                    ["label", "--map", PIT_MAP, "--tracks", broken, "--out", folder / "l.csv"],
+                                    actseq.InputError, 3)
+
     def test_every_class_carries_its_exit_code(self):
         codes = {actseq.Error: 1, actseq.ConfigError: 2, actseq.InputError: 3, actseq.MissingIdError: 4,
                  actseq.GeometryError: 5, actseq.IoError: 6, actseq.ExternalError: 7, actseq.InternalError: 10}
