@@ -18,6 +18,7 @@ actseq_module(sim
   SOURCES src/simulator.cpp src/libsumo_simulator.cpp src/fake_simulator.cpp src/ground_truth.cpp src/noise.cpp
           src/noise_json.cpp src/scenario.cpp src/external_tool.cpp src/scenario_build.cpp src/run.cpp src/run_outputs.cpp
           src/driver_behaviour.cpp src/child_process.cpp src/run_folder.cpp src/run_batch.cpp src/online_recording.cpp
+          src/signal_recorder.cpp
           src/layout_recipe.cpp src/layout_generator.cpp
   PUBLIC_DEPS actseq::core actseq::map actseq::data
   PRIVATE_DEPS sumocpp fmt::fmt nlohmann_json::nlohmann_json)

@@ -205,18 +205,23 @@ void ModelFolder::check_files(FolderCheck check) const {
 }
 
 void ModelFolder::write_record(std::string_view facts) const {
+  write_file_atomically(record_file(), record_text(facts, {}));
+}
+
+std::string ModelFolder::record_text(std::string_view facts, const std::map<std::string, fs::path>& staged) const {
   nlohmann::json record = nlohmann::json::parse(facts);
   if (!record.is_object()) throw InternalError("model folder: the training facts are not a JSON object");
   nlohmann::json files = nlohmann::json::object();
   for (const std::string_view name : kHashedFiles) {
-    const fs::path file = root_ / name;
-    if (fs::is_regular_file(file)) files[std::string(name)] = content_hash(file);
+    const auto replaced = staged.find(std::string(name));
+    const fs::path file = replaced == staged.end() ? root_ / name : replaced->second;
+    if (!file.empty() && fs::is_regular_file(file)) files[std::string(name)] = content_hash(file);
   }
   if (!files.contains("config.json") || !files.contains("weights.pt"))
     throw InternalError(
         fmt::format("model folder {}: model.json written before config.json and weights.pt", root_.string()));
   record["files"] = files;
-  write_file_atomically(record_file(), record.dump(2) + "\n");
+  return record.dump(2) + "\n";
 }
 
 void ModelFolder::record_hashes() const {
@@ -278,6 +283,17 @@ void ModelFolder::check_resumed_run(const TrainingState& stored, const TrainingR
     throw ConfigError(fmt::format(
         "train --resume: {} was trained with --train-every {} and --exclude-maps '{}', not {} and '{}'", root_.string(),
         every, fmt::join(exclude, ","), run.train_every, fmt::join(run.exclude_map_prefixes, ",")));
+  // Other labels learn another model; other thread counts sum in another order and give other weights.
+  const bool truth = read_recorded_training().truth_labels;
+  if (truth != run.truth_labels)
+    throw ConfigError(fmt::format("train --resume: {} was trained with --labels {}, not {}", root_.string(),
+                                  truth ? "sumo" : "auto", run.truth_labels ? "sumo" : "auto"));
+  const std::size_t threads = record_count(*stored_record, "threads", run.threads, record_file());
+  if (threads != run.threads)
+    throw ConfigError(
+        fmt::format("train --resume: {} was trained with --threads {}, not {} (the weights depend on "
+                    "the thread count)",
+                    root_.string(), threads, run.threads));
 }
 
 ModelConfig ModelFolder::read_config() const { return read_model_config(config_file()); }

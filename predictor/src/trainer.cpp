@@ -104,9 +104,10 @@ Validation Trainer::validate(BatchLoader& loader) {
   return v;
 }
 
-void Trainer::save(const ModelFolder& folder, const TrainingState& state) {
-  save_checkpoint(parts_->net, parts_->optimizer, state, folder.checkpoint_file());
-  save_weights(parts_->net, folder.weights_file());
+void Trainer::save(const std::filesystem::path& checkpoint, const std::filesystem::path& weights,
+                   const TrainingState& state) {
+  save_checkpoint(parts_->net, parts_->optimizer, state, checkpoint);
+  save_weights(parts_->net, weights);
 }
 
 TrainingState Trainer::resume(const ModelFolder& folder) {

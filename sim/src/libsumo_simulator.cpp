@@ -162,6 +162,7 @@ void LibsumoSimulator::step() {
 void LibsumoSimulator::close() {
   if (!running_) return;
   running_ = false;
+  signal_links_.reset();
   guarded("failed to close", config_.error_log, [] { libsumo::Simulation::close(); });
 }
 
@@ -170,6 +171,31 @@ double LibsumoSimulator::time_s() const {
   // SUMO counts milliseconds internally: round so 0.1 s steps give 12.3, not 12.300000000000001.
   return std::round(guarded("time query", config_.error_log, [] { return libsumo::Simulation::getTime(); }) * 1000.0) /
          1000.0;
+}
+
+std::vector<LaneSignalLetter> LibsumoSimulator::signal_letters() const {
+  require_running("signal_letters");
+  return guarded("traffic light query", config_.error_log, [&] {
+    if (!signal_links_) {
+      std::vector<SignalLinks> links;
+      for (const std::string& tls : libsumo::TrafficLight::getIDList()) {
+        SignalLinks& entry = links.emplace_back(SignalLinks{tls, {}});
+        for (const std::vector<libsumo::TraCILink>& link : libsumo::TrafficLight::getControlledLinks(tls)) {
+          std::vector<std::string>& lanes = entry.junction_lanes.emplace_back();
+          for (const libsumo::TraCILink& l : link)
+            if (!l.viaLane.empty()) lanes.push_back(l.viaLane);
+        }
+      }
+      signal_links_ = std::move(links);
+    }
+    std::vector<LaneSignalLetter> letters;
+    for (const SignalLinks& tls : *signal_links_) {
+      const std::string state = libsumo::TrafficLight::getRedYellowGreenState(tls.tls_id);
+      for (std::size_t i = 0; i < tls.junction_lanes.size() && i < state.size(); ++i)
+        for (const std::string& lane : tls.junction_lanes[i]) letters.push_back({lane, state[i]});
+    }
+    return letters;
+  });
 }
 
 std::vector<std::string> LibsumoSimulator::vehicle_ids() const {

@@ -10,6 +10,7 @@
 #include "actseq/core/staged_outputs.hpp"
 #include "actseq/sim/driver_behaviour.hpp"
 #include "actseq/sim/libsumo_simulator.hpp"
+#include "actseq/sim/signal_recorder.hpp"
 
 namespace actseq::sim {
 
@@ -21,14 +22,17 @@ void RunOptions::validate() const {
 }
 
 GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph, double duration_s, double step_s,
-                              const ProgressCallback& progress, std::size_t* teleports, std::size_t* arrivals) {
+                              const ProgressCallback& progress, std::size_t* teleports, std::size_t* arrivals,
+                              data::SignalRecord* signals) {
   const auto steps = static_cast<std::size_t>(std::llround(duration_s / step_s));
   GroundTruthRecorder recorder(graph, step_s, steps);
+  SignalRecorder signal_recorder(step_s);
   const auto steps_per_report = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(1.0 / step_s)));
   std::size_t arrival_count = 0;
   for (std::size_t k = 1; k <= steps; ++k) {
     simulator.step();
     recorder.observe(simulator);
+    if (signals) signal_recorder.observe(simulator, k);
     arrival_count += simulator.arrived_ids().size();
     if (progress && (k % steps_per_report == 0 || k == steps))
       progress(
@@ -36,6 +40,7 @@ GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph,
   }
   if (teleports) *teleports = recorder.teleports_seen();
   if (arrivals) *arrivals = arrival_count;
+  if (signals) *signals = std::move(signal_recorder).finish();
   return std::move(recorder).finish();
 }
 
@@ -58,7 +63,7 @@ SimulationRun run_scenario(const Scenario& scenario, const RunOptions& options, 
   simulator.start(prepared.config);
   run.engine_version = simulator.engine_version();
   run.truth = record_simulation(simulator, prepared.graph, run.duration_s, scenario.step_s, progress, &run.teleports,
-                                &run.arrivals);
+                                &run.arrivals, &run.signals);
   simulator.close();
   run.graph = std::move(prepared.graph);
 

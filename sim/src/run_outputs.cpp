@@ -130,6 +130,7 @@ void write_run(const SimulationRun& run, const std::filesystem::path& out_dir) {
   data::write_argoverse_csv(run.recording, out_dir / "tracks.csv");
   write_file_atomically(out_dir / "truth.csv", format_truth_csv(run.truth));
   write_file_atomically(out_dir / "vehicles.csv", format_vehicles_csv(run.truth));
+  write_file_atomically(out_dir / "signals.csv", data::format_signal_record(run.signals));
   // Last: a manifest means the folder is complete.
   write_file_atomically(out_dir / "manifest.json", format_manifest(run));
 }

@@ -178,6 +178,9 @@ class Build {
     for (std::uint32_t u = 0; u < unit_count; ++u) {
       const SumoRun plan = plan_.run_of(data::BuildUnit{u});
       writer.add_map_file(map_key(plan), work_ / "stage" / "maps" / map_key(plan));
+      // A stage from before signal records has none for its runs: their samples read as "signals unknown".
+      if (const fs::path signals = work_ / "stage" / "signals" / (map_key(plan) + ".csv"); fs::exists(signals))
+        writer.add_signals(map_key(plan), read_file(signals));
       if (writer.has_unit(plan.unit)) continue;
       link_or_copy(work_ / "stage" / plan.split / shard_name(plan.unit),
                    options_.out / plan.split / shard_name(plan.unit));
@@ -328,6 +331,8 @@ class Build {
     const data::Scene recording = run.recording(noise, run.noise_seed);
     const std::string scene_name = fmt::format("{}/seed-{}", names_[plan.scenario], plan.seed);
     stage.add_map(map_key(plan), without_generator_comment(read_file(dir / "map.net.xml")));
+    // The run's traffic-light states beside its map (a run folder from before them has none).
+    if (fs::exists(dir / "signals.csv")) stage.add_signals(map_key(plan), read_file(dir / "signals.csv"));
 
     std::unordered_map<std::string, const sim::VehicleTruthSteps*> truth_by_id;
     for (const sim::VehicleTruthSteps& v : run.vehicles) truth_by_id.emplace(v.id, &v);

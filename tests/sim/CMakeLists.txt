@@ -10,7 +10,7 @@ actseq_test(test_sim_unit SOURCES test_ground_truth.cpp test_noise.cpp test_nois
 actseq_test(test_sim_process SOURCES test_child_process.cpp test_simulator_control.cpp DEPS actseq::sim)
 # The realistic recording seen through the labeler (no SUMO: recordings built on small maps).
 actseq_test(test_sim_labeler SOURCES test_driver_behaviour_labeler.cpp DEPS actseq::sim actseq::labeler fmt::fmt)
-actseq_test(test_sim_sumo SOURCES test_libsumo.cpp test_run.cpp test_run_batch.cpp test_layout_run.cpp DEPS actseq::sim fmt::fmt nlohmann_json::nlohmann_json
+actseq_test(test_sim_sumo SOURCES test_libsumo.cpp test_run.cpp test_run_batch.cpp test_layout_run.cpp test_signals.cpp DEPS actseq::sim fmt::fmt nlohmann_json::nlohmann_json
             LABELS sumo)
 foreach(t test_sim_unit test_sim_sumo test_sim_labeler)
   target_compile_definitions(${t} PRIVATE ACTSEQ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

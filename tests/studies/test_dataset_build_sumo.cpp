@@ -87,6 +87,28 @@ TEST(SumoDatasetBuild, SplitsByRunWithTruthBesideTheLabels) {
   EXPECT_FALSE(fs::exists(dir / "out" / ".work"));  // runs and stage are removed once the dataset is final
 }
 
+// Each run's traffic-light states are stored beside its map (OUT/signals/<map key>.csv, in the manifest with their
+// checksum, not in the content hash). That recording them changes no sample byte is checked where it could happen,
+// in the simulation (test_signals.cpp: the same truth and recording with and without them), and in the folder
+// (test_dataset_signals.cpp: the same index and content hash with and without the side files).
+TEST(SumoDatasetBuild, EachRunsSignalStatesAreStoredBesideItsMap) {
+  const test::ScratchDir scratch("sumo-signals");
+  build_sumo_dataset(small_build(scratch.path() / "out"));
+  const data::DatasetReader dataset(scratch.path() / "out");
+  ASSERT_TRUE(dataset.has_signals());
+  ASSERT_EQ(dataset.manifest().signals.size(), 3U);  // one per run, like the maps
+  for (const data::MapEntry& map : dataset.manifest().maps) {
+    const std::optional<data::SignalRecord> record = dataset.signals(map.key);
+    ASSERT_TRUE(record) << map.key;
+    const data::SignalTimeline timeline(*record);
+    // intersection4's one junction C: its 12 links (3 lanes x 4 approaches, turns included) each have a junction lane.
+    EXPECT_GE(timeline.lane_ids().size(), 12U) << map.key;
+    for (const std::string& lane : timeline.lane_ids()) EXPECT_TRUE(lane.starts_with(":C_")) << lane;
+    EXPECT_TRUE(fs::exists(scratch.path() / "out" / "signals" / (map.key + ".csv")));
+  }
+  EXPECT_NO_THROW(dataset.verify());
+}
+
 // The scenario's own driver_behaviour object decides the recording's drivers, as in `sim run`: a scenario that
 // switches it off gives the dataset of --no-driver-behaviour (it gave the default one, the object ignored).
 TEST(SumoDatasetBuild, TheScenariosDriverBehaviourIsTheRecordings) {

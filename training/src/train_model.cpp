@@ -10,6 +10,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/file_set.hpp"
 #include "actseq/core/folder_lock.hpp"
 #include "actseq/core/io_paths.hpp"
 #include "actseq/data/dataset.hpp"
@@ -28,6 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+
+// The journal of an epoch's file set in the model folder (core/file_set.hpp).
+constexpr const char* kEpochJournal = ".epoch-commit";
 using predictor::Batch;
 using predictor::BatchLoader;
 using predictor::ModelConfig;
@@ -145,6 +149,24 @@ std::string model_json(const TrainOptions& options, const data::Manifest& manife
   return j.dump(2) + "\n";
 }
 
+// One epoch's files as one set (core/file_set.hpp): checkpoint.pt, weights.pt, log.csv, curves.png and model.json
+// (hashing the new weights) replace the old ones together, and calibration.json (fitted for the old weights) goes.
+// A kill or a full disk anywhere leaves the previous epoch's set, or a journal that the next run finishes.
+void commit_epoch_files(const ModelFolder& folder, predictor::Trainer& trainer, const predictor::TrainingState& state,
+                        const std::vector<EpochRecord>& history, const std::string& facts) {
+  const auto name = [](const fs::path& file) { return file.filename().string(); };
+  FileSetCommit epoch(folder.root(), kEpochJournal);
+  const fs::path weights = epoch.stage(name(folder.weights_file()));
+  trainer.save(epoch.stage(name(folder.checkpoint_file())), weights, state);
+  write_file_atomically(epoch.stage(name(folder.log_file())), predictor::format_training_log(history));
+  write_curves(history, epoch.stage(name(folder.curves_file())));
+  epoch.remove(name(folder.calibration_file()));
+  write_file_atomically(epoch.stage(name(folder.record_file())),
+                        folder.record_text(facts, {{name(folder.weights_file()), weights},
+                                                   {name(folder.calibration_file()), fs::path()}}));
+  epoch.commit();
+}
+
 ModelConfig effective_config(const TrainOptions& options, const ModelFolder& folder) {
   ModelConfig config;
   if (!options.config.empty()) {
@@ -187,6 +209,11 @@ TrainResult train_model(const TrainOptions& options) {
   if (val_positions.empty())
     throw ConfigError(fmt::format("train: --exclude-maps leaves no sample of split \"{}\" of {}", options.val_split,
                                   options.dataset.string()));
+  // A run killed while committing an epoch's files left a journal: finish that epoch's set before reading it.
+  if (fs::exists(fs::symlink_status(options.out / kEpochJournal))) {
+    const FolderLock finishing(options.out, "trained");
+    complete_file_set(options.out, kEpochJournal);
+  }
   const bool from_checkpoint = folder.check_training_start(options.resume, config);
   const FolderLock lock(options.out, "trained");
 
@@ -198,7 +225,8 @@ TrainResult train_model(const TrainOptions& options) {
   if (from_checkpoint) {
     const predictor::TrainingState stored = trainer.resume(folder);
     folder.check_resumed_run(
-        stored, {options.dataset, state.dataset_hash, options.seed, options.train_every, options.exclude_map_prefixes});
+        stored, {options.dataset, state.dataset_hash, options.seed, options.train_every, options.exclude_map_prefixes,
+                 options.labels == predictor::LabelSource::truth, options.threads});
     state = stored;
     history = folder.read_log(state.epochs_done);
   } else if (!options.resume) {
@@ -258,13 +286,9 @@ TrainResult train_model(const TrainOptions& options) {
     history.push_back(record);
     state.epochs_done = e + 1;
 
-    folder.remove_calibration();  // fitted for the weights about to be replaced
-    trainer.save(folder, state);
-    folder.write_log(history);
-    write_curves(history, folder.curves_file());
     previous_seconds += record.seconds;
-    // Last: model.json records the hashes of the files just written (model_folder.hpp).
-    folder.write_record(model_json(options, dataset.manifest(), config, history, previous_seconds));
+    commit_epoch_files(folder, trainer, state, history,
+                       model_json(options, dataset.manifest(), config, history, previous_seconds));
     ++result.epochs_run;
     if (options.epoch_finished) options.epoch_finished(record);
     if (options.max_minutes && seconds_since(run_start) >= *options.max_minutes * 60) break;

@@ -34,6 +34,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -83,6 +84,8 @@ struct TrainingRun {
   std::uint64_t seed = 0;
   std::size_t train_every = 1;  // the training subset (TrainOptions), recorded in model.json
   std::vector<std::string> exclude_map_prefixes;
+  bool truth_labels = false;  // --labels sumo: recorded as "labels" (RecordedTraining)
+  unsigned threads = 0;       // LibTorch threads: the weights depend on them (sums in another order)
 };
 
 // What open() and check_files() hold to model.json's hashes: every file, or config.json and weights.pt only
@@ -113,6 +116,9 @@ class ModelFolder {
   // model.json: the fields of `facts` (a JSON object's text: what a training run records) with "files" set to the
   // hashes of the folder's files as they are now; written atomically, after the files it names.
   void write_record(std::string_view facts) const;
+  // The text write_record would write, with the hashes of the files as a file-set commit (core/file_set.hpp) will
+  // leave them: `staged` maps a file name to the temporary that becomes it, or to an empty path for one it removes.
+  std::string record_text(std::string_view facts, const std::map<std::string, std::filesystem::path>& staged) const;
   // model.json rewritten with the hashes of the files as they are now, its other fields kept (a folder without a
   // model.json gets one with "files" only): after calibrate wrote calibration.json, and how a folder from before
   // hashes is taken as it is. InputError for a model.json that is not a JSON object.

@@ -51,8 +51,9 @@ class Trainer {
   // One pass over `loader` in eval mode, no gradients (mnist's test()): the loss and the APs of the step labels.
   Validation validate(BatchLoader& loader);
 
-  // checkpoint.pt (net, Adam, `state`, the generator) then weights.pt, each written atomically.
-  void save(const ModelFolder& folder, const TrainingState& state);
+  // The checkpoint (net, Adam, `state`, the generator) and the weights, to the given paths: the staged
+  // checkpoint.pt and weights.pt of an epoch's file set (train_model.cpp commits them with the log and model.json).
+  void save(const std::filesystem::path& checkpoint, const std::filesystem::path& weights, const TrainingState& state);
   // Restores the net, Adam and the generator from the folder's checkpoint.pt; InputError naming it when damaged.
   TrainingState resume(const ModelFolder& folder);
 

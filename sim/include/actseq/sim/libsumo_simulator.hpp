@@ -2,6 +2,7 @@
 // LibsumoSimulator exists per process at a time; parallel simulations run in separate processes.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ class LibsumoSimulator final : public Simulator {
   std::vector<std::string> colliding_ids() const override;
   std::size_t expected_vehicle_count() const override;
   std::string engine_version() const override;
+  // TrafficLight::getRedYellowGreenState per traffic light, letter i on the junction lane (viaLane) of each of its
+  // controlled links i; the links are read once per start (a program switch keeps them).
+  std::vector<LaneSignalLetter> signal_letters() const override;
   void change_speed(const std::string& id, double speed_mps, double duration_s) override;
   void release_speed(const std::string& id) override;
 
@@ -62,6 +66,12 @@ class LibsumoSimulator final : public Simulator {
 
   bool running_ = false;
   SimulatorConfig config_;
+  // Per traffic light (SUMO's id order), per link index, the junction lanes of its links; read on first use.
+  struct SignalLinks {
+    std::string tls_id;
+    std::vector<std::vector<std::string>> junction_lanes;
+  };
+  mutable std::optional<std::vector<SignalLinks>> signal_links_;
 };
 
 }  // namespace actseq::sim

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "actseq/data/signals.hpp"
 #include "actseq/data/track.hpp"
 #include "actseq/map/lane_graph.hpp"
 #include "actseq/sim/ground_truth.hpp"
@@ -53,13 +54,15 @@ struct SimulationRun {
   NoiseReport noise_report;
   std::size_t teleports = 0;
   std::size_t arrivals = 0;
-  std::string layout_json;  // network.generated: what the layout drew (manifest "layout"); empty otherwise
+  std::string layout_json;     // network.generated: what the layout drew (manifest "layout"); empty otherwise
+  data::SignalRecord signals;  // traffic-light states per step, changes only (none: the network has no lights)
 };
 
-// Steps an already started simulator for `duration_s` (rounded to whole steps), recording every step.
+// Steps an already started simulator for `duration_s` (rounded to whole steps), recording every step; `signals`
+// (when given) receives the traffic-light states of every step.
 GroundTruth record_simulation(Simulator& simulator, const map::LaneGraph& graph, double duration_s, double step_s,
                               const ProgressCallback& progress = {}, std::size_t* teleports = nullptr,
-                              std::size_t* arrivals = nullptr);
+                              std::size_t* arrivals = nullptr, data::SignalRecord* signals = nullptr);
 
 // prepare_scenario + start + record_simulation + close + make_recording (driver behaviour, then noise).
 // `simulator` is usually a LibsumoSimulator.
@@ -77,7 +80,7 @@ SimulationRun run_into(const Scenario& scenario, RunOptions options, const std::
                        const ProgressCallback& progress = {}, RunFolderWrite write = RunFolderWrite::staged);
 
 // Output folder (each file atomic): tracks.csv (noisy, Argoverse 1 CSV), truth.csv, vehicles.csv, map.net.xml,
-// manifest.json. Formats: scenarios/README.md.
+// signals.csv (traffic-light states, data/signals.hpp), manifest.json. Formats: scenarios/README.md.
 void write_run(const SimulationRun& run, const std::filesystem::path& out_dir);
 // truth.csv: TRACK_ID,TIMESTAMP,X,Y,LANE_ID,ACTION (ACTION empty for every row of a vehicle that is not labelable).
 std::string format_truth_csv(const GroundTruth& truth);

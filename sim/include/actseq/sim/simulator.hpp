@@ -63,6 +63,14 @@ struct Leader {
   double gap_m = 0;  // the follower's front bumper to the leader's rear bumper
 };
 
+// A signalled link's junction (internal) lane and the signal letter its link shows now (SUMO's, data/signals.hpp
+// says which lane carries a signal and why).
+struct LaneSignalLetter {
+  std::string lane_id;
+  char letter = 'r';
+  bool operator==(const LaneSignalLetter&) const = default;
+};
+
 // The simulator interface: LibsumoSimulator in production, FakeSimulator in tests.
 class Simulator {
  public:
@@ -90,6 +98,9 @@ class Simulator {
   virtual std::size_t expected_vehicle_count() const = 0;
   // Name and version of the engine ("SUMO 1.15.0", "fake").
   virtual std::string engine_version() const = 0;
+  // Every traffic light's links at the current step: one entry per link that has a junction lane (links without one
+  // carry no state). A simulator without traffic lights returns none (the default).
+  virtual std::vector<LaneSignalLetter> signal_letters() const { return {}; }
 
   // Control of one vehicle (the replay ego). Moves its speed linearly from the current one to `speed_mps` over the
   // next `duration_s` (SUMO's Vehicle::slowDown; it may speed up too), within its acceleration limits; afterwards

@@ -11,7 +11,9 @@
 // Per run: a noise-free simulation in a child process (sim::run_batch; libsumo is a singleton) -> the noise model on
 // the truth tracks (seeded by the run's noise seed) -> per vehicle, candidate windows with `window.stride_steps` ->
 // windows of a vehicle SUMO cannot label (u-turn, teleport) are excluded ("no SUMO truth"), the rest labeled on their
-// own -> the mining rule (dataset_build.hpp) -> samples with truth labels (SUMO's actions on the future grid).
+// own -> the mining rule (dataset_build.hpp) -> samples with truth labels (SUMO's actions on the future grid). The
+// run's traffic-light states (signals.csv of the run folder, data/signals.hpp) are stored beside its map as
+// OUT/signals/<map key>.csv; they change no sample, shard or index byte.
 //
 // Folders: OUT is the dataset. Work (default OUT/.work): runs/<scenario>/seed-S (deleted once labeled, unless
 // kept) and stage/ (a dataset folder of per-run shards and per-run mining counts, unit-info/unit-N.json). The
