@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <new>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -111,6 +112,9 @@ int run(Binary self, int argc, char** argv, ExternalErrorMessage external) {
 int run_main(Binary self, int argc, char** argv, ExternalErrorMessage external) {
   actseq::tune_process_for_batches();  // allocator and BLAS threads for batch work: measured 2.5-3x faster
   try {
+    // Under ulimit -v OpenBLAS would retry a buffer it cannot map forever: exit 8 at once instead (#24 class 5).
+    if (const std::optional<std::string> shortfall = actseq::blas_address_space_shortfall())
+      return report_error("out of memory: " + *shortfall, kOutOfMemoryExit);
     return run(self, argc, argv, external);
   } catch (...) {  // only when reporting an error failed itself (e.g. out of memory while formatting it)
     std::fputs("actseq: internal error: an error could not be reported\n", stderr);

@@ -7,7 +7,12 @@
 #if defined(__GLIBC__)
 #include <dlfcn.h>
 #include <malloc.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
 #endif
+
+#include <algorithm>
+#include <cstddef>
 
 namespace actseq {
 
@@ -22,6 +27,10 @@ namespace {
 constexpr int kKeepBlocksInHeapBelow = 1 << 30;
 constexpr int kTrimHeapTopAbove = 1 << 30;
 constexpr int kOldGlibcMmapThresholdMax = 32 << 20;
+// OpenBLAS's per-thread buffer (Debian's build: 128 MiB and a page, seen in its mmap calls), and what predict and
+// train map beside LibTorch at their peak (1.26 GB VmPeak for predict of the cpu model, ~0.6 GB at start-up).
+constexpr std::size_t kBlasBufferBytes = (std::size_t{128} << 20) + 4096;
+constexpr std::size_t kBatchWorkBytes = std::size_t{256} << 20;
 
 // OpenBLAS (LibTorch's BLAS for the fully connected layers) keeps a worker thread per extra core spinning on
 // sched_yield for 2^28 cycles after each call, which is always on between batches: a quarter of predict's CPU
@@ -42,6 +51,31 @@ void let_idle_blas_threads_sleep() {
 }
 
 }  // namespace
+
+std::optional<std::string> blas_address_space_shortfall() {
+#if defined(__GLIBC__)
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
+  using ThreadCount = int (*)();
+  const auto threads = reinterpret_cast<ThreadCount>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  if (threads == nullptr) return std::nullopt;
+  const std::size_t buffers = static_cast<std::size_t>(std::max(threads(), 1)) + 1;
+  const std::size_t needed = buffers * kBlasBufferBytes + kBatchWorkBytes;
+  // A PROT_NONE mapping counts against the limit like any other but touches no memory.
+  void* room = ::mmap(nullptr, needed, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (room != MAP_FAILED) {
+    ::munmap(room, needed);
+    return std::nullopt;
+  }
+  constexpr std::size_t kMiB = std::size_t{1} << 20;
+  return "the address-space limit (ulimit -v " + std::to_string(limit.rlim_cur / 1024) + " KB) leaves less than the " +
+         std::to_string(needed / kMiB) + " MiB that OpenBLAS's " + std::to_string(buffers) +
+         " buffers and the batch work need beside LibTorch: raise the limit (at least " +
+         std::to_string((limit.rlim_cur + needed) / kMiB) + " MiB) or set OPENBLAS_NUM_THREADS lower";
+#else
+  return std::nullopt;
+#endif
+}
 
 void tune_process_for_batches() {
 #if defined(__GLIBC__)

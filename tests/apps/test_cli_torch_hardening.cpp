@@ -134,5 +134,25 @@ TEST_F(CliTorchHardening, ResumeRefusesAnotherLabelsOrThreadsByName) {
   EXPECT_EQ(log_rows("m"), 1U);  // nothing trained by the refused runs
 }
 
+TEST_F(CliTorchHardening, UnderAnAddressSpaceLimitPredictAndTrainFailInSecondsWithExit8) {
+  ASSERT_EQ(train("m", "--threads 1 --epochs 1").exit_code, 0);
+  const auto limited = [&](const std::string& arguments) {
+    const std::string command = "ulimit -v 1000000; exec '" + std::string(ACTSEQ_BINARY) + "' " + arguments + " 2>'" +
+                                (dir_ / "err").string() + "' >/dev/null";
+    const auto start = std::chrono::steady_clock::now();
+    const int status = std::system(command.c_str());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_LT(seconds, 20.0) << arguments;
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 8) << arguments << ": status " << status;
+    const std::string err = slurp(dir_ / "err");
+    EXPECT_EQ(err.rfind("actseq: error: out of memory: the address-space limit (ulimit -v 1000000 KB)", 0), 0U) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  };
+  limited("predict --model " + at("m") + " --data " + at("corridor") + " --split val --threads 1 --out " + at("p.bin"));
+  limited("train --data " + at("corridor") + " --config " + at("tiny.json") + " --out " + at("m2"));
+  EXPECT_FALSE(fs::exists(dir_ / "p.bin"));
+  EXPECT_FALSE(fs::exists(dir_ / "m2"));
+}
+
 }  // namespace
 }  // namespace actseq::test
