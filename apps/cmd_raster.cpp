@@ -26,8 +26,11 @@ void run_raster(const RasterOptions& options) {
   const pipeline::SampleRaster raster =
       pipeline::draw_sample_raster({options.dataset, options.split, options.sample, options.rotation_deg,
                                     options.resolution_px, options.config, options.out_path});
-  fmt::print("wrote {} ({} of {}, {} agents, {} x {} px)\n", options.out_path, raster.sample_id, options.split,
-             raster.agents, raster.resolution_px, raster.resolution_px);
+  if (!raster.signals_note.empty()) fmt::print(stderr, "actseq: note: {}\n", raster.signals_note);
+  fmt::print("wrote {} ({} of {}, {} agents, {} x {} px{})\n", options.out_path, raster.sample_id, options.split,
+             raster.agents, raster.resolution_px, raster.resolution_px,
+             raster.signal_states == 0 ? std::string()
+                                       : fmt::format(", {} junction-lane signal states", raster.signal_states));
 }
 
 }  // namespace

@@ -73,6 +73,7 @@ void run_train(const TrainCliOptions& cli) {
   options.train_every = cli.train_every;
   options.exclude_map_prefixes = cli.exclude_maps;
   options.progress = print_progress;
+  options.notice = print_model_note;
   options.epoch_finished = [](const training::EpochRecord& r) {
     fmt::print(
         "epoch {}: train loss {:.4f}, val loss {:.4f}, val mAP {:.3f} (c {:.3f} tl {:.3f} tr {:.3f} ll {:.3f} "

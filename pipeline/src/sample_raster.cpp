@@ -40,8 +40,13 @@ SampleRaster draw_sample_raster(const SampleRasterRequest& request) {
   predictor::MapCache maps(reader);
   const std::shared_ptr<const map::LaneGraph> lanes = maps.get(sample.map_key);
 
+  std::vector<predictor::LaneSignal> signals;
+  if (spec.lane_layers.traffic_lights && spec.groups.map)
+    if (const std::shared_ptr<const predictor::MapSignals> map_signals = maps.signals(sample.map_key))
+      predictor::sample_signals(sample, *map_signals, reader.manifest().build.window.step_s, signals);
+
   std::vector<float> layers(spec.floats_per_sample());
-  rasterizer.render(sample, lanes.get(), request.rotation_deg * std::numbers::pi / 180, layers);
+  rasterizer.render(sample, lanes.get(), request.rotation_deg * std::numbers::pi / 180, layers, signals);
 
   render::RasterGridLayout layout;
   layout.resolution_px = spec.resolution_px;
@@ -73,7 +78,8 @@ SampleRaster draw_sample_raster(const SampleRasterRequest& request) {
                   request.rotation_deg == 0 ? std::string() : fmt::format(", turned {:+.1f} deg", request.rotation_deg),
                   data::format_sequence(sample.ordered_future()));
   render::save_png(render::draw_raster_grid(layers, layout), request.out);
-  return {data::sample_id(sample), sample.agents.size(), spec.resolution_px};
+  return {data::sample_id(sample), sample.agents.size(), spec.resolution_px,
+          predictor::missing_signals_note(reader, spec), signals.size()};
 }
 
 }  // namespace actseq::pipeline

@@ -451,18 +451,22 @@ struct MapCache::Entry {
   std::once_flag once;
   std::shared_ptr<const map::LaneGraph> graph;
   std::exception_ptr error;  // the read's failure, thrown again on every get of the key
+  std::once_flag signals_once;
+  std::shared_ptr<const MapSignals> signals;
+  std::exception_ptr signals_error;
 };
 
 MapCache::MapCache(const data::DatasetReader& dataset) : dataset_(dataset) {}
 
+std::shared_ptr<MapCache::Entry> MapCache::entry(const std::string& key) {
+  const std::lock_guard lock(mutex_);
+  std::shared_ptr<Entry>& slot = entries_[key];
+  if (!slot) slot = std::make_shared<Entry>();
+  return slot;
+}
+
 std::shared_ptr<const map::LaneGraph> MapCache::get(const std::string& key) {
-  std::shared_ptr<Entry> entry;
-  {
-    const std::lock_guard lock(mutex_);
-    std::shared_ptr<Entry>& slot = entries_[key];
-    if (!slot) slot = std::make_shared<Entry>();
-    entry = slot;
-  }
+  const std::shared_ptr<Entry> entry = this->entry(key);
   // Read outside the cache's lock: threads needing other maps do not wait for this one.
   std::call_once(entry->once, [&] {
     try {
@@ -473,6 +477,52 @@ std::shared_ptr<const map::LaneGraph> MapCache::get(const std::string& key) {
   });
   if (entry->error) std::rethrow_exception(entry->error);
   return entry->graph;
+}
+
+std::shared_ptr<const MapSignals> MapCache::signals(const std::string& key) {
+  if (!dataset_.has_signals()) return nullptr;
+  const std::shared_ptr<const map::LaneGraph> graph = get(key);
+  const std::shared_ptr<Entry> entry = this->entry(key);
+  std::call_once(entry->signals_once, [&] {
+    try {
+      if (const std::optional<data::SignalRecord> record = dataset_.signals(key))
+        entry->signals = std::make_shared<const MapSignals>(resolve_signals(*record, *graph));
+    } catch (...) {
+      entry->signals_error = std::current_exception();
+    }
+  });
+  if (entry->signals_error) std::rethrow_exception(entry->signals_error);
+  return entry->signals;
+}
+
+MapSignals resolve_signals(const data::SignalRecord& record, const map::LaneGraph& graph) {
+  MapSignals out{data::SignalTimeline(record), {}};
+  for (const std::string& id : out.timeline.lane_ids()) out.lanes.push_back(graph.find(id));
+  return out;
+}
+
+void sample_signals(const data::Sample& sample, const MapSignals& signals, double step_s,
+                    std::vector<LaneSignal>& out) {
+  out.clear();
+  for (std::size_t step = 0; step < raster_observed_steps; ++step) {
+    const double t_s = sample.t0_s - static_cast<double>(raster_observed_steps - 1 - step) * step_s;
+    const std::uint64_t sim_step = signals.timeline.step_at(t_s);
+    for (std::size_t k = 0; k < signals.lanes.size(); ++k) {
+      if (!signals.lanes[k]) continue;
+      const std::optional<char> letter = signals.timeline.letter_at(k, sim_step);
+      if (!letter) continue;
+      if (const std::optional<SignalState> state = data::signal_state_of(*letter))
+        out.push_back({step, *signals.lanes[k], *state});
+    }
+  }
+}
+
+std::string missing_signals_note(const data::DatasetReader& dataset, const RasterSpec& spec) {
+  if (!spec.lane_layers.traffic_lights || !spec.groups.map || dataset.has_signals()) return "";
+  return fmt::format(
+      "dataset {} records no traffic-light states (not a SUMO build, or one from before they were recorded): "
+      "the traffic light layer stays zeros (unknown)",
+      dataset.root().string());
 }
 
 }  // namespace actseq::predictor

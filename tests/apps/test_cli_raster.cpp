@@ -56,6 +56,24 @@ TEST_F(CliRaster, AConfigDrawsItsRasterWithTheLaneLayersAsExtraColumns) {
   EXPECT_NE(both.err.find("--resolution"), std::string::npos) << both.err;
 }
 
+// configs/ablation/cpu-traffic-lights.json on a dataset that records no signal states (as every non-SUMO one): the
+// picture is drawn (its traffic light column zeros) and the command says once why.
+TEST_F(CliRaster, ATrafficLightConfigOnADatasetWithoutSignalsSaysSoOnce) {
+  const std::string config = std::string(ACTSEQ_SOURCE_DIR) + "/configs/ablation/cpu-traffic-lights.json";
+  const std::string png = (dir_ / "lights.png").string();
+  const test::CliResult run =
+      run_actseq("raster --data " + dataset() + " --sample 0 --config " + config + " --out " + png);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string note = "actseq: note: dataset " + dataset() + " records no traffic-light states";
+  ASSERT_NE(run.err.find(note), std::string::npos) << run.err;
+  EXPECT_EQ(run.err.find(note, run.err.find(note) + 1), std::string::npos) << run.err;  // once
+  EXPECT_EQ(run.out.find("signal states"), std::string::npos) << run.out;
+  EXPECT_EQ(test::png_size(png).first, 16U + 210U + 8U * (192U + 10U) + 16U);  // the paper's 7 + traffic light
+  // The paper's config draws no traffic lights: no note.
+  const test::CliResult plain = run_actseq("raster --data " + dataset() + " --sample 0 --out " + png);
+  EXPECT_EQ(plain.err.find("traffic-light"), std::string::npos) << plain.err;
+}
+
 TEST_F(CliRaster, ASampleOutOfRangeIsOneLineWithTheValidRange) {
   const test::CliResult run =
       run_actseq("raster --data " + dataset() + " --sample 2 --out " + (dir_ / "x.png").string());

@@ -2,6 +2,7 @@
 // labels of the chosen source, and a bad sample's error reaches the consumer at its batch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
 #include <vector>
 
@@ -176,6 +177,55 @@ TEST_F(BatchLoaderTest, StoppingEarlyJoinsTheWorkers) {
   BatchLoader loader(*reader_, "train", RasterSpec{.resolution_px = 16}, order, options, *maps_);
   EXPECT_TRUE(loader.next().has_value());
   // The destructor stops the workers, which wait for queue room: the test finishing is the assertion.
+}
+
+// The training and inference loader draws a dataset's recorded signal states (here: every corridor lane red from
+// step 1, so all 5 frames show +1 on the lanes), and zeros (with a note for the command) for a dataset without.
+TEST_F(BatchLoaderTest, TheTrafficLightLayerShowsTheDatasetsSignalStates) {
+  RasterSpec spec{.resolution_px = 32};
+  spec.lane_layers.traffic_lights = true;
+  const std::size_t pixels = spec.pixels_per_layer();
+  const auto lit_traffic_pixels = [&](const Batch& batch, std::size_t frame) {
+    std::vector<float> values;
+    const float* layer = batch.inputs.data() + layer_offset(spec, frame, RasterChannel::traffic_light);
+    for (std::size_t p = 0; p < pixels; ++p)
+      if (layer[p] != 0) values.push_back(layer[p]);
+    return values;
+  };
+  LoaderOptions options;
+  options.batch_size = 1;
+  const std::vector<Batch> unknown = all_batches({0}, options, spec);
+  for (std::size_t frame = 0; frame < raster_frame_count; ++frame)
+    EXPECT_TRUE(lit_traffic_pixels(unknown[0], frame).empty());
+  EXPECT_NE(missing_signals_note(*reader_, spec).find("records no traffic-light states"), std::string::npos);
+  EXPECT_EQ(missing_signals_note(*reader_, RasterSpec{}), "");  // a spec without the layer needs none
+
+  test::ScratchDir signalled{"batch_loader_signals"};
+  {
+    data::DatasetBuildOptions build;
+    build.unit_count = 1;
+    data::DatasetWriter writer(signalled.path(), build);
+    writer.add_map("corridor.xml", map::format_argoverse1_xml(test::three_lane_corridor()));
+    data::SignalRecord all_red;
+    for (const map::Lane& lane : maps_->get("corridor.xml")->lanes())
+      all_red.changes.push_back({1, lane.external_id, 'r'});
+    std::sort(all_red.changes.begin(), all_red.changes.end(),
+              [](const data::SignalChange& a, const data::SignalChange& b) { return a.lane_id < b.lane_id; });
+    writer.add_signals("corridor.xml", data::format_signal_record(all_red));
+    writer.write_unit(data::BuildUnit(0), "train", corridor_samples());
+    writer.finalize();
+  }
+  const data::DatasetReader reader(signalled.path());
+  MapCache maps(reader);
+  EXPECT_EQ(missing_signals_note(reader, spec), "");
+  BatchLoader loader(reader, "train", spec, {0}, options, maps);
+  const std::optional<Batch> batch = loader.next();
+  ASSERT_TRUE(batch);
+  const std::vector<float> frame0 = lit_traffic_pixels(*batch, 0);
+  EXPECT_GT(frame0.size(), 20U);
+  for (const float value : frame0) EXPECT_EQ(value, 1.0F);
+  for (std::size_t frame = 1; frame < raster_frame_count; ++frame)
+    EXPECT_EQ(lit_traffic_pixels(*batch, frame), frame0) << frame;
 }
 
 }  // namespace

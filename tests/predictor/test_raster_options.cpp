@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "actseq/core/error.hpp"
@@ -223,7 +224,7 @@ TEST(RasterOptions, TheTrafficLightLayerDrawsGivenStatesPerFrameAndZerosWithoutT
   EXPECT_FLOAT_EQ(at(out, spec, 0, C::traffic_light, 5, 64), -1.0F);
   EXPECT_EQ(at(out, spec, 0, C::traffic_light, 5, 47), 0.0F);
   for (const std::size_t frame : {1, 2, 3}) EXPECT_TRUE(lit_pixels(out, spec, frame, C::traffic_light).empty());
-  // No recorded states (every dataset today): zeros, "unknown", in every frame.
+  // No recorded states (Argoverse, SUMO datasets from before signal records): zeros, "unknown", in every frame.
   const std::vector<float> none = render(spec, approaching_target(), &map);
   for (std::size_t frame = 0; frame < raster_frame_count; ++frame)
     EXPECT_TRUE(lit_pixels(none, spec, frame, C::traffic_light).empty());
@@ -232,6 +233,47 @@ TEST(RasterOptions, TheTrafficLightLayerDrawsGivenStatesPerFrameAndZerosWithoutT
   EXPECT_THROW(render(spec, approaching_target(), &map, late), InputError);
   const std::vector<LaneSignal> unknown_lane = {{3, map::LaneIndex(99), SignalState::go}};
   EXPECT_THROW(render(spec, approaching_target(), &map, unknown_lane), InputError);
+}
+
+// A recorded signal timeline (data/signals.hpp) reaches the layer at the right frames. The sample's t0 is 10.0 s, so
+// its frames (steps 0, 4, 9, 14, 19) are simulation steps 81, 85, 90, 95 and 100 at 0.1 s per step. The straight
+// junction lane js is red from step 1 and turns green at step 93: its approach ("through", where the target drives)
+// is stopped in frames 0-2 (+1) and may go in frames 3-4 (-1). The left turn jl is first recorded at step 86
+// (unknown before: 0 in frames 0-1) with a minor green; the oncoming lane leads to no junction and has no row; a
+// junction lane the map does not have is ignored; a signal that is off reads unknown.
+TEST(RasterOptions, RecordedSignalStatesLightTheJunctionLanesAtTheirFrames) {
+  const map::LaneGraph map = approach_with_turn_lane();
+  data::SignalRecord record;
+  record.step_length_s = 0.1;
+  record.changes = {
+      {1, "js", 'r'}, {1, "oncoming_is_not_signalled", 'r'}, {86, "jl", 'g'}, {93, "js", 'G'}, {97, "jl", 'O'}};
+  const MapSignals signals = resolve_signals(record, map);
+  ASSERT_EQ(signals.timeline.lane_ids(), (std::vector<std::string>{"jl", "js", "oncoming_is_not_signalled"}));
+  EXPECT_EQ(signals.lanes[2], std::nullopt);
+  std::vector<LaneSignal> states;
+  sample_signals(approaching_target(), signals, 0.1, states);
+  const map::LaneIndex js = *map.find("js");
+  const map::LaneIndex jl = *map.find("jl");
+  std::vector<std::tuple<std::size_t, std::size_t, SignalState>> got;
+  for (const LaneSignal& s : states) got.emplace_back(s.step, s.lane.value(), s.state);
+  std::vector<std::tuple<std::size_t, std::size_t, SignalState>> expected;
+  for (std::size_t step = 0; step < 20; ++step) {  // observed step i is simulation step 81 + i
+    if (81 + step >= 86 && 81 + step < 97) expected.emplace_back(step, jl.value(), SignalState::go);
+    expected.emplace_back(step, js.value(), 81 + step < 93 ? SignalState::stop : SignalState::go);
+  }
+  EXPECT_EQ(got, expected);
+
+  RasterSpec spec;
+  spec.forward_offset_m = 15;  // the junction lanes in sight: rows 0..12 (js at col 64, jl from col 47)
+  spec.lane_layers.traffic_lights = true;
+  const std::vector<float> out = render(spec, approaching_target(), &map, states);
+  for (const std::size_t frame : {0, 1, 2}) EXPECT_FLOAT_EQ(at(out, spec, frame, C::traffic_light, 5, 64), 1.0F);
+  for (const std::size_t frame : {3, 4}) EXPECT_FLOAT_EQ(at(out, spec, frame, C::traffic_light, 5, 64), -1.0F);
+  for (const std::size_t frame : {0, 1, 4}) EXPECT_EQ(at(out, spec, frame, C::traffic_light, 5, 47), 0.0F);
+  for (const std::size_t frame : {2, 3}) EXPECT_FLOAT_EQ(at(out, spec, frame, C::traffic_light, 5, 47), -1.0F);
+  // Nothing on the approach lanes themselves or the oncoming lane (rows below the junction, x < 100).
+  for (std::size_t frame = 0; frame < raster_frame_count; ++frame)
+    for (const auto& [row, col] : lit_pixels(out, spec, frame, C::traffic_light)) EXPECT_LE(row, 13) << frame;
 }
 
 TEST(RasterOptions, LaneLayersBelongToTheMapGroupAndTakeTheirDocumentedSlots) {
@@ -304,6 +346,7 @@ TEST(RasterOptions, EachAblationConfigIsTheCpuConfigWithItsOneRasterOption) {
       {"cpu-direction", 0, {.direction = true}},
       {"cpu-turns", 0, {.turns = true}},
       {"cpu-lane-change", 0, {.lane_change = true}},
+      {"cpu-traffic-lights", 0, {.traffic_lights = true}},
       {"cpu-all", 15, {.direction = true, .turns = true, .lane_change = true}},
   };
   for (const Row& row : rows) {

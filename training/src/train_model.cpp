@@ -233,6 +233,9 @@ TrainResult train_model(const TrainOptions& options) {
     folder.write_config(config);
   }
 
+  if (const std::string note = predictor::missing_signals_note(dataset, config.raster_spec());
+      options.notice && !note.empty())
+    options.notice(note);
   predictor::MapCache maps(dataset);
   TrainResult result;
   const auto run_start = Clock::now();
@@ -314,6 +317,8 @@ predictor::Predictions predict_split(const fs::path& model, const data::DatasetR
                                      const std::function<void(const std::string&)>& notice) {
   predictor::Network network = predictor::Network::load(model, threads, calibration);
   if (notice && !network.calibration_note().empty()) notice(network.calibration_note());
+  if (const std::string note = predictor::missing_signals_note(dataset, network.raster_spec()); notice && !note.empty())
+    notice(note);
   const std::size_t count = dataset.size(split);  // ConfigError naming the known splits
   predictor::MapCache maps(dataset);
   std::vector<std::size_t> positions(count);

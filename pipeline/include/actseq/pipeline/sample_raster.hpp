@@ -24,6 +24,8 @@ struct SampleRaster {
   std::string sample_id;  // data::sample_id
   std::size_t agents = 0;
   int resolution_px = 0;
+  std::string signals_note;       // predictor::missing_signals_note: the dataset has no signal states to draw
+  std::size_t signal_states = 0;  // lane states drawn over the 20 observed steps (traffic-light layer)
 };
 
 // Checks the paths (the picture may not lie inside the dataset), the split and the sample's position (ConfigError

@@ -1,6 +1,7 @@
 // Training and inference batches rendered on worker threads ahead of the consumer: samples read from the dataset,
-// drawn by the Rasterizer (with the seeded rotation augmentation), labels taken from the automatic or the truth
-// labels, in a bounded queue so rendering overlaps the network's step.
+// drawn by the Rasterizer (with the seeded rotation augmentation and, for a spec with the traffic-light layer, the
+// dataset's signal states), labels taken from the automatic or the truth labels, in a bounded queue so rendering
+// overlaps the network's step.
 #pragma once
 
 #include <condition_variable>
@@ -83,6 +84,8 @@ class BatchLoader {
     data::ShardStreams shards;
     std::optional<std::string> map_key;
     std::shared_ptr<const map::LaneGraph> map;
+    std::shared_ptr<const MapSignals> signals;  // of map_key; null: none recorded (or the spec draws none)
+    std::vector<LaneSignal> sample_signals;     // reused per sample
     double read_s = 0;
     double render_s = 0;
   };

@@ -38,9 +38,11 @@
 //     direction, where the lane graph allows a lane change): the lane's centerline shifted by half its width
 //     towards the neighbour, segment by segment.
 //   - traffic light (`traffic_lights`): per frame, on the centerline of each lane with a signal state at that
-//     frame's step: +1 stop (red or amber), -1 go (green); 0 where no state is known. States come from the
-//     caller (LaneSignal); no dataset records them yet (SUMO has them, Argoverse does not), so today every
-//     caller passes none and the layer is all zeros, which reads "no signal state known", never "green".
+//     frame's step: +1 stop (red, amber, red-amber), -1 go (green); 0 where no state is known. States come from the
+//     caller (LaneSignal): SUMO datasets record them per junction lane of each signalled link (data/signals.hpp,
+//     sample_signals below), so a car waiting at a red light sees +1 on the junction lanes just ahead of it;
+//     datasets without records (Argoverse, SUMO datasets built before them) give none and the layer is all zeros,
+//     which reads "no signal state known", never "green".
 // - A switched-off input group (InputGroups) renders as zeros, so the network's input shape never changes; the
 //   lane layers belong to the map group.
 #pragma once
@@ -143,8 +145,8 @@ struct RasterSpec {
 // hold.
 std::size_t layer_offset(const RasterSpec& spec, std::size_t frame, RasterChannel channel);
 
-// A traffic signal's state for the traffic-light layer: stop = red or amber, go = green.
-enum class SignalState : std::uint8_t { stop, go };
+// A traffic signal's state for the traffic-light layer: stop = red or amber, go = green (data/signals.hpp).
+using SignalState = data::SignalState;
 // One lane's signal state at one observed step (0..19) of a sample (a source that records signals gives these).
 struct LaneSignal {
   std::size_t step = 0;
@@ -175,16 +177,37 @@ class Rasterizer {
   RasterSpec spec_;
 };
 
+// A map's traffic-light states with their lanes resolved in the map's lane graph: timeline lane k is lanes[k] of the
+// graph, nullopt for a lane the graph does not have (a SUMO junction lane the reader left out).
+struct MapSignals {
+  data::SignalTimeline timeline;
+  std::vector<std::optional<map::LaneIndex>> lanes;  // parallel to timeline.lane_ids()
+};
+MapSignals resolve_signals(const data::SignalRecord& record, const map::LaneGraph& graph);
+
+// The signal states of a sample's observed steps 0..19 (step i at time t0 - (19 - i) * step_s), in (step, lane)
+// order, into `out` (cleared first; reuse it: no allocation once it has grown). A lane whose signal is off or not yet
+// recorded at a step has no entry there.
+void sample_signals(const data::Sample& sample, const MapSignals& signals, double step_s, std::vector<LaneSignal>& out);
+
+// The line a command prints once when `spec` draws traffic lights from `dataset` but the dataset records no signal
+// states (the layer stays zeros, "unknown"); empty otherwise.
+std::string missing_signals_note(const data::DatasetReader& dataset, const RasterSpec& spec);
+
 // The lane graphs of one dataset (Sample::map_key -> DatasetReader::map_path -> map::read_map), each read once and
-// shared between threads. Thread-safe; a map that fails to read throws its error on every get() of its key. The
-// cache keeps a reference to `dataset`, which must outlive it.
+// shared between threads, and their traffic-light states. Thread-safe; a map that fails to read throws its error on
+// every get() of its key. The cache keeps a reference to `dataset`, which must outlive it.
 class MapCache {
  public:
   explicit MapCache(const data::DatasetReader& dataset);
   std::shared_ptr<const map::LaneGraph> get(const std::string& key);
+  // The map's signal states resolved in get(key)'s graph, read once; nullptr when the dataset has no record for it.
+  std::shared_ptr<const MapSignals> signals(const std::string& key);
+  const data::DatasetReader& dataset() const { return dataset_; }
 
  private:
   struct Entry;
+  std::shared_ptr<Entry> entry(const std::string& key);
   const data::DatasetReader& dataset_;
   std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Entry>, std::less<>> entries_;

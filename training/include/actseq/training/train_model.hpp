@@ -62,6 +62,7 @@ struct TrainOptions {
   bool calibrate = true;
   std::function<void(const TrainProgress&)> progress;      // about once a second, and at each epoch's end
   std::function<void(const EpochRecord&)> epoch_finished;  // after the epoch's files are written
+  std::function<void(const std::string& line)> notice;     // once: the config draws signals the dataset lacks
 };
 
 struct TrainResult {
@@ -87,14 +88,15 @@ struct PredictOptions {
   // The folder's calibration.json applied (default), or the plain softmax (--no-calibration).
   predictor::CalibrationUse calibration = predictor::CalibrationUse::apply;
   std::function<void(std::size_t done, std::size_t total)> progress;
-  std::function<void(const std::string& line)> notice;  // once, when the folder has no calibration to apply
+  std::function<void(const std::string& line)> notice;  // once: no calibration to apply; no signal states to draw
 };
 
 // Probabilities for every sample of the split, in order, written atomically. Returns the sample count.
 std::size_t predict_dataset(const PredictOptions& options);
 
 // The same in memory (for `actseq eval --model`): source "model:" + Network::name() ("model:cpu+calibration" when
-// calibrated), the dataset's content hash. `notice` gets Network::calibration_note() when there is one.
+// calibrated), the dataset's content hash. `notice` gets Network::calibration_note() when there is one, and
+// predictor::missing_signals_note when the model draws traffic lights the dataset does not record.
 predictor::Predictions predict_split(const std::filesystem::path& model, const data::DatasetReader& dataset,
                                      const std::string& split, unsigned threads = 2, std::size_t batch_size = 64,
                                      const std::function<void(std::size_t done, std::size_t total)>& progress = {},
