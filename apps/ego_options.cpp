@@ -35,6 +35,23 @@ void add_ego_options(CLI::App& command, EgoCliArgs& args) {
                   "(a faster car merging beside the ego)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 30.0));
+  command.add_flag("--geometric-adjacency", args.gap.geometric_adjacency,
+                   "Also watch neighbours beside the ego by position (on a ramp, inside a merge junction), not only "
+                   "on the next lane of the same edge");
+  command
+      .add_option("--oracle-delay", args.degradation.delay_s,
+                  "Degraded oracle: it learns of each lane change this many seconds later (0-3)")
+      ->check(CLI::Range(0.0, 3.0));
+  command
+      .add_option("--oracle-miss", args.degradation.miss_share,
+                  "Degraded oracle: this share of the lane changes is never known (0-1)")
+      ->check(CLI::Range(0.0, 1.0));
+  command
+      .add_option("--oracle-false-alarms", args.degradation.false_alarms_per_change,
+                  "Degraded oracle: this many made-up lane changes per true one (0-5)")
+      ->check(CLI::Range(0.0, 5.0));
+  command.add_option("--oracle-seed", args.degradation.seed, "Seed of the degraded oracle's draws")
+      ->capture_default_str();
   command.add_option("--oracle-reference", args.oracle_reference,
                      "lane_changes.csv of a --ego-policy default replay of the same scenario, seed and ego (oracle)");
 }
@@ -53,8 +70,11 @@ std::optional<replay::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
     if (args.oracle_reference.empty())
       throw ConfigError("--ego-policy oracle needs --oracle-reference (lane_changes.csv of a default-policy replay)");
     options.reference_file = args.oracle_reference;  // read by the replay after its path checks
+    options.degradation = args.degradation;
   } else if (!args.oracle_reference.empty()) {
     throw ConfigError("--oracle-reference is only for --ego-policy oracle");
+  } else if (args.degradation.degrades()) {
+    throw ConfigError("--oracle-delay, --oracle-miss and --oracle-false-alarms are only for --ego-policy oracle");
   }
   options.validate();
   return options;

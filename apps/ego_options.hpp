@@ -14,7 +14,8 @@ namespace actseq::cli {
 struct EgoCliArgs {
   std::string policy;  // empty: the replay does not control its ego
   replay::GapOpeningParams gap;
-  std::string oracle_reference;  // lane_changes.csv of a default-policy replay (oracle only)
+  std::string oracle_reference;           // lane_changes.csv of a default-policy replay (oracle only)
+  replay::OracleDegradation degradation;  // --oracle-delay / --oracle-miss / --oracle-false-alarms (oracle only)
 };
 
 void add_ego_options(CLI::App& command, EgoCliArgs& args);

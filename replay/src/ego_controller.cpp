@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <tuple>
 #include <utility>
 
@@ -54,15 +55,32 @@ void GapOpeningParams::validate() const {
 
 std::optional<AdjacentAhead> adjacent_ahead(const EgoView& ego, const NeighbourView& neighbour,
                                             const GapOpeningParams& params) {
-  if (ego.road_id.empty() || ego.road_id.front() == ':' || neighbour.road_id != ego.road_id) return std::nullopt;
-  const int offset = neighbour.lane_index - ego.lane_index;
-  if (offset != 1 && offset != -1) return std::nullopt;
   const geometry::Point forward(std::cos(ego.heading_rad), std::sin(ego.heading_rad));
-  const double front_ahead_m = (neighbour.front_m - ego.front_m).dot(forward);
+  const geometry::Point relative = neighbour.front_m - ego.front_m;
+  Side side = Side::left;
+  const bool same_edge = !ego.road_id.empty() && ego.road_id.front() != ':' && neighbour.road_id == ego.road_id;
+  if (same_edge) {
+    const int offset = neighbour.lane_index - ego.lane_index;
+    if (offset != 1 && offset != -1) return std::nullopt;
+    side = offset > 0 ? Side::left : Side::right;
+  } else if (params.geometric_adjacency) {
+    // One lane to the side by position (lanes are about 3.2 m wide), driving the same way.
+    constexpr double min_lateral_m = 1.6;
+    constexpr double max_lateral_m = 4.8;
+    constexpr double max_heading_difference_rad = 30.0 * std::numbers::pi / 180.0;
+    const double lateral_m = forward.x() * relative.y() - forward.y() * relative.x();  // > 0: on the left
+    if (std::abs(lateral_m) < min_lateral_m || std::abs(lateral_m) > max_lateral_m) return std::nullopt;
+    if (std::abs(geometry::wrap_angle(neighbour.heading_rad - ego.heading_rad)) > max_heading_difference_rad)
+      return std::nullopt;
+    side = lateral_m > 0 ? Side::left : Side::right;
+  } else {
+    return std::nullopt;
+  }
+  const double front_ahead_m = relative.dot(forward);
   if (front_ahead_m <= -params.max_behind_m) return std::nullopt;
   const double gap_m = front_ahead_m - neighbour.length_m;
   if (gap_m > params.max_gap_ahead_m) return std::nullopt;
-  return AdjacentAhead{offset > 0 ? Side::left : Side::right, gap_m};
+  return AdjacentAhead{side, gap_m};
 }
 
 double cut_in_probability(const LaneChangeOutlook& outlook, Side neighbour_side) {

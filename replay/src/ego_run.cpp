@@ -20,13 +20,18 @@ void EgoRunOptions::validate() const {
     throw ConfigError(fmt::format("ego: neighbour radius {} m is out of range [10, 500]", neighbour_radius_m));
   if (!(leader_range_m >= 10 && leader_range_m <= 1000))
     throw ConfigError(fmt::format("ego: leader range {} m is out of range [10, 1000]", leader_range_m));
+  degradation.validate();
+  if (degradation.degrades() && policy != EgoPolicy::oracle)
+    throw ConfigError("ego: a degraded oracle needs the oracle policy");
 }
 
 EgoRun::EgoRun(EgoRunOptions options) : options_(std::move(options)), controller_(options_.gap) {
   options_.validate();
+  if (options_.degradation.degrades()) options_.reference = degrade_timeline(options_.reference, options_.degradation);
   report_.policy = options_.policy;
   report_.gap = options_.gap;
   report_.metric_params = options_.metrics;
+  report_.degradation = options_.degradation;
 }
 
 StepHook EgoRun::hook() {
@@ -74,8 +79,13 @@ void EgoRun::on_step(sim::Simulator& simulator, const std::string& ego_id, doubl
     lane_changes_.observe(time_s, id, state.lateral_speed_mps);
     if ((state.front_m - ego.front_m).norm() > options_.neighbour_radius_m) continue;
     const sim::VehicleRoad road = simulator.vehicle_road(id);
-    const NeighbourView view{
-        id, road.road_id, road.lane_index, state.front_m, simulator.vehicle_info(id).length_m, state.speed_mps};
+    const NeighbourView view{id,
+                             road.road_id,
+                             road.lane_index,
+                             state.front_m,
+                             simulator.vehicle_info(id).length_m,
+                             state.speed_mps,
+                             sim::heading_from_sumo_angle(state.angle_deg)};
     neighbours.push_back({view, outlook_of(id, time_s, neighbour_predictions)});
   }
 
@@ -139,6 +149,10 @@ std::string format_ego_report_json(const EgoRunReport& report) {
   j["parameters"] = {{"cut_in_threshold", report.gap.cut_in_threshold},   {"horizon_s", report.gap.horizon_s},
                      {"target_time_gap_s", report.gap.target_time_gap_s}, {"max_decel_mps2", report.gap.max_decel_mps2},
                      {"max_gap_ahead_m", report.gap.max_gap_ahead_m},     {"max_behind_m", report.gap.max_behind_m}};
+  j["oracle_degradation"] = {{"delay_s", report.degradation.delay_s},
+                             {"miss_share", report.degradation.miss_share},
+                             {"false_alarms_per_change", report.degradation.false_alarms_per_change},
+                             {"seed", report.degradation.seed}};
   j["first_seen_s"] = optional_number(report.first_seen_s);
   j["arrived_s"] = optional_number(report.arrived_s);
   const EgoMetrics& m = report.metrics;

@@ -11,11 +11,13 @@
 
 #include <array>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "actseq/core/error.hpp"
 #include "actseq/replay/ego_controller.hpp"
 #include "actseq/replay/ego_run.hpp"
+#include "actseq/replay/oracle_degradation.hpp"
 #include "actseq/sim/fake_simulator.hpp"
 
 namespace actseq::replay {
@@ -107,6 +109,28 @@ TEST(GapOpening, LookingBehindSeesAFasterCarMergingBesideTheEgo) {
   EXPECT_EQ(d.cause_id, "M");
   const std::vector<NeighbourOutlook> far_behind{neighbour("M", 2, -12.0, right(0.9), kEgoSpeed + 4.0)};
   EXPECT_FALSE(decide_gap_opening(ego_view(), far_behind, look_behind).target_speed_mps.has_value());
+}
+
+TEST(GapOpening, GeometricAdjacencySeesACarOnTheRampBesideTheEgo) {
+  // A car on the ramp edge "R", 3.2 m to the right and 20 m ahead, about to move left into the ego's lane.
+  NeighbourOutlook ramp = neighbour("R", 0, 20.0, left(0.9));
+  ramp.neighbour.road_id = "R";
+  ramp.neighbour.front_m = {20.0, -3.2};
+  ramp.neighbour.heading_rad = 0.2;
+  EXPECT_FALSE(decide_gap_opening(ego_view(), std::vector{ramp}, {}).target_speed_mps.has_value());
+  GapOpeningParams by_position;
+  by_position.geometric_adjacency = true;
+  EXPECT_EQ(decide_gap_opening(ego_view(), std::vector{ramp}, by_position).cause_id, "R");
+  EgoView in_junction = ego_view();
+  in_junction.road_id = ":M1_0";  // the ego inside the merge junction sees it too
+  EXPECT_EQ(decide_gap_opening(in_junction, std::vector{ramp}, by_position).cause_id, "R");
+
+  NeighbourOutlook crossing = ramp;  // driving across the ego's way
+  crossing.neighbour.heading_rad = 1.5;
+  EXPECT_FALSE(decide_gap_opening(ego_view(), std::vector{crossing}, by_position).target_speed_mps.has_value());
+  NeighbourOutlook two_lanes = ramp;
+  two_lanes.neighbour.front_m = {20.0, -6.4};
+  EXPECT_FALSE(decide_gap_opening(ego_view(), std::vector{two_lanes}, by_position).target_speed_mps.has_value());
 }
 
 TEST(GapOpening, AFasterNeighbourFarEnoughAheadOpensTheGapByItself) {
@@ -305,6 +329,71 @@ TEST(EgoRunOnFakeSimulator, TheOracleReactsToTheReferenceLaneChangesOnly) {
   sim::FakeSimulator fake2 = scripted_road(2, 25.0);
   EgoRun run2(options);
   for (const double v : drive(fake2, run2, 0.0F, 20)) EXPECT_DOUBLE_EQ(v, kEgoSpeed);
+}
+
+// Degraded oracles (issue #21): late, incomplete, noisy truth.
+LaneChangeTimeline many_changes(std::size_t n) {
+  std::vector<LaneChangeEvent> events;
+  for (std::size_t k = 0; k < n; ++k)
+    events.push_back(
+        {"v" + std::to_string(k % 10), 10.0 * static_cast<double>(k), 10.0 * static_cast<double>(k) + 3, Side::right});
+  return LaneChangeTimeline(std::move(events));
+}
+
+TEST(OracleDegradation, ADelayedOracleLearnsOfTheChangeLater) {
+  const LaneChangeTimeline truth({{"a", 10.0, 13.0, Side::right}});
+  OracleDegradation late;
+  late.delay_s = 1.0;
+  const LaneChangeTimeline delayed = degrade_timeline(truth, late);
+  EXPECT_EQ(truth.outlook("a", 7.5, 3.0).change_right, 1.0);    // 2.5 s ahead: the truth knows
+  EXPECT_EQ(delayed.outlook("a", 7.5, 3.0).change_right, 0.0);  // 1 s late: not yet
+  EXPECT_EQ(delayed.outlook("a", 8.5, 3.0).change_right, 1.0);
+}
+
+TEST(OracleDegradation, MissesDropThatShareAndFalseAlarmsAddMadeUpChanges) {
+  const LaneChangeTimeline truth = many_changes(200);
+  EXPECT_EQ(degrade_timeline(truth, {}).events().size(), 200U);  // no degradation: the truth
+  OracleDegradation all_missed;
+  all_missed.miss_share = 1.0;
+  EXPECT_TRUE(degrade_timeline(truth, all_missed).events().empty());
+  OracleDegradation half;
+  half.miss_share = 0.5;
+  const std::size_t kept = degrade_timeline(truth, half).events().size();
+  EXPECT_GT(kept, 70U);
+  EXPECT_LT(kept, 130U);
+  EXPECT_EQ(degrade_timeline(truth, half).events().size(), kept);  // deterministic for a seed
+
+  OracleDegradation noisy;
+  noisy.false_alarms_per_change = 0.5;
+  const LaneChangeTimeline with_alarms = degrade_timeline(truth, noisy);
+  EXPECT_EQ(with_alarms.events().size(), 300U);
+  for (const LaneChangeEvent& e : with_alarms.events()) {
+    EXPECT_EQ(e.vehicle_id.front(), 'v');  // a vehicle of the timeline
+    EXPECT_GE(e.start_s, 0.0);
+    EXPECT_LE(e.start_s, 1993.0);  // within the timeline's span
+  }
+  OracleDegradation other_seed = noisy;
+  other_seed.seed = 2;
+  const auto starts = [](const LaneChangeTimeline& t) {
+    std::vector<double> s;
+    for (const LaneChangeEvent& e : t.events()) s.push_back(e.start_s);
+    return s;
+  };
+  EXPECT_NE(starts(degrade_timeline(truth, other_seed)), starts(with_alarms));
+}
+
+TEST(OracleDegradation, OutOfRangeOrWithoutTheOracleIsAConfigError) {
+  OracleDegradation bad;
+  bad.delay_s = 4.0;  // beyond the 3 s the oracle looks ahead
+  EXPECT_THROW(bad.validate(), ConfigError);
+  bad = {};
+  bad.miss_share = 1.5;
+  EXPECT_THROW(bad.validate(), ConfigError);
+  EgoRunOptions options;  // the default policy
+  options.degradation.delay_s = 1.0;
+  EXPECT_THROW(options.validate(), ConfigError);
+  options.policy = EgoPolicy::oracle;
+  EXPECT_NO_THROW(options.validate());
 }
 
 }  // namespace

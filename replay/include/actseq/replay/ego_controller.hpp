@@ -44,6 +44,10 @@ struct GapOpeningParams {
   // Neighbours whose front bumper is up to this far behind the ego's are considered too, metres, [0, 30]: a merging car
   // beside the ego, faster than it, cuts in once it is ahead (0: only neighbours already ahead, the issue #12 study).
   double max_behind_m = 0.0;
+  // Also neighbours beside the ego by position alone, on another edge or a junction lane (a ramp car about to enter
+  // the acceleration lane beside the ego, either of them still inside the merge junction): one lane width to the
+  // side (1.6-4.8 m between the front bumpers), heading within 30 degrees. false: same edge, lane index +-1 only.
+  bool geometric_adjacency = false;
 
   void validate() const;  // throws ConfigError naming the parameter and its range
 };
@@ -64,6 +68,7 @@ struct NeighbourView {
   geometry::Point front_m = geometry::Point::Zero();
   double length_m = 5.0;
   double speed_mps = 0;
+  double heading_rad = 0;  // math convention (geometric adjacency)
 };
 
 // A neighbour's chance of starting or being in a lane change to either side within the horizon.
@@ -87,8 +92,9 @@ struct AdjacentAhead {
 };
 
 // Adjacency by SUMO lane index on the same edge (the lane graph's left/right neighbours of a SUMO net); nothing while
-// either vehicle is inside a junction. "Ahead": the neighbour's front bumper is ahead of the ego's (or at most
-// params.max_behind_m behind it) and its rear bumper at most params.max_gap_ahead_m ahead.
+// either vehicle is inside a junction, unless params.geometric_adjacency (then by position, see there). "Ahead": the
+// neighbour's front bumper is ahead of the ego's (or at most params.max_behind_m behind it) and its rear bumper at most
+// params.max_gap_ahead_m ahead.
 std::optional<AdjacentAhead> adjacent_ahead(const EgoView& ego, const NeighbourView& neighbour,
                                             const GapOpeningParams& params);
 

@@ -13,6 +13,7 @@
 #include "actseq/replay/ego_controller.hpp"
 #include "actseq/replay/ego_interface.hpp"
 #include "actseq/replay/ego_metrics.hpp"
+#include "actseq/replay/oracle_degradation.hpp"
 #include "actseq/sim/simulator.hpp"
 
 namespace actseq::replay {
@@ -27,6 +28,8 @@ struct EgoRunOptions {
   // read by run_replay from reference_file (lane_changes.csv; an input of the replay, so it may not lie in --out).
   std::filesystem::path reference_file;
   LaneChangeTimeline reference;
+  // A degraded oracle (issue #21's arms): the reference made late, incomplete or noisy before the oracle uses it.
+  OracleDegradation degradation;
 
   void validate() const;  // ConfigError
 };
@@ -57,6 +60,7 @@ struct EgoRunReport {
   EgoPolicy policy = EgoPolicy::default_driver;
   GapOpeningParams gap;
   EgoMetricsParams metric_params;
+  OracleDegradation degradation;
   std::optional<double> first_seen_s;
   std::optional<double> arrived_s;
   EgoMetrics metrics;
