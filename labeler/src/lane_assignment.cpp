@@ -217,6 +217,26 @@ const TransitionOption& choose(const TransitionOptions& o, double reach_m) {
   return o.direct;
 }
 
+// How much each step's emission counts (LaneAssignmentParams::standing_speed_mps): 1, but 1 / N on each run of N
+// consecutive steps slower than the standing speed, so a stand weighs as one observation.
+std::vector<double> evidence_weights(std::span<const KinematicState> states, const LaneAssignmentParams& params) {
+  const std::size_t n = states.size();
+  std::vector<double> weight(n, 1.0);
+  const auto standing = [&](std::size_t k) { return states[k].speed_mps() < params.standing_speed_mps; };
+  for (std::size_t k = 0; k < n;) {
+    if (!standing(k)) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    while (end < n && standing(end)) ++end;
+    std::fill(weight.begin() + static_cast<std::ptrdiff_t>(k), weight.begin() + static_cast<std::ptrdiff_t>(end),
+              1.0 / static_cast<double>(end - k));
+    k = end;
+  }
+  return weight;
+}
+
 // Lanes near each step with their emissions; off-map runs checked and bridged. The spatial index is asked for the
 // lanes within radius + margin of an anchor, and while the query point stays within the margin of it the
 // candidates are the ones of that superset within the radius (the projection needed for the emission gives the
@@ -231,6 +251,7 @@ std::variant<Candidates, NotLabelable> find_candidates(const map::LaneGraph& gra
   Candidates c;
   c.off_map.assign(n, false);
   const std::vector<geometry::Point> query = lane_query_points(states, params);
+  const std::vector<double> weight = evidence_weights(states, params);
   constexpr double superset_margin_m = 2.0;
   std::vector<map::LaneIndex> superset;
   std::optional<geometry::Point> anchor;
@@ -243,7 +264,7 @@ std::variant<Candidates, NotLabelable> find_candidates(const map::LaneGraph& gra
       const geometry::Projection on_lane = graph.project(lane, query[k]);
       if (on_lane.distance_m > params.candidate_radius_m) continue;
       near[k].push_back(lane);
-      near_emission[k].push_back(emission.log_probability(on_lane, states[k]));
+      near_emission[k].push_back(weight[k] * emission.log_probability(on_lane, states[k]));
       near_distance[k].push_back(on_lane.distance_m);
       near_heading[k].push_back(on_lane.heading_rad);
     }

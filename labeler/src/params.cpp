@@ -54,6 +54,7 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("lanes", "connected_max_outside_m", p.lanes.connected_max_outside_m);
   visit("lanes", "connected_max_outside_s", p.lanes.connected_max_outside_s);
   visit("lanes", "wrong_way_min_s", p.lanes.wrong_way_min_s);
+  visit("lanes", "standing_speed_mps", p.lanes.standing_speed_mps);
   visit("lanes", "emission_model", p.lanes.emission_model);
   visit("lanes", "transition_model", p.lanes.transition_model);
   visit("actions", "lane_change_profile", p.actions.lane_change_profile);
@@ -192,6 +193,8 @@ void LaneAssignmentParams::validate() const {
   require_at_most(connected_max_outside_s, 3600, "lanes.connected_max_outside_s");
   require_at_most(wrong_way_min_s, 3600, "lanes.wrong_way_min_s");
   require_known_lane_models(*this);
+  require_non_negative(standing_speed_mps, "lanes.standing_speed_mps");
+  require_at_most(standing_speed_mps, 100, "lanes.standing_speed_mps");
 }
 
 void ActionParams::validate() const {

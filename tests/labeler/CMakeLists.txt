@@ -7,6 +7,7 @@ actseq_test(test_labeler_units
   DEPS actseq::labeler actseq_labeler_fixtures)
 actseq_test(test_labeler_scenarios
   SOURCES test_labeler_scenarios.cpp test_partial_changes.cpp test_turn_evidence.cpp
+    test_standing_evidence.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)
 actseq_test(test_labeler_connected_paths
   SOURCES test_connected_paths.cpp

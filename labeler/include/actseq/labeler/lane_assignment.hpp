@@ -138,6 +138,8 @@ std::optional<AgainstLane> first_stretch_against_lanes(const LanePath& path, std
 // split between them is no doubt about where the vehicle is). Steps with no lane nearby: runs of at most
 // params.max_off_map_steps copy the candidate set of the step before (after, at the start) with stay-only
 // transitions and no evidence; a longer run (or no lane near any step) is off_map, no states too_few_samples.
+// A run of N standing steps (smoothed speed below params.standing_speed_mps) has its emissions weighted 1 / N: one
+// observation, however long the vehicle stands.
 // Connected fallback (lanes.connected_fallback; issue 9): when the best path has an unconnected transition, Viterbi
 // runs again over the same lattice with the unconnected transitions forbidden (two-link options stay; lane changes
 // into or out of a junction lane are forbidden too: across parallel turn lanes a corner cut is no lane change), and

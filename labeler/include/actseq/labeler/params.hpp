@@ -80,6 +80,14 @@ struct LaneAssignmentParams {
   // rule before issue 9, which labelled wrong-way driving cruise); the fallback refuses a path with any step against
   // its lane either way.
   double wrong_way_min_s = 0.5;
+  // A standing vehicle is one observation, not hundreds (issue 24): on a run of N consecutive steps whose smoothed
+  // speed is below standing_speed_mps, each step's emission counts 1 / N, so the whole stand weighs as one step.
+  // Without it a left-turner waiting 30 s at SUMO's internal waiting point (0.2-0.6 m from the straight lane that
+  // shares its entry) piles up 300 nearly identical samples, and a drifting 0.2 m detector bias towards the straight
+  // lane outweighs the topology (the straight lane has no edge to the turn's second part): c instead of tl for the
+  // whole wait. 0.5 m/s: a standing car's smoothed speed under 0.3 m noise stays below it, creeping queues move
+  // faster. 0 = every step counts fully (the rule before issue 24).
+  double standing_speed_mps = 0.5;
   // The HMM's models by name (lane_models.hpp: make_lane_models, the one place they are built). "lateral_heading" is
   // the emission above, "graph" the transition weights above. JSON holds them only when they are not these defaults,
   // so the configs, dataset manifests and labeler reports of the default models keep their bytes.
