@@ -202,7 +202,8 @@ double lane_heading_change(const map::Lane& lane, double s0, double s1) {
 // turn_min_heading_deg): a whole turn lane covered, or the covered part of the lanes, or the vehicle's own yaw,
 // turning that way by the threshold. A lane's covered part starts at its start where the path entered it from the
 // lane before, else (the track's first step, or a lane entered from a neighbour) at the step's projection; likewise
-// at its end.
+// at its end. A run shorter than turn_min_run_m is backed by a whole turn lane, or by covered parts that turn by
+// turn_short_run_min_share of the lanes' average over their length (not a straight head or tail).
 bool turn_is_backed(const map::LaneGraph& graph, std::span<const KinematicState> states, const LanePath& path,
                     std::size_t lo, std::size_t hi, int side, const LabelerParams& params) {
   const double min_turn_rad = params.actions.turn_min_heading_deg * std::numbers::pi / 180.0;
@@ -210,8 +211,12 @@ bool turn_is_backed(const map::LaneGraph& graph, std::span<const KinematicState>
   const std::size_t n = states.size();
   double run_m = 0;  // the smoothed path over the run's intervals
   for (std::size_t k = lo > 0 ? lo : lo + 1; k < hi; ++k) run_m += (states[k].position - states[k - 1].position).norm();
-  if (run_m < params.actions.turn_min_run_m) return true;  // too little of the lane to tell its straight ends
+  // Too little of the lane to tell its straight ends from the turn by the threshold: the lanes' shape decides.
+  const bool short_run = run_m < params.actions.turn_min_run_m;
+  const double short_share = params.actions.turn_short_run_min_share;
+  if (short_run && short_share == 0) return true;
   double lane_turn_rad = 0;
+  double average_turn_rad = 0;  // the lanes' total turn spread evenly over their length, over the covered parts
   for (std::size_t a = lo; a < hi;) {
     std::size_t b = a + 1;
     while (b < hi && path.lanes[b] == path.lanes[a]) ++b;
@@ -221,9 +226,15 @@ bool turn_is_backed(const map::LaneGraph& graph, std::span<const KinematicState>
     if (from_start && to_end) return true;  // a whole turn lane, however short (few steps, little yaw)
     const double s_in = from_start ? 0.0 : graph.project(lane.index, states[a].position).s_m;
     const double s_out = to_end ? lane.length_m() : graph.project(lane.index, states[b - 1].position).s_m;
-    if (s_out > s_in) lane_turn_rad += lane_heading_change(lane, s_in, s_out);
+    if (s_out > s_in) {
+      lane_turn_rad += lane_heading_change(lane, s_in, s_out);
+      if (lane.length_m() > 0)
+        average_turn_rad += lane_heading_change(lane, 0, lane.length_m()) * (s_out - s_in) / lane.length_m();
+    }
     a = b;
   }
+  // A short run on a straight head or tail turns by ~0 where the lanes' average says it should have turned.
+  if (short_run) return side * lane_turn_rad >= short_share * side * average_turn_rad;
   if (side * lane_turn_rad >= min_turn_rad) return true;
   // The vehicle's yaw from the step before the run (its first label is for the interval from there) to the run's
   // last step, over the steps fast enough for the velocity's direction to be the heading: the unwrapped heading

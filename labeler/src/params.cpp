@@ -72,6 +72,7 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("actions", "partial_bend_min_share", p.actions.partial_bend_min_share);
   visit("actions", "turn_min_heading_deg", p.actions.turn_min_heading_deg);
   visit("actions", "turn_min_run_m", p.actions.turn_min_run_m);
+  visit("actions", "turn_short_run_min_share", p.actions.turn_short_run_min_share);
   visit("track", "min_samples", p.track.min_samples);
   visit("track", "min_duration_s", p.track.min_duration_s);
   visit("track", "max_gap_s", p.track.max_gap_s);
@@ -222,6 +223,9 @@ void ActionParams::validate() const {
           "actions.turn_min_heading_deg", fmt::format("must be an angle in [0, 180], got {}", turn_min_heading_deg));
   require_non_negative(turn_min_run_m, "actions.turn_min_run_m");
   require_at_most(turn_min_run_m, 1000, "actions.turn_min_run_m");
+  require(std::isfinite(turn_short_run_min_share) && turn_short_run_min_share >= 0 && turn_short_run_min_share <= 1,
+          "actions.turn_short_run_min_share",
+          fmt::format("must be a share in [0, 1], got {}", turn_short_run_min_share));
   require_at_most(lane_level_sigma_m, 100, "actions.lane_level_sigma_m");
   require_at_most(yaw_lag_half_length_m, 100, "actions.yaw_lag_half_length_m");
   require_at_most(fit_coarse_step_s, 10, "actions.fit_coarse_step_s");

@@ -6,7 +6,7 @@ actseq_test(test_labeler_units
   SOURCES test_params.cpp test_smoother.cpp test_lateral_fit.cpp test_lane_assignment.cpp test_lane_models.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)
 actseq_test(test_labeler_scenarios
-  SOURCES test_labeler_scenarios.cpp test_partial_changes.cpp test_turn_evidence.cpp
+  SOURCES test_labeler_scenarios.cpp test_partial_changes.cpp test_turn_evidence.cpp test_turn_edges.cpp
     test_standing_evidence.cpp
   DEPS actseq::labeler actseq_labeler_fixtures)
 actseq_test(test_labeler_connected_paths

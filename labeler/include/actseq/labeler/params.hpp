@@ -146,6 +146,17 @@ struct ActionParams {
   // 300 s) window F1 tl / tr fell by up to 2.8 / 1.9 points at 4 m, 1.5 / 1.5 at 6 m (irregular's long straight
   // junction lanes), 0 at 8 m, against no evidence rule. 0 = every run needs its evidence.
   double turn_min_run_m = 6.0;
+  // Unless the lane's shape says the covered part is a straight end (issue 24), with turn_short_run_min_share > 0:
+  // such a short run then keeps the label only if the lanes turn over the covered part by at least this share of
+  // what they turn on average over as many metres (their total turn x covered length / their length), or the run
+  // covers a whole turn lane. A track seen only on the first or last few metres of an AV2 junction lane, whose
+  // straight head or tail carries none of its turn, is then cruise: 0.5 agrees with the reader on 97.5 % of the
+  // runs of tests/fixtures/labeler_turn_edges (60.6 % at 0). Off (0, the rule before issue 24) by default because
+  // the SUMO truth calls every step on a turn's internal lane a turn and SUMO's internal lanes are coarse polylines
+  // (3-5 points; a left turn's first part is a near-straight 4 m piece up to the waiting point): at 0.5, 5 s window
+  // F1 tl / tr on the realistic recordings fell 98.2 / 96.2 -> 93.9 / 92.6 (intersection4) and tl 85.2 -> 68.7
+  // (priority_pair), whole tracks unchanged (results/labeler/issue24/README.md). In [0, 1].
+  double turn_short_run_min_share = 0.0;
 
   void validate() const;
 };
