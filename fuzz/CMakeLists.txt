@@ -10,3 +10,8 @@ foreach(target fuzz_sumo_net fuzz_argoverse1_xml fuzz_argoverse2_json fuzz_argov
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# The zip and pickle records of weights.pt / checkpoint.pt, checked before LibTorch reads them (no LibTorch here).
+add_executable(fuzz_tensor_archive fuzz_tensor_archive.cpp)
+target_link_libraries(fuzz_tensor_archive PRIVATE actseq::predictor actseq_build_options)
+target_compile_options(fuzz_tensor_archive PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_tensor_archive PRIVATE -fsanitize=fuzzer)

@@ -13,11 +13,12 @@ fi
 seconds=${1:-300}; shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_sumo_net fuzz_argoverse1_xml fuzz_argoverse2_json fuzz_argoverse_csv \
-                                     fuzz_argoverse_csv_pieces)
+                                     fuzz_argoverse_csv_pieces fuzz_tensor_archive)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$(nproc)" --target "${targets[@]}"
 declare -A seeds=([fuzz_sumo_net]="*.net.xml" [fuzz_argoverse1_xml]="*vector_map*.xml" \
-                  [fuzz_argoverse2_json]="*.json" [fuzz_argoverse_csv]="*.csv" [fuzz_argoverse_csv_pieces]="*.csv")
+                  [fuzz_argoverse2_json]="*.json" [fuzz_argoverse_csv]="*.csv" [fuzz_argoverse_csv_pieces]="*.csv" \
+                  [fuzz_tensor_archive]="*.pt")
 for t in "${targets[@]}"; do
   corpus=build/fuzz/corpus/$t; findings=build/fuzz/findings/$t
   mkdir -p "$corpus" "$findings"
