@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 #include "actseq/core/error.hpp"
 
@@ -73,6 +74,10 @@ std::array<std::array<double, action_count>, action_count> ConfusionMatrix::row_
 
 std::optional<double> average_precision(std::span<const double> scores, std::span<const std::uint8_t> positive) {
   if (scores.size() != positive.size()) throw ConfigError("average_precision: scores and labels differ in length");
+  // A NaN never equals itself, so the tie loop below could not pass it: refuse non-finite scores up front.
+  for (std::size_t i = 0; i < scores.size(); ++i)
+    if (!std::isfinite(scores[i]))
+      throw ConfigError("average_precision: score " + std::to_string(i) + " is not finite");
   const std::size_t positives =
       static_cast<std::size_t>(std::count_if(positive.begin(), positive.end(), [](auto v) { return v != 0; }));
   if (positives == 0) return std::nullopt;

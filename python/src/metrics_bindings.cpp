@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -38,6 +39,16 @@ struct ScoredArrays {
   std::vector<data::Action> truth;
 };
 
+// Refuses a NaN or infinite probability, naming where it is, as `actseq eval --predictions` does: a NaN would
+// otherwise reach the metrics' sorting (which NaN breaks) with the GIL released.
+void require_finite(const float* values, std::size_t samples, std::size_t steps) {
+  for (std::size_t i = 0; i < samples * steps * data::action_count; ++i)
+    if (!std::isfinite(values[i]))
+      throw ConfigError(fmt::format("probabilities: sample {}, step {}: class {} is not finite",
+                                    i / (steps * data::action_count), i / data::action_count % steps,
+                                    data::to_code(data::all_actions[i % data::action_count])));
+}
+
 ScoredArrays scored_arrays(const py::handle& probabilities, const py::handle& truth) {
   ScoredArrays out;
   out.probabilities = Floats::ensure(probabilities);
@@ -45,6 +56,7 @@ ScoredArrays scored_arrays(const py::handle& probabilities, const py::handle& tr
     throw ConfigError("probabilities: a float array [samples, steps, 5] (classes c, tl, tr, ll, lr)");
   out.samples = static_cast<std::size_t>(out.probabilities.shape(0));
   out.steps = static_cast<std::size_t>(out.probabilities.shape(1));
+  require_finite(out.probabilities.data(), out.samples, out.steps);
   const Longs labels = Longs::ensure(truth);
   if (!labels || labels.ndim() != 2 || static_cast<std::size_t>(labels.shape(0)) != out.samples ||
       static_cast<std::size_t>(labels.shape(1)) != out.steps)
@@ -109,6 +121,31 @@ py::dict predictions_dict(predictor::Predictions&& predictions) {
   return out;
 }
 
+// The rows' positions in the split: integers >= 0 (integral floats accepted), one per row; a negative or
+// fractional value is refused rather than wrapped or truncated by a cast to uint64.
+std::vector<std::uint64_t> sample_positions(const py::object& positions, std::size_t n) {
+  const auto what = [n] { return fmt::format("positions: {} sample positions in the split, one per row", n); };
+  const py::array given = py::array::ensure(positions);
+  if (!given || given.ndim() != 1 || static_cast<std::size_t>(given.size()) != n) throw ConfigError(what());
+  std::vector<std::uint64_t> out(n);
+  const char kind = given.dtype().kind();
+  if (kind == 'u') {
+    const auto u = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(given);
+    std::copy(u.data(), u.data() + n, out.begin());
+  } else if (kind == 'i' || kind == 'f') {
+    const Doubles d = Doubles::ensure(given);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = d.data()[i];
+      if (!std::isfinite(v) || v < 0 || v != std::floor(v) || v >= 0x1p63)
+        throw ConfigError(fmt::format("positions[{}] is {}, not an integer >= 0", i, v));
+      out[i] = static_cast<std::uint64_t>(v);
+    }
+  } else {
+    throw ConfigError(what() + fmt::format(" (integers, not dtype kind '{}')", kind));
+  }
+  return out;
+}
+
 void write_predictions_file(const std::filesystem::path& path, const py::handle& probabilities,
                             std::uint64_t dataset_hash, const std::string& split, const std::string& source,
                             const py::object& positions) {
@@ -121,10 +158,7 @@ void write_predictions_file(const std::filesystem::path& path, const py::handle&
   if (positions.is_none()) {
     for (std::size_t i = 0; i < n; ++i) where[i] = i;
   } else {
-    const auto given = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(positions);
-    if (!given || given.ndim() != 1 || static_cast<std::size_t>(given.size()) != n)
-      throw ConfigError(fmt::format("positions: {} sample positions in the split, one per row", n));
-    std::copy(given.data(), given.data() + n, where.begin());
+    where = sample_positions(positions, n);
   }
   const py::gil_scoped_release unlocked;
   predictor::PredictionsWriter writer(path, {dataset_hash, split, source, steps}, n);
@@ -140,11 +174,17 @@ void register_metrics(py::module_& module) {
       "average_precision",
       [](const py::handle& scores, const py::handle& positive) -> py::object {
         const Doubles s = Doubles::ensure(scores);
-        const auto p = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(positive);
+        // Read as doubles so that 0.7 or 256 is seen and refused instead of cast to a uint8 0.
+        const Doubles p = Doubles::ensure(positive);
         if (!s || !p || s.ndim() != 1 || p.ndim() != 1 || s.size() != p.size())
           throw ConfigError("average_precision: scores and positive must be 1-d arrays of one length");
-        return optional_float(eval::average_precision({s.data(), static_cast<std::size_t>(s.size())},
-                                                      {p.data(), static_cast<std::size_t>(p.size())}));
+        std::vector<std::uint8_t> is_positive(static_cast<std::size_t>(p.size()));
+        for (std::size_t i = 0; i < is_positive.size(); ++i) {
+          if (p.data()[i] != 0.0 && p.data()[i] != 1.0)
+            throw ConfigError(fmt::format("average_precision: positive[{}] is {}, not a bool or 0/1", i, p.data()[i]));
+          is_positive[i] = p.data()[i] == 1.0 ? 1 : 0;
+        }
+        return optional_float(eval::average_precision({s.data(), static_cast<std::size_t>(s.size())}, is_positive));
       },
       py::arg("scores"), py::arg("positive"),
       "Non-interpolated average precision of scores for a binary truth (scikit-learn's average_precision_score; "
@@ -207,6 +247,7 @@ void register_metrics(py::module_& module) {
         const Floats p = Floats::ensure(probabilities);
         if (!p || p.ndim() != 2 || p.shape(1) != 5)
           throw ConfigError("probabilities: a float array [steps, 5] (one sample)");
+        require_finite(p.data(), 1, static_cast<std::size_t>(p.shape(0)));
         std::vector<predictor::ScoredSequence> found;
         {
           const py::gil_scoped_release unlocked;

@@ -3,9 +3,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "actseq/core/atomic_file.hpp"
+#include "actseq/core/error.hpp"
 #include "actseq/eval/metrics.hpp"
 #include "actseq/eval/report.hpp"
 #include "actseq/test/scratch_dir.hpp"
@@ -33,6 +35,15 @@ TEST(AveragePrecision, PerfectAndWorstRankings) {
   EXPECT_DOUBLE_EQ(*average_precision(scores, std::vector<std::uint8_t>{1, 1, 0, 0}), 1.0);
   EXPECT_DOUBLE_EQ(*average_precision(scores, std::vector<std::uint8_t>{0, 0, 1, 1}), 0.5 * (1.0 / 3) + 0.5 * 0.5);
   EXPECT_FALSE(average_precision(scores, std::vector<std::uint8_t>{0, 0, 0, 0}));
+}
+
+// A NaN used to spin the tie loop forever (it never equals itself); now it is refused like any bad input.
+TEST(AveragePrecision, RefusesNonFiniteScores) {
+  const std::vector<std::uint8_t> labels = {1, 0};
+  EXPECT_THROW(average_precision(std::vector<double>{std::numeric_limits<double>::quiet_NaN(), 0.5}, labels),
+               actseq::ConfigError);
+  EXPECT_THROW(average_precision(std::vector<double>{0.5, std::numeric_limits<double>::infinity()}, labels),
+               actseq::ConfigError);
 }
 
 TEST(AveragePrecision, MatchesSklearn) {

@@ -99,6 +99,38 @@ class MetricsTest(unittest.TestCase):
         with self.assertRaisesRegex(actseq.ConfigError, "label 7 at sample 0, step 1"):
             actseq.mean_ap(np.full((1, 30, 5), 0.2), np.array([[0, 7] + [0] * 28]))
 
+    def test_non_finite_scores_are_config_errors_not_a_hang(self):
+        # A NaN score used to spin average_precision's tie loop forever, holding the GIL.
+        with self.assertRaisesRegex(actseq.ConfigError, "score 0 is not finite"):
+            actseq.average_precision([np.nan, 0.5], [1, 0])
+        probabilities = np.full((2, 30, 5), 0.2)
+        probabilities[1, 4, 3] = np.nan
+        truth = np.zeros((2, 30), dtype=int)
+        for metric in (actseq.mean_ap, actseq.class_ap, actseq.ece, actseq.top_n_accuracy, actseq.evaluate):
+            with self.assertRaisesRegex(actseq.ConfigError, "sample 1, step 4: class ll is not finite"):
+                metric(probabilities, truth)
+        with self.assertRaisesRegex(actseq.ConfigError, "sample 0, step 4: class ll is not finite"):
+            actseq.most_likely_sequences(probabilities[1])
+
+    def test_positive_must_be_bool_or_zero_one(self):
+        self.assertEqual(actseq.average_precision([0.9, 0.1], [1, 0]), 1.0)
+        self.assertEqual(actseq.average_precision([0.9, 0.1], [True, False]), 1.0)
+        for bad in ([0.7, 1], [256, 0], [-1, 1]):
+            with self.assertRaisesRegex(actseq.ConfigError, "not a bool or 0/1"):
+                actseq.average_precision([0.9, 0.1], bad)
+
+    def test_write_predictions_refuses_bad_positions(self):
+        probabilities = np.full((2, 30, 5), 0.2)
+        path = self.folder / "bad-positions.bin"
+        for bad in ([0, -1], [0.5, 1], ["a", "b"]):
+            with self.assertRaisesRegex(actseq.ConfigError, "positions"):
+                actseq.write_predictions(path, probabilities, dataset_hash=self.hash, split="val", source="x",
+                                         positions=np.array(bad))
+        self.assertFalse(path.exists())
+        actseq.write_predictions(path, probabilities, dataset_hash=self.hash, split="val", source="x",
+                                 positions=np.array([3.0, 5]))
+        self.assertEqual(actseq.read_predictions(path)["positions"].tolist(), [3, 5])
+
 
 if __name__ == "__main__":
     sys.exit(0 if unittest.main(exit=False, verbosity=2).result.wasSuccessful() else 1)

@@ -39,7 +39,8 @@ class ConfusionMatrix {
 };
 
 // Non-interpolated average precision of scores for a binary truth (scikit-learn's average_precision_score):
-// sum over thresholds of (R_n - R_{n-1}) * P_n, tied scores form one threshold. nullopt when no positives.
+// sum over thresholds of (R_n - R_{n-1}) * P_n, tied scores form one threshold. nullopt when no positives;
+// ConfigError on a non-finite score.
 std::optional<double> average_precision(std::span<const double> scores, std::span<const std::uint8_t> positive);
 
 // A maximal run of one action in a per-step sequence: steps [begin, end).
