@@ -132,7 +132,10 @@ void register_replay_command(CLI::App& command) {
   replay->add_option("--scenario", args->scenario, "Scenario file (JSON, see scenarios/README.md)")
       ->required()
       ->check(CLI::ExistingFile);
-  replay->add_option("--model", args->model, "Model folder (config.json + weights.pt, from actseq train)")
+  replay
+      ->add_option("--model", args->model,
+                   "Model folder: actseq train's (config.json + weights.pt) or a TorchScript one (torchscript.json + "
+                   "torchscript.pt, scripts/export_torchscript.py)")
       ->required()
       ->check(CLI::ExistingDirectory);
   replay->add_flag("--no-calibration", args->no_calibration,

@@ -152,7 +152,9 @@ void register_train_command(CLI::App& command) {
 void register_predict_command(CLI::App& command) {
   auto predict = std::make_shared<PredictCliOptions>();
   CLI::App* pcmd = &command;
-  pcmd->add_option("--model", predict->model, "Model folder (config.json + weights.pt), e.g. results/models/cpu")
+  pcmd->add_option("--model", predict->model,
+                   "Model folder (config.json + weights.pt, or a TorchScript one: torchscript.json + torchscript.pt), "
+                   "e.g. results/models/cpu")
       ->required();
   pcmd->add_option("--data", predict->dataset, "Dataset folder")->required();
   pcmd->add_option("--split", predict->split, "Split to predict")->capture_default_str();

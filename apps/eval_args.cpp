@@ -38,8 +38,8 @@ void add_eval_options(CLI::App& eval, EvalArgs& args) {
                   "Predictions file of that split (actseq predict, actseq baseline)");
   args.baseline.add_to(eval, false);
   eval.add_option("--model", args.model,
-                  "Model folder (config.json + weights.pt, actseq train): the network predicts the split "
-                  "(LibTorch; run by actseq-torch)");
+                  "Model folder (config.json + weights.pt from actseq train, or torchscript.json + torchscript.pt): "
+                  "the network predicts the split (LibTorch; run by actseq-torch)");
   eval.add_flag("--no-calibration", args.no_calibration,
                 "With --model: the network's plain softmax, without the folder's calibration.json");
   eval.add_option("--truth", args.truth,

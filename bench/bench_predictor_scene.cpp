@@ -85,13 +85,13 @@ int main(int argc, char** argv) {
     for (std::size_t i : chosen) samples.push_back(dataset.get(split, i));
 
     actseq::predictor::Network network = actseq::predictor::Network::load(model_path, static_cast<unsigned>(threads));
-    const actseq::predictor::ModelConfig& config = network.config();
-    const actseq::predictor::Rasterizer rasterizer(config.raster_spec());
+    const actseq::predictor::RasterSpec& spec = network.raster_spec();  // the own network's or a TorchScript model's
+    const actseq::predictor::Rasterizer rasterizer(spec);
     actseq::predictor::MapCache maps(dataset);
     const auto lanes = maps.get(samples.front().map_key);  // one scene, one map (read once, outside the timing)
-    const std::size_t floats = config.raster_spec().floats_per_sample();
+    const std::size_t floats = spec.floats_per_sample();
     std::vector<float> inputs(samples.size() * floats);
-    const std::int64_t r = config.resolution_px;
+    const std::int64_t r = spec.resolution_px;
 
     std::vector<double> render_ms;
     std::vector<double> forward_ms;
@@ -119,7 +119,8 @@ int main(int argc, char** argv) {
     }
     std::cout << fmt::format(
         "scene {} around t0 = {:.1f} s: {} vehicles ({} at that moment), model {} ({} px), {} threads, {} runs\n",
-        scene, t0, samples.size(), busiest->second.size(), config.name, r, threads, repeats);
+        scene, t0, samples.size(), busiest->second.size(), network.config() ? network.config()->name : network.name(),
+        r, threads, repeats);
     std::cout << "| part | median ms | p95 ms |\n|:--|--:|--:|\n";
     std::cout << fmt::format("| rasters ({} vehicles) | {:.1f} | {:.1f} |\n", samples.size(),
                              percentile(render_ms, 0.5), percentile(render_ms, 0.95));

@@ -8,6 +8,7 @@ set(actseq_predictor_sources
   src/map_heuristic.cpp
   src/model_config.cpp
   src/calibration.cpp  # h-calib: temperature + class bias, fitted on validation logits
+  src/torchscript_spec.cpp  # h-tscript: a TorchScript model folder's raster specification and output contract
   src/tensor_archive.cpp  # checks weights.pt / checkpoint.pt records before LibTorch reads them
 )
 actseq_module(predictor

@@ -31,7 +31,14 @@ bool same_but_epochs(ModelConfig a, const ModelConfig& b) {
 }
 
 constexpr std::string_view kHashPrefix = "fnv1a64:";
-const std::array<std::string_view, 3> kHashedFiles = {"config.json", "weights.pt", "calibration.json"};
+// The files model.json hashes, by the folder's format: the model's two files first (both required), then the optional
+// calibration.
+using HashedFiles = std::array<std::string_view, 3>;
+constexpr HashedFiles kNetworkFiles = {"config.json", "weights.pt", "calibration.json"};
+constexpr HashedFiles kTorchScriptFiles = {"torchscript.json", "torchscript.pt", "calibration.json"};
+const HashedFiles& hashed_files(ModelFormat format) {
+  return format == ModelFormat::torchscript ? kTorchScriptFiles : kNetworkFiles;
+}
 
 std::string content_hash(const fs::path& file) {
   return std::string(kHashPrefix) + data::to_hex(data::fnv1a64(read_file(file)));
@@ -57,24 +64,25 @@ std::optional<nlohmann::json> read_record(const fs::path& record) {
 }
 
 // model.json's "files": file name -> hash; empty when it records none. InputError for a malformed entry.
-std::map<std::string, std::string> recorded_hashes(const nlohmann::json& record, const fs::path& source) {
+std::map<std::string, std::string> recorded_hashes(const nlohmann::json& record, const fs::path& source,
+                                                   ModelFormat format) {
+  const HashedFiles& names = hashed_files(format);
   std::map<std::string, std::string> hashes;
   const auto files = record.find("files");
   if (files == record.end()) return hashes;
   if (!files->is_object())
     throw InputError(source.string(), std::nullopt, "\"files\" must map file names to content hashes");
   for (const auto& [name, value] : files->items()) {
-    if (std::find(kHashedFiles.begin(), kHashedFiles.end(), name) == kHashedFiles.end())
+    if (std::find(names.begin(), names.end(), name) == names.end())
       throw InputError(source.string(), std::nullopt,
-                       fmt::format("\"files\" names {}, not a file of a model folder (config.json, weights.pt, "
-                                   "calibration.json)",
-                                   quote_for_message(name)));
+                       fmt::format("\"files\" names {}, not a file of a model folder ({})", quote_for_message(name),
+                                   fmt::join(names, ", ")));
     if (!value.is_string() || !well_formed_hash(value.get<std::string>()))
       throw InputError(source.string(), std::nullopt,
                        fmt::format("\"files\".{}: expected \"fnv1a64:\" and 16 hex digits", name));
     hashes[name] = value.get<std::string>();
   }
-  for (const std::string_view required : {kHashedFiles[0], kHashedFiles[1]})
+  for (const std::string_view required : {names[0], names[1]})
     if (hashes.count(std::string(required)) == 0)
       throw InputError(source.string(), std::nullopt, fmt::format("\"files\" has no hash of {}", required));
   return hashes;
@@ -161,12 +169,34 @@ std::vector<EpochRecord> parse_training_log(const std::string& text, const std::
   return history;
 }
 
+ModelFormat ModelFolder::format() const {
+  if (!fs::exists(torchscript_spec_file())) return ModelFormat::network;
+  if (fs::exists(config_file()))
+    throw InputError(root_.string(), std::nullopt,
+                     "holds both config.json (actseq's network) and torchscript.json (a TorchScript model): one model "
+                     "per folder");
+  return ModelFormat::torchscript;
+}
+
 ModelConfig ModelFolder::open(FolderCheck check) const {
+  if (format() == ModelFormat::torchscript)
+    throw InputError(torchscript_spec_file().string(), std::nullopt,
+                     "a TorchScript model folder: this needs actseq's own network (config.json + weights.pt)");
   if (!fs::exists(config_file())) read_config();  // the reader's message for a missing file
   if (!fs::is_regular_file(weights_file()))
     throw InputError(weights_file().string(), std::nullopt, "no weights: train the model first (actseq train)");
   check_files(check);  // before parsing: an edited config.json is named as edited, whatever it says
   return read_config();
+}
+
+TorchScriptSpec ModelFolder::open_torchscript(FolderCheck check) const {
+  if (format() != ModelFormat::torchscript)
+    throw InputError(torchscript_spec_file().string(), std::nullopt, "missing: not a TorchScript model folder");
+  if (!fs::is_regular_file(torchscript_file()))
+    throw InputError(torchscript_file().string(), std::nullopt,
+                     "missing: a TorchScript model folder holds the model saved by torch.jit.save");
+  check_files(check);  // before parsing, as open()
+  return read_torchscript_spec(torchscript_spec_file());
 }
 
 void ModelFolder::check_files(FolderCheck check) const {
@@ -176,13 +206,14 @@ void ModelFolder::check_files(FolderCheck check) const {
     throw InputError(record_path.string(), std::nullopt,
                      fmt::format("missing: it records the content hashes that make the folder's files one model; {}",
                                  rehash_hint(root_)));
-  const std::map<std::string, std::string> hashes = recorded_hashes(*record, record_path);
+  const HashedFiles& names = hashed_files(format());
+  const std::map<std::string, std::string> hashes = recorded_hashes(*record, record_path, format());
   if (hashes.empty())
     throw InputError(record_path.string(), std::nullopt,
-                     fmt::format("records no content hashes of config.json and weights.pt (a model from before they "
+                     fmt::format("records no content hashes of {} and {} (a model from before they "
                                  "were recorded); {}",
-                                 rehash_hint(root_)));
-  for (const std::string_view name : kHashedFiles) {
+                                 names[0], names[1], rehash_hint(root_)));
+  for (const std::string_view name : names) {
     if (check == FolderCheck::model_files && name == "calibration.json") continue;
     const fs::path file = root_ / name;
     const auto recorded = hashes.find(std::string(name));
@@ -212,14 +243,15 @@ std::string ModelFolder::record_text(std::string_view facts, const std::map<std:
   nlohmann::json record = nlohmann::json::parse(facts);
   if (!record.is_object()) throw InternalError("model folder: the training facts are not a JSON object");
   nlohmann::json files = nlohmann::json::object();
-  for (const std::string_view name : kHashedFiles) {
+  const HashedFiles& names = hashed_files(format());
+  for (const std::string_view name : names) {
     const auto replaced = staged.find(std::string(name));
     const fs::path file = replaced == staged.end() ? root_ / name : replaced->second;
     if (!file.empty() && fs::is_regular_file(file)) files[std::string(name)] = content_hash(file);
   }
-  if (!files.contains("config.json") || !files.contains("weights.pt"))
+  if (!files.contains(std::string(names[0])) || !files.contains(std::string(names[1])))
     throw InternalError(
-        fmt::format("model folder {}: model.json written before config.json and weights.pt", root_.string()));
+        fmt::format("model folder {}: model.json written before {} and {}", root_.string(), names[0], names[1]));
   record["files"] = files;
   return record.dump(2) + "\n";
 }
@@ -232,10 +264,13 @@ void ModelFolder::record_hashes() const {
 
 bool ModelFolder::has_hashes() const {
   const std::optional<nlohmann::json> record = read_record(record_file());
-  return record && !recorded_hashes(*record, record_file()).empty();
+  return record && !recorded_hashes(*record, record_file(), format()).empty();
 }
 
 bool ModelFolder::check_training_start(bool resume, const ModelConfig& config) const {
+  if (fs::exists(torchscript_spec_file()))
+    throw ConfigError(
+        fmt::format("train: {} holds a TorchScript model (torchscript.json); choose another --out", root_.string()));
   if (!resume && fs::exists(config_file())) {
     throw ConfigError(
         fmt::format("train: {} already holds a model; --resume continues it, or choose another --out", root_.string()));
@@ -248,7 +283,7 @@ bool ModelFolder::check_training_start(bool resume, const ModelConfig& config) c
   // An edited config.json is refused as such (same_but_epochs would accept an edit that --config repeats).
   if (resume && fs::exists(config_file()) && has_hashes()) {
     const std::optional<nlohmann::json> record = read_record(record_file());
-    const std::string recorded = recorded_hashes(*record, record_file()).at("config.json");
+    const std::string recorded = recorded_hashes(*record, record_file(), ModelFormat::network).at("config.json");
     const std::string actual = content_hash(config_file());
     if (actual != recorded)
       throw InputError(config_file().string(), std::nullopt,

@@ -7,6 +7,8 @@ actseq_test(test_predictor_raster_options SOURCES test_raster_options.cpp DEPS a
 target_compile_definitions(test_predictor_raster_options PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 actseq_test(test_predictor_model_config SOURCES test_model_config.cpp DEPS actseq::predictor)
 actseq_test(test_predictor_calibration SOURCES test_calibration.cpp DEPS actseq::predictor)
+# torchscript.json: a TorchScript model folder's raster specification and output contract (no LibTorch needed)
+actseq_test(test_predictor_torchscript_spec SOURCES test_torchscript_spec.cpp DEPS actseq::predictor)
 # weights.pt / checkpoint.pt records checked before LibTorch reads them (#24 class 2; no LibTorch needed)
 actseq_test(test_predictor_tensor_archive SOURCES test_tensor_archive.cpp DEPS actseq::predictor)
 target_compile_definitions(test_predictor_model_config PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -23,6 +25,8 @@ if(TARGET actseq::training)
                                                           PYTHON3_EXECUTABLE="${Python3_EXECUTABLE}")
   # The start-up tuning (core/process_tuning.hpp) changes no prediction and no trained weight.
   actseq_test(test_predictor_process_tuning SOURCES test_process_tuning.cpp DEPS actseq::predictor_torch)
+  # TorchScript model folders through Network::load: probabilities, calibration, one-line refusals at load
+  actseq_test(test_predictor_torchscript SOURCES test_torchscript.cpp DEPS actseq::predictor_torch)
   # LibTorch's exceptions as one line for the binaries' mains (exit 7, not an internal error)
   actseq_test(test_predictor_torch_errors SOURCES test_torch_errors.cpp DEPS actseq::predictor_torch)
   target_compile_definitions(test_predictor_process_tuning PRIVATE ACTSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -28,6 +28,13 @@
 // records all three. --resume checks config.json's hash (the weights it continues are checkpoint.pt's; a kill
 // between weights.pt and model.json is what it repairs); a folder from before hashes resumes and is hashed at its
 // next epoch.
+//
+// A TorchScript model folder (a foreign model, DESIGN.md "Predictor") holds, instead of config.json and weights.pt:
+//   torchscript.json  the raster the model reads and what it outputs (torchscript_spec.hpp)
+//   torchscript.pt    the model, saved by torch.jit.save (Python) or torch::jit::Module::save
+// plus optionally calibration.json, and model.json recording the hashes of those files: the same rule as above, with
+// torchscript.json and torchscript.pt in the places of config.json and weights.pt. Predict, eval --model, replay and
+// calibrate read either kind; scripts/export_torchscript.py writes one (from actseq's own network or any module).
 #pragma once
 
 #include <array>
@@ -41,6 +48,7 @@
 
 #include "actseq/data/action.hpp"
 #include "actseq/predictor/model_config.hpp"
+#include "actseq/predictor/torchscript_spec.hpp"
 
 namespace actseq::predictor {
 
@@ -92,6 +100,10 @@ struct TrainingRun {
 // (actseq calibrate, which replaces calibration.json and so neither reads nor checks the old one).
 enum class FolderCheck : std::uint8_t { every_file, model_files };
 
+// Which kind of model a folder holds: actseq's own network (config.json + weights.pt) or a TorchScript model
+// (torchscript.json + torchscript.pt).
+enum class ModelFormat : std::uint8_t { network, torchscript };
+
 class ModelFolder {
  public:
   explicit ModelFolder(std::filesystem::path root) : root_(std::move(root)) {}
@@ -104,11 +116,21 @@ class ModelFolder {
   std::filesystem::path curves_file() const { return root_ / "curves.png"; }
   std::filesystem::path record_file() const { return root_ / "model.json"; }
   std::filesystem::path calibration_file() const { return root_ / "calibration.json"; }
+  std::filesystem::path torchscript_spec_file() const { return root_ / "torchscript.json"; }
+  std::filesystem::path torchscript_file() const { return root_ / "torchscript.pt"; }
+
+  // torchscript when the folder has torchscript.json, else network (whose readers name a missing config.json).
+  // InputError naming the folder when it has both config.json and torchscript.json.
+  ModelFormat format() const;
 
   // A trained model, for inference (predict, eval --model, replay, calibrate): its configuration, after checking
   // that the weights are there and that model.json's hashes match (check_files). InputError naming the file when
   // config.json is missing or damaged, weights.pt is missing, or a file is not the one model.json records.
+  // A TorchScript folder is refused here, naming its torchscript.json (open_torchscript reads it).
   ModelConfig open(FolderCheck check = FolderCheck::every_file) const;
+  // A TorchScript model, for inference: its torchscript.json, after the same checks (torchscript.pt there, the hashes
+  // model.json records). InputError naming the file that is missing, damaged or not the recorded one.
+  TorchScriptSpec open_torchscript(FolderCheck check = FolderCheck::every_file) const;
 
   // The rule of the header: every recorded file is there with its recorded hash, calibration.json is recorded when
   // it exists, and model.json is a JSON object with a well-formed "files". InputError naming the first bad file.
@@ -129,11 +151,12 @@ class ModelFolder {
   // a malformed one.
   RecordedTraining read_recorded_training() const;
 
-  // Before a training run writes into the folder (the caller holds no lock yet). ConfigError when a fresh run
-  // (`resume` false) would overwrite a model (a config.json); with `resume`, when there is neither checkpoint.pt nor
-  // config.json, or when `config` differs from config.json's in more than training.epochs; with `resume`, InputError
-  // when model.json records hashes and config.json's differs (an edited config). Returns whether the run
-  // continues checkpoint.pt (false: a fresh run, or one killed before its first epoch ended, which starts over).
+  // Before a training run writes into the folder (the caller holds no lock yet). ConfigError when the folder holds a
+  // TorchScript model, when a fresh run (`resume` false) would overwrite a model (a config.json); with `resume`, when
+  // there is neither checkpoint.pt nor config.json, or when `config` differs from config.json's in more than
+  // training.epochs; with `resume`, InputError when model.json records hashes and config.json's differs (an edited
+  // config). Returns whether the run continues checkpoint.pt (false: a fresh run, or one killed before its first epoch
+  // ended, which starts over).
   bool check_training_start(bool resume, const ModelConfig& config) const;
   // After --resume loaded checkpoint.pt (`stored`): ConfigError when its dataset or seed, or model.json's training
   // subset, are not `run`'s; InputError naming model.json when it is malformed.

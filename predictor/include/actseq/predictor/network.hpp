@@ -1,5 +1,7 @@
-// A trained network as the one inference path: predict, eval --model and the replay load a model folder into a
-// Network and call predict on rasters. LibTorch stays in network.cpp (this header is plain C++).
+// A trained network as the one inference path: predict, eval --model, calibrate and the replay load a model folder
+// into a Network and call predict on rasters. The folder holds actseq's own network or a TorchScript model
+// (model_folder.hpp, torchscript_spec.hpp); both are used alike. LibTorch stays in network.cpp (this header is plain
+// C++).
 #pragma once
 
 #include <cstddef>
@@ -28,6 +30,12 @@ class Network final : public BatchPredictor {
   // The network of a trained model folder (model_folder.hpp: config.json, weights.pt and calibration.json, checked
   // against model.json's hashes; InputError naming the file when one is missing, damaged, not the recorded one or of
   // another configuration), in eval mode. `threads`: LibTorch's thread count, which is process-wide.
+  // A TorchScript folder (torchscript.json, torchscript.pt): the same hash checks, then torch::jit::load and one
+  // forward of two all-zero rasters of the spec's shape; InputError naming torchscript.pt when it is no TorchScript
+  // file, when its forward refuses that input (a model made for other layers or another resolution), or when the
+  // output is not [2, 30, 5] finite values (for "probabilities": each step non-negative and summing to 1 within 1e-3).
+  // Its calibration.json, when there is one, is applied as the own network's (to the log-probabilities of a
+  // "probabilities" model).
   static Network load(const std::filesystem::path& model_dir, unsigned threads,
                       CalibrationUse calibration = CalibrationUse::apply);
 
@@ -37,10 +45,11 @@ class Network final : public BatchPredictor {
   Network& operator=(const Network&) = delete;
   ~Network() override;
 
-  const ModelConfig& config() const;
+  // actseq's network's configuration; nullopt for a TorchScript model.
+  const std::optional<ModelConfig>& config() const;
   const RasterSpec& raster_spec() const override;
-  // The config's name, with "+calibration" when predict applies one ("cpu+calibration"): what reports and the
-  // predictions file's source call the model.
+  // The config's name (a TorchScript model's: torchscript.json's), with "+calibration" when predict applies one
+  // ("cpu+calibration"): what reports and the predictions file's source call the model.
   std::string name() const override;
   // The calibration predict applies; nullopt: the plain softmax (CalibrationUse::off, or no calibration.json).
   const std::optional<Calibration>& calibration() const;
@@ -48,11 +57,12 @@ class Network final : public BatchPredictor {
   const std::string& calibration_note() const;
   // Per step, no augmentation: n x 30 x 5 floats, softmax(z / T + b) with the calibration, softmax(z) without.
   std::vector<float> predict(std::span<const float> rasters, std::size_t n) override;
-  // The network's raw outputs z, n x 30 x 5 floats (what a calibration is fitted on).
+  // The network's raw outputs z, n x 30 x 5 floats (what a calibration is fitted on); for a TorchScript model that
+  // outputs probabilities, their logarithms (each at least log 1e-30, so they stay finite).
   std::vector<float> logits(std::span<const float> rasters, std::size_t n);
 
  private:
-  struct Loaded;  // the config and the LibTorch module
+  struct Loaded;  // the config or the TorchScript spec, and the LibTorch module
   explicit Network(std::unique_ptr<Loaded> loaded);
   std::unique_ptr<Loaded> loaded_;
 };
