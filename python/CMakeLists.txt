@@ -1,8 +1,10 @@
 # The Python module `actseq` (pybind11): maps, the labeler, datasets with their rasters and eval's metrics over the
 # same libraries as the command line, without LibTorch. Built as <build>/python/actseq.<abi>.so with its type stubs
 # beside it: PYTHONPATH=<build>/python makes `import actseq` find both.
-# An extension is a shared object: the libraries it links are built position-independent (the others, and the
-# binaries, are not changed).
+# An extension is a shared object: the libraries it links are built position-independent (-fPIC), and since they are
+# the CLI's libraries too, the actseq binaries then link PIC objects (not their default -fPIE): the machine code of
+# every binary changes (globals and calls may go through the GOT/PLT, a little slower in tight loops). Results do not:
+# PIC changes how code is addressed, not the arithmetic (no -march or -ffast-math here, so no new FMA contraction).
 foreach(library core map data labeler eval predictor render pipeline)
   set_target_properties(actseq_${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()

@@ -14,6 +14,7 @@
 
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
+#include "actseq/core/parallel_for.hpp"
 #include "actseq/data/argoverse_csv.hpp"
 #include "actseq/labeler/labeler.hpp"
 #include "actseq/labeler/params.hpp"
@@ -59,15 +60,20 @@ data::Scene scene_from_columns(const py::dict& columns) {
   const auto x = Doubles::ensure(columns["x"]);
   const auto y = Doubles::ensure(columns["y"]);
   if (!t || !x || !y) throw ConfigError("tracks: t, x and y must be numeric arrays");
-  const py::list ids(py::module_::import("numpy").attr("asarray")(columns["track_id"]).attr("tolist")());
+  const py::object as_array = py::module_::import("numpy").attr("asarray");
+  const py::object id_array = as_array(columns["track_id"]);
+  const py::list ids(id_array.attr("tolist")());
   const py::ssize_t rows = t.size();
-  if (x.size() != rows || y.size() != rows || static_cast<py::ssize_t>(ids.size()) != rows || t.ndim() != 1)
+  // Every column 1-d (unchecked<1> below would throw an internal error on a 2-d x) and of t's length.
+  if (x.size() != rows || y.size() != rows || static_cast<py::ssize_t>(ids.size()) != rows || t.ndim() != 1 ||
+      x.ndim() != 1 || y.ndim() != 1 || id_array.attr("ndim").cast<int>() != 1)
     throw ConfigError(
         fmt::format("tracks: track_id, t, x and y must be 1-d and of one length (t has {} values)", rows));
   py::list types;
   if (columns.contains("object_type")) {
-    types = py::list(py::module_::import("numpy").attr("asarray")(columns["object_type"]).attr("tolist")());
-    if (static_cast<py::ssize_t>(types.size()) != rows)
+    const py::object type_array = as_array(columns["object_type"]);
+    types = py::list(type_array.attr("tolist")());
+    if (static_cast<py::ssize_t>(types.size()) != rows || type_array.attr("ndim").cast<int>() != 1)
       throw ConfigError(fmt::format("tracks: object_type has {} values for {} rows", types.size(), rows));
   }
   data::Scene scene;
@@ -166,6 +172,7 @@ py::list label(const py::object& map_arg, const py::object& tracks, const std::s
                const std::vector<std::string>& overrides, unsigned threads) {
   if (agents != "focal" && agents != "all")
     throw ConfigError(fmt::format("agents {}: focal or all", quote_for_message(agents)));
+  validate_thread_count(threads, "threads");  // 0..1024, as actseq label --threads, before any map is read
   const labeler::LabelerParams params = labeler_params(config, overrides);
   std::shared_ptr<MapHandle> handle;
   if (py::isinstance<MapHandle>(map_arg))
@@ -215,7 +222,8 @@ void register_label(py::module_& module) {
              "Returns one dict per labelled track, in file order: track_id, object_type, labelable, reason (the\n"
              "category, None when labelable), reason_detail, ordered (['c', 'll', 'c']), map_cut (None or a dict)\n"
              "and per step: t, x, y, vx, vy (smoothed, float64), lane (int32 lane index, -1 none), lane_id (str,\n"
-             "'' none), action (int8 index into ACTIONS, -1 none: every step of an unlabelable track), confidence.");
+             "'' none), action (int8 index into ACTIONS, NO_ACTION = -1 none: every step of an unlabelable track;\n"
+             "check it before ACTIONS[action], where -1 would read 'lr'), confidence.");
 }
 
 }  // namespace actseq::python

@@ -90,8 +90,9 @@ PYBIND11_MODULE(actseq, module) {
       "                               the metrics of `actseq eval` on numpy arrays\n"
       "  read_predictions, write_predictions   the predictions file `actseq eval --predictions` scores\n"
       "\n"
-      "Actions are integers in the network's class order, ACTIONS = ('c', 'tl', 'tr', 'll', 'lr'); -1 where a step\n"
-      "has none. Errors are actseq.Error subclasses with the command line's message and `exit_code`.";
+      "Actions are integers in the network's class order, ACTIONS = ('c', 'tl', 'tr', 'll', 'lr'); NO_ACTION\n"
+      "(-1) where a step has none: test for it before indexing ACTIONS (ACTIONS[-1] is 'lr'). Errors are actseq.Error "
+      "subclasses with the command line's message and `exit_code`.";
   module.attr("ACTIONS") = py::make_tuple("c", "tl", "tr", "ll", "lr");
   module.attr("NO_ACTION") = -1;
   module.attr("__version__") = "0.1.0";

@@ -1,5 +1,5 @@
-"""actseq.Dataset in torch.utils.data.DataLoader with 2 worker processes: every sample once, the same bytes as read
-in this process. Exits 77 (skipped) where torch is not installed."""
+"""actseq.Dataset in torch.utils.data.DataLoader with 2 worker processes (and a spawned one): every sample once, the
+same bytes as read in this process. Exits 77 (skipped) where torch is not installed."""
 import sys
 import unittest
 
@@ -38,6 +38,11 @@ class DataLoaderTest(unittest.TestCase):
                     self.assertEqual(batch["id"][row], expected["id"])
                     seen.append(index)
             self.assertEqual(sorted(seen), list(range(len(samples))))
+            # A spawned worker gets the Dataset pickled (a forked one inherits it): its pickling is exercised.
+            spawned = next(iter(DataLoader(samples, batch_size=len(samples), num_workers=1,
+                                           multiprocessing_context="spawn")))
+            for row, index in enumerate(spawned["index"].tolist()):
+                self.assertEqual(spawned["raster"][row].numpy().tobytes(), samples[index]["raster"].tobytes())
             # A training loop's sampler: the paper's weights.
             sampler = torch.utils.data.WeightedRandomSampler(samples.sampling_weights(), num_samples=8)
             drawn = next(iter(DataLoader(samples, batch_size=8, sampler=sampler, num_workers=2)))

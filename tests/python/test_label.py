@@ -100,6 +100,14 @@ class LabelTest(unittest.TestCase):
             actseq.label(map_path, columns, agents="all")
         with self.assertRaisesRegex(actseq.ConfigError, "'x' is missing"):
             actseq.label(map_path, {"track_id": [1], "t": [0.0], "y": [0.0]})
+        for name in ("x", "y", "track_id", "object_type"):  # a 2-d column is a ConfigError, not an internal one
+            columns = columns_of(tracks)
+            columns[name] = np.asarray(columns[name]).reshape(-1, 1)
+            with self.assertRaisesRegex(actseq.ConfigError, "tracks: .*" if name != "object_type" else "object_type"):
+                actseq.label(map_path, columns, agents="all")
+        for threads in (1025, 100000):
+            with self.assertRaisesRegex(actseq.ConfigError, "threads"):
+                actseq.label(map_path, tracks, threads=threads)
         without_agent = columns_of(tracks)
         without_agent.pop("object_type")
         with self.assertRaises(actseq.InputError):  # focal needs an AGENT track
