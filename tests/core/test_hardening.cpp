@@ -15,6 +15,7 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/core/file_set.hpp"
 #include "actseq/core/io_paths.hpp"
 #include "actseq/core/message.hpp"
 #include "actseq/core/staged_outputs.hpp"
@@ -363,6 +364,53 @@ TEST(SwapInFolder, OldFolderIsReplacedWhole) {
 }
 
 // --- strict JSON --------------------------------------------------------------------------------------------
+
+// An epoch's files as one set (#24 class 3; the kills themselves are in test_cli_torch_hardening).
+TEST(FileSet, NothingChangesUntilCommitThenTheWholeSet) {
+  test::ScratchDir dir("file_set");
+  write_file_atomically(dir / "a", "old a");
+  write_file_atomically(dir / "b", "old b");
+  write_file_atomically(dir / "gone", "old");
+  {
+    FileSetCommit set(dir.path(), ".set.journal");
+    write_file_atomically(set.stage("a"), "new a");
+    write_file_atomically(set.stage("b"), "new b");
+    set.remove("gone");
+    EXPECT_EQ(read_file(dir / "a"), "old a");  // staged only
+  }  // abandoned (an exception, a full disk): the temporaries go, the old set stays
+  EXPECT_EQ(read_file(dir / "a"), "old a");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 3);
+  FileSetCommit set(dir.path(), ".set.journal");
+  write_file_atomically(set.stage("a"), "new a");
+  write_file_atomically(set.stage("b"), "new b");
+  set.remove("gone");
+  set.commit();
+  EXPECT_EQ(read_file(dir / "a"), "new a");
+  EXPECT_EQ(read_file(dir / "b"), "new b");
+  EXPECT_FALSE(fs::exists(dir / "gone"));
+  EXPECT_FALSE(fs::exists(dir / ".set.journal"));
+  EXPECT_FALSE(complete_file_set(dir.path(), ".set.journal"));  // nothing left to finish
+}
+
+TEST(FileSet, AJournalLeftByAKillIsFinishedAndAForgedOneRefused) {
+  test::ScratchDir dir("file_set_journal");
+  write_file_atomically(dir / "a", "old a");
+  write_file_atomically(dir / "b", "new b");  // renamed before the kill
+  const fs::path staged = temporary_name_for(dir / "a");
+  write_file_atomically(staged, "new a");
+  const std::string journal = "actseq file set 1\nrename\t" + staged.filename().string() + "\ta\nrename\t" +
+                              temporary_name_for(dir / "b").filename().string() + "\tb\nremove\tgone\n";
+  write_file_atomically(dir / ".set.journal", journal);
+  EXPECT_TRUE(complete_file_set(dir.path(), ".set.journal"));
+  EXPECT_EQ(read_file(dir / "a"), "new a");
+  EXPECT_EQ(read_file(dir / "b"), "new b");
+  EXPECT_FALSE(fs::exists(dir / ".set.journal"));
+  for (const std::string forged : {"actseq file set 1\nrename\tx.tmp\t../../etc/passwd\n", "not a journal\n",
+                                   "actseq file set 1\nremove\t/etc/passwd\n", "actseq file set 1\nrena"}) {
+    write_file_atomically(dir / ".set.journal", forged);
+    EXPECT_THROW(complete_file_set(dir.path(), ".set.journal"), InputError) << forged;
+  }
+}
 
 TEST(StrictJson, ParsesLikeNlohmann) {
   const auto j = parse_json_strict(R"({"a": {"b": 1, "c": [ {"b": 2}, {"b": 3} ]}, "b": 4})", "x.json");
