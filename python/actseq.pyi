@@ -97,7 +97,8 @@ def label(
 RasterArg = Union[None, Dict[str, Any], PathLike]
 
 class Dataset:
-    """dataset[i]: raster float32 [frames, layers, H, W], labels int64 [30], truth (SUMO datasets), metadata."""
+    """dataset[i]: raster float32 [frames, layers, H, W], labels int64 [30], truth int64 [30] (SUMO truth; all NO_ACTION
+    where has_truth is False), has_truth, metadata."""
 
     path: str
     split: str

@@ -38,15 +38,10 @@ SampleRaster draw_sample_raster(const SampleRasterRequest& request) {
                                               request.split, size, size - 1));
   const data::Sample sample = reader.get(request.split, request.sample);
   predictor::MapCache maps(reader);
-  const std::shared_ptr<const map::LaneGraph> lanes = maps.get(sample.map_key);
-
-  std::vector<predictor::LaneSignal> signals;
-  if (spec.lane_layers.traffic_lights && spec.groups.map)
-    if (const std::shared_ptr<const predictor::MapSignals> map_signals = maps.signals(sample.map_key))
-      predictor::sample_signals(sample, *map_signals, reader.manifest().build.window.step_s, signals);
-
+  predictor::SampleDrawState drawn;
   std::vector<float> layers(spec.floats_per_sample());
-  rasterizer.render(sample, lanes.get(), request.rotation_deg * std::numbers::pi / 180, layers, signals);
+  predictor::draw_sample(rasterizer, maps, sample, request.rotation_deg * std::numbers::pi / 180, layers, drawn);
+  const std::vector<predictor::LaneSignal>& signals = drawn.sample_signals;
 
   render::RasterGridLayout layout;
   layout.resolution_px = spec.resolution_px;

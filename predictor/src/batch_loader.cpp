@@ -123,8 +123,6 @@ Batch BatchLoader::make_batch(std::size_t batch, WorkerState& worker) {
   out.labels.reserve(out.size * label_steps);
   out.samples.assign(order_.begin() + static_cast<std::ptrdiff_t>(begin),
                      order_.begin() + static_cast<std::ptrdiff_t>(end));
-  const RasterSpec& spec = rasterizer_.spec();
-  const bool draws_signals = spec.lane_layers.traffic_lights && spec.groups.map;
   for (std::size_t k = begin; k < end; ++k) {
     const Clock::time_point read_start = Clock::now();
     const data::Sample sample = dataset_.get(split_, order_[k], worker.shards);
@@ -133,20 +131,13 @@ Batch BatchLoader::make_batch(std::size_t batch, WorkerState& worker) {
       throw InputError(fmt::format("sample {} has {} future labels, the predictor needs {}", data::sample_id(sample),
                                    labels.size(), label_steps));
     for (const data::Action action : labels) out.labels.push_back(static_cast<std::int64_t>(action));
-    if (worker.map_key != sample.map_key) {  // consecutive samples mostly share a map: skip the cache's lock
-      worker.map = maps_.get(sample.map_key);
-      worker.signals = draws_signals ? maps_.signals(sample.map_key) : nullptr;
-      worker.map_key = sample.map_key;
-    }
-    worker.sample_signals.clear();
-    if (worker.signals)
-      sample_signals(sample, *worker.signals, dataset_.manifest().build.window.step_s, worker.sample_signals);
     const Clock::time_point render_start = Clock::now();
     worker.read_s += std::chrono::duration<double>(render_start - read_start).count();
     const double rotation =
         options_.augment ? augmentation_rotation_rad(options_.seed, k, options_.max_rotation_deg) : 0.0;
-    rasterizer_.render(sample, worker.map.get(), rotation,
-                       std::span<float>(out.inputs).subspan((k - begin) * floats, floats), worker.sample_signals);
+    // The map lookup and signal states count as drawing time (cheap: the map is cached per worker).
+    draw_sample(rasterizer_, maps_, sample, rotation,
+                std::span<float>(out.inputs).subspan((k - begin) * floats, floats), worker.draw);
     worker.render_s += seconds_since(render_start);
   }
   return out;

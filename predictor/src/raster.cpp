@@ -525,4 +525,18 @@ std::string missing_signals_note(const data::DatasetReader& dataset, const Raste
       dataset.root().string());
 }
 
+void draw_sample(const Rasterizer& rasterizer, MapCache& maps, const data::Sample& sample, double rotation_rad,
+                 std::span<float> out, SampleDrawState& state) {
+  if (state.map_key != sample.map_key) {
+    const RasterSpec& spec = rasterizer.spec();
+    state.map = maps.get(sample.map_key);
+    state.signals = spec.lane_layers.traffic_lights && spec.groups.map ? maps.signals(sample.map_key) : nullptr;
+    state.map_key = sample.map_key;
+  }
+  state.sample_signals.clear();
+  if (state.signals)
+    sample_signals(sample, *state.signals, maps.dataset().manifest().build.window.step_s, state.sample_signals);
+  rasterizer.render(sample, state.map.get(), rotation_rad, out, state.sample_signals);
+}
+
 }  // namespace actseq::predictor

@@ -172,9 +172,10 @@ class Dataset {
     const py::gil_scoped_release unlocked;
     data::Sample sample = reader_->get(split_, i);
     if (raster != nullptr) {
-      const std::shared_ptr<const map::LaneGraph> lanes = maps_->get(sample.map_key);
-      rasterizer_.render(sample, lanes.get(), rotation_deg * std::numbers::pi / 180,
-                         std::span<float>(raster, spec().floats_per_sample()));
+      // As training draws it, traffic-light states included; a state per call: threads draw at once.
+      predictor::SampleDrawState drawn;
+      predictor::draw_sample(rasterizer_, *maps_, sample, rotation_deg * std::numbers::pi / 180,
+                             std::span<float>(raster, spec().floats_per_sample()), drawn);
     }
     return sample;
   }
@@ -193,7 +194,11 @@ class Dataset {
     py::dict out;
     if (with_raster) out["raster"] = raster;
     out["labels"] = label_array(sample.future_labels);
-    if (sample.truth_labels) out["truth"] = label_array(*sample.truth_labels);
+    // Always there so that a batch mixing samples with and without SUMO truth collates: NO_ACTION (-1) where none.
+    out["truth"] = sample.truth_labels
+                       ? label_array(*sample.truth_labels)
+                       : owning_array(std::vector<std::int64_t>(sample.future_labels.size(), std::int64_t{-1}));
+    out["has_truth"] = sample.truth_labels.has_value();
     out["index"] = i;
     out["id"] = data::sample_id(sample);
     out["scene"] = sample.scene;
@@ -244,7 +249,8 @@ void register_dataset(py::module_& module) {
       "to draw. rotation_deg turns every raster as the training augmentation does.\n"
       "\n"
       "dataset[i] is a dict: raster (float32 [frames, layers, H, W], the C++ rasterizer's bytes), labels (int64\n"
-      "[30], index into ACTIONS), truth (int64 [30], only where the sample has SUMO truth), index, id, scene,\n"
+      "[30], index into ACTIONS), truth (int64 [30]: SUMO truth, all\n"
+      "NO_ACTION where the sample has none), has_truth (bool), index, id, scene,\n"
       "target_id, t0_s, map_key, origin (float64 [2], map frame), weight_class (0 plain, 1 turn, 2 lane change),\n"
       "agents, future_positions (float32 [30, 2] relative to origin), target_history (float32 [20, 4]: x, y, vx,\n"
       "vy). It pickles as (path, split, raster, rotation_deg), so DataLoader workers re-open it.")

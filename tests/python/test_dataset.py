@@ -11,6 +11,7 @@ import actseq
 from support import HELPER, SOURCE, TempFolder, build_dataset, cli_error_line, read_json
 
 CPU_ALL = SOURCE / "configs" / "ablation" / "cpu-all.json"  # 64 px, forward crop, every lane layer
+TRAFFIC_LIGHTS = SOURCE / "configs" / "ablation" / "cpu-traffic-lights.json"  # the paper's 7 + traffic light
 
 
 def cpp_raster(dataset, split, index, shape, config=None):
@@ -74,6 +75,18 @@ class DatasetTest(unittest.TestCase):
         self.assertEqual(by_dict[1]["raster"].tobytes(), cpp_raster(self.dataset, "val", 1, by_dict.shape,
                                                                      CPU_ALL).tobytes())
 
+    def test_traffic_light_rasters_are_training_s_bytes(self):
+        # Dataset drew without the dataset's signal states while training drew them: the layer must not differ.
+        signalled = self.dataset.parent / "dataset-signals"
+        if not signalled.exists():
+            subprocess.run([HELPER, "with-signals", self.dataset, signalled], check=True)
+        val = actseq.Dataset(signalled, "val", raster=str(TRAFFIC_LIGHTS))
+        channel = val.channels.index("traffic light")
+        for i in (0, len(val) - 1):
+            raster = val[i]["raster"]
+            self.assertEqual(raster.tobytes(), cpp_raster(signalled, "val", i, val.shape, TRAFFIC_LIGHTS).tobytes())
+            self.assertGreater(np.count_nonzero(raster[:, channel] == 1.0), 0)  # every lane red: lit lanes
+
     def test_rotation_turns_the_scene_around_the_target(self):
         val = actseq.Dataset(self.dataset, "val", raster={"resolution_px": 64})
         turned = val.raster(0, rotation_deg=5.0)
@@ -89,10 +102,16 @@ class DatasetTest(unittest.TestCase):
         self.assertEqual(again[3]["raster"].tobytes(), val[3]["raster"].tobytes())
         self.assertEqual(val[3]["raster"][:, 4:7].sum(), 0.0)  # the social layers switched off
 
-    def test_samples_without_truth_have_no_truth_key(self):
+    def test_samples_without_truth_say_so_and_still_collate(self):
         with TempFolder() as folder:
-            plain = actseq.Dataset(build_dataset(folder), "val")
-            self.assertNotIn("truth", plain.sample(0))
+            plain = actseq.Dataset(build_dataset(folder), "val").sample(0)
+            self.assertFalse(plain["has_truth"])
+            np.testing.assert_array_equal(plain["truth"], np.full(30, actseq.NO_ACTION))
+            with_truth = actseq.Dataset(self.dataset, "val").sample(0)
+            self.assertTrue(with_truth["has_truth"])
+            # One key set and shape for both: a batch of the two stacks (as DataLoader's collate does).
+            self.assertEqual(plain.keys(), with_truth.keys())
+            self.assertEqual(np.stack([plain["truth"], with_truth["truth"]]).shape, (2, 30))
 
     def test_bad_arguments_are_actseq_errors(self):
         with self.assertRaises(actseq.ConfigError) as caught:

@@ -82,10 +82,7 @@ class BatchLoader {
   // What one worker keeps between batches: its open shards and the map of its last sample.
   struct WorkerState {
     data::ShardStreams shards;
-    std::optional<std::string> map_key;
-    std::shared_ptr<const map::LaneGraph> map;
-    std::shared_ptr<const MapSignals> signals;  // of map_key; null: none recorded (or the spec draws none)
-    std::vector<LaneSignal> sample_signals;     // reused per sample
+    SampleDrawState draw;
     double read_s = 0;
     double render_s = 0;
   };

@@ -213,4 +213,19 @@ class MapCache {
   std::map<std::string, std::shared_ptr<Entry>, std::less<>> entries_;
 };
 
+// What draw_sample keeps between calls of one thread: the last sample's map (consecutive samples mostly share one,
+// so the cache's lock is skipped) and the signal buffer (no allocation once grown). One per thread.
+struct SampleDrawState {
+  std::optional<std::string> map_key;
+  std::shared_ptr<const map::LaneGraph> map;
+  std::shared_ptr<const MapSignals> signals;  // of map_key; null: none recorded (or the spec draws none)
+  std::vector<LaneSignal> sample_signals;     // the last sample's, as drawn
+};
+
+// One sample's raster exactly as training (BatchLoader), `actseq raster` and the Python Dataset draw it: its lane
+// graph from `maps`, the signal states it observed when the spec draws traffic lights and the dataset records them
+// (sample_signals), then Rasterizer::render. Throws what those throw.
+void draw_sample(const Rasterizer& rasterizer, MapCache& maps, const data::Sample& sample, double rotation_rad,
+                 std::span<float> out, SampleDrawState& state);
+
 }  // namespace actseq::predictor
