@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <new>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -26,6 +27,7 @@ namespace {
 constexpr int kUsageExit = 2;
 constexpr int kOutOfMemoryExit = 8;
 constexpr int kInternalExit = 10;
+constexpr int kJsonInvalidUtf8 = 316;  // nlohmann::json::type_error id of a string that is not UTF-8
 
 constexpr const char* kErrorFooter =
     "Errors: one line on stderr, \"actseq: error: <what>\" (values quoted, control bytes escaped), and an exit code:\n"
@@ -98,6 +100,14 @@ int run(Binary self, int argc, char** argv, ExternalErrorMessage external) {
     return report_error(e.what(), actseq::IoError("").exit_code());
   } catch (const std::bad_alloc&) {
     return report_error("out of memory (an input or option too large for this machine?)", kOutOfMemoryExit);
+  } catch (const nlohmann::json::type_error& e) {
+    // JSON strings are UTF-8: a path with a byte like 0xff cannot be recorded in a JSON output (#24 class 6).
+    if (e.id == kJsonInvalidUtf8)
+      return report_error(fmt::format("a value to be written into a JSON file is not valid UTF-8 (a path with a byte "
+                                      "such as \\xff?), which JSON cannot hold: rename it ({})",
+                                      e.what()),
+                          kUsageExit);
+    return report_error(e.what(), kInternalExit, "internal error");
   } catch (const std::exception& e) {
     if (external)
       if (const std::optional<std::string> engine = external(std::current_exception()))

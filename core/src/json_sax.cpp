@@ -1,6 +1,8 @@
 #include "actseq/core/json_sax.hpp"
 
 #include <optional>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 namespace actseq {
@@ -61,6 +63,15 @@ class KeyWatchingSax {
   }
   template <class Exception>
   bool parse_error(std::size_t position, const std::string& token, const Exception& ex) {
+    if constexpr (std::is_same_v<Exception, json::out_of_range>) {
+      // A number beyond double (1e999) is a malformed file like any syntax error, so that every reader's
+      // parse_error handler names the file (#24 class 6); nlohmann reports it as out_of_range.
+      const std::string what = ex.what();
+      const auto syntax = json::parse_error::create(406, position, what.substr(what.find("] ") + 2), nullptr);
+      if (dom_) return dom_->parse_error(position, token, syntax);  // throws
+      error_position_ = position;
+      return false;
+    }
     if (dom_) return dom_->parse_error(position, token, ex);  // throws
     error_position_ = position;
     return false;

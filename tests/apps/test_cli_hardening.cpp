@@ -318,6 +318,30 @@ TEST_F(CliHardening, DoctypeGetsAClearMapMessage) {
   EXPECT_EQ(open.err.find("<>"), std::string::npos) << open.err;
 }
 
+TEST_F(CliHardening, NonUtf8PathsAndNumbersBeyondDoubleAreNamedNotInternalErrors) {
+  // #24 class 6: eval records the dataset's path in metrics.json, and JSON cannot hold the byte 0xff.
+  const fs::path root = dir / "av\xff";
+  fs::create_directories(root / "train/data");
+  fs::create_directories(dir / "maps");
+  fs::copy_file(tracks, root / "train/data/1.csv");
+  fs::copy_file(map, dir / "maps" / map.filename());
+  const fs::path ds = dir / "ds\xff";
+  ASSERT_EQ(
+      run_actseq("dataset build --quiet --argoverse " + q(root) + " --maps " + q(dir / "maps") + " --out " + q(ds))
+          .exit_code,
+      0);
+  const CliResult eval = run_actseq("eval --data " + q(ds) + " --split train --baseline random --train " + q(ds) +
+                                    " --out " + q(dir / "ev"));
+  expect_one_error_line(eval, 2);
+  EXPECT_NE(eval.err.find("is not valid UTF-8"), std::string::npos) << eval.err;
+  write_text(dir / "labeler.json", R"({"lanes": {"candidate_radius_m": 1e999}})");
+  const CliResult huge =
+      run_actseq(label_inputs() + " --out " + q(dir / "l.csv") + " --config " + q(dir / "labeler.json"));
+  expect_one_error_line(huge, 3);
+  EXPECT_NE(huge.err.find((dir / "labeler.json").string() + ": not valid JSON"), std::string::npos) << huge.err;
+  EXPECT_NE(huge.err.find("number overflow parsing '1e999'"), std::string::npos) << huge.err;
+}
+
 TEST_F(CliHardening, DuplicateJsonKeysAreRefusedInConfigsAndScenarios) {
   write_text(dir / "labeler.json", R"({"lanes": {"candidate_radius_m": 5, "candidate_radius_m": 50}})");
   const CliResult config =

@@ -419,6 +419,18 @@ TEST(StrictJson, ParsesLikeNlohmann) {
   EXPECT_THROW(parse_json_strict("{", "x.json"), nlohmann::json::parse_error);
 }
 
+TEST(StrictJson, ANumberBeyondDoubleIsAParseErrorLikeBadSyntax) {
+  // Every reader turns parse_error into an InputError naming its file; out_of_range was an internal error (exit 10).
+  for (const char* text : {R"({"lanes": {"candidate_radius_m": 1e999}})", "[-1e400]", "123e4567"}) {
+    try {
+      parse_json_strict(text, "cfg.json");
+      ADD_FAILURE() << text;
+    } catch (const nlohmann::json::parse_error& e) {
+      EXPECT_NE(std::string(e.what()).find("number overflow parsing"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(StrictJson, DuplicateKeyIsAnInputErrorNamingItAndItsObject) {
   const std::string nested = message_of([] { parse_json_strict(R"({"lanes": {"x": 1, "x": 2}})", "cfg.json"); });
   EXPECT_EQ(nested, "cfg.json: duplicate key 'x' in 'lanes' (each key may appear once)");

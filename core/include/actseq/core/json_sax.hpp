@@ -22,8 +22,9 @@ struct JsonKey {
   std::string_view object_key;
 };
 
-// nlohmann::json::parse(text) (the same document, the same parse_error or out_of_range on bad syntax), with
-// `watch` seeing every key before the document gets it; `watch` throws to fail the read.
+// nlohmann::json::parse(text) (the same document, the same parse_error on bad syntax; a number beyond double is a
+// parse_error too, where nlohmann throws out_of_range), with `watch` seeing every key before the document gets it;
+// `watch` throws to fail the read.
 nlohmann::json parse_json_watching_keys(std::string_view text, const std::function<void(const JsonKey&)>& watch);
 
 // Reads `text` without building a document, showing every key to `watch` until it returns false. Bad syntax ends
