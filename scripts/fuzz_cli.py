@@ -24,7 +24,7 @@ SCEN = os.path.join(scratch, "intersection4.json")
 shutil.copy(os.path.join(fix, "pruned_argoverse_PIT_90001_vector_map.xml"), MAP)
 shutil.copy(os.path.join(fix, "scene_PIT.csv"), CSV)
 shutil.copy(os.path.join(REPO, "scenarios/intersection4.json"), SCEN)
-for heavy in ("actseq-sim", "actseq-torch"):  # actseq hands sim / train / predict to these, found beside itself
+for heavy in ("actseq-sim", "actseq-torch", "actseq-replay"):  # actseq hands sim / train / predict to these, found beside itself
     if os.path.exists(os.path.join(os.path.dirname(BINARY), heavy)):
         shutil.copy(os.path.join(os.path.dirname(BINARY), heavy), os.path.join(scratch, heavy))
 BINARY = shutil.copy(BINARY, os.path.join(scratch, "actseq"))  # a rebuild meanwhile cannot pull it away
@@ -35,6 +35,16 @@ MAPS = os.path.join(scratch, "maps"); os.makedirs(MAPS); shutil.copy(MAP, MAPS)
 DS = os.path.join(scratch, "ds")
 subprocess.run([BINARY, "dataset", "build", "--argoverse", AV_ROOT, "--maps", MAPS, "--out", DS, "--quiet"],
                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
+
+MODEL = os.path.join(scratch, "model")  # a trained model folder for predict, eval --model and replay
+shutil.copytree(os.path.join(REPO, "results/models/cpu"), MODEL)
+TINY = os.path.join(scratch, "tiny.json")  # a model config that trains in about a second
+with open(TINY, "w") as f:
+    f.write('{"name": "tiny", "raster": {"resolution_px": 16, "extent_m": 50}, "layers": [{"type": "conv2d", '
+            '"channels": 4, "kernel": 3, "stride": 2}], "hidden": [8], "training": {"batch_size": 4, '
+            '"epochs": 1, "epoch_samples": 8, "loader_workers": 1}}')
+MERGE = os.path.join(scratch, "merge.json")
+shutil.copy(os.path.join(REPO, "scenarios/closed_loop_merge.json"), MERGE)
 
 def out(name):  # a fresh output path inside the scratch folder
     return os.path.join(scratch, "work", f"{name}{rng.randrange(1000)}")
@@ -91,6 +101,34 @@ COMMANDS = {
                                     + maybe("--seeds", rng.choice(["1", "1,1", hostile()]))
                                     + maybe("--val-seeds", rng.choice(["1", "2", hostile()]))
                                     + maybe("--max-files-per-run", number(0, 3)),
+    "train": lambda: ["train", "--data", rng.choice([DS, DS, hostile()]), "--config", rng.choice([TINY, TINY, hostile()]),
+                      "--out", rng.choice([out("model"), out("model"), hostile(), DS, MODEL])]
+                     + maybe("--epochs", number(1, 2)) + maybe("--epoch-samples", number(1, 16))
+                     + maybe("--threads", number(0, 4)) + maybe("--seed", number(0, 9))
+                     + maybe("--labels", rng.choice(["auto", "sumo", hostile()]))
+                     + maybe("--train-every", number(0, 3)) + maybe("--exclude-maps", hostile())
+                     + maybe("--max-minutes", number(0, 1)) + (["--resume"] if rng.random() < 0.3 else []),
+    "predict": lambda: ["predict", "--model", rng.choice([MODEL, MODEL, hostile(), DS]), "--data",
+                        rng.choice([DS, DS, hostile()]), "--out", rng.choice([out("p.bin"), hostile(), MODEL])]
+                       + maybe("--split", rng.choice(["train", "test", hostile()])) + maybe("--threads", number(0, 4))
+                       + (["--no-calibration"] if rng.random() < 0.3 else []),
+    "eval": lambda: ["eval", "--data", rng.choice([DS, DS, hostile()]), "--out", rng.choice([out("ev"), hostile(), DS])]
+                    + rng.choice([["--model", rng.choice([MODEL, hostile()])], ["--baseline", rng.choice(
+                        ["knn", "random", "map", hostile()]), "--train", rng.choice([DS, hostile()])],
+                                  ["--predictions", hostile()], []])
+                    + maybe("--split", rng.choice(["train", hostile()])) + maybe("--k", number(0, 5))
+                    + maybe("--truth", rng.choice(["auto", "sumo", hostile()]))
+                    + maybe("--ordered-truth", rng.choice([CSV, hostile()])) + maybe("--maps", hostile())
+                    + maybe("--sequence-actions", number(1, 4)) + maybe("--bootstrap", number(0, 50))
+                    + maybe("--threads", number(0, 4)),
+    "replay": lambda: ["replay", "--quiet", "--no-video", "--scenario", rng.choice([MERGE, MERGE, hostile()]),
+                       "--model", rng.choice([MODEL, MODEL, hostile()]), "--ego", rng.choice(["auto", "none", hostile()]),
+                       "--out", rng.choice([out("rp"), hostile(), MODEL]), "--duration", rng.choice(["2", hostile()])]
+                      + maybe("--radius", number(0, 100)) + maybe("--every", number(0, 2))
+                      + maybe("--seed", number(0, 9)) + maybe("--threads", number(0, 4))
+                      + maybe("--ego-policy", rng.choice(["default", "prediction", "oracle", hostile()]))
+                      + maybe("--cut-in-threshold", number(0, 1)) + maybe("--oracle-miss", number(0, 2))
+                      + maybe("--oracle-reference", rng.choice([CSV, hostile()])),
 }
 
 def snapshot():
