@@ -124,7 +124,7 @@ FileSetCommit::~FileSetCommit() {
 
 fs::path FileSetCommit::stage(const std::string& name) {
   if (!is_plain_file_name(name)) throw InternalError("file set: '" + name + "' is not a file name");
-  const fs::path temporary = temporary_name_for(folder_ / name);
+  fs::path temporary = temporary_name_for(folder_ / name);
   renames_.emplace_back(temporary.filename().string(), name);
   return temporary;
 }
