@@ -29,17 +29,9 @@ bootstrap=${BOOTSTRAP:-1000}
 current=${CURRENT:-results/models/cpu}
 work=${WORK:-out/study-pretrained}
 [ -f "scenarios/generated_$holdout.json" ] || { echo "HOLDOUT=$holdout: no scenarios/generated_$holdout.json" >&2; exit 2; }
-mkdir -p "$work/models" "$work/preds" "$work/eval"
-exec 9> "$work/.lock"
-flock -n 9 || { echo "another scripts/study_pretrained.sh is running ($work/.lock); wait for it" >&2; exit 1; }
 # shellcheck source=scripts/lib/study_common.sh
 source scripts/lib/study_common.sh
-build_actseq "$work/build.log"
-actseq=${ACTSEQ:-./build/release/apps/actseq}
-[ -x "$actseq" ] || { echo "no actseq binary at $actseq" >&2; exit 2; }
-commit=$(git describe --always --dirty 2>/dev/null || echo unknown)
-eval_extra=()
-[ "$bootstrap" = 0 ] || eval_extra=(--bootstrap "$bootstrap")
+study_start "$work" scripts/study_pretrained.sh "$bootstrap"
 
 scenarios=(scenarios/grid_town.json scenarios/arterial.json scenarios/irregular.json scenarios/intersection4.json
            scenarios/generated_*.json)

@@ -1,44 +1,52 @@
 #!/usr/bin/env bash
 # What the network sees (issue #20 part 3), one ablation row per raster option: configs/cpu.json and each
-# configs/ablation/*.json trained on the generated-layout dataset of scripts/study_transfer.sh (all five families;
-# every run is a new layout, so the test split's roads are new to every model), scored on that test split with and
-# without the calibration each training fits. The cpu rows reuse the transfer study's all-family models
-# (out/study-transfer/models/all-seed-N) when they are trained, so the baseline has the spread of 3 seeds.
+# configs/ablation/cpu-<name>.json trained on a generated-layout dataset of scripts/study_transfer.sh's recipe (all
+# five families, 200,000 training samples, seed 1; every run is a new layout, so the test split's roads are new to
+# every model), scored on that test split with and without the calibration each training fits. The dataset is built
+# by this commit's actseq, so it records the traffic-light states the traffic-lights row draws (a dataset without
+# them is refused for that row). The cpu rows reuse the transfer study's all-family models
+# (out/study-transfer/models/all-seed-N) when they were trained on a dataset of the same content hash.
 # Resumable and deterministic like study_transfer.sh (same helpers: scripts/lib/study_common.sh).
 #
-#   scripts/study_raster_ablation.sh [DATASET=out/dataset-transfer]
-#     EPOCHS=12 EPOCH_SAMPLES=40000 SEEDS="1" CPU_SEEDS="1 2 3" CONFIGS="forward direction turns lane-change all"
-#     BOOTSTRAP=1000 TRANSFER=out/study-transfer WORK=out/study-raster ACTSEQ=path
+#   scripts/study_raster_ablation.sh [DATASET=out/dataset-raster]
+#     SAMPLES=200000 EPOCHS=12 EPOCH_SAMPLES=40000 SEEDS="1" CPU_SEEDS="1 2 3"
+#     CONFIGS="forward direction turns lane-change traffic-lights all" BOOTSTRAP=1000 TRANSFER=out/study-transfer
+#     WORK=out/study-raster ACTSEQ=path JOBS=2
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
-dataset=${1:-out/dataset-transfer}
+export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
+dataset=${1:-out/dataset-raster}
+samples=${SAMPLES:-200000}
 epochs=${EPOCHS:-12}
 epoch_samples=${EPOCH_SAMPLES:-40000}
 seeds=${SEEDS:-1}
 cpu_seeds=${CPU_SEEDS:-1 2 3}
-configs=${CONFIGS:-forward direction turns lane-change all}
+configs=${CONFIGS:-forward direction turns lane-change traffic-lights all}
 bootstrap=${BOOTSTRAP:-1000}
 transfer=${TRANSFER:-out/study-transfer}
 work=${WORK:-out/study-raster}
-[ -f "$dataset/manifest.json" ] || { echo "no dataset at $dataset: run scripts/study_transfer.sh first (BUILD_ONLY=1 builds just it)" >&2; exit 2; }
-mkdir -p "$work/models" "$work/preds" "$work/eval"
-exec 9> "$work/.lock"
-flock -n 9 || { echo "another scripts/study_raster_ablation.sh is running ($work/.lock); wait for it" >&2; exit 1; }
 # shellcheck source=scripts/lib/study_common.sh
 source scripts/lib/study_common.sh
-build_actseq "$work/build.log"
-actseq=${ACTSEQ:-./build/release/apps/actseq}
-[ -x "$actseq" ] || { echo "no actseq binary at $actseq" >&2; exit 2; }
-commit=$(git describe --always --dirty 2>/dev/null || echo unknown)
-eval_extra=()
-[ "$bootstrap" = 0 ] || eval_extra=(--bootstrap "$bootstrap")
+study_start "$work" scripts/study_raster_ablation.sh "$bootstrap"
+
+echo "== dataset: $dataset ($samples training samples from the five generated layout families)"
+run_recorded "$work/dataset.run" "scenarios/generated_*.json" -- "$actseq" dataset build --sumo \
+  --scenario scenarios/generated_*.json --samples "$samples" --seed 1 --jobs "${JOBS:-2}" --out "$dataset" --quiet \
+  > "$work/dataset.log" 2>&1 || { tail -5 "$work/dataset.log" >&2; exit 1; }
+content_hash=$(json_field "$dataset/manifest.json" content_hash)
+case " $configs " in
+  *" traffic-lights "*) [ -d "$dataset/signals" ] ||
+    { echo "$dataset records no traffic-light states (built before they were recorded): the traffic-lights row would draw zeros; rebuild it or leave the row out of CONFIGS" >&2; exit 2; } ;;
+esac
 
 # row NAME CONFIG SEED: train (or reuse) one model, score it calibrated and plain on the whole test split.
 row() {
   local name=$1 config=$2 seed=$3 model=$work/models/$1
-  if [ "$config" = configs/cpu.json ] && [ "$(epochs_done "$transfer/models/all-seed-$seed")" -ge "$epochs" ]; then
-    model=$transfer/models/all-seed-$seed  # the transfer study's all-family model: same data, config and schedule
+  local reuse=$transfer/models/all-seed-$seed
+  if [ "$config" = configs/cpu.json ] && [ "$(epochs_done "$reuse")" -ge "$epochs" ] &&
+     [ "$(json_field "$reuse/model.json" dataset_content_hash)" = "$content_hash" ]; then
+    model=$reuse  # the transfer study's all-family model: the same samples, config and schedule
   else
     train_model "$model" "$work/$name.train.log" "$config" "$seed" "$epochs" "$epoch_samples"
   fi

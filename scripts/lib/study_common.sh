@@ -77,3 +77,24 @@ score_predictions() {
   run_recorded "$out.run" "$preds" -- "$actseq" eval --data "$dataset" --split test --predictions "$preds" "$@" \
     --out "$out" > "$out.log" 2>&1 || { tail -5 "$out.log" >&2; exit 1; }
 }
+
+# study_start WORK SCRIPT BOOTSTRAP: the work folder with one writer (a lock held until the script ends), the release
+# actseq of this commit, and the globals every study uses: actseq, commit, eval_extra (eval --bootstrap N, none at 0).
+study_start() {
+  local bootstrap=$3
+  mkdir -p "$1/models" "$1/preds" "$1/eval"
+  exec 9> "$1/.lock"
+  flock -n 9 || { echo "another $2 is running ($1/.lock); wait for it" >&2; exit 1; }
+  build_actseq "$1/build.log"
+  actseq=${ACTSEQ:-./build/release/apps/actseq}
+  [ -x "$actseq" ] || { echo "no actseq binary at $actseq" >&2; exit 2; }
+  commit=$(git describe --always --dirty 2>/dev/null || echo unknown)
+  eval_extra=()
+  [ "$bootstrap" = 0 ] || eval_extra=(--bootstrap "$bootstrap")
+}
+
+# json_field FILE KEY: one top-level field of a JSON file ('' when the file or the key is missing).
+json_field() {
+  /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get(sys.argv[2], ''))" "$1" "$2" \
+    2>/dev/null || true
+}
