@@ -6,6 +6,8 @@ driven once per arm) and writes, for every arm against the reference arm (defaul
 of every metric: mean, a percentile bootstrap 95 % interval (10,000 resamples of runs, fixed seed) and two p values,
 a paired sign-flip randomisation test (10,000 sign draws, fixed seed; exact for <= 16 runs) and Student's paired t.
 Runs missing an arm, or where a metric is undefined in either arm, are left out of that row (n says how many stayed).
+The oracle check passes when the oracle arm differs from the reference on the primary metric with sign-flip p < 0.01
+and the difference points the metric's better way.
 
 The composite score (per run, in [0, 1], in the style of nuPlan's closed-loop score: a multiplier times a weighted
 mean of sub-scores; progress is measured against the reference arm's run, as nuPlan measures it against the expert's):
@@ -110,10 +112,20 @@ def paired(runs, arm, reference, key, resamples=10000):
     n = len(diffs)
     mean = sum(diffs) / n
     sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (n - 1))
-    t_p = 1.0 if sd == 0 else 2 * stats.t.sf(abs(mean / (sd / math.sqrt(n))), n - 1)
+    if sd == 0:  # every run moved by the same amount: certain if that amount is not zero
+        t_p = 0.0 if mean != 0 else 1.0
+    else:
+        t_p = 2 * stats.t.sf(abs(mean / (sd / math.sqrt(n))), n - 1)
     low, high = bootstrap_interval(diffs, resamples)
     return {"n": n, "reference_mean": sum(a for a, _ in pairs) / n, "arm_mean": sum(b for _, b in pairs) / n,
-            "mean_difference": mean, "bootstrap_95": [low, high], "p_sign_flip": sign_flip_p(diffs), "p_t": t_p}
+            "mean_difference": mean, "bootstrap_95": [low, high], "p_sign_flip": sign_flip_p(diffs, resamples),
+            "p_t": t_p}
+
+
+def improves(key, mean_difference):
+    """Whether an arm-minus-reference difference points the way the metric's "better" column says."""
+    better = next((b for k, _, b in METRICS if k == key), "")
+    return (better == "lower" and mean_difference < 0) or (better == "higher" and mean_difference > 0)
 
 
 def main():
@@ -151,10 +163,13 @@ def main():
         summary["arms"][arm] = rows
     if "oracle" in summary["arms"] and args.primary in summary["arms"]["oracle"]:
         check = summary["arms"]["oracle"][args.primary]
+        # The oracle must be better than the default, not merely different: a significantly worse oracle fails.
+        better = improves(args.primary, check["mean_difference"])
+        passes = check["p_sign_flip"] < 0.01 and better
         summary["oracle_check"] = {"metric": args.primary, "p_sign_flip": check["p_sign_flip"],
-                                   "passes": check["p_sign_flip"] < 0.01}
-        print(f"oracle check on {args.primary}: p = {check['p_sign_flip']:.4f} "
-              f"({'passes' if check['p_sign_flip'] < 0.01 else 'fails'} p < 0.01, n = {check['n']})")
+                                   "oracle_better": better, "passes": passes}
+        print(f"oracle check on {args.primary}: p = {check['p_sign_flip']:.4f}, oracle "
+              f"{'better' if better else 'not better'} ({'passes' if passes else 'fails'}, n = {check['n']})")
     if args.json:
         Path(args.json).write_text(json.dumps(summary, indent=2) + "\n")
 

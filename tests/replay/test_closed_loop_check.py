@@ -40,6 +40,20 @@ class ClosedLoopCheck(unittest.TestCase):
         self.assertAlmostEqual(row["p_sign_flip"], 2 / 32)  # all minus or all plus, of 2^5 sign patterns
         self.assertFalse(summary["oracle_check"]["passes"])  # five runs can never reach p < 0.01
 
+    def test_the_oracle_check_passes_only_when_the_oracle_is_better(self):
+        # 20 runs, every one moved by the same amount: p far below 0.01 either way; only the better way passes.
+        better = {f"r{k}": {"default": metrics(3, 100.0), "oracle": metrics(1, 100.0)} for k in range(20)}
+        worse = {f"r{k}": {"default": metrics(1, 100.0), "oracle": metrics(3, 100.0)} for k in range(20)}
+        passed, failed = self.run_check(better), self.run_check(worse)
+        self.assertLess(passed["oracle_check"]["p_sign_flip"], 0.01)
+        self.assertLess(failed["oracle_check"]["p_sign_flip"], 0.01)
+        self.assertTrue(passed["oracle_check"]["passes"])
+        self.assertFalse(failed["oracle_check"]["passes"])
+        self.assertFalse(failed["oracle_check"]["oracle_better"])
+        # the same difference in every run is no evidence of nothing: Student's p is 0, not 1
+        self.assertEqual(passed["arms"]["oracle"]["hard_braking_events"]["p_t"], 0.0)
+        self.assertEqual(passed["arms"]["oracle"]["travel_time_s"]["p_t"], 1.0)  # no difference at all
+
     def test_a_collision_zeroes_the_score_and_a_slower_arm_loses_progress(self):
         runs = {"r0": {"default": metrics(0, 100.0), "oracle": metrics(0, 125.0, collisions=1)},
                 "r1": {"default": metrics(0, 100.0), "oracle": metrics(0, 125.0)}}
