@@ -32,9 +32,11 @@ TEST(JsonSax, EachKeyComesWithItsDepthItsObjectAndTheKeyTheObjectIsUnder) {
   EXPECT_EQ(seen, expected);
 }
 
-TEST(JsonSax, ParsingThrowsWhatNlohmannThrowsAndTheWatcherCanStopAScan) {
+TEST(JsonSax, ParsingThrowsParseErrorsAndTheWatcherCanStopAScan) {
   EXPECT_THROW(parse_json_watching_keys(R"({"a": })", [](const JsonKey&) {}), nlohmann::json::parse_error);
-  EXPECT_THROW(parse_json_watching_keys(R"({"a": 1e999})", [](const JsonKey&) {}), nlohmann::json::out_of_range);
+  // A number beyond double is a parse error like bad syntax (issue #24 class 6), not nlohmann's out_of_range, so
+  // every reader names its file.
+  EXPECT_THROW(parse_json_watching_keys(R"({"a": 1e999})", [](const JsonKey&) {}), nlohmann::json::parse_error);
   std::vector<std::string> seen;
   scan_json_keys(R"({"a": 1, "stop": 2, "never": 3})", [&](const JsonKey& key) {
     seen.emplace_back(key.name);

@@ -396,7 +396,7 @@ TEST_F(TrainModelTest, ADamagedCheckpointOrLogStopsTheResumeWithOneLineNamingThe
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(checkpoint.string()), std::string::npos) << what;
-    EXPECT_NE(what.find("not a checkpoint"), std::string::npos) << what;
+    EXPECT_NE(what.find("not a weights file or checkpoint"), std::string::npos) << what;  // the record check's words
     EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
   }
 }
