@@ -49,29 +49,40 @@ ActionNetImpl::ActionNetImpl(const ModelConfig& config) : config_(config) {
 }
 
 torch::Tensor ActionNetImpl::forward(const torch::Tensor& input) {
-  // Kept as [B, T, C, H, W] so a conv2d sees the frames as a batch of images without a copy; conv3d needs
-  // [B, C, T, H, W] and permutes around itself.
+  // A conv2d sees the frames as a batch of images, [B, T, C, H, W] (frame-major); a conv3d needs [B, C, T, H, W]
+  // (channel-major). The layout changes, one copy, only where the kind of convolution changes: max pooling works
+  // on either, as it pools every leading index alike. The flattened features are frame-major, as the hidden
+  // layer's weights expect.
   torch::Tensor x = input;
   const std::int64_t batch = x.size(0);
+  bool frame_major = true;
+  const auto swap_frames_and_channels = [&x, &frame_major] {
+    x = x.permute({0, 2, 1, 3, 4}).contiguous();
+    frame_major = !frame_major;
+  };
   for (Layer& layer : layers_) {
-    const std::int64_t time = x.size(1);
-    if (layer.kind == LayerKind::conv3d) {
-      x = x.permute({0, 2, 1, 3, 4}).contiguous();
-      x = layer.conv.forward(x);
-      if (!layer.norm.is_empty()) x = layer.norm.forward(x);
-      x = torch::relu(x).permute({0, 2, 1, 3, 4}).contiguous();
+    if (layer.kind == LayerKind::maxpool2d) {
+      const std::int64_t dim1 = x.size(1);
+      const std::int64_t dim2 = x.size(2);
+      torch::Tensor pooled = torch::max_pool2d(x.reshape({batch * dim1 * dim2, 1, x.size(3), x.size(4)}), 2);
+      x = pooled.reshape({batch, dim1, dim2, pooled.size(2), pooled.size(3)});
       continue;
     }
-    torch::Tensor frames = x.reshape({batch * time, x.size(2), x.size(3), x.size(4)});
-    if (layer.kind == LayerKind::maxpool2d) {
-      frames = torch::max_pool2d(frames, 2);
-    } else {
-      frames = layer.conv.forward(frames);
-      if (!layer.norm.is_empty()) frames = layer.norm.forward(frames);
-      frames = torch::relu(frames);
+    if (layer.kind == LayerKind::conv3d) {
+      if (frame_major) swap_frames_and_channels();
+      x = layer.conv.forward(x);
+      if (!layer.norm.is_empty()) x = layer.norm.forward(x);
+      x = torch::relu_(x);  // in place: neither batch norm nor convolution keeps its output for the backward pass
+      continue;
     }
+    if (!frame_major) swap_frames_and_channels();
+    const std::int64_t time = x.size(1);
+    torch::Tensor frames = layer.conv.forward(x.reshape({batch * time, x.size(2), x.size(3), x.size(4)}));
+    if (!layer.norm.is_empty()) frames = layer.norm.forward(frames);
+    frames = torch::relu_(frames);
     x = frames.reshape({batch, time, frames.size(1), frames.size(2), frames.size(3)});
   }
+  if (!frame_major) swap_frames_and_channels();
   x = x.reshape({batch, -1});
   for (nn::Linear& layer : hidden_) x = dropout_(torch::relu(layer(x)));
   return output_(x).reshape(
