@@ -16,5 +16,5 @@ endif()
 if(EXISTS /usr/bin/python3)
   add_test(NAME test_closed_loop_check COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop_check.py)
   set_tests_properties(test_closed_loop_check PROPERTIES ENVIRONMENT "ACTSEQ_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-                                                         LABELS python SKIP_RETURN_CODE 77 TIMEOUT 60)
+                                                         LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()

@@ -1,0 +1,157 @@
+#!/usr/bin/python3
+"""scripts/closed_loop_study.py through real replays (tiny: 25-40 s of scenarios/closed_loop_merge.json): a study
+killed half-way and resumed (by `run-task` and `run`) gives the same summary.json, byte for byte, as one run straight
+through, and the kill ends every replay it started; a second runner is refused while one holds the study's lock; an
+arm whose model is the TorchScript export of the network's model folder (scripts/export_torchscript.py) drives the ego
+exactly as the network does (issue #22); spec mistakes are one line naming the field. Needs ACTSEQ_BINARY (the actseq
+CLI with actseq-replay beside it) and results/models/cpu."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+from pathlib import Path
+
+SOURCE = Path(os.environ.get("ACTSEQ_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+RUNNER = SOURCE / "scripts/closed_loop_study.py"
+ACTSEQ = os.environ.get("ACTSEQ_BINARY", "")
+MODEL = "results/models/cpu"
+
+
+def spec(name, arms, seeds, duration_s, **extra):
+    return {"name": name, "scenarios": [{"file": "scenarios/closed_loop_merge.json", "egos": ["f0.0"],
+                                         "duration_s": duration_s}],
+            "seeds": seeds, "model": MODEL, "replay_options": ["--every", "3"], "arms": arms, "resamples": 2000,
+            **extra}
+
+
+TINY_ARMS = [{"name": "default", "policy": "default"},
+             {"name": "oracle", "policy": "oracle", "options": ["--look-behind", "15"]},
+             {"name": "network", "policy": "prediction", "options": ["--every", "2", "--cut-in-threshold", "0.25"]}]
+
+
+def runner(*args, **kwargs):
+    return subprocess.run([sys.executable, str(RUNNER), *map(str, args), "--actseq", ACTSEQ], capture_output=True,
+                          text=True, **kwargs)
+
+
+def replays_of(folder):
+    """Live processes whose command line names the study folder (its replays and run-task children)."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if proc.name.isdigit():
+            try:
+                if str(folder) in (proc / "cmdline").read_bytes().decode(errors="replace"):
+                    found.append(int(proc.name))
+            except OSError:
+                pass
+    return found
+
+
+@unittest.skipUnless(ACTSEQ and Path(ACTSEQ).is_file(), "needs ACTSEQ_BINARY")
+class ClosedLoopStudy(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = Path(self.tmp.name)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def write_spec(self, name, content):
+        path = self.dir / f"{name}.json"
+        path.write_text(json.dumps(content))
+        return path
+
+    def test_a_killed_study_resumes_to_the_same_summary(self):
+        spec_path = self.write_spec("tiny", spec("tiny", TINY_ARMS, [101, 103], 20))
+        straight, resumed = self.dir / "straight", self.dir / "resumed"
+        done = runner("run", spec_path, "--out", straight, "--jobs", "2")
+        self.assertEqual(done.returncode, 0, done.stderr)
+
+        study = subprocess.Popen([sys.executable, str(RUNNER), "run", str(spec_path), "--out", str(resumed),
+                                  "--jobs", "2", "--actseq", ACTSEQ], stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 60
+        while len(list(resumed.glob("runs/*/*/task.json"))) < 1 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        second = runner("run", spec_path, "--out", resumed)
+        self.assertEqual(second.returncode, 1)
+        self.assertIn("holds its lock", second.stderr)
+        study.send_signal(signal.SIGTERM)
+        _, err = study.communicate(timeout=30)
+        self.assertEqual(study.returncode, 128 + signal.SIGTERM, err)
+        self.assertIn("rerun the same command to resume", err)
+        self.assertEqual(replays_of(resumed), [])  # the runner ended its children
+        listed = runner("list", spec_path, "--out", resumed).stdout.splitlines()[1:]
+        self.assertIn("no", [row.split("\t")[4] for row in listed])  # the kill left work to do
+        self.assertFalse((resumed / "summary.json").exists())
+
+        # a Slurm array task alone: the last task (an oracle's or the network's), its reference first when missing
+        last = len(listed) - 1
+        alone = runner("run-task", spec_path, last, "--out", resumed)
+        self.assertEqual(alone.returncode, 0, alone.stderr)
+        again = runner("run", spec_path, "--out", resumed, "--jobs", "2")
+        self.assertEqual(again.returncode, 0, again.stderr)
+        self.assertEqual((resumed / "summary.json").read_bytes(), (straight / "summary.json").read_bytes())
+        summary = json.loads((straight / "summary.json").read_text())
+        self.assertEqual(summary["primary_metric"], "hard_braking_events")
+        self.assertEqual(summary["runs"], 2)
+        self.assertEqual(set(summary["means"]), {"default", "oracle", "network"})
+        self.assertIn("passes", summary["oracle_check"])
+        self.assertTrue((straight / "report.md").read_text().startswith("# Closed-loop study `tiny`"))
+        self.assertTrue((straight / "figures/arm_means.png").stat().st_size > 0)
+        # finished work is kept: a rerun runs nothing and leaves the summary as it was
+        rerun = runner("run", spec_path, "--out", straight)
+        self.assertIn("0 to run", rerun.stderr)
+
+    def test_a_torchscript_export_drives_the_ego_as_the_network_does(self):
+        exported = self.dir / "cpu-torchscript"
+        export = subprocess.run(["/usr/bin/python3", str(SOURCE / "scripts/export_torchscript.py"), "--model",
+                                 str(SOURCE / MODEL), "--out", str(exported)], capture_output=True, text=True)
+        self.assertEqual(export.returncode, 0, export.stderr)
+        options = ["--every", "0.5", "--cut-in-threshold", "0.25", "--look-behind", "15", "--geometric-adjacency"]
+        arms = [{"name": "default", "policy": "default"},
+                {"name": "network", "policy": "prediction", "options": options},
+                {"name": "torchscript", "policy": "prediction", "options": options, "model": str(exported)}]
+        spec_path = self.write_spec("ts", spec("ts", arms, [101], 40))
+        out = self.dir / "ts"
+        done = runner("run", spec_path, "--out", out, "--jobs", "2")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        run = out / "runs/closed_loop_merge-s101-f0.0"
+        network, scripted = (json.loads((run / arm / "ego.json").read_text()) for arm in ("network", "torchscript"))
+        self.assertGreater(network["metrics"]["interventions"], 0)  # the predictions decided something
+        self.assertEqual(network["metrics"], scripted["metrics"])
+        self.assertEqual(network["interventions"], scripted["interventions"])
+        maps = [json.loads((run / arm / "metrics.json").read_text()) for arm in ("network", "torchscript")]
+        self.assertEqual(maps[0]["counts"], maps[1]["counts"])
+        summary = json.loads((out / "summary.json").read_text())
+        self.assertEqual(summary["means"]["network"], summary["means"]["torchscript"])
+
+    def test_spec_mistakes_are_one_line(self):
+        cases = {
+            "unknown field(s) arm": {**spec("bad", TINY_ARMS, [1], 10), "arm": []},
+            "--seed is set by the runner": spec("bad", [TINY_ARMS[0], {"name": "x", "options": ["--seed", "2"]}],
+                                                [1], 10),
+            "must be listed, with policy default": spec("bad", TINY_ARMS[1:], [1], 10),
+            "no file scenarios/none.json": {**spec("bad", TINY_ARMS, [1], 10),
+                                            "scenarios": [{"file": "scenarios/none.json", "egos": ["a"]}]},
+            "a seed is listed twice": spec("bad", TINY_ARMS, [1, 1], 10),
+        }
+        for message, content in cases.items():
+            done = runner("list", self.write_spec("bad", content))
+            self.assertEqual(done.returncode, 2, message)
+            self.assertIn(message, done.stderr)
+            self.assertEqual(len(done.stderr.strip().splitlines()), 1, done.stderr)
+
+
+if __name__ == "__main__":
+    try:
+        import matplotlib  # noqa: F401
+        import numpy  # noqa: F401
+        import scipy  # noqa: F401
+    except ImportError:
+        print("skipped: no numpy, scipy or matplotlib")
+        sys.exit(77)
+    unittest.main()
