@@ -3,7 +3,7 @@
 `actseq replay`, in parallel processes, resumable after a kill, then report.md (with figures) and summary.json.
 
     scripts/closed_loop_study.py run SPEC.json [--out DIR] [--jobs 2] [--actseq build/release/apps/actseq]
-    scripts/closed_loop_study.py list SPEC.json [--out DIR] [--count]     the task list (a Slurm array's indices)
+    scripts/closed_loop_study.py list SPEC.json [--out DIR] [--count|--commands]   the tasks (a Slurm array's indices)
     scripts/closed_loop_study.py run-task SPEC.json I [--out DIR]        task I alone (its reference first if missing)
     scripts/closed_loop_study.py report SPEC.json [--out DIR] [--partial]   report.md, summary.json, figures
 
@@ -56,7 +56,6 @@ ROOT = Path(__file__).resolve().parents[1]
 # Options the runner sets per task; an arm or the spec may not set them.
 RUNNER_OPTIONS = {"--scenario", "--ego", "--seed", "--duration", "--out", "--ego-policy", "--oracle-reference",
                   "--threads", "--quiet", "--no-video"}
-POLICIES = {"default", "prediction", "oracle"}
 
 
 class SpecError(Exception):
@@ -155,8 +154,8 @@ def arms_of(spec):
     for k, arm in enumerate(spec["arms"]):
         if not isinstance(arm, dict) or not isinstance(arm.get("name"), str) or not arm["name"]:
             raise SpecError(f"{where}: arms[{k}] needs a \"name\"")
-        if arm.get("policy", "prediction") not in POLICIES:
-            raise SpecError(f"{where}: arm {arm['name']}: policy must be one of {', '.join(sorted(POLICIES))}")
+        if not isinstance(arm.get("policy", "prediction"), str) or not arm.get("policy", "prediction"):
+            raise SpecError(f"{where}: arm {arm['name']}: \"policy\" must be an --ego-policy value")
         own = option_groups(arm.get("options", []), f"{where}: arm {arm['name']}")
         crossed = [{"name": "", "options": []}] if arm["name"] == spec["reference_arm"] else policies
         for policy in crossed:
@@ -168,6 +167,8 @@ def arms_of(spec):
                        **own}
             model = arm.get("model", spec.get("model"))
             arms.append((name, arm.get("policy", "prediction"), flatten(options), model, arm))
+            if not isinstance(arm.get("oracle", arm.get("policy") == "oracle"), bool):
+                raise SpecError(f"{where}: arm {arm['name']}: \"oracle\" must be true or false")
     reference = next((a for a in arms if a[0] == spec["reference_arm"]), None)
     if reference is None or reference[1] != "default":
         raise SpecError(f"{where}: the reference arm {spec['reference_arm']!r} must be listed, with policy default")
@@ -205,8 +206,9 @@ def tasks_of(spec):
     tasks = references + [t for t, _ in others]
     for index, task in enumerate(tasks):
         task.index = index
+    reads_reference = {name: arm.get("oracle", policy == "oracle") for name, policy, _, _, arm in arms}
     for task, reference in others:
-        if task.policy == "oracle":
+        if reads_reference[task.arm]:  # an oracle: the reference run's lane changes are its knowledge
             task.reference = reference.index
     if len({t.run_id for t in references}) != len(references):
         raise SpecError(f"{where}: two scenarios share a name; give one a \"name\"")
@@ -394,11 +396,12 @@ def command_list(study, args):
     if args.count:
         print(len(study.tasks))
         return 0
-    print("INDEX\tTASK\tSTAGE\tREFERENCE\tDONE")
+    print("INDEX\tTASK\tSTAGE\tREFERENCE\tDONE" + ("\tCOMMAND" if args.commands else ""))
     for task in study.tasks:
         reference = study.tasks[task.reference].index if task.reference is not None else "-"
         stage = 0 if task.arm == study.spec["reference_arm"] else 1
-        print(f"{task.index}\t{task.name}\t{stage}\t{reference}\t{'yes' if study.is_done(task) else 'no'}")
+        command = "\t" + " ".join(study.argv(task)) if args.commands else ""
+        print(f"{task.index}\t{task.name}\t{stage}\t{reference}\t{'yes' if study.is_done(task) else 'no'}{command}")
     return 0
 
 
@@ -574,6 +577,7 @@ def main():
     run.add_argument("--partial", action="store_true", help=argparse.SUPPRESS)
     listing = common(commands.add_parser("list", help="the tasks: index, name, stage, reference, done"))
     listing.add_argument("--count", action="store_true", help="only the number of tasks")
+    listing.add_argument("--commands", action="store_true", help="each task's actseq replay command too")
     task = common(commands.add_parser("run-task", help="run task I alone (a Slurm array task)"))
     task.add_argument("index", type=int)
     task.add_argument("--child", action="store_true", help=argparse.SUPPRESS)

@@ -8,8 +8,8 @@ import json
 import os
 import subprocess
 import sys
+import resource
 import tempfile
-import time
 import unittest
 from pathlib import Path
 
@@ -151,13 +151,15 @@ class ClosedLoopCheck(unittest.TestCase):
             self.assertIn("TTC threshold", done.stderr)
 
     def test_hundreds_of_runs_in_seconds(self):
-        # 400 runs x 3 arms x every metric with 10,000 resamples: the pure-Python loops took minutes.
+        # 400 runs x 3 arms x every metric with 10,000 resamples: the pure-Python loops took 19 s of CPU, numpy 1.2 s.
+        # CPU time of the script, not wall time: the machine's load does not decide it.
         runs = {f"r{k}": {"default": metrics(k % 3, 100.0 + k % 7, min_ttc_s=1.0 + k % 5),
                           "oracle": metrics(k % 2, 101.0 + k % 5, min_ttc_s=None if k % 4 else 2.0),
                           "network": metrics(k % 4, 100.0, min_ttc_s=3.0)} for k in range(400)}
-        start = time.monotonic()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         summary = self.run_check(runs, resamples=10000)
-        self.assertLess(time.monotonic() - start, 30)  # about 2 s unloaded
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        self.assertLess(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime, 6.0)
         self.assertEqual(summary["arms"]["oracle"]["min_ttc_s"]["n"], 400)
         self.assertIn("network", summary["means"])
 

@@ -129,6 +129,31 @@ class ClosedLoopStudy(unittest.TestCase):
         summary = json.loads((out / "summary.json").read_text())
         self.assertEqual(summary["means"]["network"], summary["means"]["torchscript"])
 
+    def test_the_task_list(self):
+        # references first; an oracle reads its own run's reference; policies cross every arm but the reference; an
+        # arm's options win over the spec's replay_options
+        content = spec("list", TINY_ARMS, [7, 9], 10,
+                       policies=[{"name": "a", "options": ["--target-time-gap", "1.0"]}, {"name": "b", "options": []}])
+        done = runner("list", self.write_spec("list", content), "--out", self.dir / "list", "--commands")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        rows = [row.split("\t") for row in done.stdout.splitlines()[1:]]
+        self.assertEqual(len(rows), 2 * (1 + 2 * 2))
+        names = [r[1] for r in rows]
+        self.assertEqual(names[:2], ["closed_loop_merge-s7-f0.0/default", "closed_loop_merge-s9-f0.0/default"])
+        self.assertIn("closed_loop_merge-s9-f0.0/oracle.a", names)
+        self.assertNotIn("closed_loop_merge-s9-f0.0/default.a", names)
+        oracle = rows[names.index("closed_loop_merge-s9-f0.0/oracle.b")]
+        self.assertEqual((oracle[2], oracle[3], oracle[4]), ("1", "1", "no"))  # stage 1, reference task 1, not done
+        self.assertIn("--oracle-reference " + str(self.dir / "list/runs/closed_loop_merge-s9-f0.0/default/lane_changes.csv"),
+                      oracle[5])
+        self.assertIn("--oracle-seed 9", oracle[5])
+        network = rows[names.index("closed_loop_merge-s7-f0.0/network.a")][5]
+        self.assertIn("--target-time-gap 1.0", network)
+        self.assertIn("--every 2", network)
+        self.assertNotIn("--every 3", network)
+        count = runner("list", self.write_spec("list", content), "--count")
+        self.assertEqual(count.stdout.strip(), "10")
+
     def test_spec_mistakes_are_one_line(self):
         cases = {
             "unknown field(s) arm": {**spec("bad", TINY_ARMS, [1], 10), "arm": []},
