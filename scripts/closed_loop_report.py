@@ -80,7 +80,13 @@ def sweeps(spec, arm_specs, summary):
                 level = rows[name][primary]["mean_difference"]
                 placed[name] = {"mean_difference": level, "bootstrap_95": rows[name][primary]["bootstrap_95"],
                                 "equivalent_degradation": interpolate_crossing(curve, level)}
-        out[axis] = {"metric": primary, "reference": reference, "points": points, "placed": placed}
+        # Issue #21: the metric must get worse as the oracle degrades (each step no better than the one before).
+        better = summary["primary_better"]
+        steps = [y1 - y0 for (_, y0), (_, y1) in zip(curve, curve[1:])]
+        worsens = bool(steps) and better in {"lower", "higher"} and all(
+            (d >= 0 if better == "lower" else d <= 0) for d in steps)
+        out[axis] = {"metric": primary, "reference": reference, "points": points, "worsens_monotonically": worsens,
+                     "placed": placed}
     return out
 
 
@@ -289,7 +295,9 @@ def write_markdown(study, summary, records, path):
     if summary["sweeps"]:
         lines += ["", "## Degraded-oracle sweep", "", "![sweep](figures/degraded_sweep.png)", ""]
         for axis, sweep in summary["sweeps"].items():
-            lines += [f"**{axis}** ({sweep['metric']}, arm minus {sweep['reference']}):", "",
+            lines += [f"**{axis}** ({sweep['metric']}, arm minus {sweep['reference']}; the metric "
+                      f"{'gets' if sweep['worsens_monotonically'] else 'does not get'} worse at every step of "
+                      "degradation):", "",
                       "| value | arm | difference | 95 % | p |", "| --: | :-- | --: | :-- | --: |"]
             lines += [f"| {p['value']:g} | {p['arm']} | {p['mean_difference']:+.3f} | "
                       f"{interval(p['bootstrap_95'], 3, True)} | {p['p_sign_flip']:.4f} |" for p in sweep["points"]]

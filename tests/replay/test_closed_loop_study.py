@@ -171,6 +171,58 @@ class ClosedLoopStudy(unittest.TestCase):
             self.assertEqual(len(done.stderr.strip().splitlines()), 1, done.stderr)
 
 
+class ReportArithmetic(unittest.TestCase):
+    """The sweep placement and issue #21's target on hand-made numbers (no replays)."""
+
+    def setUp(self):
+        sys.path.insert(0, str(SOURCE / "scripts"))
+        import closed_loop_report
+
+        self.report = closed_loop_report
+        self.spec = {"primary_metric": "hard_braking_events", "reference_arm": "default", "oracle_arm": "oracle",
+                     "better": {}}
+        self.arms = {"default": {"policy": "default"}, "oracle": {"policy": "oracle"},
+                     "late-1": {"policy": "oracle", "sweep": {"axis": "delay", "value": 1}},
+                     "late-2": {"policy": "oracle", "sweep": {"axis": "delay", "value": 2}},
+                     "net": {"policy": "prediction", "place_on_sweep": True}}
+
+    def summary(self, differences, travel=1.0):
+        row = lambda d: {"mean_difference": d, "bootstrap_95": [d - 0.3, d + 0.3], "p_sign_flip": 0.5}  # noqa: E731
+        arms = {arm: {"hard_braking_events": row(d)} for arm, d in differences.items()}
+        arms["net"]["travel_time_s"] = {"mean_difference": travel, "reference_mean": 100.0}
+        return {"primary_better": "lower", "arms": arms}
+
+    def runs(self, interventions, unnecessary):
+        values = {"interventions": interventions, "unnecessary_interventions": unnecessary}
+        return {"r0": {"arms": {"net": {"values": values}}}}
+
+    def test_the_network_is_placed_where_the_sweep_crosses_its_level(self):
+        self.assertEqual(self.report.interpolate_crossing([(0, -1.0), (1, -0.5), (2, 0.0)], -0.75), 0.5)
+        self.assertIsNone(self.report.interpolate_crossing([(0, -1.0), (1, -0.5)], 0.2))
+        sweep = self.report.sweeps(self.spec, self.arms, self.summary(
+            {"oracle": -1.0, "late-1": -0.6, "late-2": -0.2, "net": -0.4}))["delay"]
+        self.assertEqual([p["arm"] for p in sweep["points"]], ["oracle", "late-1", "late-2"])
+        self.assertAlmostEqual(sweep["placed"]["net"]["equivalent_degradation"], 1.5)
+        self.assertTrue(sweep["worsens_monotonically"])
+        # a 2 s late oracle better than a 1 s late one: not a curve that gets worse as the oracle degrades
+        sweep = self.report.sweeps(self.spec, self.arms, self.summary(
+            {"oracle": -1.0, "late-1": -0.6, "late-2": -0.8, "net": -0.4}))["delay"]
+        self.assertFalse(sweep["worsens_monotonically"])
+
+    def test_the_target_needs_half_the_gap_little_cost_and_few_needless_openings(self):
+        summary = self.summary({"oracle": -1.0, "late-1": -0.6, "late-2": -0.2, "net": -0.6})
+        met = self.report.targets(self.spec, self.arms, summary, self.runs(4, 1))["net"]
+        self.assertAlmostEqual(met["gap_closed_share"], 0.6)
+        self.assertAlmostEqual(met["travel_time_cost_share"], 0.01)
+        self.assertTrue(met["primary_interval_excludes_0"])
+        self.assertTrue(met["meets_target"])
+        self.assertFalse(self.report.targets(self.spec, self.arms, summary, self.runs(4, 2))["net"]["meets_target"])
+        costly = self.summary({"oracle": -1.0, "late-1": -0.6, "late-2": -0.2, "net": -0.6}, travel=3.0)
+        self.assertFalse(self.report.targets(self.spec, self.arms, costly, self.runs(4, 1))["net"]["meets_target"])
+        small = self.summary({"oracle": -1.0, "late-1": -0.6, "late-2": -0.2, "net": -0.4})
+        self.assertFalse(self.report.targets(self.spec, self.arms, small, self.runs(4, 1))["net"]["meets_target"])
+
+
 if __name__ == "__main__":
     try:
         import matplotlib  # noqa: F401
