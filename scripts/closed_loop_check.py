@@ -68,8 +68,11 @@ METRICS = [
     ("score_braking", "sub-score braking", "higher"),
     ("score_comfort", "sub-score comfort", "higher"),
 ]
+KNOWN_METRICS = {k for k, _, _ in METRICS}
 WEIGHTS = {"ttc": 5, "progress": 5, "braking": 4, "comfort": 2}
 NOT_METRICS = {"samples"}  # counts of the series, not outcomes
+# Never undefined in a replay's ego.json (counts and the score's inputs); the others are null when they do not apply.
+REQUIRED_METRICS = {"collisions", "hard_braking_events", "cut_ins", "interventions", "unnecessary_interventions"}
 DEFAULT_STEP_S = 0.1  # the replay's simulation step, when ego_series.csv does not say
 
 
@@ -93,9 +96,24 @@ def read_ego(path):
     if not isinstance(threshold, (int, float)) or threshold <= 0:
         raise CheckError(f"{path}: no metric_parameters.ttc_threshold_s (an ego.json from before issue #21); rerun it")
     samples = metrics.get("samples")
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 0:
+        raise CheckError(f"{path}: metrics.samples must be a count, not {samples!r}")
     if not samples:
         raise CheckError(f"{path}: the ego was never seen (samples 0): wrong ego id for this scenario and duration?")
-    values = {k: v for k, v in metrics.items() if k not in NOT_METRICS and (v is None or isinstance(v, (int, float)))}
+    values = {}
+    for key, value in metrics.items():
+        if key in NOT_METRICS:
+            continue
+        # A value of another type is a damaged or hand-edited file: dropping it would silently drop, e.g., the
+        # primary metric and with it the oracle check.
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                  or not math.isfinite(value)):
+            raise CheckError(f"{path}: metrics.{key} must be a finite number or null, not {value!r}")
+        if key in REQUIRED_METRICS and value is None:
+            raise CheckError(f"{path}: metrics.{key} is null; every run has a value for it")
+        if value is not None and value < 0 and key in KNOWN_METRICS:  # counts, durations, magnitudes, times
+            raise CheckError(f"{path}: metrics.{key} is negative ({value})")
+        values[key] = value
     return values, float(threshold), samples * series_step_s(path.parent / "ego_series.csv")
 
 
@@ -317,15 +335,22 @@ def compare(runs, threshold_s, reference="default", primary="hard_braking_events
             continue
         summary["arms"][arm] = {k: row for k in keys
                                 if (row := paired(runs, arm, reference, k, cluster_stats)) is not None}
-    check = summary["arms"].get(oracle, {}).get(primary)
+    check = oracle_check(summary["arms"], oracle, primary, better)
     if check is not None:
-        # The oracle must be better than the default, not merely different: a significantly worse oracle fails.
-        oracle_better = improves(primary, check["mean_difference"], better)
-        summary["oracle_check"] = {"arm": oracle, "metric": primary, "n": check["n"], "clusters": check["clusters"],
-                                   "mean_difference": check["mean_difference"],
-                                   "p_sign_flip": check["p_sign_flip"], "oracle_better": oracle_better,
-                                   "passes": check["p_sign_flip"] < 0.01 and oracle_better}
+        summary["oracle_check"] = check
     return summary
+
+
+def oracle_check(arm_rows, oracle, primary, better=None):
+    """The oracle-vs-reference check on the primary metric from compare()'s "arms" rows; None without the row."""
+    row = arm_rows.get(oracle, {}).get(primary)
+    if row is None:
+        return None
+    # The oracle must be better than the default, not merely different: a significantly worse oracle fails.
+    oracle_better = improves(primary, row["mean_difference"], better)
+    return {"arm": oracle, "metric": primary, "n": row["n"], "clusters": row["clusters"],
+            "mean_difference": row["mean_difference"], "p_sign_flip": row["p_sign_flip"],
+            "oracle_better": oracle_better, "passes": row["p_sign_flip"] < 0.01 and oracle_better}
 
 
 def label_of(key):

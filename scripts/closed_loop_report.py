@@ -57,16 +57,37 @@ def interpolate_crossing(points, level):
     return points[-1][0] if points and points[-1][1] == level else None
 
 
+def oracle_arm_of(spec, decision):
+    """The undegraded oracle of one decision option set ("policies" in the spec; "" when the spec has none)."""
+    return spec["oracle_arm"] + (f".{decision}" if decision else "")
+
+
+def oracle_checks(spec, arm_specs, summary):
+    """{decision: the oracle check of that decision's oracle arm} for every decision the arms use."""
+    decisions = sorted({a.get("_decision", "") for a in arm_specs.values()})
+    out = {}
+    for decision in decisions:
+        oracle = oracle_arm_of(spec, decision)
+        found = check.oracle_check(summary["arms"], oracle, spec["primary_metric"], spec["better"])
+        out[decision] = found or {"arm": oracle, "metric": spec["primary_metric"], "passes": False,
+                                  "why": f"no arm {oracle} with the primary metric in two or more clusters"}
+    return out
+
+
 def sweeps(spec, arm_specs, summary):
-    """{axis: {"points": [...], "placed": {arm: {...}}}} for arms with "sweep": {"axis", "value"}."""
-    primary, reference, oracle = spec["primary_metric"], spec["reference_arm"], spec["oracle_arm"]
+    """{axis: {"points": [...], "placed": {arm: {...}}}} for arms with "sweep": {"axis", "value"}; one sweep per axis
+    and decision option set (a sweep never mixes policies; its undegraded point is its own decision's oracle)."""
+    primary, reference = spec["primary_metric"], spec["reference_arm"]
     rows = summary["arms"]
-    axes = {}
+    better = summary["primary_better"]
+    groups = {}
     for name, arm in arm_specs.items():
         if "sweep" in arm and primary in rows.get(name, {}):
-            axes.setdefault(arm["sweep"]["axis"], []).append((float(arm["sweep"]["value"]), name))
+            decision = arm.get("_decision", "")
+            groups.setdefault((arm["sweep"]["axis"], decision), []).append((float(arm["sweep"]["value"]), name))
     out = {}
-    for axis, members in sorted(axes.items()):
+    for (axis, decision), members in sorted(groups.items()):
+        oracle = oracle_arm_of(spec, decision)
         if oracle in rows and primary in rows[oracle] and all(v != 0 for v, _ in members):
             members.append((0.0, oracle))  # the undegraded oracle starts every sweep
         members.sort()
@@ -74,52 +95,75 @@ def sweeps(spec, arm_specs, summary):
                    "bootstrap_95": rows[a][primary]["bootstrap_95"], "p_sign_flip": rows[a][primary]["p_sign_flip"]}
                   for v, a in members]
         curve = [(p["value"], p["mean_difference"]) for p in points]
-        placed = {}
-        for name, arm in arm_specs.items():
-            if arm.get("place_on_sweep") and primary in rows.get(name, {}):
-                level = rows[name][primary]["mean_difference"]
-                placed[name] = {"mean_difference": level, "bootstrap_95": rows[name][primary]["bootstrap_95"],
-                                "equivalent_degradation": interpolate_crossing(curve, level)}
         # Issue #21: the metric must get worse as the oracle degrades (each step no better than the one before).
-        better = summary["primary_better"]
         steps = [y1 - y0 for (_, y0), (_, y1) in zip(curve, curve[1:])]
         worsens = bool(steps) and better in {"lower", "higher"} and all(
             (d >= 0 if better == "lower" else d <= 0) for d in steps)
-        out[axis] = {"metric": primary, "reference": reference, "points": points, "worsens_monotonically": worsens,
-                     "placed": placed}
+        starts_at_oracle = bool(points) and points[0]["arm"] == oracle
+        placed = {}
+        for name, arm in arm_specs.items():
+            if not arm.get("place_on_sweep") or arm.get("_decision", "") != decision or primary not in rows.get(name, {}):
+                continue
+            level = rows[name][primary]["mean_difference"]
+            placed[name] = {"mean_difference": level, "bootstrap_95": rows[name][primary]["bootstrap_95"],
+                            **placement(curve, level, better, worsens, starts_at_oracle)}
+        out[axis if not decision else f"{axis} [{decision}]"] = {
+            "metric": primary, "reference": reference, "decision": decision, "points": points,
+            "worsens_monotonically": worsens, "placed": placed}
     return out
 
 
+def placement(curve, level, better, worsens, starts_at_oracle):
+    """Where an arm's mean difference lies on a sweep: the degradation it equals only on a curve that gets worse at
+    every step (elsewhere a crossing means nothing), and said so when the arm beats the undegraded oracle."""
+    is_better = (lambda a, b: a < b) if better == "lower" else (lambda a, b: a > b)
+    if starts_at_oracle and is_better(level, curve[0][1]):
+        return {"equivalent_degradation": None, "where": "better than the undegraded oracle"}
+    if not worsens:
+        return {"equivalent_degradation": None,
+                "where": "not placed: the sweep does not get worse at every step of degradation"}
+    crossing = interpolate_crossing(curve, level)
+    if crossing is not None:
+        return {"equivalent_degradation": crossing, "where": "on the sweep"}
+    return {"equivalent_degradation": None,
+            "where": "better than every oracle of the sweep" if is_better(level, curve[0][1])
+            else "worse than every oracle of the sweep"}
+
+
 def targets(spec, arm_specs, summary, runs):
-    """Issue #21's target for every placed arm (and every prediction arm when none is placed)."""
-    primary, oracle = spec["primary_metric"], spec["oracle_arm"]
+    """Issue #21's target for every placed arm (and every prediction arm when none is placed). The share of the
+    default-to-oracle gap means something only where the oracle check passes: otherwise the gap is noise."""
+    primary = spec["primary_metric"]
     rows = summary["arms"]
-    if primary not in rows.get(oracle, {}):
-        return {}
-    oracle_gap = rows[oracle][primary]["mean_difference"]
     chosen = [n for n, a in arm_specs.items() if a.get("place_on_sweep")] or \
              [n for n, a in arm_specs.items() if a.get("policy", "prediction") == "prediction"]
     out = {}
     for name in chosen:
         row = rows.get(name, {}).get(primary)
-        if row is None:
+        decision = arm_specs[name].get("_decision", "")
+        oracle = oracle_arm_of(spec, decision)
+        if row is None or primary not in rows.get(oracle, {}):
             continue
+        check_passes = bool(summary.get("oracle_checks", {}).get(decision, {}).get("passes"))
+        oracle_gap = rows[oracle][primary]["mean_difference"]
         low, high = row["bootstrap_95"]
-        share = row["mean_difference"] / oracle_gap if oracle_gap != 0 else None
+        share = row["mean_difference"] / oracle_gap if oracle_gap != 0 and check_passes else None
         travel = rows[name].get("travel_time_s")
         cost = travel["mean_difference"] / travel["reference_mean"] if travel and travel["reference_mean"] else None
         started = sum(r["arms"][name]["values"].get("interventions") or 0 for r in runs.values() if name in r["arms"])
         unnecessary = sum(r["arms"][name]["values"].get("unnecessary_interventions") or 0
                           for r in runs.values() if name in r["arms"])
         unnecessary_share = unnecessary / started if started else None
-        meets = (share is not None and share >= TARGET_GAP_SHARE and (low > 0 or high < 0)
+        meets = (check_passes and share is not None and share >= TARGET_GAP_SHARE and (low > 0 or high < 0)
                  and check.improves(primary, row["mean_difference"], spec["better"])
                  and cost is not None and cost <= TARGET_TRAVEL_COST
                  and (unnecessary_share is None or unnecessary_share <= TARGET_UNNECESSARY_SHARE))
-        out[name] = {"gap_closed_share": share, "primary_interval_excludes_0": low > 0 or high < 0,
-                     "travel_time_cost_share": cost, "interventions": started,
-                     "unnecessary_interventions": unnecessary, "unnecessary_share": unnecessary_share,
-                     "meets_target": meets}
+        out[name] = {"oracle_arm": oracle, "oracle_check_passes": check_passes,
+                     "gap_closed_share": None if share is None else share + 0.0,
+                     "primary_interval_excludes_0": low > 0 or high < 0,
+                     "travel_time_cost_share": cost, "travel_time_censored": (travel or {}).get("filled"),
+                     "interventions": started, "unnecessary_interventions": unnecessary,
+                     "unnecessary_share": unnecessary_share, "meets_target": meets}
     return out
 
 
@@ -137,17 +181,30 @@ def build_summary(study, tasks, missing):
     arm_specs = {}
     for name, policy, options, model, arm in study.arms:
         arm_specs[name] = {**arm, "policy": policy}
+    checks = oracle_checks(spec, arm_specs, summary)
+    summary["oracle_checks"] = checks
+    if len(checks) == 1:
+        summary["oracle_check"] = next(iter(checks.values()))
+    else:  # a study of several decisions is a benchmark for those whose oracle check passes
+        summary["oracle_check"] = {"metric": spec["primary_metric"], "passes": all(c["passes"] for c in checks.values()),
+                                   "why": "per decision: " + ", ".join(f"{d} {'passes' if c['passes'] else 'fails'}"
+                                                                       for d, c in checks.items())}
     result = {"study": spec["name"], "primary_metric": spec["primary_metric"], "tasks": len(tasks) + missing,
               "tasks_missing": missing,
-              "arms_run": {name: {"policy": policy, "options": options, "model": model}
+              "arms_run": {name: {"policy": policy, "options": options, "model": portable_path(model)}
                            for name, policy, options, model, _ in study.arms},
               **summary}
-    if "oracle_check" not in result:
-        result["oracle_check"] = {"arm": spec["oracle_arm"], "metric": spec["primary_metric"], "passes": False,
-                                  "why": "no oracle arm with the primary metric in two or more clusters"}
     result["sweeps"] = sweeps(spec, arm_specs, summary)
     result["targets"] = targets(spec, arm_specs, summary, runs)
     return result, runs
+
+
+def portable_path(path):
+    """A model path as summary.json keeps it: relative to the repository when inside it (no paths of this machine)."""
+    if not path:
+        return path
+    resolved = Path(path).resolve()
+    return str(resolved.relative_to(study_root())) if resolved.is_relative_to(study_root()) else Path(path).name
 
 
 def interval(pair, digits=3, sign=False):
@@ -249,7 +306,9 @@ def write_markdown(study, summary, records, path):
     walls = [r["wall_s"] for r in records if "wall_s" in r]
     loads = [r["load_at_start"][0] for r in records if "load_at_start" in r]
     shown_dir = study.dir.relative_to(study_root()) if study.dir.is_relative_to(study_root()) else study.dir
-    lines += ["```", f"/usr/bin/python3 scripts/closed_loop_study.py run {spec['_path']} --out {shown_dir}",
+    binary = study.actseq.relative_to(study_root()) if study.actseq.is_relative_to(study_root()) else study.actseq
+    lines += ["```", f"/usr/bin/python3 scripts/closed_loop_study.py run {spec['_path']} --out {shown_dir} "
+              f"--actseq {binary}",
               "```", "",
               f"Report made {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} at commit {commit}. "
               f"{summary['runs']} runs (scenario x seed x ego) in {summary['clusters']} clusters (scenario x seed), "
@@ -261,15 +320,21 @@ def write_markdown(study, summary, records, path):
     lines += ["", "## Arms", "", "| arm | policy | model | options |", "| :-- | :-- | :-- | :-- |"]
     for name, arm in summary["arms_run"].items():
         lines.append(f"| {name} | {arm['policy']} | {arm['model'] or '-'} | `{' '.join(arm['options']) or '-'}` |")
-    check_row = summary["oracle_check"]
     lines += ["", "## Oracle check", ""]
-    if "p_sign_flip" in check_row:
-        lines.append(f"Primary metric `{primary}` ({summary['primary_better']} is better): {check_row['arm']} minus "
-                     f"{summary['reference']} {check_row['mean_difference']:+.3f} over {check_row['n']} runs "
-                     f"({check_row['clusters']} clusters), sign-flip p = {check_row['p_sign_flip']:.4f}: "
-                     f"**{'passes' if check_row['passes'] else 'fails'}** (needs p < 0.01 with the oracle better).")
-    else:
-        lines.append(f"**fails**: {check_row['why']}.")
+    for decision, check_row in summary["oracle_checks"].items():
+        label = f"Decision `{decision}`: " if decision else ""
+        if "p_sign_flip" in check_row:
+            lines.append(f"{label}primary metric `{primary}` ({summary['primary_better']} is better): "
+                         f"{check_row['arm']} minus {summary['reference']} {check_row['mean_difference']:+.3f} over "
+                         f"{check_row['n']} runs ({check_row['clusters']} clusters), sign-flip p = "
+                         f"{check_row['p_sign_flip']:.4f}: **{'passes' if check_row['passes'] else 'fails'}** (needs "
+                         "p < 0.01 with the oracle better).")
+        else:
+            lines.append(f"{label}**fails**: {check_row['why']}.")
+        lines.append("")
+    lines.append("The oracle knows the lane changes of the reference (default-policy) run of its scenario, seed and "
+                 "ego; once it intervenes its own traffic can diverge from that run, so its knowledge is exact only "
+                 "until its first intervention.")
     keys = shown_metrics(summary)
     lines += ["", "## Per-arm means (95 % cluster-bootstrap intervals)", "",
               "| metric | " + " | ".join(summary["means"]) + " |", "| :-- |" + " --: |" * len(summary["means"])]
@@ -303,15 +368,22 @@ def write_markdown(study, summary, records, path):
                       f"{interval(p['bootstrap_95'], 3, True)} | {p['p_sign_flip']:.4f} |" for p in sweep["points"]]
             for name, placed in sweep["placed"].items():
                 lines.append(f"\n{name}: {placed['mean_difference']:+.3f} {interval(placed['bootstrap_95'], 3, True)}, "
-                             + placement_words(placed, sweep, axis, summary["primary_better"]))
+                             + placement_words(placed, axis))
             lines.append("")
     if summary["targets"]:
         lines += ["", "## Target (issue #21)", "",
-                  "| arm | gap closed | interval excludes 0 | travel-time cost | unnecessary / interventions | meets |",
+                  "The share of the default-to-oracle gap is shown only where the oracle check of the arm's decision "
+                  "passes (elsewhere the gap is noise). A travel time of an ego that did not arrive is censored at the "
+                  "time it was seen: with censored runs the cost is a bound, not a value.", "",
+                  "| arm | gap closed | interval excludes 0 | travel-time cost (censored ref / arm) | "
+                  "unnecessary / interventions | meets |",
                   "| :-- | --: | :-- | --: | --: | :-- |"]
         for name, t in summary["targets"].items():
-            cost = "-" if t["travel_time_cost_share"] is None else f"{100 * t['travel_time_cost_share']:+.1f} %"
-            share = "-" if t["gap_closed_share"] is None else f"{100 * t['gap_closed_share'] + 0.0:.0f} %"
+            censored = t.get("travel_time_censored") or {}
+            cost = "-" if t["travel_time_cost_share"] is None else \
+                f"{100 * t['travel_time_cost_share']:+.1f} % ({censored.get('reference', 0)} / {censored.get('arm', 0)})"
+            share = "- (oracle check fails)" if not t["oracle_check_passes"] else \
+                "-" if t["gap_closed_share"] is None else f"{100 * t['gap_closed_share'] + 0.0:.0f} %"
             lines.append(f"| {name} | {share} | {'yes' if t['primary_interval_excludes_0'] else 'no'} | {cost} | "
                          f"{t['unnecessary_interventions']} / {t['interventions']} | "
                          f"{'yes' if t['meets_target'] else 'no'} |")
@@ -321,13 +393,9 @@ def write_markdown(study, summary, records, path):
     path.write_text("\n".join(lines))
 
 
-def placement_words(placed, sweep, axis, better):
+def placement_words(placed, axis):
     where = placed["equivalent_degradation"]
-    if where is not None:
-        return f"as good as the oracle at {axis} = {where:.2f}"
-    level, ys = placed["mean_difference"], [p["mean_difference"] for p in sweep["points"]]
-    beyond_best = level < min(ys) if better == "lower" else level > max(ys)
-    return "better than every oracle of the sweep" if beyond_best else "worse than every oracle of the sweep"
+    return f"as good as the oracle at {axis} = {where:.2f}" if where is not None else placed["where"]
 
 
 def paired_rows(summary, keys, arms):
@@ -337,7 +405,10 @@ def paired_rows(summary, keys, arms):
             row = rows.get(key)
             if row is None:
                 continue
-            rows_out.append(f"| {check.label_of(key)} | {arm} | {row['n']} | {row['reference_mean']:.3f} | "
+            filled = row.get("filled") or {}
+            note = "" if not (filled.get("reference") or filled.get("arm")) else \
+                f" ({'censored' if key == 'travel_time_s' else 'capped'}: {filled['reference']} / {filled['arm']})"
+            rows_out.append(f"| {check.label_of(key)} | {arm} | {row['n']}{note} | {row['reference_mean']:.3f} | "
                             f"{row['arm_mean']:.3f} | {row['mean_difference']:+.3f} | "
                             f"{interval(row['bootstrap_95'], 3, True)} | {row['p_sign_flip']:.4f} |")
     return rows_out

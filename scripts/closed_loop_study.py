@@ -58,6 +58,9 @@ RUNNER_OPTIONS = {"--scenario", "--ego", "--seed", "--duration", "--out", "--ego
                   "--threads", "--quiet", "--no-video"}
 
 
+CHILD_GRACE_S = 30  # after SIGTERM, a child that has not ended by then is killed
+
+
 class SpecError(Exception):
     """A spec file that cannot be run; the message names the file and the field."""
 
@@ -92,6 +95,8 @@ def option_groups(tokens, where):
         if token.startswith("--"):
             if token.split("=", 1)[0] in RUNNER_OPTIONS:
                 raise SpecError(f"{where}: {token} is set by the runner per task")
+            if token.split("=", 1)[0] == "--model":  # its files are hashed into the task's key only from there
+                raise SpecError(f"{where}: give the model folder as the arm's (or the spec's) \"model\", not --model")
             current = token
             groups[current] = []
         elif current is None:
@@ -128,6 +133,8 @@ def load_spec(path):
     spec.setdefault("replay_options", [])
     spec.setdefault("better", {})
     spec.setdefault("resamples", 10000)
+    if isinstance(spec["resamples"], bool) or not isinstance(spec["resamples"], int) or spec["resamples"] < 100:
+        raise SpecError(f"{path}: \"resamples\" must be an integer of at least 100")
     spec["_path"] = str(path)
     return spec
 
@@ -166,9 +173,17 @@ def arms_of(spec):
             options = {**common, **option_groups(policy.get("options", []), f"{where}: policy {policy.get('name')}"),
                        **own}
             model = arm.get("model", spec.get("model"))
-            arms.append((name, arm.get("policy", "prediction"), flatten(options), model, arm))
-            if not isinstance(arm.get("oracle", arm.get("policy") == "oracle"), bool):
+            # "_decision": the policy option set this arm runs under; the report's checks and sweeps group by it.
+            arms.append((name, arm.get("policy", "prediction"), flatten(options), model,
+                         {**arm, "_decision": policy.get("name", "")}))
+            reads_reference = arm.get("oracle", arm.get("policy") == "oracle")
+            if not isinstance(reads_reference, bool):
                 raise SpecError(f"{where}: arm {arm['name']}: \"oracle\" must be true or false")
+            # actseq replay takes --oracle-reference with --ego-policy oracle only, and needs it there
+            if reads_reference != (arm.get("policy") == "oracle"):
+                raise SpecError(f"{where}: arm {arm['name']}: \"oracle\": {str(reads_reference).lower()} does not "
+                                f"go with policy {arm.get('policy', 'prediction')} (the replay reads the reference's "
+                                "lane changes with policy oracle only)")
     reference = next((a for a in arms if a[0] == spec["reference_arm"]), None)
     if reference is None or reference[1] != "default":
         raise SpecError(f"{where}: the reference arm {spec['reference_arm']!r} must be listed, with policy default")
@@ -190,6 +205,10 @@ def tasks_of(spec):
         egos = scenario.get("egos")
         if not isinstance(egos, list) or not egos or not all(isinstance(e, str) and e for e in egos):
             raise SpecError(f"{where}: scenarios[{k}] needs \"egos\": a list of vehicle ids")
+        duration = scenario.get("duration_s")
+        if duration is not None and (isinstance(duration, bool) or not isinstance(duration, (int, float))
+                                     or not 0 < duration <= 86400):
+            raise SpecError(f"{where}: scenarios[{k}]: \"duration_s\" must be a number of seconds in (0, 86400]")
         name = scenario.get("name", Path(scenario["file"]).stem)
         for seed in seeds:
             for ego in egos:
@@ -230,9 +249,8 @@ class Study:
 
     def binaries(self):
         found = [self.actseq]
-        for heavy in ("actseq-replay", "actseq-torch"):  # the light actseq runs replay in these
-            if (self.actseq.parent / heavy).is_file():
-                found.append(self.actseq.parent / heavy)
+        if (self.actseq.parent / "actseq-replay").is_file():  # the light actseq runs replay in it
+            found.append(self.actseq.parent / "actseq-replay")
         return found
 
     def sha256(self, path):
@@ -268,6 +286,13 @@ class Study:
         """{name: sha256} of what the task reads, or None while its reference is not done."""
         files = {f"binary {b.name}": b for b in self.binaries()}
         files[task.scenario] = ROOT / task.scenario
+        for referenced in scenario_files(ROOT / task.scenario):  # its networks, routes, ...: an edit redoes the run
+            files[str(referenced.relative_to(ROOT) if referenced.is_relative_to(ROOT) else referenced)] = referenced
+        for value in task.options:  # an option naming a file or folder (--knn-data, ...) is an input too
+            candidate = ROOT / value
+            if not value.startswith("-") and ("/" in value or "." in value) and candidate.exists():
+                for f in [candidate] if candidate.is_file() else folder_files(candidate):
+                    files[f"option {f.relative_to(ROOT) if f.is_relative_to(ROOT) else f}"] = f
         if task.model:
             model = ROOT / task.model
             if not model.is_dir():
@@ -279,7 +304,9 @@ class Study:
             if not self.is_done(self.tasks[task.reference]):
                 return None
             files["reference lane_changes.csv"] = self.reference_lane_changes(task)
-        return {name: self.sha256(path) for name, path in files.items()}
+        hashes = {name: self.sha256(path) for name, path in files.items()}
+        hashes["sumo version"] = sumo_version()  # replays on another SUMO (another Slurm node) are other runs
+        return hashes
 
     def key(self, task):
         inputs = self.inputs(task)
@@ -321,14 +348,65 @@ class Study:
             write_atomically(path, json.dumps(info, indent=2) + "\n")
 
 
-def end_with_parent():
-    """In a child before exec: SIGTERM when the parent dies, even by SIGKILL (Linux prctl PR_SET_PDEATHSIG)."""
+def scenario_files(scenario_path):
+    """The files a scenario JSON names (network plain files, route and additional files, ...): every string value
+    that is the path of an existing file relative to the scenario's folder."""
     try:
-        import ctypes
+        content = json.loads(Path(scenario_path).read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise SpecError(f"{scenario_path}: not a scenario JSON ({error})") from error
+    found, stack = [], [content]
+    while stack:
+        value = stack.pop()
+        if isinstance(value, dict):
+            stack.extend(value.values())
+        elif isinstance(value, list):
+            stack.extend(value)
+        elif isinstance(value, str) and ("/" in value or "." in value) and len(value) < 4096:
+            candidate = (Path(scenario_path).parent / value).resolve()
+            if candidate.is_file():
+                found.append(candidate)
+    return sorted(set(found))
 
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1 = PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass  # not Linux: a runner killed by SIGKILL leaves its children to finish their task
+
+def folder_files(folder):
+    """A folder option's files that describe its content (a dataset's manifest pins its shards by checksum)."""
+    manifest = folder / "manifest.json"
+    return [manifest] if manifest.is_file() else sorted(f for f in folder.rglob("*") if f.is_file())
+
+
+_SUMO_VERSION = []
+
+
+def sumo_version():
+    """The first line of `sumo --version` (libsumo comes from the same package), once per process."""
+    if not _SUMO_VERSION:
+        try:
+            out = subprocess.run(["sumo", "--version"], capture_output=True, text=True, timeout=30).stdout
+            _SUMO_VERSION.append(out.splitlines()[0].strip() if out.strip() else "unknown")
+        except (OSError, subprocess.TimeoutExpired):
+            _SUMO_VERSION.append("unknown")
+    return _SUMO_VERSION[0]
+
+
+def ends_with_parent():
+    """A preexec_fn for a child: SIGTERM when this process dies, even by SIGKILL (Linux prctl PR_SET_PDEATHSIG), and
+    at once if it died before the prctl took effect."""
+    parent = os.getpid()
+
+    def arm():
+        # A child started while its parent holds SIGTERM/SIGINT (command_run) would inherit the block across exec.
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM, signal.SIGINT})
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            return  # not Linux: a runner killed by SIGKILL leaves its children to finish their task
+        if os.getppid() != parent:  # the parent died between fork and prctl: no signal is coming
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    return arm
 
 
 def write_atomically(path, text):
@@ -357,6 +435,7 @@ def run_one(study, task, log=sys.stderr):
         study.write_run_info(task)
         folder = study.task_dir(task)
         (folder / "task.json").unlink(missing_ok=True)  # a half-done folder: the replay replaces it as a whole
+        remove_killed_staging(folder)
         log_path = study.dir / "logs" / f"{task.run_id}.{task.arm}.log"
         log_path.parent.mkdir(parents=True, exist_ok=True)
         argv = study.argv(task)
@@ -368,7 +447,7 @@ def run_one(study, task, log=sys.stderr):
             out.write(" ".join(argv) + "\n")
             out.flush()
             child = subprocess.Popen(argv, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, env=env,
-                                     preexec_fn=end_with_parent)
+                                     preexec_fn=ends_with_parent())
             try:
                 code = child.wait()
             except Interrupted:
@@ -387,12 +466,56 @@ def run_one(study, task, log=sys.stderr):
         return True
 
 
+def remove_killed_staging(folder):
+    """The staging folders a killed replay of this task left (`actseq replay` stages --out as <out>.tmp.<pid>.<n>).
+    Called under the task's lock, inside the study folder this runner owns: no one else writes there."""
+    import shutil
+
+    for staged in folder.parent.glob(f"{folder.name}.tmp.*"):
+        parts = staged.name[len(folder.name):].split(".")  # ["", "tmp", pid, ...]
+        if staged.is_dir() and not staged.is_symlink() and len(parts) >= 3 and parts[2].isdigit():
+            shutil.rmtree(staged)
+
+
 def raise_interrupted(signum, _frame):
     raise Interrupted(signum)
 
 
 # ------------------------------------------------------------------------------------------------------ commands
+def write_task_table(study):
+    """DIR/tasks.json: index -> task name and the spec's SHA-256, which `run-task I` checks (a Slurm array's indices
+    are those of the spec as it was when the array was sized)."""
+    study.dir.mkdir(parents=True, exist_ok=True)
+    table = {"spec_sha256": spec_sha256(study.spec), "tasks": [t.name for t in study.tasks]}
+    path = study.dir / "tasks.json"
+    if not path.is_file() or json.loads(path.read_text()) != table:
+        write_atomically(path, json.dumps(table, indent=1) + "\n")
+
+
+def spec_sha256(spec):
+    return hashlib.sha256(Path(spec["_path"]).read_bytes()).hexdigest()
+
+
+def task_table_problem(study, index):
+    """Why task `index` of DIR/tasks.json is not task `index` of the spec now, or None (no table: nothing to check)."""
+    path = study.dir / "tasks.json"
+    if not path.is_file():
+        return None
+    try:
+        table = json.loads(path.read_text())
+        recorded, names = table["spec_sha256"], table["tasks"]
+    except (OSError, json.JSONDecodeError, KeyError, TypeError):
+        return f"{path}: not a task table; rerun `list`"
+    if recorded != spec_sha256(study.spec):
+        return (f"{study.spec['_path']} changed since `list` wrote {path} (the array's indices are the old spec's); "
+                "rerun `list` and resubmit")
+    if index >= len(names) or names[index] != study.tasks[index].name:
+        return f"{path}: task {index} is not {study.tasks[index].name}; rerun `list`"
+    return None
+
+
 def command_list(study, args):
+    write_task_table(study)
     if args.count:
         print(len(study.tasks))
         return 0
@@ -408,6 +531,9 @@ def command_list(study, args):
 def command_run_task(study, args):
     if not 0 <= args.index < len(study.tasks):
         print(f"task {args.index}: the study has tasks 0 .. {len(study.tasks) - 1}", file=sys.stderr)
+        return 2
+    if problem := task_table_problem(study, args.index):
+        print(problem, file=sys.stderr)
         return 2
     lock = None
     if not args.child:  # under `run` the runner holds the study's lock
@@ -467,6 +593,7 @@ def command_run(study, args):
         print(f"{study.dir}: another run or run-task of this study holds its lock (.lock)", file=sys.stderr)
         return 1
     write_atomically(study.dir / "spec.json", Path(study.spec["_path"]).read_text())
+    write_task_table(study)
     todo = [t for t in study.tasks if not study.is_done(t)]
     done = {t.index for t in study.tasks} - {t.index for t in todo}
     print(f"{study.dir}: {len(study.tasks)} tasks, {len(done)} done, {len(todo)} to run, {args.jobs} at a time",
@@ -499,12 +626,17 @@ def command_run(study, args):
             pending.remove(task)
             log = (study.dir / "logs" / f"{task.run_id}.{task.arm}.runner.log")
             log.parent.mkdir(parents=True, exist_ok=True)
-            with log.open("w") as err:
-                child = subprocess.Popen([sys.executable, __file__, "run-task", study.spec["_path"], str(task.index),
-                                          "--out", str(study.dir), "--actseq", str(study.actseq), "--child"],
-                                         stdout=subprocess.DEVNULL, stderr=err, start_new_session=True,
-                                         preexec_fn=end_with_parent)
-            running[child.pid] = (child, task, time.monotonic())
+            # A signal between the start and the registration would miss this child: hold signals until it is known.
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM, signal.SIGINT})
+            try:
+                with log.open("w") as err:
+                    child = subprocess.Popen([sys.executable, __file__, "run-task", study.spec["_path"],
+                                              str(task.index), "--out", str(study.dir), "--actseq", str(study.actseq),
+                                              "--child"], stdout=subprocess.DEVNULL, stderr=err,
+                                             start_new_session=True, preexec_fn=ends_with_parent())
+                running[child.pid] = (child, task, time.monotonic())
+            finally:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM, signal.SIGINT})
         progress.update(len(running))
         if not running:  # nothing could start: every pending task waits on a reference that is not coming
             failed.update(t.index for t in pending)
@@ -526,8 +658,12 @@ def command_run(study, args):
             failed.add(task.index)
             progress.failed += 1
             progress.update(len(running), f"{task.name} FAILED")
-    for child, _, _ in running.values():  # after a signal: wait for the ended children
-        child.wait()
+    for child, _, _ in running.values():  # after a signal: wait for the ended children, then make sure
+        try:
+            child.wait(timeout=CHILD_GRACE_S)
+        except subprocess.TimeoutExpired:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.wait()
     progress.close()
     lock.close()
     if stop:

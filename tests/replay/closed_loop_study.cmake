@@ -9,7 +9,8 @@ set(actseq_study_env "ACTSEQ_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "ACTSEQ_BINARY=$<
                      "OMP_WAIT_POLICY=PASSIVE" "SUMO_HOME=/usr/share/sumo")
 add_test(NAME test_closed_loop_study
          COMMAND /usr/bin/python3 ${actseq_study_test} ClosedLoopStudy.test_a_killed_study_resumes_to_the_same_summary
-                 ClosedLoopStudy.test_the_task_list ClosedLoopStudy.test_spec_mistakes_are_one_line ReportArithmetic)
+                 ClosedLoopStudy.test_the_task_list ClosedLoopStudy.test_spec_mistakes_are_one_line ReportArithmetic
+                 RunnerWithoutReplays)
 set_tests_properties(test_closed_loop_study PROPERTIES ENVIRONMENT "${actseq_study_env}" LABELS "python;sumo"
                                                        SKIP_RETURN_CODE 77 TIMEOUT 300)
 execute_process(COMMAND /usr/bin/python3 -c "import torch" RESULT_VARIABLE actseq_study_python_torch OUTPUT_QUIET

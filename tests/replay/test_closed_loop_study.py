@@ -186,11 +186,13 @@ class ReportArithmetic(unittest.TestCase):
                      "late-2": {"policy": "oracle", "sweep": {"axis": "delay", "value": 2}},
                      "net": {"policy": "prediction", "place_on_sweep": True}}
 
-    def summary(self, differences, travel=1.0):
+    def summary(self, differences, travel=1.0, oracle_passes=True):
         row = lambda d: {"mean_difference": d, "bootstrap_95": [d - 0.3, d + 0.3], "p_sign_flip": 0.5}  # noqa: E731
         arms = {arm: {"hard_braking_events": row(d)} for arm, d in differences.items()}
-        arms["net"]["travel_time_s"] = {"mean_difference": travel, "reference_mean": 100.0}
-        return {"primary_better": "lower", "arms": arms}
+        for arm in arms:
+            if arm.startswith("net"):
+                arms[arm]["travel_time_s"] = {"mean_difference": travel, "reference_mean": 100.0}
+        return {"primary_better": "lower", "arms": arms, "oracle_checks": {"": {"passes": oracle_passes}}}
 
     def runs(self, interventions, unnecessary):
         values = {"interventions": interventions, "unnecessary_interventions": unnecessary}
@@ -221,6 +223,140 @@ class ReportArithmetic(unittest.TestCase):
         self.assertFalse(self.report.targets(self.spec, self.arms, costly, self.runs(4, 1))["net"]["meets_target"])
         small = self.summary({"oracle": -1.0, "late-1": -0.6, "late-2": -0.2, "net": -0.4})
         self.assertFalse(self.report.targets(self.spec, self.arms, small, self.runs(4, 1))["net"]["meets_target"])
+
+    def test_no_share_of_the_gap_where_the_oracle_check_fails(self):
+        # review F3: a share of a non-significant gap is noise; the target said "yes" on a failed check
+        summary = self.summary({"oracle": -1.0, "late-1": -0.6, "late-2": -0.2, "net": -0.6}, oracle_passes=False)
+        met = self.report.targets(self.spec, self.arms, summary, self.runs(4, 1))["net"]
+        self.assertIsNone(met["gap_closed_share"])
+        self.assertFalse(met["oracle_check_passes"])
+        self.assertFalse(met["meets_target"])
+
+    def test_no_placement_on_a_curve_that_does_not_worsen_and_none_beyond_the_oracle(self):
+        # review F4: the first crossing of a non-monotone curve was reported as the network's equivalent degradation
+        sweep = self.report.sweeps(self.spec, self.arms, self.summary(
+            {"oracle": -0.33, "late-1": -1.5, "late-2": 0.0, "net": -0.2}))["delay"]
+        self.assertFalse(sweep["worsens_monotonically"])
+        self.assertIsNone(sweep["placed"]["net"]["equivalent_degradation"])
+        self.assertIn("does not get worse", sweep["placed"]["net"]["where"])
+        better = self.report.sweeps(self.spec, self.arms, self.summary(
+            {"oracle": -0.5, "late-1": -0.3, "late-2": 0.0, "net": -0.8}))["delay"]
+        self.assertEqual(better["placed"]["net"]["where"], "better than the undegraded oracle")
+
+    def test_each_decision_has_its_own_oracle_check_and_sweep(self):
+        # review F1: with "policies" no arm was named oracle_arm, so the check failed, and sweeps mixed the policies
+        arms = {"default": {"policy": "default", "_decision": ""}}
+        for decision in ("a", "b"):
+            arms.update({f"oracle.{decision}": {"policy": "oracle", "_decision": decision},
+                         f"late-1.{decision}": {"policy": "oracle", "_decision": decision,
+                                                "sweep": {"axis": "delay", "value": 1}},
+                         f"net.{decision}": {"policy": "prediction", "_decision": decision, "place_on_sweep": True}})
+        summary = self.summary({"oracle.a": -1.0, "late-1.a": -0.5, "net.a": -0.75,
+                                "oracle.b": -0.2, "late-1.b": 0.4, "net.b": 0.1})
+        sweeps = self.report.sweeps(self.spec, arms, summary)
+        self.assertEqual(sorted(sweeps), ["delay [a]", "delay [b]"])
+        self.assertEqual([p["arm"] for p in sweeps["delay [a]"]["points"]], ["oracle.a", "late-1.a"])
+        self.assertAlmostEqual(sweeps["delay [a]"]["placed"]["net.a"]["equivalent_degradation"], 0.5)
+        self.assertEqual(list(sweeps["delay [b]"]["placed"]), ["net.b"])
+        self.assertAlmostEqual(sweeps["delay [b]"]["placed"]["net.b"]["equivalent_degradation"], 0.5)
+        summary["oracle_checks"] = {"a": {"passes": True}, "b": {"passes": False}}
+        met = self.report.targets(self.spec, arms, summary, {"r0": {"arms": {
+            "net.a": {"values": {"interventions": 4, "unnecessary_interventions": 1}},
+            "net.b": {"values": {"interventions": 4, "unnecessary_interventions": 1}}}}})
+        self.assertEqual(met["net.a"]["oracle_arm"], "oracle.a")
+        self.assertAlmostEqual(met["net.a"]["gap_closed_share"], 0.75)
+        self.assertIsNone(met["net.b"]["gap_closed_share"])
+        checks = self.report.oracle_checks(self.spec, arms, {"arms": {
+            "oracle.a": {"hard_braking_events": {"mean_difference": -1.0, "p_sign_flip": 0.001, "n": 40,
+                                                 "clusters": 40}}}})
+        self.assertTrue(checks["a"]["passes"])
+        self.assertEqual(checks["a"]["arm"], "oracle.a")
+        self.assertFalse(checks["b"]["passes"])
+        self.assertIn("oracle.b", checks["b"]["why"])
+
+
+class RunnerWithoutReplays(unittest.TestCase):
+    """The runner's bookkeeping on a scenario folder of its own (no replay runs): what a task's key covers, the task
+    table a Slurm array's indices are checked against, the staging folders a killed replay leaves."""
+
+    def setUp(self):
+        sys.path.insert(0, str(SOURCE / "scripts"))
+        import closed_loop_study
+
+        self.runner = closed_loop_study
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = Path(self.tmp.name)
+        (self.dir / "networks").mkdir()
+        (self.dir / "networks/road.edg.xml").write_text("<edges/>\n")
+        (self.dir / "networks/road.nod.xml").write_text("<nodes/>\n")
+        scenario = {"name": "tiny", "network": {"plain": {"nodes": "networks/road.nod.xml",
+                                                           "edges": "networks/road.edg.xml"}}, "seed": 1}
+        (self.dir / "tiny.json").write_text(json.dumps(scenario))
+        (self.dir / "knn").mkdir()
+        (self.dir / "knn/manifest.json").write_text("{}\n")
+        self.spec_path = self.dir / "spec.json"
+        self.write_spec([{"name": "default", "policy": "default"},
+                         {"name": "knn", "policy": "prediction", "options": ["--knn-data", str(self.dir / "knn")]}])
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def write_spec(self, arms):
+        self.spec_path.write_text(json.dumps({"name": "bookkeeping", "model": None, "arms": arms, "seeds": [1, 2],
+                                              "scenarios": [{"file": str(self.dir / "tiny.json"), "egos": ["e"]}]}))
+
+    def study(self):
+        return self.runner.Study(self.runner.load_spec(self.spec_path), self.dir / "study", sys.executable)
+
+    def test_a_task_key_covers_the_scenarios_files_and_option_files(self):
+        # review F2 / F10: an edited network or k-NN dataset was silently reused
+        key = lambda: self.study().key(self.study().tasks[2])[0]  # noqa: E731 (the knn arm of seed 1)
+        first = key()
+        (self.dir / "networks/road.edg.xml").write_text("<edges><edge id='a'/></edges>\n")
+        second = key()
+        self.assertNotEqual(first, second)
+        (self.dir / "knn/manifest.json").write_text('{"content_hash": "x"}\n')
+        self.assertNotEqual(second, key())
+        self.assertIn("sumo version", self.study().inputs(self.study().tasks[0]))
+
+    def test_run_task_refuses_indices_of_an_edited_spec(self):
+        # review F9: an arm added between `sbatch --array` and the array's start shifted every index silently
+        listed = subprocess.run([sys.executable, str(RUNNER), "list", str(self.spec_path), "--out",
+                                 str(self.dir / "study"), "--actseq", sys.executable, "--count"],
+                                capture_output=True, text=True)
+        self.assertEqual(listed.returncode, 0, listed.stderr)
+        self.assertEqual(json.loads((self.dir / "study/tasks.json").read_text())["tasks"][0], "tiny-s1-e/default")
+        self.write_spec([{"name": "default", "policy": "default"}, {"name": "cruise", "policy": "prediction"},
+                         {"name": "knn", "policy": "prediction", "options": ["--knn-data", str(self.dir / "knn")]}])
+        done = subprocess.run([sys.executable, str(RUNNER), "run-task", str(self.spec_path), "3", "--out",
+                               str(self.dir / "study"), "--actseq", sys.executable], capture_output=True, text=True)
+        self.assertEqual(done.returncode, 2)
+        self.assertIn("changed since `list`", done.stderr)
+        self.assertFalse((self.dir / "study/runs").exists())
+
+    def test_only_a_killed_replays_staging_folders_are_removed(self):
+        # review F7: a killed replay's <arm>.tmp.<pid>.<...> folder was left behind for ever
+        folder = self.dir / "study/runs/r/default"
+        folder.parent.mkdir(parents=True)
+        (folder.parent / "default.tmp.4242.1.0.abcd").mkdir()
+        (folder.parent / "default.tmp.notes").mkdir()  # not a replay's staging name
+        (folder.parent / "default-old.tmp.4242.1.0.abcd").mkdir()  # another arm's name
+        self.runner.remove_killed_staging(folder)
+        self.assertEqual(sorted(p.name for p in folder.parent.iterdir()),
+                         ["default-old.tmp.4242.1.0.abcd", "default.tmp.notes"])
+
+    def test_spec_mistakes_of_the_review(self):
+        for arms, message in (
+                ([{"name": "default", "policy": "default"}, {"name": "n", "options": ["--model", "x"]}],
+                 "not --model"),
+                ([{"name": "default", "policy": "default"}, {"name": "o", "policy": "oracle", "oracle": False}],
+                 "does not go with policy oracle"),
+                ([{"name": "default", "policy": "default"}, {"name": "p", "policy": "prediction", "oracle": True}],
+                 "does not go with policy prediction")):
+            self.write_spec(arms)
+            with self.assertRaises(self.runner.SpecError) as raised:
+                self.study()
+            self.assertIn(message, str(raised.exception))
 
 
 if __name__ == "__main__":
