@@ -35,6 +35,13 @@ void add_ego_options(CLI::App& command, EgoCliArgs& args) {
                   "(a faster car merging beside the ego)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 30.0));
+  command
+      .add_option_function<std::string>(
+          "--gap-decision", [&args](const std::string& text) { args.gap.decision = *replay::parse_gap_decision(text); },
+          "How the ego acts on a predicted cut-in: open (slow for every expected cut-in, every step, as issue #12) or "
+          "yield (only for a car already closer than the target time gap, then hold the opened gap until it is in)")
+      ->default_str("open")
+      ->check(CLI::IsMember({"open", "yield"}));
   command.add_flag("--geometric-adjacency", args.gap.geometric_adjacency,
                    "Also watch neighbours beside the ego by position (on a ramp, inside a merge junction), not only "
                    "on the next lane of the same edge");
@@ -47,8 +54,10 @@ void add_ego_options(CLI::App& command, EgoCliArgs& args) {
                   "Degraded oracle: this share of the lane changes is never known (0-1)")
       ->check(CLI::Range(0.0, 1.0));
   command
-      .add_option("--oracle-false-alarms", args.degradation.false_alarms_per_change,
-                  "Degraded oracle: this many made-up lane changes per true one (0-5)")
+      .add_option(
+          "--oracle-false-alarms", args.degradation.false_alarms_per_change,
+          "Degraded oracle: made-up lane changes of any vehicle the ego looks at, this many times as often as the "
+          "true ones (0-5)")
       ->check(CLI::Range(0.0, 5.0));
   command.add_option("--oracle-seed", args.degradation.seed, "Seed of the degraded oracle's draws")
       ->capture_default_str();

@@ -33,6 +33,14 @@ std::optional<EgoPolicy> parse_ego_policy(std::string_view text) {
   return std::nullopt;
 }
 
+std::string_view to_string(GapDecision decision) { return decision == GapDecision::yield ? "yield" : "open"; }
+
+std::optional<GapDecision> parse_gap_decision(std::string_view text) {
+  if (text == "open") return GapDecision::open;
+  if (text == "yield") return GapDecision::yield;
+  return std::nullopt;
+}
+
 namespace {
 
 void check_range(const char* name, double value, double min, double max, bool min_open = false) {
@@ -87,27 +95,98 @@ double cut_in_probability(const LaneChangeOutlook& outlook, Side neighbour_side)
   return neighbour_side == Side::left ? outlook.change_right : outlook.change_left;
 }
 
+namespace {
+
+// decide_gap_opening's v* for one neighbour, clamped to [max(0, v_e - max_decel h), v_e].
+double gap_opening_speed(double ego_speed_mps, double gap_m, double neighbour_speed_mps,
+                         const GapOpeningParams& params) {
+  const double h = params.horizon_s;
+  const double v_e = std::max(0.0, ego_speed_mps);
+  const double slowest_allowed = std::max(0.0, v_e - params.max_decel_mps2 * h);
+  const double wanted =
+      (std::max(0.0, gap_m) + h * (neighbour_speed_mps - v_e / 2)) / (params.target_time_gap_s + h / 2);
+  return std::clamp(wanted, slowest_allowed, v_e);
+}
+
+constexpr double kOpensByItself_mps = 1e-6;  // v* this close to v_e: the gap opens without the ego's help
+
+}  // namespace
+
 GapOpeningDecision decide_gap_opening(const EgoView& ego, std::span<const NeighbourOutlook> neighbours,
                                       const GapOpeningParams& params) {
   GapOpeningDecision decision;
-  const double h = params.horizon_s;
   const double v_e = std::max(0.0, ego.speed_mps);
-  const double slowest_allowed = std::max(0.0, v_e - params.max_decel_mps2 * h);
   for (const NeighbourOutlook& n : neighbours) {
     const std::optional<AdjacentAhead> where = adjacent_ahead(ego, n.neighbour, params);
     if (!where) continue;
     const double p = cut_in_probability(n.outlook, where->side);
     if (p < params.cut_in_threshold) continue;
-    const double gap_m = std::max(0.0, where->gap_m);
-    const double wanted = (gap_m + h * (n.neighbour.speed_mps - v_e / 2)) / (params.target_time_gap_s + h / 2);
-    const double target = std::clamp(wanted, slowest_allowed, v_e);
-    if (target >= v_e - 1e-6) continue;  // the gap opens by itself
+    const double target = gap_opening_speed(v_e, where->gap_m, n.neighbour.speed_mps, params);
+    if (target >= v_e - kOpensByItself_mps) continue;
     if (decision.target_speed_mps && *decision.target_speed_mps <= target) continue;
     decision.target_speed_mps = target;
     decision.cause_id = n.neighbour.id;
     decision.cut_in_probability = p;
   }
   if (decision.target_speed_mps) decision.duration_s = (v_e - *decision.target_speed_mps) / params.max_decel_mps2;
+  return decision;
+}
+
+bool in_lane_ahead(const EgoView& ego, const NeighbourView& neighbour, const GapOpeningParams& params) {
+  const geometry::Point forward(std::cos(ego.heading_rad), std::sin(ego.heading_rad));
+  const geometry::Point relative = neighbour.front_m - ego.front_m;
+  if (relative.dot(forward) <= 0) return false;
+  if (!ego.road_id.empty() && neighbour.road_id == ego.road_id && neighbour.lane_index == ego.lane_index) return true;
+  if (!params.geometric_adjacency) return false;
+  constexpr double max_lateral_m = 1.6;  // half a lane
+  constexpr double max_heading_difference_rad = 30.0 * std::numbers::pi / 180.0;
+  const double lateral_m = forward.x() * relative.y() - forward.y() * relative.x();
+  return std::abs(lateral_m) < max_lateral_m &&
+         std::abs(geometry::wrap_angle(neighbour.heading_rad - ego.heading_rad)) <= max_heading_difference_rad;
+}
+
+CutInYield::CutInYield(const GapOpeningParams& params) : params_(params) { params_.validate(); }
+
+GapOpeningDecision CutInYield::decide(const EgoView& ego, std::span<const NeighbourOutlook> neighbours, double now_s) {
+  constexpr double extra_hold_s = 2.0;  // the cut-in is seen when the lane id flips, after the move began
+  const double v_e = std::max(0.0, ego.speed_mps);
+  GapOpeningDecision decision;
+  if (commitment_) {
+    const auto cause = std::find_if(neighbours.begin(), neighbours.end(),
+                                    [&](const NeighbourOutlook& n) { return n.neighbour.id == commitment_->cause_id; });
+    const std::optional<AdjacentAhead> where =
+        cause == neighbours.end() ? std::nullopt : adjacent_ahead(ego, cause->neighbour, params_);
+    const bool over = cause == neighbours.end() || !where || in_lane_ahead(ego, cause->neighbour, params_) ||
+                      now_s - commitment_->since_s > params_.horizon_s + extra_hold_s;
+    if (over) {
+      commitment_.reset();
+      return decision;
+    }
+    // Held at the current speed when the gap has opened enough: speeding up would close it again.
+    decision.target_speed_mps = gap_opening_speed(v_e, where->gap_m, cause->neighbour.speed_mps, params_);
+    decision.cause_id = commitment_->cause_id;
+    decision.cut_in_probability = commitment_->cut_in_probability;
+    decision.duration_s = (v_e - *decision.target_speed_mps) / params_.max_decel_mps2;
+    return decision;
+  }
+  for (const NeighbourOutlook& n : neighbours) {
+    const std::optional<AdjacentAhead> where = adjacent_ahead(ego, n.neighbour, params_);
+    if (!where) continue;
+    const double p = cut_in_probability(n.outlook, where->side);
+    if (p < params_.cut_in_threshold) continue;
+    // Only a car already inside the wanted gap: opening for one further ahead invites the next driver into it.
+    if (where->gap_m >= params_.target_time_gap_s * v_e) continue;
+    const double target = gap_opening_speed(v_e, where->gap_m, n.neighbour.speed_mps, params_);
+    if (target >= v_e - kOpensByItself_mps) continue;
+    if (decision.target_speed_mps && *decision.target_speed_mps <= target) continue;
+    decision.target_speed_mps = target;
+    decision.cause_id = n.neighbour.id;
+    decision.cut_in_probability = p;
+  }
+  if (decision.target_speed_mps) {
+    decision.duration_s = (v_e - *decision.target_speed_mps) / params_.max_decel_mps2;
+    commitment_ = Commitment{decision.cause_id, now_s, decision.cut_in_probability};
+  }
   return decision;
 }
 

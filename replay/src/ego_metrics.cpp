@@ -46,8 +46,10 @@ EgoMetrics compute_ego_metrics(std::span<const EgoSample> samples, std::optional
     step_s = step_s == 0 ? dt : std::min(step_s, dt);
   }
 
-  // The comfort window in steps (at least one).
-  const auto window = static_cast<std::size_t>(std::max(1.0, std::round(params.comfort_window_s / step_s)));
+  // The comfort window in steps (at least one); a single sample has no step and no acceleration to judge.
+  const std::size_t window = step_s > 0
+                                 ? static_cast<std::size_t>(std::max(1.0, std::round(params.comfort_window_s / step_s)))
+                                 : samples.size();
   std::vector<double> comfort_accel(samples.size(), 0.0);  // valid from series_start + window on
 
   bool braking = false;
@@ -110,8 +112,10 @@ EgoMetrics compute_ego_metrics(std::span<const EgoSample> samples, std::optional
       const bool after_cut_in = std::any_of(cut_in_times_s.begin(), cut_in_times_s.end(), [&](double t) {
         return s.t_s >= t - 1e-9 && s.t_s <= t + params.after_cut_in_s + 1e-9;
       });
-      if (after_cut_in)
+      if (after_cut_in) {
         m.min_time_gap_after_cut_in_s = std::min(m.min_time_gap_after_cut_in_s.value_or(time_gap_s), time_gap_s);
+        if (time_gap_s < params.short_time_gap_s) m.time_below_short_gap_after_cut_in_s += step_s;
+      }
     }
   }
   if (arrived_s) m.travel_time_s = *arrived_s - samples.front().t_s;

@@ -25,9 +25,12 @@ void EgoRunOptions::validate() const {
     throw ConfigError("ego: a degraded oracle needs the oracle policy");
 }
 
-EgoRun::EgoRun(EgoRunOptions options) : options_(std::move(options)), controller_(options_.gap) {
+EgoRun::EgoRun(EgoRunOptions options) : options_(std::move(options)), controller_(options_.gap), yield_(options_.gap) {
   options_.validate();
-  if (options_.degradation.degrades()) options_.reference = degrade_timeline(options_.reference, options_.degradation);
+  if (options_.degradation.degrades()) {
+    false_alarms_ = FalseAlarms(options_.reference, options_.degradation);
+    options_.reference = degrade_timeline(options_.reference, options_.degradation);
+  }
   report_.policy = options_.policy;
   report_.gap = options_.gap;
   report_.metric_params = options_.metrics;
@@ -44,8 +47,13 @@ LaneChangeOutlook EgoRun::outlook_of(const std::string& vehicle_id, double time_
   switch (options_.policy) {
     case EgoPolicy::default_driver:
       return {};
-    case EgoPolicy::oracle:
-      return options_.reference.outlook(vehicle_id, time_s, options_.gap.horizon_s);
+    case EgoPolicy::oracle: {
+      LaneChangeOutlook outlook = options_.reference.outlook(vehicle_id, time_s, options_.gap.horizon_s);
+      const LaneChangeOutlook made_up = false_alarms_.outlook(vehicle_id, time_s, options_.gap.horizon_s);
+      outlook.change_left = std::max(outlook.change_left, made_up.change_left);
+      outlook.change_right = std::max(outlook.change_right, made_up.change_right);
+      return outlook;
+    }
     case EgoPolicy::prediction:
       break;
   }
@@ -102,7 +110,9 @@ void EgoRun::on_step(sim::Simulator& simulator, const std::string& ego_id, doubl
     report_.cut_ins.push_back({time_s, leader->id, leader->gap_m});  // a candidate: kept if it had changed lanes
   last_leader_ = leader ? std::optional(leader->id) : std::nullopt;
 
-  const GapOpeningDecision decision = decide_gap_opening(ego, neighbours, options_.gap);
+  const GapOpeningDecision decision = options_.gap.decision == GapDecision::yield
+                                          ? yield_.decide(ego, neighbours, time_s)
+                                          : decide_gap_opening(ego, neighbours, options_.gap);
   const bool was_intervening = controller_.intervening();
   controller_.apply(simulator, ego_id, decision);
   if (controller_.intervening() && !was_intervening)
@@ -149,6 +159,9 @@ std::string format_ego_report_json(const EgoRunReport& report) {
   j["parameters"] = {{"cut_in_threshold", report.gap.cut_in_threshold},   {"horizon_s", report.gap.horizon_s},
                      {"target_time_gap_s", report.gap.target_time_gap_s}, {"max_decel_mps2", report.gap.max_decel_mps2},
                      {"max_gap_ahead_m", report.gap.max_gap_ahead_m},     {"max_behind_m", report.gap.max_behind_m}};
+  // Written only for the issue #21 decision, so that the default ego.json stays as it was.
+  if (report.gap.decision != GapDecision::open)
+    j["parameters"]["decision"] = std::string(to_string(report.gap.decision));
   j["oracle_degradation"] = {{"delay_s", report.degradation.delay_s},
                              {"miss_share", report.degradation.miss_share},
                              {"false_alarms_per_change", report.degradation.false_alarms_per_change},
@@ -164,6 +177,7 @@ std::string format_ego_report_json(const EgoRunReport& report) {
                   {"cut_ins", report.cut_ins.size()},
                   {"interventions", report.interventions.size()},
                   {"time_below_1s_gap_s", m.time_below_short_gap_s},
+                  {"time_below_1s_gap_after_cut_in_s", m.time_below_short_gap_after_cut_in_s},
                   {"travel_time_s", optional_number(m.travel_time_s)},
                   {"samples", m.samples},
                   {"collisions", m.collisions},

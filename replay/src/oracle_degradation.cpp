@@ -45,30 +45,49 @@ void OracleDegradation::validate() const {
 
 LaneChangeTimeline degrade_timeline(const LaneChangeTimeline& truth, const OracleDegradation& degradation) {
   degradation.validate();
-  if (!degradation.degrades()) return truth;
+  if (degradation.delay_s == 0 && degradation.miss_share == 0) return truth;
   SplitMix draw(degradation.seed);
   std::vector<LaneChangeEvent> events;
-  std::vector<std::string> vehicles;  // of the timeline, sorted (the events are sorted by vehicle)
-  double first_s = truth.events().empty() ? 0.0 : truth.events().front().start_s;
-  double last_s = first_s;
   for (const LaneChangeEvent& e : truth.events()) {
-    if (vehicles.empty() || vehicles.back() != e.vehicle_id) vehicles.push_back(e.vehicle_id);
-    first_s = std::min(first_s, e.start_s);
-    last_s = std::max(last_s, e.end_s);
     const bool missed = draw.uniform() < degradation.miss_share;  // drawn for every change: misses do not shift
     if (missed) continue;
     events.push_back({e.vehicle_id, e.start_s + degradation.delay_s, e.end_s + degradation.delay_s, e.direction});
   }
-  const auto false_alarms = static_cast<std::size_t>(
-      std::lround(degradation.false_alarms_per_change * static_cast<double>(truth.events().size())));
-  constexpr double false_alarm_s = 3.0;
-  for (std::size_t k = 0; k < false_alarms && !vehicles.empty(); ++k) {
-    const std::string& vehicle = vehicles[static_cast<std::size_t>(draw.next() % vehicles.size())];
-    const double start_s = first_s + draw.uniform() * std::max(0.0, last_s - first_s);
-    const Side side = draw.uniform() < 0.5 ? Side::left : Side::right;
-    events.push_back({vehicle, start_s, start_s + false_alarm_s, side});
-  }
   return LaneChangeTimeline(std::move(events));
+}
+
+FalseAlarms::FalseAlarms(const LaneChangeTimeline& truth, const OracleDegradation& degradation)
+    : seed_(degradation.seed) {
+  degradation.validate();
+  if (degradation.false_alarms_per_change == 0 || truth.events().empty()) return;
+  std::size_t changers = 0;  // the events are sorted by vehicle
+  double first_s = truth.events().front().start_s;
+  double last_s = first_s;
+  for (std::size_t k = 0; k < truth.events().size(); ++k) {
+    const LaneChangeEvent& e = truth.events()[k];
+    if (k == 0 || truth.events()[k - 1].vehicle_id != e.vehicle_id) ++changers;
+    first_s = std::min(first_s, e.start_s);
+    last_s = std::max(last_s, e.end_s);
+  }
+  const double slots = std::max(1.0, (last_s - first_s) / slot_s);
+  const double changes_per_slot = static_cast<double>(truth.events().size()) / (static_cast<double>(changers) * slots);
+  slot_probability_ = std::min(1.0, degradation.false_alarms_per_change * changes_per_slot);
+}
+
+LaneChangeOutlook FalseAlarms::outlook(const std::string& vehicle_id, double now_s, double horizon_s) const {
+  LaneChangeOutlook outlook;
+  if (slot_probability_ == 0) return outlook;
+  // FNV-1a of the id: the vehicle's part of the draw.
+  std::uint64_t id_hash = 0xCBF29CE484222325ULL;
+  for (const char c : vehicle_id) id_hash = (id_hash ^ static_cast<unsigned char>(c)) * 0x100000001B3ULL;
+  const auto first = static_cast<std::int64_t>(std::floor(now_s / slot_s));
+  const auto last = static_cast<std::int64_t>(std::floor((now_s + horizon_s) / slot_s));
+  for (std::int64_t slot = first; slot <= last; ++slot) {
+    SplitMix draw(seed_ ^ id_hash ^ (static_cast<std::uint64_t>(slot) * 0xD1B54A32D192ED03ULL));
+    if (draw.uniform() >= slot_probability_) continue;
+    (draw.uniform() < 0.5 ? outlook.change_left : outlook.change_right) = 1.0;
+  }
+  return outlook;
 }
 
 }  // namespace actseq::replay

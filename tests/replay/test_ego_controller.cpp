@@ -145,6 +145,65 @@ TEST(GapOpening, TheClosestCallWins) {
   EXPECT_EQ(decide_gap_opening(ego_view(), traffic, {}).cause_id, "near");
 }
 
+GapOpeningParams yield_params() {
+  GapOpeningParams params;
+  params.decision = GapDecision::yield;
+  return params;
+}
+
+TEST(CutInYield, ASlowCarFurtherAheadThanTheWantedGapMovesOnlyTheOpeningEgo) {
+  // 31 m of gap (> 1.8 s * 14 m/s = 25.2 m), 6 m/s slower: `open` slows for it (and leaves room for the next driver),
+  // `yield` waits until it is inside the wanted gap.
+  const std::vector<NeighbourOutlook> traffic{neighbour("L", 2, 36.0, right(0.9), 8.0)};
+  EXPECT_TRUE(decide_gap_opening(ego_view(), traffic, {}).target_speed_mps.has_value());
+  CutInYield yield(yield_params());
+  EXPECT_FALSE(yield.decide(ego_view(), traffic, 0.0).target_speed_mps.has_value());
+  EXPECT_FALSE(yield.committed());
+}
+
+TEST(CutInYield, HoldsTheGapAfterTheOutlookFadesUntilTheCarIsIn) {
+  CutInYield yield(yield_params());
+  // 10 m of gap at the same speed, likely to cut in: both decisions slow down.
+  const std::vector<NeighbourOutlook> coming{neighbour("L", 2, 15.0, right(0.8), kEgoSpeed)};
+  const GapOpeningDecision first = yield.decide(ego_view(), coming, 0.0);
+  ASSERT_TRUE(first.target_speed_mps.has_value());
+  EXPECT_NEAR(*first.target_speed_mps, decide_gap_opening(ego_view(), coming, {}).target_speed_mps.value(), 1e-12);
+
+  // A second later the prediction has faded (p 0.1) and the gap has grown to 20 m: `open` lets go (SUMO's driver
+  // closes the gap again); `yield` still holds for L, at no more than its current speed.
+  EgoView slower = ego_view();
+  slower.speed_mps = 12.5;
+  const std::vector<NeighbourOutlook> faded{neighbour("L", 2, 25.0, right(0.1), kEgoSpeed)};
+  EXPECT_FALSE(decide_gap_opening(slower, faded, {}).target_speed_mps.has_value());
+  const GapOpeningDecision held = yield.decide(slower, faded, 1.0);
+  ASSERT_TRUE(held.target_speed_mps.has_value());
+  EXPECT_EQ(held.cause_id, "L");
+  EXPECT_LE(*held.target_speed_mps, slower.speed_mps);
+
+  // Once L is in the ego's lane ahead, the ego is let go.
+  const std::vector<NeighbourOutlook> in{neighbour("L", 1, 26.0, {}, kEgoSpeed)};
+  EXPECT_FALSE(yield.decide(slower, in, 1.5).target_speed_mps.has_value());
+  EXPECT_FALSE(yield.committed());
+}
+
+TEST(CutInYield, ACarThatNeverComesIsGivenUpAfterTheHorizonAndTwoSeconds) {
+  CutInYield yield(yield_params());
+  const std::vector<NeighbourOutlook> coming{neighbour("L", 2, 15.0, right(0.8), kEgoSpeed)};
+  ASSERT_TRUE(yield.decide(ego_view(), coming, 10.0).target_speed_mps.has_value());
+  const std::vector<NeighbourOutlook> staying{neighbour("L", 2, 15.0, {}, kEgoSpeed)};
+  EXPECT_TRUE(yield.decide(ego_view(), staying, 14.9).target_speed_mps.has_value());
+  EXPECT_FALSE(yield.decide(ego_view(), staying, 15.1).target_speed_mps.has_value());
+  // Gone from the neighbours (left the radius): let go at once.
+  ASSERT_TRUE(yield.decide(ego_view(), coming, 20.0).target_speed_mps.has_value());
+  EXPECT_FALSE(yield.decide(ego_view(), {}, 20.1).target_speed_mps.has_value());
+}
+
+TEST(CutInYield, DecisionNamesRoundTrip) {
+  EXPECT_EQ(parse_gap_decision("yield"), GapDecision::yield);
+  EXPECT_EQ(parse_gap_decision(to_string(GapDecision::open)), GapDecision::open);
+  EXPECT_FALSE(parse_gap_decision("brake").has_value());
+}
+
 TEST(GapOpening, ParametersOutsideTheirRangesAreConfigErrors) {
   GapOpeningParams p;
   p.cut_in_threshold = 0.0;
@@ -350,7 +409,7 @@ TEST(OracleDegradation, ADelayedOracleLearnsOfTheChangeLater) {
   EXPECT_EQ(delayed.outlook("a", 8.5, 3.0).change_right, 1.0);
 }
 
-TEST(OracleDegradation, MissesDropThatShareAndFalseAlarmsAddMadeUpChanges) {
+TEST(OracleDegradation, MissesDropThatShareOfTheChanges) {
   const LaneChangeTimeline truth = many_changes(200);
   EXPECT_EQ(degrade_timeline(truth, {}).events().size(), 200U);  // no degradation: the truth
   OracleDegradation all_missed;
@@ -362,24 +421,43 @@ TEST(OracleDegradation, MissesDropThatShareAndFalseAlarmsAddMadeUpChanges) {
   EXPECT_GT(kept, 70U);
   EXPECT_LT(kept, 130U);
   EXPECT_EQ(degrade_timeline(truth, half).events().size(), kept);  // deterministic for a seed
+}
 
+TEST(OracleDegradation, FalseAlarmsFallOnWhicheverVehicleTheEgoAsksAbout) {
+  // 200 changes of 10 vehicles over 1993 s: 200 / (10 * 1993 / 3) = 0.030 changes per changer and 3 s slot.
+  const LaneChangeTimeline truth = many_changes(200);
   OracleDegradation noisy;
-  noisy.false_alarms_per_change = 0.5;
-  const LaneChangeTimeline with_alarms = degrade_timeline(truth, noisy);
-  EXPECT_EQ(with_alarms.events().size(), 300U);
-  for (const LaneChangeEvent& e : with_alarms.events()) {
-    EXPECT_EQ(e.vehicle_id.front(), 'v');  // a vehicle of the timeline
-    EXPECT_GE(e.start_s, 0.0);
-    EXPECT_LE(e.start_s, 1993.0);  // within the timeline's span
-  }
+  noisy.false_alarms_per_change = 2.0;
+  const FalseAlarms alarms(truth, noisy);
+  EXPECT_NEAR(alarms.slot_probability(), 2.0 * 200.0 / (10.0 * 1993.0 / 3.0), 1e-9);
+  EXPECT_EQ(degrade_timeline(truth, noisy).events().size(), 200U);  // the timeline itself gets no made-up changes
+  // A neighbour that is not in the timeline (it never changed lanes) gets false alarms too, at about q per slot.
+  const auto alarmed_slots = [](const FalseAlarms& a, const std::string& id) {
+    std::size_t n = 0;
+    for (int slot = 0; slot < 2000; ++slot) {
+      const LaneChangeOutlook o = a.outlook(id, 3.0 * slot + 1.0, 0.5);  // inside one slot
+      n += (o.change_left > 0 || o.change_right > 0) ? 1 : 0;
+    }
+    return n;
+  };
+  const std::size_t hits = alarmed_slots(alarms, "beside_the_ego");
+  EXPECT_GT(hits, 80U);  // 2000 * 0.060 = 120 expected
+  EXPECT_LT(hits, 160U);
+  EXPECT_EQ(alarmed_slots(alarms, "beside_the_ego"), hits);  // the same answer whenever it is asked
   OracleDegradation other_seed = noisy;
   other_seed.seed = 2;
-  const auto starts = [](const LaneChangeTimeline& t) {
-    std::vector<double> s;
-    for (const LaneChangeEvent& e : t.events()) s.push_back(e.start_s);
-    return s;
-  };
-  EXPECT_NE(starts(degrade_timeline(truth, other_seed)), starts(with_alarms));
+  const LaneChangeOutlook first = alarms.outlook("beside_the_ego", 0.0, 3000.0);
+  EXPECT_TRUE(first.change_left > 0 && first.change_right > 0);  // both sides over a long look
+  EXPECT_EQ(FalseAlarms(truth, {}).outlook("beside_the_ego", 0.0, 3000.0).change_left, 0.0);  // none without the rate
+  std::size_t differ = 0;
+  for (int slot = 0; slot < 200; ++slot) {
+    const auto any = [&](const FalseAlarms& a) {
+      const LaneChangeOutlook o = a.outlook("beside_the_ego", 3.0 * slot + 1.0, 0.5);
+      return o.change_left > 0 || o.change_right > 0;
+    };
+    differ += any(alarms) != any(FalseAlarms(truth, other_seed)) ? 1 : 0;
+  }
+  EXPECT_GT(differ, 0U);
 }
 
 TEST(OracleDegradation, OutOfRangeOrWithoutTheOracleIsAConfigError) {

@@ -69,6 +69,20 @@ TEST(EgoMetrics, TimeGapAfterACutInIsWatchedForThreeSeconds) {
   EXPECT_FALSE(compute_ego_metrics(series(speeds, gaps), std::nullopt).min_time_gap_after_cut_in_s.has_value());
 }
 
+TEST(EgoMetrics, TimeBelowOneSecondAfterACutInCountsOnlyTheThreeSecondsAfterIt) {
+  // 10 m/s; a car cuts in at 6 s 6 m ahead (0.6 s) and drifts away at 2 m/s: below 1 s for 2 s. At 12 s the ego
+  // closes up to 8 m (0.8 s) for 2 s more, with no cut-in: that counts in the run's time below 1 s only.
+  std::vector<double> speeds(100, 10.0);
+  std::vector<double> gaps(100, -1.0);
+  for (std::size_t k = 10; k < 100; ++k) gaps[k] = 6.0 + 0.2 * static_cast<double>(k - 10);
+  for (std::size_t k = 70; k < 90; ++k) gaps[k] = 8.0;
+  const std::vector<double> cut_ins{6.0};
+  const EgoMetrics m = compute_ego_metrics(series(speeds, gaps), std::nullopt, cut_ins);
+  EXPECT_NEAR(m.time_below_short_gap_after_cut_in_s, 2.0, 1e-9);
+  EXPECT_NEAR(m.time_below_short_gap_s, 4.0, 1e-9);
+  EXPECT_EQ(compute_ego_metrics(series(speeds, gaps), std::nullopt).time_below_short_gap_after_cut_in_s, 0.0);
+}
+
 TEST(EgoMetrics, HardBrakingNearACutInIsCountedApart) {
   // Hard braking at 5.5 s (0.5 s before a cut-in at 6 s: SUMO reacts to the car moving over) and at 12 s (no cut-in).
   std::vector<double> speeds(100, 12.0);
@@ -130,6 +144,19 @@ TEST(EgoMetrics, ACollisionLastingSeveralStepsIsOne) {
   std::vector<EgoSample> s = series(std::vector<double>(8, 5.0));
   for (const std::size_t k : {2U, 3U, 4U, 6U}) s[k].colliding = true;
   EXPECT_EQ(compute_ego_metrics(s, std::nullopt).collisions, 2U);
+}
+
+TEST(EgoMetrics, ARunOfOneSampleHasNoAccelerationToJudge) {
+  // An ego seen for one step only (it appeared as the run ended): no step, so no braking, comfort or time below a gap.
+  const EgoMetrics m = compute_ego_metrics(series({12.0}, {3.0}), std::nullopt, std::vector<double>{5.0});
+  EXPECT_EQ(m.samples, 1U);
+  EXPECT_EQ(m.hard_braking_events, 0U);
+  EXPECT_EQ(m.max_accel_mps2, 0.0);
+  EXPECT_EQ(m.max_abs_jerk_mps3, 0.0);
+  EXPECT_EQ(m.time_uncomfortable_s, 0.0);
+  EXPECT_EQ(m.time_below_short_gap_s, 0.0);
+  ASSERT_TRUE(m.min_time_gap_s.has_value());
+  EXPECT_NEAR(*m.min_time_gap_s, 0.25, 1e-12);
 }
 
 TEST(EgoMetrics, TimesThatDoNotIncreaseAreAnError) {

@@ -29,8 +29,17 @@ inline constexpr std::array<EgoPolicy, 3> all_ego_policies = {EgoPolicy::default
 std::string_view to_string(EgoPolicy policy);                      // "default", "prediction", "oracle"
 std::optional<EgoPolicy> parse_ego_policy(std::string_view text);  // the inverse of to_string
 
+// How the ego acts on the outlook. `open` (issue #12): every step, slow for every neighbour expected to cut in, and
+// let go as soon as nothing is expected (a gap it opened is then closed again, or filled by the next driver). `yield`
+// (issue #21): slow only for a neighbour already closer than the target time gap, then commit to it and hold the
+// opened gap (no speeding up) until that car is in the ego's lane, has gone, or horizon + 2 s have passed.
+enum class GapDecision { open, yield };
+std::string_view to_string(GapDecision decision);                      // "open", "yield"
+std::optional<GapDecision> parse_gap_decision(std::string_view text);  // the inverse of to_string
+
 // Parameters of the gap opening, with the ranges validate() accepts.
 struct GapOpeningParams {
+  GapDecision decision = GapDecision::open;
   // A neighbour's probability of changing into the ego's lane within the horizon that makes the ego react, [0.05, 1].
   double cut_in_threshold = 0.5;
   // How far ahead a cut-in counts, seconds, (0, 3] (the predictions cover 3 s).
@@ -116,6 +125,32 @@ struct GapOpeningDecision {
 // opens by itself) there is no intervention. The ramp lasts (v_e - v*) / max_decel.
 GapOpeningDecision decide_gap_opening(const EgoView& ego, std::span<const NeighbourOutlook> neighbours,
                                       const GapOpeningParams& params);
+
+// True when the neighbour is in the ego's lane ahead of it: same edge and lane index, front bumper ahead (with
+// params.geometric_adjacency also by position: less than half a lane to the side, heading within 30 degrees).
+bool in_lane_ahead(const EgoView& ego, const NeighbourView& neighbour, const GapOpeningParams& params);
+
+// GapDecision::yield: the gap opening with a memory. It starts for a neighbour adjacent and ahead (as
+// decide_gap_opening) with cut-in probability >= threshold whose bumper gap is already below target_time_gap_s * v_e
+// and for which decide_gap_opening's v* < v_e; it then keeps the ego at min(v*, v_e) for that neighbour alone,
+// whatever its later outlook, and ends when the neighbour is in the ego's lane ahead (the cut-in happened: SUMO's
+// car following takes over with the opened gap), is no longer adjacent and ahead, or after horizon_s + 2 s.
+class CutInYield {
+ public:
+  explicit CutInYield(const GapOpeningParams& params);
+
+  GapOpeningDecision decide(const EgoView& ego, std::span<const NeighbourOutlook> neighbours, double now_s);
+  bool committed() const { return commitment_.has_value(); }
+
+ private:
+  struct Commitment {
+    std::string cause_id;
+    double since_s = 0;
+    double cut_in_probability = 0;
+  };
+  GapOpeningParams params_;
+  std::optional<Commitment> commitment_;
+};
 
 // Max over the predicted steps that lie in [now, now + horizon] of p(change left) and p(change right). Step k of a
 // prediction made at made_at_s is the action at made_at_s + (k + 1) * step_s (step 0 is 0.1 s after t0).

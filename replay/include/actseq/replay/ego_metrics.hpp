@@ -51,9 +51,12 @@ struct EgoMetrics {
   // The same over [t, t + after_cut_in_s] after each cut-in; nullopt without cut-ins (or not moving then).
   std::optional<double> min_time_gap_after_cut_in_s;
   double time_below_short_gap_s = 0;  // seconds moving with a time gap below short_time_gap_s
-  std::optional<double> min_ttc_s;    // nullopt if it never closed in on a leader
-  double time_below_ttc_s = 0;        // seconds with a time-to-collision below ttc_threshold_s
-  std::size_t ttc_conflicts = 0;      // maximal runs of such steps: one conflict each
+  // Of those, the seconds within [t, t + after_cut_in_s] of a cut-in (issue #21's primary metric of the gap opening:
+  // 0 without cut-ins, so every run has one; a cut-in the ego invites counts against it).
+  double time_below_short_gap_after_cut_in_s = 0;
+  std::optional<double> min_ttc_s;  // nullopt if it never closed in on a leader
+  double time_below_ttc_s = 0;      // seconds with a time-to-collision below ttc_threshold_s
+  std::size_t ttc_conflicts = 0;    // maximal runs of such steps: one conflict each
   // Over comfort_window_s (see EgoMetricsParams): strongest acceleration, strongest |jerk|, and the seconds any
   // comfort bound was exceeded.
   double max_accel_mps2 = 0;

@@ -92,6 +92,8 @@ class EgoRun {
 
   EgoRunOptions options_;
   EgoController controller_;
+  CutInYield yield_;          // used with GapDecision::yield
+  FalseAlarms false_alarms_;  // a degraded oracle's, added to the reference's outlook
   LaneChangeRecorder lane_changes_;
   EgoRunReport report_;
   std::optional<std::string> last_leader_;
