@@ -35,6 +35,9 @@ struct SumoBuildArgs {
   std::string work;
   bool keep_work = false;
   std::uint32_t max_runs = 5000;
+  std::optional<std::uint32_t> unit;             // --unit: stage this unit alone (a Slurm array task)
+  bool merge = false;                            // --merge: finalize from staged units, simulate nothing
+  std::optional<std::uint32_t> units_of_rounds;  // --units-of-rounds: print the array spec, build nothing
 };
 
 // --scenario, --samples, --seed, --split, --duration, --stride, --cruise-keep, --no-mining and the noise options.
@@ -74,6 +77,23 @@ void add_work_options(CLI::App& build, SumoBuildArgs& sumo) {
       ->check(CLI::Range(std::uint32_t{1}, std::uint32_t{1000000}));
 }
 
+// The build split over a cluster (scripts/slurm/): the same command line plus one of these.
+void add_array_options(CLI::App& build, SumoBuildArgs& sumo) {
+  auto* unit = build
+                   .add_option("--unit", sumo.unit,
+                               "SUMO: simulate and stage unit N alone into WORK/units/ (a Slurm array task; "
+                               "0 .. 999998)")
+                   ->check(CLI::Range(std::uint32_t{0}, std::uint32_t{999998}));
+  auto* merge = build.add_flag("--merge", sumo.merge,
+                               "SUMO: finalize OUT from the units staged alone, simulating none (names the missing)");
+  auto* rounds = build
+                     .add_option("--units-of-rounds", sumo.units_of_rounds,
+                                 "SUMO: print the units of the first K rounds as an sbatch --array spec and exit")
+                     ->check(CLI::Range(std::uint32_t{1}, std::uint32_t{999999}));
+  unit->excludes(merge)->excludes(rounds);
+  merge->excludes(rounds);
+}
+
 void build_sumo(const SumoBuildArgs& sumo) {
   const BuildArgs& args = sumo.common;
   if (sumo.scenarios.empty()) throw ConfigError("--sumo needs --scenario FILE...");
@@ -97,6 +117,19 @@ void build_sumo(const SumoBuildArgs& sumo) {
   options.keep_work = sumo.keep_work;
   options.max_runs = sumo.max_runs;
   options.quiet = true;  // the progress line says what the simulations do
+  options.simulate = !sumo.merge;
+  if (sumo.units_of_rounds) {
+    fmt::print("{}\n", studies::units_of_rounds(options, *sumo.units_of_rounds));
+    return;
+  }
+  if (sumo.unit) {
+    const studies::SumoUnitReport unit = studies::stage_sumo_unit(options, data::BuildUnit{*sumo.unit});
+    std::fprintf(stderr, "dataset build: unit %u (%s seed %llu, %s) %s %llu samples in %s\n", unit.unit.value(),
+                 unit.scenario.c_str(), static_cast<unsigned long long>(unit.seed), unit.split.c_str(),
+                 unit.already_staged ? "was staged already:" : "staged:", static_cast<unsigned long long>(unit.samples),
+                 unit.folder.c_str());
+    return;
+  }
   ProgressLine line(args.quiet, "train samples");
   const studies::SumoBuildSession session =
       studies::run_sumo_build(options, [&](const pipeline::BuildProgress& p) { line(p); });
@@ -107,10 +140,11 @@ void build_sumo(const SumoBuildArgs& sumo) {
                  report.units);
   } else {
     std::fprintf(stderr,
-                 "dataset build: %u runs in the dataset (%u simulated and labeled now), %llu samples written in %.1f s "
-                 "(%.1f s waiting for simulations, %.1f s labeling)\n",
-                 report.units, report.runs_labeled, static_cast<unsigned long long>(report.samples_written),
-                 report.seconds, report.simulate_seconds, report.label_seconds);
+                 "dataset build: %u runs in the dataset (%u simulated and labeled now, %u staged alone taken in), %llu "
+                 "samples written in %.1f s (%.1f s waiting for simulations, %.1f s labeling)\n",
+                 report.units, report.runs_labeled, report.runs_imported,
+                 static_cast<unsigned long long>(report.samples_written), report.seconds, report.simulate_seconds,
+                 report.label_seconds);
   }
   fmt::print("{}", data::format_stats_markdown(session.stats));
   fmt::print("\n{}", studies::format_mining_markdown(report.mining));
@@ -146,10 +180,12 @@ void register_dataset_build_sumo_command(CLI::App& build) {
       ->check(jobs_range());
   add_threads_option(build, args);
   add_work_options(build, *sumo);
+  add_array_options(build, *sumo);
   add_quiet_option(build, args);
   build.footer(std::string(kArgoverseBuildExample) +
                "\n  actseq dataset build --sumo --scenario scenarios/grid_town.json scenarios/arterial.json "
-               "--samples 200000 --out datasets/sumo");
+               "--samples 200000 --out datasets/sumo"
+               "\n  (on Slurm: the same command with --unit N per array task, then --merge; scripts/slurm/)");
   build.callback([sumo] { run_build(*sumo); });
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -101,6 +102,19 @@ std::string without_generator_comment(const std::string& net_xml) {
   return out;
 }
 
+// Unit numbers (sorted) as an sbatch --array list: "3,7-9".
+std::string array_ranges(const std::vector<std::uint32_t>& units) {
+  std::string out;
+  for (std::size_t i = 0; i < units.size();) {
+    std::size_t j = i;
+    while (j + 1 < units.size() && units[j + 1] == units[j] + 1) ++j;
+    if (!out.empty()) out += ',';
+    out += j == i ? fmt::format("{}", units[i]) : fmt::format("{}-{}", units[i], units[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
 class Build {
  public:
   Build(const SumoBuildOptions& options, const pipeline::BuildProgressCallback& progress)
@@ -123,7 +137,6 @@ class Build {
     const auto start = std::chrono::steady_clock::now();
     SumoBuildReport report;
     report.scenario_names = names_;
-    const std::map<std::string, std::string> stage_parameters = parameters(false);
     const std::map<std::string, std::string> final_parameters = parameters(true);
     refuse_other_build(final_parameters);
     if (auto done = finished_build(final_parameters)) {
@@ -133,11 +146,9 @@ class Build {
       return report;
     }
 
-    data::DatasetBuildOptions stage_options;
-    stage_options.unit_count = plan_.max_units();
-    stage_options.window = options_.sample.window;
-    stage_options.parameters = stage_parameters;
-    data::DatasetWriter stage(work_ / "stage", stage_options);
+    const data::DatasetBuildOptions stage_options = staging_options();
+    data::DatasetWriter stage(stage_dir(), stage_options);
+    report.runs_imported = import_units_staged_alone(stage);
 
     std::vector<UnitInfo> infos;  // units 0 .. infos.size() - 1, in order
     std::uint64_t train_samples = 0;
@@ -150,10 +161,11 @@ class Build {
                         train_samples, plan_.runs_per_scenario_before(cycle), options_.train_samples));
       std::vector<SumoRun> pending;
       for (const SumoRun& run : plan_.runs_of_cycle(cycle)) {
-        std::optional<UnitInfo> info = staged_info(stage, run);
+        std::optional<UnitInfo> info = staged_info(stage, stage_dir(), run);
         if (!info) pending.push_back(run);
         infos.push_back(info.value_or(UnitInfo{}));
       }
+      if (!pending.empty() && !options_.simulate) refuse_unstaged(pending, cycle, train_samples);
       if (!pending.empty()) build_cycle(stage, pending, infos, report, train_samples);
       std::uint64_t cycle_train = 0;
       for (std::uint32_t u = cycle * plan_.units_per_cycle(); u < plan_.units_through(cycle); ++u)
@@ -197,6 +209,7 @@ class Build {
     if (!options_.keep_work) {
       fs::remove_all(work_ / "stage");
       fs::remove_all(work_ / "runs");
+      fs::remove_all(work_ / "units");
       std::error_code ec;
       fs::remove(work_, ec);  // only when empty: a --work folder may hold other things
     }
@@ -204,7 +217,105 @@ class Build {
     return report;
   }
 
+  SumoUnitReport stage_one(data::BuildUnit unit) {
+    if (unit.value() >= plan_.max_units())
+      throw ConfigError(
+          fmt::format("unit {} is beyond the build's {} units (--max-runs {} per scenario, in whole rounds)",
+                      unit.value(), plan_.max_units(), options_.max_runs));
+    refuse_other_build(parameters(true));
+    const SumoRun plan = plan_.run_of(unit);
+    SumoUnitReport report{unit, names_[plan.scenario], plan.seed, plan.split, 0, false, unit_dir(unit)};
+    const FolderLock lock(report.folder, "staged");  // the same task submitted twice waits for nobody: refused
+    data::DatasetWriter stage(report.folder, staging_options());
+    if (const std::optional<UnitInfo> info = staged_info(stage, report.folder, plan)) {
+      report.samples = info->samples;
+      report.already_staged = true;
+      return report;
+    }
+    const fs::path runs = report.folder / "runs" / names_[plan.scenario];
+    sim::RunBatchOptions batch;
+    batch.scenario = options_.scenarios[plan.scenario];
+    batch.duration_s = options_.duration_s;
+    batch.jobs = 1;
+    batch.quiet = options_.quiet;
+    batch.seeds = {plan.seed};
+    sim::run_batch(batch, runs);
+    report.samples = build_unit(stage, report.folder, plan, runs / fmt::format("seed-{}", plan.seed)).samples;
+    if (!options_.keep_work) fs::remove_all(report.folder / "runs");
+    return report;
+  }
+
+  std::string units_of_rounds(std::uint32_t rounds) const {
+    if (rounds == 0 || !plan_.has_cycle(rounds - 1))
+      throw ConfigError(fmt::format("rounds must be 1 .. {} (--max-runs {} per scenario)",
+                                    plan_.max_units() / plan_.units_per_cycle(), options_.max_runs));
+    return fmt::format("0-{}", plan_.units_through(rounds - 1) - 1);
+  }
+
  private:
+  fs::path stage_dir() const { return work_ / "stage"; }
+  fs::path unit_dir(data::BuildUnit unit) const { return work_ / "units" / fmt::format("unit-{:06}", unit.value()); }
+
+  // The stage holds every unit --max-runs allows and no target N: a resumed build with a larger N goes on.
+  data::DatasetBuildOptions staging_options() const {
+    data::DatasetBuildOptions stage_options;
+    stage_options.unit_count = plan_.max_units();
+    stage_options.window = options_.sample.window;
+    stage_options.parameters = parameters(false);
+    return stage_options;
+  }
+
+  // Units staged alone (stage_sumo_unit: a Slurm array's tasks) join the stage: the shard verified (a damaged one
+  // is dropped there, so its unit counts as missing), then the info, map and signals, the shard last.
+  std::uint32_t import_units_staged_alone(data::DatasetWriter& stage) const {
+    std::uint32_t imported = 0;
+    const fs::path units = work_ / "units";
+    if (!fs::is_directory(units)) return imported;
+    std::vector<data::BuildUnit> found;
+    for (const fs::directory_entry& entry : fs::directory_iterator(units)) {
+      const std::string name = entry.path().filename().string();
+      std::uint32_t u = 0;
+      const char* digits = name.data() + 5;
+      if (!entry.is_directory() || !name.starts_with("unit-") || name.size() != 11 ||
+          std::from_chars(digits, name.data() + name.size(), u).ptr != name.data() + name.size() ||
+          u >= plan_.max_units())
+        continue;
+      found.push_back(data::BuildUnit{u});
+    }
+    std::sort(found.begin(), found.end());
+    for (const data::BuildUnit unit : found) {
+      const SumoRun plan = plan_.run_of(unit);
+      if (staged_info(stage, stage_dir(), plan)) continue;
+      data::DatasetWriter alone(unit_dir(unit), staging_options());
+      if (!staged_info(alone, unit_dir(unit), plan)) continue;  // a task that did not finish: the unit is missing
+      stage.add_map_file(map_key(plan), unit_dir(unit) / "maps" / map_key(plan));
+      if (const fs::path signals = unit_dir(unit) / "signals" / (map_key(plan) + ".csv"); fs::exists(signals))
+        stage.add_signals(map_key(plan), read_file(signals));
+      write_file_atomically(stage_dir() / "unit-info" / info_name(unit),
+                            read_file(unit_dir(unit) / "unit-info" / info_name(unit)));
+      link_or_copy(unit_dir(unit) / plan.split / shard_name(unit), stage_dir() / plan.split / shard_name(unit));
+      ++imported;
+    }
+    return imported;
+  }
+
+  // The merge simulates nothing: it says which units to run, in sbatch --array syntax.
+  [[noreturn]] void refuse_unstaged(const std::vector<SumoRun>& pending, std::uint32_t cycle,
+                                    std::uint64_t train_before) const {
+    std::vector<std::uint32_t> units;
+    units.reserve(pending.size());
+    for (const SumoRun& run : pending) units.push_back(run.unit.value());
+    if (cycle > 0 && pending.size() == plan_.units_per_cycle())
+      throw ConfigError(fmt::format(
+          "merge: {} {} train samples, fewer than the {} asked for: stage round {} (units {}) and merge again",
+          cycle == 1 ? std::string("round 0 holds") : fmt::format("rounds 0-{} hold", cycle - 1), train_before,
+          options_.train_samples, cycle, array_ranges(units)));
+    throw ConfigError(
+        fmt::format("merge: round {} lacks units {} (not staged, or a task failed): stage them "
+                    "(--unit N, one array task each) and merge again",
+                    cycle, array_ranges(units)));
+  }
+
   std::map<std::string, std::string> parameters(bool with_target) const {
     std::map<std::string, std::string> p{
         {"source", "sumo"},
@@ -275,8 +386,9 @@ class Build {
   }
 
   // A unit is staged when its info file and a verifying shard exist (the info is written before the shard).
-  std::optional<UnitInfo> staged_info(data::DatasetWriter& stage, const SumoRun& plan) const {
-    const fs::path path = work_ / "stage" / "unit-info" / info_name(plan.unit);
+  std::optional<UnitInfo> staged_info(data::DatasetWriter& stage, const fs::path& stage_root,
+                                      const SumoRun& plan) const {
+    const fs::path path = stage_root / "unit-info" / info_name(plan.unit);
     if (!fs::exists(path) || !stage.has_unit(plan.unit)) return std::nullopt;
     try {
       const json j = json::parse(read_file(path));
@@ -312,7 +424,7 @@ class Build {
     std::mutex mutex;  // infos, report, progress
     std::uint64_t train_now = train_before;
     parallel_for(pending.size(), options_.threads, [&](std::size_t i) {
-      const UnitInfo info = build_unit(stage, pending[i]);
+      const UnitInfo info = build_unit(stage, stage_dir(), pending[i], run_dir(pending[i]));
       std::lock_guard lock(mutex);
       infos[pending[i].unit.value()] = info;
       ++report.runs_labeled;
@@ -323,8 +435,8 @@ class Build {
     report.label_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - label_start).count();
   }
 
-  UnitInfo build_unit(data::DatasetWriter& stage, const SumoRun& plan) const {
-    const fs::path dir = run_dir(plan);
+  UnitInfo build_unit(data::DatasetWriter& stage, const fs::path& stage_root, const SumoRun& plan,
+                      const fs::path& dir) const {
     const sim::TruthRun run = sim::read_truth_run(dir);
     sim::NoiseParams noise = options_.noise;
     noise.driver = drivers_[plan.scenario];
@@ -377,7 +489,7 @@ class Build {
     info.samples = samples.size();
     json j = {{"unit", plan.unit.value()}, {"scenario", names_[plan.scenario]}, {"seed", plan.seed},
               {"split", plan.split},       {"samples", info.samples},           {"mining", to_json(info.mining)}};
-    write_file_atomically(work_ / "stage" / "unit-info" / info_name(plan.unit), j.dump(2) + "\n");
+    write_file_atomically(stage_root / "unit-info" / info_name(plan.unit), j.dump(2) + "\n");
     stage.write_unit(plan.unit, plan.split, samples, excluded);  // last: a staged shard means a complete unit
     if (!options_.keep_work) {
       std::error_code ec;
@@ -425,6 +537,16 @@ SumoBuildReport build_sumo_dataset(const SumoBuildOptions& options, const pipeli
   options.validate();
   const FolderLock lock(options.out);
   return Build(options, progress).run();
+}
+
+SumoUnitReport stage_sumo_unit(const SumoBuildOptions& options, data::BuildUnit unit) {
+  options.validate();
+  return Build(options, {}).stage_one(unit);
+}
+
+std::string units_of_rounds(const SumoBuildOptions& options, std::uint32_t rounds) {
+  options.validate();
+  return Build(options, {}).units_of_rounds(rounds);
 }
 
 SumoBuildReport build_sumo_dataset_in_locked_folder(const SumoBuildOptions& options,

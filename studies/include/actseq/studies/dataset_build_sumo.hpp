@@ -18,6 +18,11 @@
 // Folders: OUT is the dataset. Work (default OUT/.work): runs/<scenario>/seed-S (deleted once labeled, unless
 // kept) and stage/ (a dataset folder of per-run shards and per-run mining counts, unit-info/unit-N.json). The
 // final units are linked from stage/ into OUT and finalized; then OUT/mining.json and mining.md are written.
+//
+// Split over a cluster (scripts/slurm/): stage_sumo_unit simulates and stages one unit alone into
+// work/units/unit-N/ (its own runs and stage folder: array tasks on other nodes never share a folder, a lock or a
+// temporary), and a build with `simulate` off (the merge) takes those units into stage/ (each shard verified by its
+// checksum), simulates nothing, and finalizes: the same bytes as the local build, which takes them too.
 #pragma once
 
 #include <cstdint>
@@ -52,6 +57,9 @@ struct SumoBuildOptions {
   bool keep_work = false;          // keep run folders and the stage after a successful build
   std::uint32_t max_runs = 5000;   // per scenario: guards against a scenario that never yields N samples
   bool quiet = false;              // no messages from the simulation batches
+  // Off: the merge of units staged alone (stage_sumo_unit); a unit the build needs and nobody staged is a
+  // ConfigError naming the units to run (in sbatch --array syntax), never simulated here.
+  bool simulate = true;
 
   void validate() const;  // throws ConfigError
 };
@@ -76,6 +84,7 @@ struct SumoBuildReport {
   data::Manifest manifest;
   std::uint32_t units = 0;                     // runs in the dataset (all scenarios)
   std::uint32_t runs_labeled = 0;              // in this session
+  std::uint32_t runs_imported = 0;             // staged alone (stage_sumo_unit) and taken into the stage now
   std::uint32_t runs_beyond = 0;               // staged runs past the last round (a resumed build with a smaller N)
   std::uint64_t samples_written = 0;           // in this session
   std::map<std::string, MiningCounts> mining;  // per split
@@ -92,6 +101,22 @@ SumoBuildReport build_sumo_dataset(const SumoBuildOptions& options,
 // under the lock too).
 SumoBuildReport build_sumo_dataset_in_locked_folder(const SumoBuildOptions& options,
                                                     const pipeline::BuildProgressCallback& progress = {});
+
+// One unit of a build staged alone, as a Slurm array task does: its run simulated (one process) and labeled into
+// work/units/unit-N/, locked while it runs; a unit staged there already is left as it is. OUT is not locked, read
+// only to refuse a finished build with other options; the merge (simulate off) or a local build finalizes it.
+struct SumoUnitReport {
+  data::BuildUnit unit;
+  std::string scenario;
+  std::uint64_t seed = 0;
+  std::string split;
+  std::uint64_t samples = 0;
+  bool already_staged = false;
+  std::filesystem::path folder;  // work/units/unit-N
+};
+SumoUnitReport stage_sumo_unit(const SumoBuildOptions& options, data::BuildUnit unit);
+// The units of rounds 0 .. rounds - 1 (what an array submits first): "0-29" for 3 scenarios of the 8,1,1 pattern.
+std::string units_of_rounds(const SumoBuildOptions& options, std::uint32_t rounds);
 
 // mining.md: per split, windows kept and mined out, label shares without and with mining, and truth shares.
 std::string format_mining_markdown(const std::map<std::string, MiningCounts>& mining);
