@@ -55,6 +55,7 @@ METRICS = [
     ("min_time_gap_s", "minimum time gap (s, capped)", "higher"),
     ("min_time_gap_after_cut_in_s", "minimum time gap in the 3 s after a cut-in (s, capped)", "higher"),
     ("time_below_1s_gap_s", "time below a 1 s time gap (s)", "lower"),
+    ("time_below_1s_gap_after_cut_in_s", "time below a 1 s time gap in the 3 s after a cut-in (s)", "lower"),
     ("travel_time_s", "travel time (s, censored at the run's end)", "lower"),
     ("max_accel_mps2", "strongest acceleration over 0.5 s (m/s^2)", "lower"),
     ("max_abs_jerk_mps3", "strongest |jerk| over 0.5 s (m/s^3)", "lower"),

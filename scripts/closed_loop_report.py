@@ -64,7 +64,8 @@ def oracle_arm_of(spec, decision):
 
 def oracle_checks(spec, arm_specs, summary):
     """{decision: the oracle check of that decision's oracle arm} for every decision the arms use."""
-    decisions = sorted({a.get("_decision", "") for a in arm_specs.values()})
+    # The reference arm is never crossed with the policies: its "" is not a decision of the study's.
+    decisions = sorted({a.get("_decision", "") for name, a in arm_specs.items() if name != spec["reference_arm"]})
     out = {}
     for decision in decisions:
         oracle = oracle_arm_of(spec, decision)

@@ -133,6 +133,12 @@ def load_spec(path):
     spec.setdefault("replay_options", [])
     spec.setdefault("better", {})
     spec.setdefault("resamples", 10000)
+    if not isinstance(spec["better"], dict) or not all(v in {"lower", "higher"} for v in spec["better"].values()):
+        raise SpecError(f"{path}: \"better\" maps metrics to \"lower\" or \"higher\"")
+    # A primary metric without a direction can never pass the oracle check ("better" would be neither way).
+    if not check.better_way(spec["primary_metric"], spec["better"]):
+        raise SpecError(f"{path}: primary metric {spec['primary_metric']!r} has no direction: closed_loop_check.py does "
+                        "not know it; say \"better\": {\"" + spec["primary_metric"] + "\": \"lower\" or \"higher\"}")
     if isinstance(spec["resamples"], bool) or not isinstance(spec["resamples"], int) or spec["resamples"] < 100:
         raise SpecError(f"{path}: \"resamples\" must be an integer of at least 100")
     spec["_path"] = str(path)
@@ -482,14 +488,24 @@ def raise_interrupted(signum, _frame):
 
 
 # ------------------------------------------------------------------------------------------------------ commands
-def write_task_table(study):
+def write_task_table(study, replace):
     """DIR/tasks.json: index -> task name and the spec's SHA-256, which `run-task I` checks (a Slurm array's indices
-    are those of the spec as it was when the array was sized)."""
+    are those of the spec as it was when the array was sized). An existing table of another spec is replaced only
+    when `replace` (`run`, `list --write-table`): a queued array still runs under it. Returns a warning or None."""
     study.dir.mkdir(parents=True, exist_ok=True)
     table = {"spec_sha256": spec_sha256(study.spec), "tasks": [t.name for t in study.tasks]}
     path = study.dir / "tasks.json"
-    if not path.is_file() or json.loads(path.read_text()) != table:
-        write_atomically(path, json.dumps(table, indent=1) + "\n")
+    if path.is_file():
+        try:
+            if json.loads(path.read_text()) == table:
+                return None
+        except (OSError, json.JSONDecodeError):
+            pass
+        if not replace:
+            return (f"{path} is of another version of the spec (an array submitted with it would run other tasks "
+                    "under its indices): `list --write-table` replaces it, then resubmit")
+    write_atomically(path, json.dumps(table, indent=1) + "\n")
+    return None
 
 
 def spec_sha256(spec):
@@ -515,7 +531,8 @@ def task_table_problem(study, index):
 
 
 def command_list(study, args):
-    write_task_table(study)
+    if warning := write_task_table(study, args.write_table):
+        print(warning, file=sys.stderr)
     if args.count:
         print(len(study.tasks))
         return 0
@@ -593,7 +610,7 @@ def command_run(study, args):
         print(f"{study.dir}: another run or run-task of this study holds its lock (.lock)", file=sys.stderr)
         return 1
     write_atomically(study.dir / "spec.json", Path(study.spec["_path"]).read_text())
-    write_task_table(study)
+    write_task_table(study, replace=True)
     todo = [t for t in study.tasks if not study.is_done(t)]
     done = {t.index for t in study.tasks} - {t.index for t in todo}
     print(f"{study.dir}: {len(study.tasks)} tasks, {len(done)} done, {len(todo)} to run, {args.jobs} at a time",
@@ -662,7 +679,10 @@ def command_run(study, args):
         try:
             child.wait(timeout=CHILD_GRACE_S)
         except subprocess.TimeoutExpired:
-            os.killpg(child.pid, signal.SIGKILL)
+            try:
+                os.killpg(child.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass  # the group ended in between
             child.wait()
     progress.close()
     lock.close()
@@ -714,6 +734,8 @@ def main():
     listing = common(commands.add_parser("list", help="the tasks: index, name, stage, reference, done"))
     listing.add_argument("--count", action="store_true", help="only the number of tasks")
     listing.add_argument("--commands", action="store_true", help="each task's actseq replay command too")
+    listing.add_argument("--write-table", action="store_true",
+                         help="replace DIR/tasks.json when the spec changed (then resubmit any array)")
     task = common(commands.add_parser("run-task", help="run task I alone (a Slurm array task)"))
     task.add_argument("index", type=int)
     task.add_argument("--child", action="store_true", help=argparse.SUPPRESS)

@@ -269,6 +269,7 @@ class ReportArithmetic(unittest.TestCase):
         checks = self.report.oracle_checks(self.spec, arms, {"arms": {
             "oracle.a": {"hard_braking_events": {"mean_difference": -1.0, "p_sign_flip": 0.001, "n": 40,
                                                  "clusters": 40}}}})
+        self.assertEqual(sorted(checks), ["a", "b"])  # review F12: the reference's "" is no decision of the study
         self.assertTrue(checks["a"]["passes"])
         self.assertEqual(checks["a"]["arm"], "oracle.a")
         self.assertFalse(checks["b"]["passes"])
@@ -333,6 +334,15 @@ class RunnerWithoutReplays(unittest.TestCase):
         self.assertEqual(done.returncode, 2)
         self.assertIn("changed since `list`", done.stderr)
         self.assertFalse((self.dir / "study/runs").exists())
+        # review F13: a plain `list` (to look at the DONE column) keeps the queued array's table and says so
+        relisted = subprocess.run([sys.executable, str(RUNNER), "list", str(self.spec_path), "--out",
+                                   str(self.dir / "study"), "--actseq", sys.executable], capture_output=True, text=True)
+        self.assertEqual(relisted.returncode, 0, relisted.stderr)
+        self.assertIn("--write-table", relisted.stderr)
+        self.assertEqual(len(json.loads((self.dir / "study/tasks.json").read_text())["tasks"]), 4)
+        subprocess.run([sys.executable, str(RUNNER), "list", str(self.spec_path), "--out", str(self.dir / "study"),
+                        "--actseq", sys.executable, "--write-table"], capture_output=True, text=True, check=True)
+        self.assertEqual(len(json.loads((self.dir / "study/tasks.json").read_text())["tasks"]), 6)
 
     def test_only_a_killed_replays_staging_folders_are_removed(self):
         # review F7: a killed replay's <arm>.tmp.<pid>.<...> folder was left behind for ever
@@ -344,6 +354,19 @@ class RunnerWithoutReplays(unittest.TestCase):
         self.runner.remove_killed_staging(folder)
         self.assertEqual(sorted(p.name for p in folder.parent.iterdir()),
                          ["default-old.tmp.4242.1.0.abcd", "default.tmp.notes"])
+
+    def test_a_primary_metric_needs_a_direction(self):
+        # review F15: a metric closed_loop_check.py does not know has no "better" way, so the check could never pass
+        content = json.loads(self.spec_path.read_text())
+        for primary, better, refused in (("time_below_1s_gap_after_cut_in_s", {}, False), ("new_metric", {}, True),
+                                         ("new_metric", {"new_metric": "lower"}, False)):
+            self.spec_path.write_text(json.dumps({**content, "primary_metric": primary, "better": better}))
+            if refused:
+                with self.assertRaises(self.runner.SpecError) as raised:
+                    self.study()
+                self.assertIn("has no direction", str(raised.exception))
+            else:
+                self.study()
 
     def test_spec_mistakes_of_the_review(self):
         for arms, message in (
