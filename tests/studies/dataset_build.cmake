@@ -14,6 +14,10 @@ target_compile_definitions(test_dataset_build_array PRIVATE ACTSEQ_SCENARIO_DIR=
 add_dependencies(test_dataset_build_array actseq)  # it runs the CLI binary
 # scripts/slurm/selftest.sh: a single-node Slurm started and stopped around that array build, compared with the local
 # build byte for byte (about 30 s); skipped (77) without Debian's slurm-wlm and munge (scripts/slurm/install-slurm.sh).
-add_test(NAME test_slurm_selftest COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm/selftest.sh --actseq $<TARGET_FILE:actseq>)
-set_tests_properties(test_slurm_selftest PROPERTIES LABELS "sumo;slurm" SKIP_RETURN_CODE 77 TIMEOUT 300
-                                                    ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
+# Not in the sanitizer build: it tests the Slurm plumbing, and test_dataset_build_array runs the same code there.
+if(NOT ACTSEQ_SANITIZE)
+  add_test(NAME test_slurm_selftest COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm/selftest.sh
+                                            --actseq $<TARGET_FILE:actseq>)
+  set_tests_properties(test_slurm_selftest PROPERTIES LABELS "sumo;slurm" SKIP_RETURN_CODE 77 TIMEOUT 300
+                                                      ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
+endif()
