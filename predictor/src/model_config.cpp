@@ -218,6 +218,31 @@ void ModelConfig::validate() const {
   require(all.back().elements() <= 16'777'216, "layers", "the flattened features exceed 16M values");
 }
 
+RasterSpec read_raster_object(const json& object, const std::string& where, RasterKeys keys, RasterSpec spec) {
+  ObjectReader r(object, where);
+  r.read("resolution_px", spec.resolution_px);
+  r.read("extent_m", spec.extent_m);
+  if (keys == RasterKeys::with_velocity_scale) r.read("velocity_scale_mps", spec.velocity_scale_mps);
+  if (const json* inputs = r.find("inputs")) {
+    ObjectReader in(*inputs, where + ".inputs");
+    in.read("target", spec.groups.target);
+    in.read("social", spec.groups.social);
+    in.read("map", spec.groups.map);
+    in.refuse_unknown();
+  }
+  r.read("forward_offset_m", spec.forward_offset_m);
+  if (const json* lane_layers = r.find("lane_layers")) {
+    ObjectReader layers(*lane_layers, where + ".lane_layers");
+    layers.read("direction", spec.lane_layers.direction);
+    layers.read("turns", spec.lane_layers.turns);
+    layers.read("lane_change", spec.lane_layers.lane_change);
+    layers.read("traffic_lights", spec.lane_layers.traffic_lights);
+    layers.refuse_unknown();
+  }
+  r.refuse_unknown();
+  return spec;
+}
+
 ModelConfig parse_model_config(std::string_view json_text, const std::string& source) {
   json root;
   try {
@@ -230,26 +255,12 @@ ModelConfig parse_model_config(std::string_view json_text, const std::string& so
     ObjectReader top(root, "config");
     top.read("name", config.name);
     if (const json* raster = top.find("raster")) {
-      ObjectReader r(*raster, "raster");
-      r.read("resolution_px", config.resolution_px);
-      r.read("extent_m", config.extent_m);
-      if (const json* inputs = r.find("inputs")) {
-        ObjectReader in(*inputs, "raster.inputs");
-        in.read("target", config.inputs.target);
-        in.read("social", config.inputs.social);
-        in.read("map", config.inputs.map);
-        in.refuse_unknown();
-      }
-      r.read("forward_offset_m", config.forward_offset_m);
-      if (const json* lane_layers = r.find("lane_layers")) {
-        ObjectReader layers(*lane_layers, "raster.lane_layers");
-        layers.read("direction", config.lane_layers.direction);
-        layers.read("turns", config.lane_layers.turns);
-        layers.read("lane_change", config.lane_layers.lane_change);
-        layers.read("traffic_lights", config.lane_layers.traffic_lights);
-        layers.refuse_unknown();
-      }
-      r.refuse_unknown();
+      const RasterSpec spec = read_raster_object(*raster, "raster", RasterKeys::model_config, config.raster_spec());
+      config.resolution_px = spec.resolution_px;
+      config.extent_m = spec.extent_m;
+      config.inputs = spec.groups;
+      config.forward_offset_m = spec.forward_offset_m;
+      config.lane_layers = spec.lane_layers;
     }
     const json* layers = top.find("layers");
     if (layers == nullptr || !layers->is_array()) throw InputError("config: \"layers\" (an array) is required");

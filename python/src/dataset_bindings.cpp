@@ -11,85 +11,66 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
 #include <span>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "actseq/core/error.hpp"
 #include "actseq/data/dataset.hpp"
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/raster.hpp"
+#include "actseq/predictor/torchscript_spec.hpp"
 #include "bindings.hpp"
 
 namespace actseq::python {
 
 namespace {
 
-// Strict reading of a raster dict (the "raster" object of a model config, plus velocity_scale_mps): unknown keys
-// and wrong types are ConfigErrors naming the key.
-class DictReader {
- public:
-  DictReader(const py::dict& dict, std::string where) : dict_(dict), where_(std::move(where)) {}
-  template <typename T>
-  void read(const char* key, T& value) {
-    if (!dict_.contains(key)) return;
-    seen_.emplace_back(key);
-    const py::handle item = dict_[key];
-    const bool ok = std::is_same_v<T, bool> ? py::isinstance<py::bool_>(item)
-                                            : py::isinstance<py::int_>(item) || py::isinstance<py::float_>(item);
-    if (!ok || (std::is_integral_v<T> && !std::is_same_v<T, bool> && !py::isinstance<py::int_>(item)))
-      throw ConfigError(fmt::format("{}.{}: expected {}", where_, key,
-                                    std::is_same_v<T, bool> ? "true or false"
-                                    : std::is_integral_v<T> ? "an integer"
-                                                            : "a number"));
-    value = item.cast<T>();
-  }
-  std::optional<py::dict> object(const char* key) {
-    if (!dict_.contains(key)) return std::nullopt;
-    seen_.emplace_back(key);
-    if (!py::isinstance<py::dict>(dict_[key])) throw ConfigError(fmt::format("{}.{}: expected a dict", where_, key));
-    return dict_[key].cast<py::dict>();
-  }
-  void refuse_unknown() const {
-    for (const auto& [key, item] : dict_) {
-      const auto name = py::str(key).cast<std::string>();
-      if (std::find(seen_.begin(), seen_.end(), name) == seen_.end())
-        throw ConfigError(fmt::format("{}: unknown key '{}'", where_, name));
+// A Python value as JSON, for the raster reader the model configs use: bool, int, float, str, None, dicts with string
+// keys and lists or tuples of these. A numpy scalar or any other object is a ConfigError naming where it is.
+nlohmann::json json_of(const py::handle& value, const std::string& where) {
+  if (value.is_none()) return nullptr;
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>();  // before int: True is an int in Python
+  if (py::isinstance<py::int_>(value)) {
+    try {
+      return value.cast<std::int64_t>();
+    } catch (const py::cast_error&) {
+      throw ConfigError(fmt::format("{}: {} does not fit a 64-bit integer", where, py::str(value).cast<std::string>()));
     }
   }
+  if (py::isinstance<py::float_>(value)) return value.cast<double>();
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::isinstance<py::dict>(value)) {
+    nlohmann::json object = nlohmann::json::object();
+    for (const auto& [key, item] : value.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(key)) throw ConfigError(fmt::format("{}: keys must be strings", where));
+      const auto name = key.cast<std::string>();
+      object[name] = json_of(item, fmt::format("{}.{}", where, name));
+    }
+    return object;
+  }
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    nlohmann::json array = nlohmann::json::array();
+    for (const py::handle item : value) array.push_back(json_of(item, where + "[]"));
+    return array;
+  }
+  throw ConfigError(fmt::format("{}: a {} is not a JSON value (bool, int, float, str, dict, list)", where,
+                                py::type::of(value).attr("__name__").cast<std::string>()));
+}
 
- private:
-  const py::dict& dict_;
-  std::string where_;
-  std::vector<std::string> seen_;
-};
-
+// A raster dict, read as a model config's "raster" object is (predictor::read_raster_object) plus
+// velocity_scale_mps; a wrong key or type is a usage error here (an argument, not a file).
 predictor::RasterSpec spec_from_dict(const py::dict& dict) {
   predictor::RasterSpec spec;
-  DictReader raster(dict, "raster");
-  raster.read("resolution_px", spec.resolution_px);
-  raster.read("extent_m", spec.extent_m);
-  raster.read("velocity_scale_mps", spec.velocity_scale_mps);
-  raster.read("forward_offset_m", spec.forward_offset_m);
-  if (const auto inputs = raster.object("inputs")) {
-    DictReader in(*inputs, "raster.inputs");
-    in.read("target", spec.groups.target);
-    in.read("social", spec.groups.social);
-    in.read("map", spec.groups.map);
-    in.refuse_unknown();
+  try {
+    spec = predictor::read_raster_object(json_of(dict, "raster"), "raster", predictor::RasterKeys::with_velocity_scale,
+                                         predictor::RasterSpec{});
+  } catch (const InputError& e) {
+    throw ConfigError(e.what());
   }
-  if (const auto layers = raster.object("lane_layers")) {
-    DictReader in(*layers, "raster.lane_layers");
-    in.read("direction", spec.lane_layers.direction);
-    in.read("turns", spec.lane_layers.turns);
-    in.read("lane_change", spec.lane_layers.lane_change);
-    in.read("traffic_lights", spec.lane_layers.traffic_lights);
-    in.refuse_unknown();
-  }
-  raster.refuse_unknown();
   spec.validate();
   return spec;
 }
@@ -112,19 +93,34 @@ py::dict spec_dict(const predictor::RasterSpec& spec) {
   return out;
 }
 
-// None: the paper's raster (128 px over 50 m, 7 layers); a dict; or a model config file (configs/cpu.json) or a
-// model folder holding one (config.json), whose raster the network reads.
+// The raster a model config file or model folder asks for: actseq's network (config.json, configs/cpu.json) or a
+// TorchScript model (torchscript.json, torchscript_spec.hpp), told apart by file name as ModelFolder does.
+predictor::RasterSpec spec_of_model(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  if (fs::is_directory(path)) {
+    const bool network = fs::exists(path / "config.json");
+    const bool torchscript = fs::exists(path / "torchscript.json");
+    if (network && torchscript)
+      throw InputError(path.string(), std::nullopt,
+                       "holds both config.json (actseq's network) and torchscript.json (a TorchScript model): one "
+                       "model per folder");
+    if (torchscript) return predictor::read_torchscript_spec(path / "torchscript.json").raster;
+    return predictor::read_model_config(path / "config.json").raster_spec();
+  }
+  if (path.filename() == "torchscript.json") return predictor::read_torchscript_spec(path).raster;
+  return predictor::read_model_config(path).raster_spec();
+}
+
+// None: the paper's raster (128 px over 50 m, 7 layers); a dict; or the path of a model config file
+// (configs/cpu.json) or a model folder (actseq's network or a TorchScript model), whose raster the model reads.
 predictor::RasterSpec raster_spec(const py::object& raster) {
   if (raster.is_none()) return {};
   if (py::isinstance<py::dict>(raster)) return spec_from_dict(raster.cast<py::dict>());
-  if (py::isinstance<py::str>(raster) || py::hasattr(raster, "__fspath__")) {
-    std::filesystem::path path = raster.cast<std::filesystem::path>();
-    if (std::filesystem::is_directory(path)) path /= "config.json";
-    return predictor::read_model_config(path).raster_spec();
-  }
+  if (py::isinstance<py::str>(raster) || py::hasattr(raster, "__fspath__"))
+    return spec_of_model(raster.cast<std::filesystem::path>());
   throw ConfigError(
       "raster: None (the paper's), a dict (resolution_px, extent_m, inputs, forward_offset_m, "
-      "lane_layers, velocity_scale_mps) or the path of a model config or model folder");
+      "lane_layers, velocity_scale_mps) or the path of a model config, model folder or TorchScript model folder");
 }
 
 py::array_t<std::int64_t> label_array(const std::vector<data::Action>& labels) {
@@ -245,8 +241,9 @@ void register_dataset(py::module_& module) {
       "Dataset(path, split='train', raster=None, rotation_deg=0.0). raster: None for the paper's raster (5 frames\n"
       "x 7 layers, 128 x 128 px over 50 x 50 m), a dict of its fields (keys of a model config's \"raster\":\n"
       "resolution_px, extent_m, inputs {target, social, map}, forward_offset_m, lane_layers {direction, turns,\n"
-      "lane_change, traffic_lights}, and velocity_scale_mps), or a model config file / model folder whose raster\n"
-      "to draw. rotation_deg turns every raster as the training augmentation does.\n"
+      "lane_change, traffic_lights}, and velocity_scale_mps), or the path of a model config file, an actseq model\n"
+      "folder or a TorchScript model folder (its torchscript.json), whose raster to draw. rotation_deg turns every\n"
+      "raster as the training augmentation does.\n"
       "\n"
       "dataset[i] is a dict: raster (float32 [frames, layers, H, W], the C++ rasterizer's bytes), labels (int64\n"
       "[30], index into ACTIONS), truth (int64 [30]: SUMO truth, all\n"

@@ -1,5 +1,6 @@
 """actseq.Dataset: samples of a dataset folder with the C++ rasterizer's bytes, their labels and SUMO truth, pickled
 and re-opened."""
+import json
 import pickle
 import subprocess
 import sys
@@ -102,6 +103,35 @@ class DatasetTest(unittest.TestCase):
         self.assertEqual(again[3]["raster"].tobytes(), val[3]["raster"].tobytes())
         self.assertEqual(val[3]["raster"][:, 4:7].sum(), 0.0)  # the social layers switched off
 
+    def test_a_torchscript_model_folder_gives_the_raster_its_torchscript_json_describes(self):
+        layers = ["lanes", "target", "target vx", "target vy", "others", "others vx", "others vy",
+                  "turn left", "turn straight", "turn right"]
+        spec = {"name": "mine", "output": "logits",
+                "input": {"resolution_px": 24, "extent_m": 40, "forward_offset_m": 5, "inputs": {"map": False},
+                          "frames": [0, 4, 9, 14, 19], "layers": layers}}
+        with TempFolder() as folder:
+            (folder / "torchscript.json").write_text(json.dumps(spec))
+            val = actseq.Dataset(self.dataset, "val", raster=folder)
+            self.assertEqual((val.shape, val.channels), ((5, 10, 24, 24), layers))
+            self.assertEqual((val.raster_spec["extent_m"], val.raster_spec["forward_offset_m"]), (40.0, 5.0))
+            self.assertEqual(val.raster_spec["inputs"], {"target": True, "social": True, "map": False})
+            self.assertEqual(val.raster_spec["lane_layers"]["turns"], True)
+            # The same raster as the dict form of the same fields; the file itself may be named too.
+            same = actseq.Dataset(self.dataset, "val", raster=val.raster_spec)
+            self.assertEqual(same[0]["raster"].tobytes(), val[0]["raster"].tobytes())
+            self.assertEqual(actseq.Dataset(self.dataset, "val", raster=folder / "torchscript.json").raster_spec,
+                             val.raster_spec)
+            # A folder with both model files is no model folder, and a layer list the rasterizer does not draw is
+            # refused naming the file, as `actseq eval --model` refuses them.
+            (folder / "config.json").write_text("{}")
+            with self.assertRaisesRegex(actseq.InputError, "holds both config.json"):
+                actseq.Dataset(self.dataset, "val", raster=folder)
+            (folder / "config.json").unlink()
+            spec["input"]["layers"] = layers[:8]
+            (folder / "torchscript.json").write_text(json.dumps(spec))
+            with self.assertRaisesRegex(actseq.InputError, "torchscript.json: input.layers: the rasterizer draws"):
+                actseq.Dataset(self.dataset, "val", raster=folder)
+
     def test_samples_without_truth_say_so_and_still_collate(self):
         with TempFolder() as folder:
             plain = actseq.Dataset(build_dataset(folder), "val").sample(0)
@@ -120,10 +150,19 @@ class DatasetTest(unittest.TestCase):
             code, message = cli_error_line("raster", "--data", self.dataset, "--sample", 0, "--split", "test",
                                            "--out", folder / "x.png")
         self.assertEqual((caught.exception.exit_code, str(caught.exception)), (code, message))
-        with self.assertRaisesRegex(actseq.ConfigError, "unknown key 'resolution'"):
+        with self.assertRaisesRegex(actseq.ConfigError, 'unknown key "resolution"'):
             actseq.Dataset(self.dataset, "val", raster={"resolution": 64})
         with self.assertRaisesRegex(actseq.ConfigError, "resolution_px"):
             actseq.Dataset(self.dataset, "val", raster={"resolution_px": 4})
+        # The dict is read as a model config's "raster" object is (one reader), velocity_scale_mps besides.
+        with self.assertRaisesRegex(actseq.ConfigError, "^raster.inputs.social: expected true or false$"):
+            actseq.Dataset(self.dataset, "val", raster={"inputs": {"social": 1}})
+        with self.assertRaisesRegex(actseq.ConfigError, "^raster.resolution_px: expected an integer$"):
+            actseq.Dataset(self.dataset, "val", raster={"resolution_px": 32.0})
+        with self.assertRaisesRegex(actseq.ConfigError, "^raster.extent_m: a set is not a JSON value"):
+            actseq.Dataset(self.dataset, "val", raster={"extent_m": {50}})
+        self.assertEqual(actseq.Dataset(self.dataset, "val", raster={"velocity_scale_mps": 5}).raster_spec[
+            "velocity_scale_mps"], 5.0)
         with self.assertRaises(actseq.Error):
             actseq.Dataset(self.dataset / "no-such-folder")
 

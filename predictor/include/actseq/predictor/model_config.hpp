@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,15 @@ struct ModelConfig {
   RasterSpec raster_spec() const;
   bool operator==(const ModelConfig&) const = default;
 };
+
+// Which keys a raster object may hold: a model config's "raster" (resolution_px, extent_m, inputs, forward_offset_m,
+// lane_layers), or those and velocity_scale_mps (the Python module's raster dicts, Dataset(raster={...})).
+enum class RasterKeys : std::uint8_t { model_config, with_velocity_scale };
+
+// The one reader of a raster object, for config.json's "raster" and the Python module's dicts: the keys present
+// replace `spec`'s fields. Strict: an unknown key or a wrong type is an InputError (without location) naming
+// `where` and the key, e.g. `raster.inputs.social: expected true or false`. The values are not validated here.
+RasterSpec read_raster_object(const nlohmann::json& object, const std::string& where, RasterKeys keys, RasterSpec spec);
 
 // Strict reading: unknown or duplicate keys and wrong types are InputErrors naming `source` and the key; then
 // validate(). Missing keys keep their defaults, except "layers", which is required.
