@@ -9,11 +9,14 @@
 #include <cstring>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 
+#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_files.hpp"
 #include "actseq/predictor/model_folder.hpp"
+#include "actseq/predictor/tensor_archive.hpp"
 
 namespace actseq::predictor {
 
@@ -112,8 +115,13 @@ torch::Tensor checked_output(const torch::jit::IValue& value, const ScriptedMode
 ScriptedModel load_scripted(const ModelFolder& folder, const TorchScriptSpec& spec) {
   ScriptedModel model{torch::jit::Module(), spec.output, folder.torchscript_file()};
   const std::string file = model.file.string();
+  // The bytes checked are the bytes loaded: torch::jit::load trusts the sizes the pickles state and reads past a
+  // short tensor record (garbage weights or SIGSEGV), so the records are checked first.
+  const std::string bytes = read_file(model.file);
+  check_tensor_archive(bytes, file, kTorchScriptFile);
   try {
-    model.module = torch::jit::load(file);
+    std::istringstream stream(bytes);
+    model.module = torch::jit::load(stream);
   } catch (const std::exception& e) {
     throw InputError(file, std::nullopt,
                      fmt::format("not a TorchScript file (torch.jit.save writes one): {}", torch_message(e)));

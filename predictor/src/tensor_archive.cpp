@@ -58,12 +58,12 @@ std::optional<std::uint64_t> find_end_of_directory(std::string_view bytes, const
 
 }  // namespace
 
-std::vector<ZipRecord> read_zip_records(std::string_view bytes, const std::string& source) {
+std::vector<ZipRecord> read_zip_records(std::string_view bytes, const std::string& source, std::string_view kind) {
   const ByteReader read(bytes, source);
   const std::optional<std::uint64_t> end = find_end_of_directory(bytes, read);
   if (!end)
     throw InputError(source, std::nullopt,
-                     "not a weights file or checkpoint (truncated or damaged: no zip directory at its end)");
+                     fmt::format("not {} (truncated or damaged: no zip directory at its end)", kind));
   const std::uint64_t count = read.number(*end + 10, 2, "end record");
   const std::uint64_t directory_size = read.number(*end + 12, 4, "end record");
   const std::uint64_t directory_offset = read.number(*end + 16, 4, "end record");
@@ -501,9 +501,9 @@ class PickleWalk {
 
 }  // namespace
 
-void check_tensor_archive(std::string_view bytes, const std::string& source) {
-  const std::vector<ZipRecord> records = read_zip_records(bytes, source);
-  if (records.empty()) throw InputError(source, std::nullopt, "not a weights file or checkpoint (an empty zip)");
+void check_tensor_archive(std::string_view bytes, const std::string& source, std::string_view kind) {
+  const std::vector<ZipRecord> records = read_zip_records(bytes, source, kind);
+  if (records.empty()) throw InputError(source, std::nullopt, fmt::format("not {} (an empty zip)", kind));
   // LibTorch takes the first record's top folder as the archive's root and ignores records outside it.
   const std::string root = records.front().name.substr(0, records.front().name.find('/')) + "/";
   std::map<std::string, const ZipRecord*> by_name;
@@ -524,7 +524,7 @@ void check_tensor_archive(std::string_view bytes, const std::string& source) {
     const std::string prefix = name.substr(0, name.size() - 4) + "/";
     PickleWalk(bytes.substr(record.data_offset, record.size), name, prefix, by_name, source).run();
   }
-  if (!has_pickle) throw InputError(source, std::nullopt, "not a weights file or checkpoint (no pickle record inside)");
+  if (!has_pickle) throw InputError(source, std::nullopt, fmt::format("not {} (no pickle record inside)", kind));
 }
 
 }  // namespace actseq::predictor

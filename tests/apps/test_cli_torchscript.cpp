@@ -2,8 +2,8 @@
 // to a TorchScript model folder by scripts/export_torchscript.py (Debian's python3 and torch), gives the same
 // probabilities within 1e-5 as the network it came from in `actseq predict` (calibrated and not), scores in
 // `actseq eval --model`, is recalibrated by `actseq calibrate` and runs in a short `actseq replay --model`; a folder
-// whose torchscript.pt is no TorchScript or whose torchscript.json promises other input layers is refused with one line
-// (exit 3).
+// whose torchscript.pt is no TorchScript, is a damaged archive (a tensor record cut short, the file cut in half) or
+// whose torchscript.json promises other input layers is refused with one line (exit 3).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,9 +16,11 @@
 #include "actseq/data/shard.hpp"
 #include "actseq/map/readers.hpp"
 #include "actseq/predictor/predictions.hpp"
+#include "actseq/predictor/tensor_archive.hpp"
 #include "actseq/test/map_builders.hpp"
 #include "actseq/test/prediction_samples.hpp"
 #include "actseq/test/tiny_model.hpp"
+#include "actseq/test/zip_writer.hpp"
 #include "cli_runner.hpp"
 
 namespace actseq::test {
@@ -160,17 +162,42 @@ TEST_F(CliTorchScript, TheExportedNetworkGivesTheOriginalsProbabilitiesInPredict
 #endif
 }
 
-// A folder whose files belong together (model.json's hashes match) but whose model is wrong: no TorchScript, or
-// made for other input layers than torchscript.json promises.
+// A folder whose files belong together (model.json's hashes match) but whose model is wrong: no TorchScript, a
+// damaged archive, or made for other input layers than torchscript.json promises.
 TEST_F(CliTorchScript, BrokenTorchScriptFoldersAreRefusedAtLoadWithOneLine) {
   const fs::path bad = altered_copy("damaged", "torchscript.pt", "print('not a model')\n");
   const CliResult r = run_actseq("predict --model '" + bad.string() + "' " + data() + " --out " + at("bad.bin"));
   EXPECT_EQ(r.exit_code, 3) << r.err;
   ASSERT_EQ(r.err_lines().size(), 1U) << r.err;
-  EXPECT_NE(r.err.find((bad / "torchscript.pt").string() + ": not a TorchScript file (torch.jit.save writes one)"),
+  EXPECT_NE(r.err.find((bad / "torchscript.pt").string() + ": not a TorchScript file (truncated or damaged"),
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(*dir_ / "bad.bin"));
+
+  // A damaged archive: its largest tensor record (a weight) cut short, or the file cut in half. torch::jit::load
+  // reads past a short record (garbage weights, or SIGSEGV); the tensor-record check refuses both first.
+  const std::string exported = slurp(*dir_ / "ts/torchscript.pt");
+  std::string short_record = exported;
+  predictor::ZipRecord largest;
+  for (const predictor::ZipRecord& record : predictor::read_zip_records(exported, "torchscript.pt"))
+    if (record.size > largest.size) largest = record;
+  ASSERT_TRUE(shorten_zip_record(short_record, largest.name, static_cast<std::uint32_t>(largest.size / 2)));
+  const std::vector<std::pair<std::string, std::string>> damaged = {
+      {"short_record", short_record}, {"truncated", exported.substr(0, exported.size() / 2)}};
+  for (const auto& [name, content] : damaged) {
+    const fs::path folder = altered_copy(name, "torchscript.pt", content);
+    const CliResult d =
+        run_actseq("predict --model '" + folder.string() + "' " + data() + " --threads 1 --out " + at(name + ".bin"));
+    EXPECT_EQ(d.exit_code, 3) << name << ": " << d.err;
+    ASSERT_EQ(d.err_lines().size(), 1U) << d.err;
+    std::printf("%s", d.err.c_str());
+    EXPECT_NE(d.err.find((folder / "torchscript.pt").string() + ": " +
+                         (name == "truncated" ? "not a TorchScript file (truncated or damaged"
+                                              : "record \"" + largest.name + "\" holds")),
+              std::string::npos)
+        << d.err;
+    EXPECT_FALSE(fs::exists(*dir_ / (name + ".bin")));
+  }
 
   nlohmann::json spec = nlohmann::json::parse(slurp(*dir_ / "ts/torchscript.json"));
   for (const char* layer : {"turn left", "turn straight", "turn right"}) spec["input"]["layers"].push_back(layer);

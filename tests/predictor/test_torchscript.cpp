@@ -192,9 +192,9 @@ TEST(TorchScriptModel, AFileThatIsNoTorchScriptIsRefusedWithOneLine) {
     write_file_atomically(folder.torchscript_spec_file(), spec_text(kPaperLayers));
     folder.write_record("{}");
     const std::string what = refusal(folder);
-    EXPECT_TRUE(starts_with(
-        what, folder.torchscript_file().string() + ": not a TorchScript file (torch.jit.save writes one): "))
-        << what;
+    // The tensor-record check (tensor_archive.hpp) refuses both before torch::jit::load reads them.
+    EXPECT_EQ(what, folder.torchscript_file().string() +
+                        ": not a TorchScript file (truncated or damaged: no zip directory at its end)");
   }
 }
 

@@ -24,11 +24,19 @@ struct ZipRecord {
   bool deflated = false;
 };
 
+// What the messages call the file a damaged archive is not: "not a weights file or checkpoint (...)".
+inline constexpr std::string_view kWeightsOrCheckpoint = "a weights file or checkpoint";
+inline constexpr std::string_view kTorchScriptFile = "a TorchScript file";
+
 // The records of a zip archive, in central-directory order. InputError naming `source` and the record when the
 // archive is truncated, its directory is damaged, a record lies outside the file, or it uses zip64 or encryption.
-std::vector<ZipRecord> read_zip_records(std::string_view bytes, const std::string& source);
+std::vector<ZipRecord> read_zip_records(std::string_view bytes, const std::string& source,
+                                        std::string_view kind = kWeightsOrCheckpoint);
 
-// Throws InputError naming `source` and the first damaged record or tensor (see the file comment).
-void check_tensor_archive(std::string_view bytes, const std::string& source);
+// Throws InputError naming `source` and the first damaged record or tensor (see the file comment). Also for
+// TorchScript files (torch.jit.save's archive: the module's data.pkl and constants.pkl on tensor records, its code
+// in deflated records, which are not walked), with kind = kTorchScriptFile.
+void check_tensor_archive(std::string_view bytes, const std::string& source,
+                          std::string_view kind = kWeightsOrCheckpoint);
 
 }  // namespace actseq::predictor
