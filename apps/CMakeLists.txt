@@ -38,3 +38,11 @@ if(TARGET actseq::replay AND TARGET actseq::predictor_torch)  # actseq-replay: r
   set(ACTSEQ_REPLAY_BINARY_BUILT true)
 endif()
 configure_file(built_binaries.hpp.in built_binaries.hpp @ONLY)
+
+# cmake --install: the binaries side by side in <prefix>/bin, where `actseq` finds the heavy ones (handover.cpp).
+include(GNUInstallDirs)
+foreach(binary actseq actseq-sim actseq-torch actseq-replay)
+  if(TARGET ${binary})
+    install(TARGETS ${binary} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT binaries)
+  endif()
+endforeach()

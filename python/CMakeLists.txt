@@ -18,3 +18,11 @@ target_link_libraries(actseq_python PRIVATE actseq::pipeline actseq::labeler act
 add_custom_command(TARGET actseq_python POST_BUILD
                    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/actseq.pyi
                            ${CMAKE_CURRENT_BINARY_DIR}/actseq.pyi)
+
+# cmake --install: the module and its stubs into a site folder of the interpreter it was built for. The default,
+# lib/python<X.Y>/dist-packages, is on Debian's sys.path for the prefixes /usr/local and /usr; another prefix needs
+# PYTHONPATH=<prefix>/<this folder>.
+set(ACTSEQ_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where cmake --install puts the Python module, relative to the prefix (or absolute)")
+install(TARGETS actseq_python LIBRARY DESTINATION ${ACTSEQ_PYTHON_INSTALL_DIR} COMPONENT python)
+install(FILES actseq.pyi DESTINATION ${ACTSEQ_PYTHON_INSTALL_DIR} COMPONENT python)

@@ -23,3 +23,27 @@ foreach(script module label metrics dataset dataloader)
                                                         SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
 add_custom_target(python_test_deps DEPENDS actseq_python actseq python_test_helper)
+
+# cmake --install of this build into a temporary prefix, the module imported from there (test_install.py); not
+# with an absolute ACTSEQ_PYTHON_INSTALL_DIR, which the test would write outside its prefix.
+if(NOT IS_ABSOLUTE "${ACTSEQ_PYTHON_INSTALL_DIR}")
+  add_test(NAME test_python_install COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py)
+  set_tests_properties(
+    test_python_install
+    PROPERTIES ENVIRONMENT "ACTSEQ_SOURCE_DIR=${PROJECT_SOURCE_DIR};ACTSEQ_BUILD_DIR=${PROJECT_BINARY_DIR};\
+CMAKE_COMMAND=${CMAKE_COMMAND};ACTSEQ_PYTHON_INSTALL_DIR=${ACTSEQ_PYTHON_INSTALL_DIR}"
+               LABELS python TIMEOUT 120)
+endif()
+
+# examples/python's walk-through at its tiny size (about 40 s): SUMO builds the dataset and runs the replay, Python's
+# torch trains the model, LibTorch scores it. Registered only where all three are.
+if(TARGET actseq-sim AND TARGET actseq-replay AND TARGET actseq-torch)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import torch" RESULT_VARIABLE actseq_python_torch_missing
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(actseq_python_torch_missing EQUAL 0)
+    add_test(NAME test_python_example COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_example.py)
+    set_tests_properties(test_python_example PROPERTIES ENVIRONMENT
+                         "${python_test_environment};SUMO_HOME=${ACTSEQ_SUMO_HOME}" LABELS python TIMEOUT 300)
+    add_dependencies(python_test_deps actseq-sim actseq-replay actseq-torch)
+  endif()
+endif()
