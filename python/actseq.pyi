@@ -94,6 +94,7 @@ def label(
 
 # --- datasets ---
 
+# None: the paper's raster; a dict of its fields; a model config, actseq model folder or TorchScript model folder
 RasterArg = Union[None, Dict[str, Any], PathLike]
 
 class Dataset:

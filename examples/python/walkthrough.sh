@@ -25,11 +25,11 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}  # LibTorch's OpenMP threads 
 scenario=$source_dir/scenarios/intersection4.json
 
 if [ "$sizes" = tiny ]; then  # about 2 x 60 simulated seconds for training, one run each for val and test
-  build_sizes=(--samples 100 --duration 60 --split 2,1,1)
+  build_sizes=(--samples 100 --duration 60 --split "2,1,1")
   train_sizes=(--epochs 1 --epoch-samples 256)
   replay_sizes=(--duration 20 --ego none --no-video)
 else
-  build_sizes=(--samples 2000 --duration 120 --split 4,1,1)
+  build_sizes=(--samples 2000 --duration 120 --split "4,1,1")
   train_sizes=(--epochs 5 --epoch-samples 2000)
   replay_sizes=(--duration 60 --ego auto)
 fi
