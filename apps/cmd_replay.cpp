@@ -9,6 +9,7 @@
 #include <string>
 
 #include "actseq/core/error.hpp"
+#include "actseq/core/parse.hpp"
 #include "actseq/predictor/network.hpp"
 #include "actseq/render/replay_video.hpp"
 #include "actseq/replay/replay.hpp"
@@ -22,6 +23,10 @@ namespace {
 struct ReplayArgs {
   std::string scenario;
   std::string model;
+  std::string predictor = "network";
+  std::string knn_data;
+  std::size_t knn_k = predictor::KnnParams{}.k;
+  std::string hysteresis = "0.6,0.4";  // ON,OFF of the open-loop companions' filter
   std::string ego;
   double radius_m = 50.0;
   double every_s = 0.5;
@@ -67,10 +72,31 @@ class ProgressPrinter {
 
 std::string percent(std::optional<double> v) { return v ? fmt::format("{:.1f} %", 100 * *v) : std::string("-"); }
 
+// "ON,OFF" of --hysteresis; ConfigError naming the option.
+replay::HysteresisThresholds parse_hysteresis(const std::string& text) {
+  const std::size_t comma = text.find(',');
+  const std::optional<double> on = parse_finite_double(trim(std::string_view(text).substr(0, comma)));
+  const std::optional<double> off =
+      comma == std::string::npos ? std::nullopt : parse_finite_double(trim(std::string_view(text).substr(comma + 1)));
+  if (!on || !off) throw ConfigError(fmt::format("--hysteresis '{}': expected ON,OFF (e.g. 0.6,0.4)", text));
+  replay::HysteresisThresholds h{*on, *off};
+  h.validate();
+  return h;
+}
+
 void run_command(const ReplayArgs& args) {
   replay::ReplayOptions options;
   options.scenario = args.scenario;
   options.model = args.model;
+  const std::optional<replay::PredictorKind> kind = replay::parse_predictor_kind(args.predictor);
+  if (!kind)
+    throw ConfigError(fmt::format("--predictor {}: expected network, map-heuristic, knn or cruise", args.predictor));
+  options.predictor.kind = *kind;
+  options.predictor.knn_data = args.knn_data;
+  options.predictor.knn.k = args.knn_k;
+  options.hysteresis = parse_hysteresis(args.hysteresis);
+  if (*kind != replay::PredictorKind::network && args.no_calibration)
+    throw ConfigError("--no-calibration is only for --predictor network");
   options.ego = replay::EgoSelection::parse(args.ego);
   options.radius_m = args.radius_m;
   options.every_s = args.every_s;
@@ -92,19 +118,6 @@ void run_command(const ReplayArgs& args) {
   options.sumo_warnings = args.sumo_warnings;
   auto printer = std::make_shared<ProgressPrinter>(args.quiet);
   options.progress = [printer](const replay::ReplayProgress& p) { (*printer)(p); };
-  // The controlled ego's options were ignored without --ego-policy (#24 class 6): refused by name instead.
-  if (args.ego_control.policy.empty()) {
-    const replay::GapOpeningParams& gap = args.ego_control.gap;
-    const replay::GapOpeningParams defaults;
-    if (gap.cut_in_threshold != defaults.cut_in_threshold || gap.target_time_gap_s != defaults.target_time_gap_s ||
-        gap.max_decel_mps2 != defaults.max_decel_mps2 || gap.max_behind_m != defaults.max_behind_m ||
-        gap.geometric_adjacency != defaults.geometric_adjacency)
-      throw ConfigError(
-          "the gap-opening options (--cut-in-threshold, --target-time-gap, --max-decel, --look-behind, "
-          "--geometric-adjacency) need --ego-policy");
-    if (args.ego_control.degradation.degrades())
-      throw ConfigError("--oracle-delay, --oracle-miss and --oracle-false-alarms are only for --ego-policy oracle");
-  }
   options.ego_control = ego_run_options(args.ego_control);
   const replay::ReplaySummary s = replay::run_replay(options);
   if (s.ego_run && !args.quiet) print_ego_run(*s.ego_run, args.out);
@@ -134,7 +147,10 @@ void register_replay_command(CLI::App& command) {
       "  metrics.json     mAP, AP, top-1/2/3 against the SUMO truth and the labeler, by lead time (0-1, 1-2, 2-3 s),\n"
       "                   anticipation of lane changes and turns (p >= 0.5 before they began), counts, real-time "
       "factor\n"
+      "                   and the open-loop companions (open_loop): per class lead time against false alarms\n"
+      "                   per vehicle-hour over the threshold, flicker, the --hysteresis filter\n"
       "  report.md        the same as tables, with the command\n"
+      "  open_loop.png    median lead time and events detected against false alarms per vehicle-hour\n"
       "  predictions.csv  VEHICLE,MADE_AT,ROUND,SEQUENCE,c1,tl1,...,lr30: every prediction, its most likely\n"
       "                   sequence and its 30 x 5 probabilities\n"
       "  video.mp4        (or frames/ as PNGs when no MP4 codec is present) unless --no-video\n"
@@ -148,9 +164,22 @@ void register_replay_command(CLI::App& command) {
   replay
       ->add_option("--model", args->model,
                    "Model folder: actseq train's (config.json + weights.pt) or a TorchScript one (torchscript.json + "
-                   "torchscript.pt, scripts/export_torchscript.py)")
-      ->required()
+                   "torchscript.pt, scripts/export_torchscript.py); required with --predictor network, refused "
+                   "with the others")
       ->check(CLI::ExistingDirectory);
+  replay
+      ->add_option("--predictor", args->predictor,
+                   "network: the --model folder's; map-heuristic: the lane-graph rule (predictor/map_heuristic.hpp); "
+                   "knn: k-NN fitted on --knn-data; cruise: every step cruise with probability 1")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"network", "map-heuristic", "knn", "cruise"}));
+  replay
+      ->add_option("--knn-data", args->knn_data,
+                   "Dataset folder (actseq dataset build) whose train split k-NN is fitted on (--predictor knn)")
+      ->check(CLI::ExistingDirectory);
+  replay->add_option("--knn-k", args->knn_k, "Neighbours k-NN averages (--predictor knn)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
   replay->add_flag("--no-calibration", args->no_calibration,
                    "The network's plain softmax, without the model folder's calibration.json");
   replay->add_option("--ego", args->ego, "The ego: a vehicle id, auto, or none (predict every vehicle)")->required();
@@ -173,6 +202,11 @@ void register_replay_command(CLI::App& command) {
   replay->add_option("--threads", args->threads, "LibTorch and labeler threads")
       ->capture_default_str()
       ->check(CLI::Range(1U, kMaxThreads));
+  replay
+      ->add_option("--hysteresis", args->hysteresis,
+                   "ON,OFF thresholds of the open-loop companions' causal alarm filter (metrics.json open_loop, "
+                   "report.md): an alarm turns on at p >= ON and off below OFF")
+      ->capture_default_str();
   replay->add_flag("--no-video", args->no_video, "Skip the video");
   replay->add_flag("--quiet", args->quiet, "No progress output");
   replay->add_flag("--sumo-warnings", args->sumo_warnings, "Let SUMO print its warnings (teleports, ...) on stderr");

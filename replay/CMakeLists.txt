@@ -8,5 +8,6 @@ endif()
 actseq_module(replay
   SOURCES src/replay.cpp src/replay_online.cpp src/replay_scoring.cpp src/replay_report.cpp
           src/ego_controller.cpp src/ego_run.cpp src/ego_metrics.cpp src/oracle_degradation.cpp
+          src/replay_predictors.cpp src/open_loop.cpp
   PUBLIC_DEPS actseq::pipeline actseq::sim actseq::predictor actseq::render
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)

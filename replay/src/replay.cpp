@@ -56,7 +56,11 @@ std::string EgoSelection::describe() const {
 
 void ReplayOptions::validate() const {
   if (scenario.empty()) throw ConfigError("replay: no --scenario given");
-  if (model.empty()) throw ConfigError("replay: no --model given");
+  predictor.validate();
+  if (predictor.kind == PredictorKind::network && model.empty()) throw ConfigError("replay: no --model given");
+  if (predictor.kind != PredictorKind::network && !model.empty())
+    throw ConfigError(
+        fmt::format("--model is only for --predictor network (not {})", predictor_kind_name(predictor.kind)));
   if (out.empty()) throw ConfigError("replay: no --out given");
   if (!(std::isfinite(radius_m) && radius_m > 0)) throw ConfigError(fmt::format("--radius {} is not > 0 m", radius_m));
   if (!(std::isfinite(every_s) && every_s > 0)) throw ConfigError(fmt::format("--every {} is not > 0 s", every_s));
@@ -64,6 +68,7 @@ void ReplayOptions::validate() const {
     throw ConfigError(fmt::format("--duration {} is not > 0 s", *duration_s));
   if (ego.kind == EgoSelection::Kind::id && ego.id.empty()) throw ConfigError("--ego names no vehicle");
   if (threads == 0) throw ConfigError("--threads must be at least 1");
+  hysteresis.validate();
   if (ego_control) {
     if (ego.kind == EgoSelection::Kind::none) throw ConfigError("--ego-policy needs an ego (not --ego none)");
     if (on_step) throw ConfigError("replay: an ego policy and a step hook both control the ego: give one");
@@ -163,6 +168,7 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   IoPaths()
       .input_file("--scenario", options.scenario)
       .input_folder("--model", options.model)
+      .input_folder("--knn-data", options.predictor.knn_data)
       .input_file("--oracle-reference",
                   options.ego_control ? options.ego_control->reference_file : std::filesystem::path())
       .output_folder("--out", options.out, FolderWrite::replaced)
@@ -175,8 +181,24 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   const auto report = [&](const ReplayProgress& p) {
     if (options.progress) options.progress(p);
   };
-  if (!options.load_model) throw InternalError("replay: ReplayOptions::load_model is not set");
-  const std::unique_ptr<BatchPredictor> network = options.load_model(options.model, options.threads);  // before SUMO
+  // The predictor before SUMO starts (what it throws stops the run): the network, or a rule (the map heuristic
+  // needs the scenario's lane graph and is made with it below).
+  std::unique_ptr<BatchPredictor> network;
+  std::unique_ptr<predictor::SamplePredictor> rule;
+  switch (options.predictor.kind) {
+    case PredictorKind::network:
+      if (!options.load_model) throw InternalError("replay: ReplayOptions::load_model is not set");
+      network = options.load_model(options.model, options.threads);
+      break;
+    case PredictorKind::knn:
+      rule = fit_knn(options.predictor, kReplayFutureSteps);
+      break;
+    case PredictorKind::cruise:
+      rule = std::make_unique<CruisePredictor>(kReplayFutureSteps);
+      break;
+    case PredictorKind::map_heuristic:
+      break;
+  }
 
   ReplayLoopParams loop;
   loop.ego = options.ego;
@@ -198,7 +220,11 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   loop.noise_seed = prepared.draws.noise_seed;
   OnlinePredictorParams predictor_params;
   predictor_params.sample.input_smoothing = options.input_smoothing;
-  OnlinePredictor predictor(prepared.graph, *network, predictor_params);
+  if (options.predictor.kind == PredictorKind::map_heuristic)
+    rule = std::make_unique<LaneGraphHeuristic>(prepared.graph, options.predictor.map, kReplayFutureSteps,
+                                                predictor_params.sample.window.step_s);
+  OnlinePredictor predictor = network ? OnlinePredictor(prepared.graph, *network, predictor_params)
+                                      : OnlinePredictor(prepared.graph, *rule, predictor_params);
 
   sim::LibsumoSimulator simulator;
   simulator.start(prepared.config);
@@ -217,7 +243,11 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   scoring.sim_time_s = scoring.end_s = record.simulated_s;
   scoring.predictions = record.predictions.size();
   report(scoring);
-  const ReplayScores scores = score_replay(record, prepared.graph, pipeline::SampleParams{}.labeler, options.threads);
+  ReplayScores scores = score_replay(record, prepared.graph, pipeline::SampleParams{}.labeler, options.threads);
+  OpenLoopParams open_loop;
+  open_loop.hysteresis = options.hysteresis;
+  open_loop.period_s = options.every_s;
+  scores.open_loop = score_open_loop(record.predictions, truth_actions(record.truth), open_loop);
 
   ReplaySummary summary;
   summary.ego_id = record.egos.empty() ? std::string() : record.egos.front().id;
@@ -230,7 +260,7 @@ ReplaySummary run_replay(const ReplayOptions& options) {
   summary.mean_ap_truth = scores.sumo.steps.mean_ap;
   summary.mean_ap_labeler = scores.labeler.steps.mean_ap;
 
-  ReplayReportInputs inputs{options, scenario, prepared.draws, engine, network->name(), loop};
+  ReplayReportInputs inputs{options, scenario, prepared.draws, engine, network ? network->name() : rule->name(), loop};
   write_replay_predictions_csv(record, staged / "predictions.csv");
 
   if (options.video && !record.frames.empty()) {
@@ -259,6 +289,7 @@ ReplaySummary run_replay(const ReplayOptions& options) {
         render::render_replay_video(staged / "video.mp4", prepared.graph, frames, std::move(video));
     summary.video = options.out / written.path.filename();
   }
+  write_open_loop_figure(scores.open_loop, staged / "open_loop.png");
   write_replay_metrics(record, scores, summary, inputs, staged / "metrics.json");
   write_replay_report(record, scores, summary, inputs, staged / "report.md");
   if (ego_run) {

@@ -127,8 +127,36 @@ std::optional<data::Sample> online_sample(const pipeline::WindowSampler& sampler
 }
 
 OnlinePredictor::OnlinePredictor(const map::LaneGraph& graph, BatchPredictor& model, OnlinePredictorParams params)
-    : graph_(graph), model_(model), params_(std::move(params)), rasterizer_(model.raster_spec()) {
+    : graph_(graph), network_(&model), params_(std::move(params)), rasterizer_(std::in_place, model.raster_spec()) {
   params_.validate();
+}
+
+OnlinePredictor::OnlinePredictor(const map::LaneGraph& graph, const predictor::SamplePredictor& model,
+                                 OnlinePredictorParams params)
+    : graph_(graph), sample_model_(&model), params_(std::move(params)) {
+  params_.validate();
+  if (model.steps() != kReplayFutureSteps)
+    throw ConfigError(fmt::format("replay: predictor {} predicts {} steps, the replay needs {}", model.name(),
+                                  model.steps(), kReplayFutureSteps));
+}
+
+double OnlinePredictor::predict_batch(std::span<const data::Sample> samples, std::vector<float>& out) {
+  const std::size_t n = samples.size();
+  const std::size_t values = kReplayFutureSteps * data::action_count;
+  if (sample_model_ != nullptr) {
+    const Clock::time_point start = Clock::now();
+    out.assign(n * values, 0.0F);
+    for (std::size_t i = 0; i < n; ++i)
+      sample_model_->predict(samples[i], std::span<float>(out).subspan(i * values, values));
+    return seconds_since(start);
+  }
+  const std::size_t floats = rasterizer_->spec().floats_per_sample();
+  rasters_.resize(n * floats);
+  for (std::size_t i = 0; i < n; ++i)
+    rasterizer_->render(samples[i], &graph_, 0.0, std::span<float>(rasters_).subspan(i * floats, floats));
+  const Clock::time_point start = Clock::now();
+  out = network_->predict(std::span<const float>(rasters_.data(), n * floats), n);
+  return seconds_since(start);
 }
 
 OnlinePredictor::Round OnlinePredictor::predict(const data::Scene& recording, std::span<const std::size_t> targets,
@@ -144,17 +172,13 @@ OnlinePredictor::Round OnlinePredictor::predict(const data::Scene& recording, st
     if (std::optional<data::Sample> sample = online_sample(sampler, recording, target, now_s, spec, round.skips))
       samples.push_back(std::move(*sample));
 
-  const std::size_t floats = rasterizer_.spec().floats_per_sample();
   const std::size_t steps = kReplayFutureSteps;
   round.predictions.reserve(samples.size());
+  std::vector<float> probabilities;
   for (std::size_t first = 0; first < samples.size(); first += params_.batch_size) {
     const std::size_t n = std::min(params_.batch_size, samples.size() - first);
-    rasters_.resize(n * floats);
-    for (std::size_t i = 0; i < n; ++i)
-      rasterizer_.render(samples[first + i], &graph_, 0.0, std::span<float>(rasters_).subspan(i * floats, floats));
-    const Clock::time_point network_start = Clock::now();
-    const std::vector<float> probabilities = model_.predict(std::span<const float>(rasters_.data(), n * floats), n);
-    round.network_s += seconds_since(network_start);
+    const std::span<const data::Sample> batch = std::span<const data::Sample>(samples).subspan(first, n);
+    round.network_s += predict_batch(batch, probabilities);
     if (probabilities.size() != n * steps * data::action_count)
       throw InternalError(
           fmt::format("replay: the network returned {} values for {} samples", probabilities.size(), n));

@@ -3,12 +3,14 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/eval/prediction_report.hpp"
 #include "actseq/pipeline/prediction_eval.hpp"
 #include "actseq/predictor/ordered_sequences.hpp"
+#include "actseq/render/line_chart.hpp"
 
 namespace actseq::replay {
 
@@ -86,7 +88,125 @@ std::string anticipation_row(const char* name, const AnticipationSummary& a) {
                      seconds(a.median_s));
 }
 
+// The command line's predictor options: --model for the network (as before the other predictors existed).
+std::string predictor_options(const ReplayOptions& o) {
+  switch (o.predictor.kind) {
+    case PredictorKind::network:
+      return "--model " + o.model.string();
+    case PredictorKind::knn:
+      return fmt::format("--predictor knn --knn-data {} --knn-k {}", o.predictor.knn_data.string(), o.predictor.knn.k);
+    case PredictorKind::map_heuristic:
+    case PredictorKind::cruise:
+      break;
+  }
+  return std::string("--predictor ") + predictor_kind_name(o.predictor.kind);
+}
+
+json alarm_json(const AlarmScore& a) {
+  json out = {{"threshold", a.on},
+              {"events", a.events},
+              {"detected", a.detected},
+              {"missed", a.missed()},
+              {"median_lead_s", optional_number(a.median_lead_s)},
+              {"mean_lead_s", optional_number(a.mean_lead_s)},
+              {"alarms", a.alarms},
+              {"false_alarms", a.false_alarms},
+              {"false_alarms_per_vehicle_hour", a.false_alarms_per_vehicle_hour},
+              {"toggles_per_vehicle_s", a.toggles_per_vehicle_s}};
+  if (a.off) out["off"] = *a.off;
+  return out;
+}
+
+json open_loop_json(const OpenLoopScores& o) {
+  json classes = json::object();
+  for (const ClassOpenLoop& c : o.classes) {
+    json sweep = json::array();
+    for (const AlarmScore& a : c.sweep) sweep.push_back(alarm_json(a));
+    classes[std::string(data::to_code(c.action))] = {{"sweep", sweep},
+                                                     {"at_on", alarm_json(c.at_on)},
+                                                     {"at_off", alarm_json(c.at_off)},
+                                                     {"hysteresis", alarm_json(c.hysteresis)}};
+  }
+  return {{"scored_predictions", o.predictions},
+          {"runs", o.runs},
+          {"vehicle_s", o.vehicle_s},
+          {"period_s", o.period_s},
+          {"flicker", {{"most_likely_changes", o.most_likely_changes}, {"per_vehicle_s", o.flicker_per_vehicle_s}}},
+          {"hysteresis", {{"on", o.hysteresis.on}, {"off", o.hysteresis.off}}},
+          {"classes", classes},
+          {"definitions", "actseq/replay/open_loop.hpp"}};
+}
+
+std::string lead(const AlarmScore& a) {
+  return a.median_lead_s ? fmt::format("{:.2f} s", *a.median_lead_s) : std::string("-");
+}
+
+std::string alarm_row(const std::string& rule, const AlarmScore& a) {
+  return fmt::format("| {} | {} | {} | {} | {} | {} | {:.1f} | {:.3f} |\n", rule, a.events, a.detected, lead(a),
+                     a.alarms, a.false_alarms, a.false_alarms_per_vehicle_hour, a.toggles_per_vehicle_s);
+}
+
+std::string open_loop_markdown(const OpenLoopScores& o) {
+  std::string md = fmt::format(
+      "\n## Open loop: lead time, false alarms, flicker (SUMO truth)\n\n{} predictions of vehicles with truth in {} "
+      "runs ({:.0f} vehicle-s at one prediction per {} s). Alarm of a class: its largest probability over the 3 s "
+      "horizon at or above the threshold; an event: a true start of the class with a prediction in the 3 s before "
+      "it; lead: start minus the earliest alarmed prediction in those 3 s; a false alarm: an episode of consecutive "
+      "alarmed predictions none of whose 3 s truth holds the class (definitions: open_loop.hpp).\n\n"
+      "Flicker of the most likely action (first maneuver of the top-1 sequence): {} changes, **{:.3f} per "
+      "vehicle-second**.\n\n",
+      o.predictions, o.runs, o.vehicle_s, o.period_s, o.most_likely_changes, o.flicker_per_vehicle_s);
+  md += fmt::format(
+      "Hysteresis filter (causal: on at p >= {}, off below {}) against the plain thresholds at its two ends; its "
+      "lead-time cost is its lead against the plain {} threshold's, its gain the toggles and false alarms it "
+      "saves:\n\n",
+      o.hysteresis.on, o.hysteresis.off, o.hysteresis.off);
+  md +=
+      "| class | rule | events | detected | median lead | alarms | false alarms | per vehicle-hour | toggles per "
+      "vehicle-s |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const ClassOpenLoop& c : o.classes) {
+    const std::string code(data::to_code(c.action));
+    md += "| " + code + " " + alarm_row(fmt::format("p >= {}", o.hysteresis.on), c.at_on).substr(1);
+    md += "| " + code + " " + alarm_row(fmt::format("p >= {}", o.hysteresis.off), c.at_off).substr(1);
+    md += "| " + code + " " +
+          alarm_row(fmt::format("hysteresis {}/{}", o.hysteresis.on, o.hysteresis.off), c.hysteresis).substr(1);
+  }
+  md += "\nThreshold sweep (median lead / false alarms per vehicle-hour; `open_loop.png`):\n\n| threshold |";
+  for (const ClassOpenLoop& c : o.classes) md += fmt::format(" {} |", data::to_code(c.action));
+  md += "\n|---|";
+  for (std::size_t i = 0; i < o.classes.size(); ++i) md += "---|";
+  md += "\n";
+  const std::size_t rows = o.classes.empty() ? 0 : o.classes.front().sweep.size();
+  for (std::size_t r = 0; r < rows; ++r) {
+    md += fmt::format("| {:.2f} |", o.classes.front().sweep[r].on);
+    for (const ClassOpenLoop& c : o.classes)
+      md += fmt::format(" {} / {:.1f} |", lead(c.sweep[r]), c.sweep[r].false_alarms_per_vehicle_hour);
+    md += "\n";
+  }
+  return md;
+}
+
 }  // namespace
+
+void write_open_loop_figure(const OpenLoopScores& scores, const std::filesystem::path& path) {
+  render::LineChart leads{
+      "Median lead time over the threshold sweep", "false alarms per vehicle-hour", "median lead time (s)", {}};
+  render::LineChart recall{
+      "Events detected over the threshold sweep", "false alarms per vehicle-hour", "share of events detected", {}};
+  for (const ClassOpenLoop& c : scores.classes) {
+    render::ChartSeries l{std::string(data::to_code(c.action)), {}, {}};
+    render::ChartSeries d{std::string(data::to_code(c.action)), {}, {}};
+    for (const AlarmScore& a : c.sweep) {
+      l.x.push_back(a.false_alarms_per_vehicle_hour);
+      l.y.push_back(a.median_lead_s.value_or(std::nan("")));
+      d.x.push_back(a.false_alarms_per_vehicle_hour);
+      d.y.push_back(a.events > 0 ? static_cast<double>(a.detected) / static_cast<double>(a.events) : std::nan(""));
+    }
+    leads.series.push_back(std::move(l));
+    recall.series.push_back(std::move(d));
+  }
+  render::save_line_charts_png({leads, recall}, path);
+}
 
 void write_replay_predictions_csv(const ReplayRecord& record, const std::filesystem::path& path) {
   // One row per prediction (a per-step row each made a 240 s run of every vehicle 100 MB).
@@ -164,6 +284,8 @@ void write_replay_metrics(const ReplayRecord& record, const ReplayScores& scores
                       {"lane_changes", anticipation_json(scores.lane_changes)},
                       {"turns", anticipation_json(scores.turns)}}},
                     {"partial_futures", "scored on the steps that exist (AP); left out of top-N"},
+                    {"predictor", predictor_kind_name(o.predictor.kind)},
+                    {"open_loop", open_loop_json(scores.open_loop)},
                     {"video", summary.video.empty() ? json(nullptr) : json(summary.video.string())}};
   write_file_atomically(path, out.dump(2) + "\n");
 }
@@ -182,9 +304,9 @@ void write_replay_report(const ReplayRecord& record, const ReplayScores& scores,
                                         record.egos.front().id, record.egos.front().from_s));
   md += "```\n";
   md += fmt::format(
-      "actseq replay --scenario {} --model {} --ego {} --radius {} --every {} --seed {} --duration {} "
+      "actseq replay --scenario {} {} --ego {} --radius {} --every {} --seed {} --duration {} "
       "--input-smoothing {} --threads {} --out {}{}\n",
-      o.scenario.string(), o.model.string(), o.ego.kind == EgoSelection::Kind::id ? o.ego.id : o.ego.describe(),
+      o.scenario.string(), predictor_options(o), o.ego.kind == EgoSelection::Kind::id ? o.ego.id : o.ego.describe(),
       o.radius_m, o.every_s, inputs.draws.seed, record.simulated_s, smoothing_name(o.input_smoothing), o.threads,
       o.out.string(), o.video ? "" : " --no-video");
   md += "```\n\n";
@@ -250,6 +372,7 @@ void write_replay_report(const ReplayRecord& record, const ReplayScores& scores,
       o.input_smoothing == labeler::SmoothingMode::causal
           ? "the labeler's forward filter alone (--input-smoothing forward; the datasets smooth both ways)"
           : "the labeler's smoother (forward filter and backward pass, as the datasets)");
+  md += open_loop_markdown(scores.open_loop);
   if (!summary.video.empty()) md += fmt::format("\nVideo: `{}`.\n", summary.video.filename().string());
   write_file_atomically(path, md);
 }

@@ -27,6 +27,9 @@ struct ReplayReportInputs {
 void write_replay_predictions_csv(const ReplayRecord& record, const std::filesystem::path& path);
 void write_replay_metrics(const ReplayRecord& record, const ReplayScores& scores, const ReplaySummary& summary,
                           const ReplayReportInputs& inputs, const std::filesystem::path& path);
+// open_loop.png: per class, the median lead time against false alarms per vehicle-hour over the threshold sweep,
+// and the share of events detected against the same.
+void write_open_loop_figure(const OpenLoopScores& scores, const std::filesystem::path& path);
 void write_replay_report(const ReplayRecord& record, const ReplayScores& scores, const ReplaySummary& summary,
                          const ReplayReportInputs& inputs, const std::filesystem::path& path);
 

@@ -22,6 +22,12 @@ TEST(CliReplay, BadOptionsAreOneLineAndExitCodeTwo) {
       {common + " --ego ''", "--ego"},
       {"replay --scenario '" + kScenario + "' --model '" + kModel + "' --ego none --out '" + kModel + "'",
        "must not replace an input"},
+      // The predictor's options (issue #21's arms): --model only for the network, --knn-data only (and always) for knn.
+      {"replay --scenario '" + kScenario + "' --ego none --out '" + (dir / "out").string() + "'", "--model"},
+      {common + " --ego none --predictor cruise", "--model"},
+      {"replay --scenario '" + kScenario + "' --ego none --predictor knn --out '" + (dir / "out").string() + "'",
+       "--knn-data"},
+      {common + " --ego none --hysteresis 0.3,0.6", "--hysteresis"},
   };
   for (const auto& [arguments, expected] : cases) {
     const CliResult r = run_actseq(arguments);

@@ -9,6 +9,7 @@
 //   DIR/metrics.json     scores (mAP, top-1/2/3, by lead time, anticipation of maneuvers), counts, real-time factor
 //   DIR/report.md        the same for people, with the command's options
 //   DIR/predictions.csv  every online prediction: vehicle, made_at, 30 x 5 probabilities
+//   DIR/open_loop.png    the open-loop companions' figure (open_loop.hpp): lead time against false alarms per class
 //   DIR/video.mp4 or DIR/frames/  the rendering (render/replay_video.hpp), unless video is off
 //   DIR/ego.json, DIR/ego_series.csv, DIR/lane_changes.csv  the controlled ego's run (ego_run.hpp), with ego_control
 #pragma once
@@ -27,6 +28,8 @@
 #include "actseq/predictor/batch_predictor.hpp"
 #include "actseq/replay/ego_interface.hpp"
 #include "actseq/replay/ego_run.hpp"
+#include "actseq/replay/open_loop.hpp"
+#include "actseq/replay/replay_predictors.hpp"
 #include "actseq/sim/simulator.hpp"
 
 namespace actseq::replay {
@@ -64,9 +67,11 @@ struct ReplayProgress {
 struct ReplayOptions {
   std::filesystem::path scenario;  // scenario JSON (sim/scenario.hpp)
   std::filesystem::path model;     // model folder (predictor/model_folder.hpp), for load_model and the report
-  // Loads the predictor of `model` on `threads` threads: predictor::Network::load in the command (replay links no
-  // LibTorch), any BatchPredictor in tests. Called once, after the options and the scenario are checked and before
-  // SUMO starts; what it throws stops the run.
+  // The predictor: the network of `model` (default), or one of replay_predictors.hpp's (then no `model`).
+  PredictorChoice predictor;
+  // Loads the network of `model` on `threads` threads (PredictorKind::network only): predictor::Network::load in the
+  // command (replay links no LibTorch), any BatchPredictor in tests. Called once, after the options and the scenario
+  // are checked and before SUMO starts; what it throws stops the run.
   std::function<std::unique_ptr<predictor::BatchPredictor>(const std::filesystem::path& model, unsigned threads)>
       load_model;
   EgoSelection ego;
@@ -86,6 +91,8 @@ struct ReplayOptions {
   // The ego under a policy (--ego-policy): its run's files ego.json, ego_series.csv, lane_changes.csv go into DIR.
   std::optional<EgoRunOptions> ego_control;
   StepHook on_step;  // another controller of the ego, if any (not with ego_control)
+  // The open-loop companions' causal filter (open_loop.hpp): metrics.json "open_loop", report.md, open_loop.png.
+  HysteresisThresholds hysteresis;
 
   void validate() const;  // ConfigError naming the option
 };

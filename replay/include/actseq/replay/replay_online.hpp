@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <unordered_map>
@@ -20,6 +21,7 @@
 #include "actseq/data/track.hpp"
 #include "actseq/map/lane_graph.hpp"
 #include "actseq/pipeline/dataset_build.hpp"
+#include "actseq/predictor/baselines.hpp"
 #include "actseq/predictor/batch_predictor.hpp"
 #include "actseq/predictor/raster.hpp"
 #include "actseq/replay/replay.hpp"
@@ -75,6 +77,9 @@ class OnlinePredictor {
  public:
   // Keeps references to `graph` and `model`.
   OnlinePredictor(const map::LaneGraph& graph, BatchPredictor& model, OnlinePredictorParams params);
+  // A predictor of samples instead of rasters (the map heuristic, k-NN, always cruise: replay_predictors.hpp), called
+  // on the same samples; its steps must be the replay's 30. Keeps references to `graph` and `model`.
+  OnlinePredictor(const map::LaneGraph& graph, const predictor::SamplePredictor& model, OnlinePredictorParams params);
 
   struct Round {
     std::vector<OnlinePrediction> predictions;  // in the order of `targets` (skipped ones left out)
@@ -87,10 +92,15 @@ class OnlinePredictor {
   Round predict(const data::Scene& recording, std::span<const std::size_t> targets, double now_s);
 
  private:
+  // Writes the probabilities of `samples` into `out` (n x 30 x 5): rasters through the network, or the samples
+  // through the sample predictor. Returns the wall time of the model's call (the network's, or the whole rule's).
+  double predict_batch(std::span<const data::Sample> samples, std::vector<float>& out);
+
   const map::LaneGraph& graph_;
-  BatchPredictor& model_;
+  BatchPredictor* network_ = nullptr;                         // one of the two
+  const predictor::SamplePredictor* sample_model_ = nullptr;  // is set
   OnlinePredictorParams params_;
-  predictor::Rasterizer rasterizer_;
+  std::optional<predictor::Rasterizer> rasterizer_;  // the network's
   std::vector<float> rasters_;
 };
 

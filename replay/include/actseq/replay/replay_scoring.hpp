@@ -18,6 +18,7 @@
 #include "actseq/eval/prediction_metrics.hpp"
 #include "actseq/labeler/params.hpp"
 #include "actseq/map/lane_graph.hpp"
+#include "actseq/replay/open_loop.hpp"
 #include "actseq/replay/replay_online.hpp"
 
 namespace actseq::replay {
@@ -68,6 +69,7 @@ struct ReplayScores {
   std::vector<ManeuverEvent> maneuvers;  // in truth order
   AnticipationSummary lane_changes;
   AnticipationSummary turns;
+  OpenLoopScores open_loop;  // filled by run_replay (score_open_loop), with the replay's period and hysteresis
 };
 
 // `threads`: the labeler's (0: all cores).
