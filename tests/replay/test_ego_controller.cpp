@@ -393,9 +393,12 @@ TEST(EgoRunOnFakeSimulator, TheOracleReactsToTheReferenceLaneChangesOnly) {
 // Degraded oracles (issue #21): late, incomplete, noisy truth.
 LaneChangeTimeline many_changes(std::size_t n) {
   std::vector<LaneChangeEvent> events;
-  for (std::size_t k = 0; k < n; ++k)
-    events.push_back(
-        {"v" + std::to_string(k % 10), 10.0 * static_cast<double>(k), 10.0 * static_cast<double>(k) + 3, Side::right});
+  // The id is built by appending: GCC 12's -Wrestrict misfires on "v" + std::to_string(...) (its bug 105329).
+  for (std::size_t k = 0; k < n; ++k) {
+    std::string id = "v";
+    id += std::to_string(k % 10);
+    events.push_back({id, 10.0 * static_cast<double>(k), 10.0 * static_cast<double>(k) + 3, Side::right});
+  }
   return LaneChangeTimeline(std::move(events));
 }
 
