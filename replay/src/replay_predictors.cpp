@@ -41,7 +41,7 @@ void PredictorChoice::validate() const {
     if (knn_data.empty())
       throw ConfigError("--predictor knn needs --knn-data DIR (the dataset folder it is fitted on)");
     knn.validate();
-    if (knn_split.empty()) throw ConfigError("--knn-split: give a split name");
+    if (knn_split.empty()) throw ConfigError("replay: k-NN needs the name of the split it is fitted on");
   } else if (!knn_data.empty()) {
     throw ConfigError(fmt::format("--knn-data is only for --predictor knn (not {})", predictor_kind_name(kind)));
   }

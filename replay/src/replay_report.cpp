@@ -305,10 +305,13 @@ void write_replay_report(const ReplayRecord& record, const ReplayScores& scores,
   md += "```\n";
   md += fmt::format(
       "actseq replay --scenario {} {} --ego {} --radius {} --every {} --seed {} --duration {} "
-      "--input-smoothing {} --threads {} --out {}{}\n",
+      "--input-smoothing {} --threads {} --out {}{}{}\n",
       o.scenario.string(), predictor_options(o), o.ego.kind == EgoSelection::Kind::id ? o.ego.id : o.ego.describe(),
       o.radius_m, o.every_s, inputs.draws.seed, record.simulated_s, smoothing_name(o.input_smoothing), o.threads,
-      o.out.string(), o.video ? "" : " --no-video");
+      o.out.string(), o.video ? "" : " --no-video",
+      o.hysteresis.on == HysteresisThresholds{}.on && o.hysteresis.off == HysteresisThresholds{}.off
+          ? std::string()
+          : fmt::format(" --hysteresis {},{}", o.hysteresis.on, o.hysteresis.off));
   md += "```\n\n";
   md += "## Speed\n\n";
   md += fmt::format(

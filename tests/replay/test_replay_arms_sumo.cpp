@@ -27,6 +27,7 @@ TEST(ReplayArmsSumo, AlwaysCruiseNeverOpensAGapAndWritesTheOpenLoopCompanions) {
   o.video = false;
   o.threads = 1;
   o.out = dir / "out";
+  o.hysteresis = {0.7, 0.3};  // not the default: the report's command names it
   EgoRunOptions ego;
   ego.policy = EgoPolicy::prediction;
   o.ego_control = ego;
@@ -50,6 +51,8 @@ TEST(ReplayArmsSumo, AlwaysCruiseNeverOpensAGapAndWritesTheOpenLoopCompanions) {
   EXPECT_GT(m["open_loop"]["scored_predictions"].get<std::size_t>(), 0U);
   const std::string report = read_file(o.out / "report.md");
   EXPECT_NE(report.find("--predictor cruise"), std::string::npos);
+  EXPECT_NE(report.find("--hysteresis 0.7,0.3"), std::string::npos);
+  EXPECT_EQ(m["open_loop"]["hysteresis"]["on"], 0.7);
   EXPECT_NE(report.find("## Open loop"), std::string::npos);
   EXPECT_GT(fs::file_size(o.out / "open_loop.png"), 1000U);
 }
