@@ -9,9 +9,11 @@
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include "actseq/core/error.hpp"
 #include "actseq/core/message.hpp"
@@ -53,6 +55,22 @@ std::string command_words(const CommandRow& row, int argc, char** argv) {
 // marker it would execv itself forever.
 constexpr const char* kHandoverMarker = "ACTSEQ_HANDED_OVER_TO";
 
+// Whether the file at `path` holds `needle`, read in 1 MiB pieces (a heavy binary is a few MB); false when it
+// cannot be read (execv then says why).
+bool file_holds(const std::filesystem::path& path, std::string_view needle) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::string window;
+  std::vector<char> piece(std::size_t{1} << 20);
+  while (in) {
+    in.read(piece.data(), static_cast<std::streamsize>(piece.size()));
+    window.append(piece.data(), static_cast<std::size_t>(in.gcount()));
+    if (window.find(needle) != std::string::npos) return true;
+    if (window.size() > needle.size()) window.erase(0, window.size() - needle.size());  // a match across pieces
+  }
+  return false;
+}
+
 [[noreturn]] void exec_heavy(const CommandRow& row, int argc, char** argv) {
   const BinaryInfo& heavy = binary_info(row.binary);
   const std::string what = command_words(row, argc, argv);
@@ -65,11 +83,23 @@ constexpr const char* kHandoverMarker = "ACTSEQ_HANDED_OVER_TO";
     throw ConfigError(fmt::format("{} is run by {}, but /proc/self/exe cannot be read ({}) to find it", what,
                                   heavy.file, error.message()));
   const std::filesystem::path heavy_path = self.parent_path() / heavy.file;
-  if (arrived_by_handover() || std::filesystem::equivalent(heavy_path, self, error))
+  // The signatures are assembled here, so the light binary's own bytes never hold a heavy one's.
+  const std::string signature = fmt::format("{}{}\n", ACTSEQ_SIGNATURE_PREFIX, heavy.file);
+  const std::string light_signature = fmt::format("{}{}\n", ACTSEQ_SIGNATURE_PREFIX, "actseq");
+  std::error_code exists_error;
+  const bool foreign = std::filesystem::exists(heavy_path, exists_error) && !file_holds(heavy_path, signature);
+  if (arrived_by_handover() || std::filesystem::equivalent(heavy_path, self, error) ||
+      (foreign && file_holds(heavy_path, light_signature)))
     throw ConfigError(
         fmt::format("{} is run by {}, but {} is the light actseq (a copy or a link), which would hand it "
                     "over again; build the real one with `cmake --build BUILD_DIR --target {}`",
                     what, heavy.file, quote_for_message(heavy_path.string()), heavy.file));
+  if (foreign)
+    throw ConfigError(
+        fmt::format("{} is run by {}, but {} is another program: it holds no {} signature (another "
+                    "actseq binary, one built before binaries were signed, or something else under "
+                    "that name); build it with `cmake --build BUILD_DIR --target {}`",
+                    what, heavy.file, quote_for_message(heavy_path.string()), heavy.file, heavy.file));
   ::setenv(kHandoverMarker, std::string(heavy.file).c_str(), 1);
   ::execv(heavy_path.c_str(), argv);  // returns only when it failed
   ::unsetenv(kHandoverMarker);

@@ -6,6 +6,13 @@
 
 #include "command_table.hpp"
 
+// A heavy binary's identity, embedded by its main file (ACTSEQ_BINARY_SIGNATURE("actseq-sim")) and looked for in the
+// file before the light actseq hands a command over to it: another program under that name (an older build's
+// actseq-torch, a stray script) is refused by name instead of being run with actseq's argv (issue 24 class 6).
+#define ACTSEQ_SIGNATURE_PREFIX "actseq binary signature: "
+#define ACTSEQ_BINARY_SIGNATURE(file) \
+  extern "C" [[gnu::used]] const char actseq_binary_signature[] = ACTSEQ_SIGNATURE_PREFIX file "\n"
+
 namespace actseq::cli {
 
 // The row of a heavy binary that runs argv's command (sim ..., train, predict, eval --model, dataset build --sumo,

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -130,11 +131,44 @@ void clean_folder_once(const fs::path& dir) {
   remove_stale_temporaries(dir.empty() ? fs::path(".") : dir);
 }
 
+// The nearest folder of `path` that exists (the path itself when it is one), for statvfs.
+fs::path nearest_existing_folder(const fs::path& path) {
+  std::error_code ec;
+  fs::path folder = path.empty() ? fs::path(".") : path;
+  while (!fs::is_directory(folder, ec)) {
+    if (!folder.has_parent_path() || folder.parent_path() == folder) return ".";
+    folder = folder.parent_path();
+  }
+  return folder;
+}
+
 std::string fmt_cannot_write(const fs::path& path, const std::string& why) {
   return "cannot write " + shown(path) + ": " + why;
 }
 
 }  // namespace
+
+std::string file_system_full_or_read_only(const fs::path& path) {
+  const fs::path folder = nearest_existing_folder(path);
+  struct statvfs stats {};
+  if (::statvfs(folder.c_str(), &stats) != 0) return {};
+  if (stats.f_flag & ST_RDONLY)
+    return fmt::format("{} ({} is on a read-only mount)", std::strerror(EROFS), folder.string());
+  // A write cut short by a full disk leaves less than a block or two: 64 KiB is "full" for every file system here.
+  const std::uintmax_t free_bytes = std::uintmax_t{stats.f_bavail} * stats.f_frsize;
+  if (free_bytes < (std::uintmax_t{64} << 10) || stats.f_favail == 0)
+    return fmt::format("{} ({} bytes free on {})", std::strerror(ENOSPC), free_bytes, folder.string());
+  return {};
+}
+
+std::string write_failure_reason(const fs::path& path, int error_number) {
+  // Reasons about the file system itself are believed; any other errno may be a leftover of an unrelated call.
+  if (error_number == ENOSPC || error_number == EROFS || error_number == EACCES || error_number == EDQUOT ||
+      error_number == EFBIG || error_number == EIO || error_number == EPERM)
+    return std::strerror(error_number);
+  if (std::string found = file_system_full_or_read_only(path); !found.empty()) return found;
+  return reason(error_number);
+}
 
 fs::path resolve_output_path(const fs::path& path) {
   fs::path current = path;
@@ -225,7 +259,7 @@ AtomicFileWriter::AtomicFileWriter(fs::path path, bool binary) : path_(std::move
   temp_path_ = temporary_name_for(target_);
   errno = 0;
   out_.open(temp_path_, mode);
-  if (!out_) throw IoError(fmt_cannot_write(path_, reason(errno)));
+  if (!out_) throw IoError(fmt_cannot_write(path_, write_failure_reason(target_, errno)));
 }
 
 AtomicFileWriter::~AtomicFileWriter() {
@@ -239,10 +273,10 @@ AtomicFileWriter::~AtomicFileWriter() {
 void AtomicFileWriter::commit() {
   errno = 0;
   out_.flush();
-  if (!out_) throw IoError("write failed for " + shown(path_) + ": " + reason(errno));
+  if (!out_) throw IoError("write failed for " + shown(path_) + ": " + write_failure_reason(target_, errno));
   errno = 0;
   out_.close();
-  if (out_.fail()) throw IoError("write failed for " + shown(path_) + ": " + reason(errno));
+  if (out_.fail()) throw IoError("write failed for " + shown(path_) + ": " + write_failure_reason(target_, errno));
   if (!temp_path_.empty()) {
     // The target may have changed since the writer opened: never rename over a folder or a device.
     if (output_kind(target_) != OutputKind::regular_file)

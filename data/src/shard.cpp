@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cerrno>
 #include <fstream>
 #include <vector>
 
@@ -115,7 +116,7 @@ ShardWriter::~ShardWriter() = default;
 void ShardWriter::write(std::string_view bytes) {
   if (!file_) throw IoError("shard " + path_.string() + " already committed");
   file_->stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!file_->stream()) throw IoError("write failed for " + path_.string());
+  if (!file_->stream()) throw IoError("write failed for " + path_.string() + ": " + write_failure_reason(path_, errno));
   checksum_.update(bytes);
   offset_ += bytes.size();
 }

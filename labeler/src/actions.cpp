@@ -203,7 +203,8 @@ double lane_heading_change(const map::Lane& lane, double s0, double s1) {
 // turning that way by the threshold. A lane's covered part starts at its start where the path entered it from the
 // lane before, else (the track's first step, or a lane entered from a neighbour) at the step's projection; likewise
 // at its end. A run shorter than turn_min_run_m is backed by a whole turn lane, or by covered parts that turn by
-// turn_short_run_min_share of the lanes' average over their length (not a straight head or tail).
+// turn_short_run_min_share of the lanes' average over their length (not a straight head or tail) where the lanes'
+// turns come from their shape (or turn_short_run_declared_turns), else it is backed.
 bool turn_is_backed(const map::LaneGraph& graph, std::span<const KinematicState> states, const LanePath& path,
                     std::size_t lo, std::size_t hi, int side, const LabelerParams& params) {
   const double min_turn_rad = params.actions.turn_min_heading_deg * std::numbers::pi / 180.0;
@@ -214,7 +215,14 @@ bool turn_is_backed(const map::LaneGraph& graph, std::span<const KinematicState>
   // Too little of the lane to tell its straight ends from the turn by the threshold: the lanes' shape decides.
   const bool short_run = run_m < params.actions.turn_min_run_m;
   const double short_share = params.actions.turn_short_run_min_share;
-  if (short_run && short_share == 0) return true;
+  // The share rule reads the lanes' drawn shape: on turns the map declares (SUMO's coarse internal lanes) only when
+  // asked to (ActionParams::turn_short_run_declared_turns says why).
+  const bool shape_decides =
+      short_share > 0 && (params.actions.turn_short_run_declared_turns ||
+                          std::all_of(path.lanes.begin() + static_cast<std::ptrdiff_t>(lo),
+                                      path.lanes.begin() + static_cast<std::ptrdiff_t>(hi),
+                                      [&](map::LaneIndex i) { return graph.lane(i).turn_from_shape; }));
+  if (short_run && !shape_decides) return true;
   double lane_turn_rad = 0;
   double average_turn_rad = 0;  // the lanes' total turn spread evenly over their length, over the covered parts
   for (std::size_t a = lo; a < hi;) {

@@ -73,6 +73,7 @@ void visit_fields(Params& p, Visitor&& visit) {
   visit("actions", "turn_min_heading_deg", p.actions.turn_min_heading_deg);
   visit("actions", "turn_min_run_m", p.actions.turn_min_run_m);
   visit("actions", "turn_short_run_min_share", p.actions.turn_short_run_min_share);
+  visit("actions", "turn_short_run_declared_turns", p.actions.turn_short_run_declared_turns);
   visit("track", "min_samples", p.track.min_samples);
   visit("track", "min_duration_s", p.track.min_duration_s);
   visit("track", "max_gap_s", p.track.max_gap_s);

@@ -65,6 +65,7 @@ void append_unique(std::vector<LaneIndex>& v, LaneIndex i) {
 LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string& source) && {
   if (!(options.index_cell_m > 0)) throw ConfigError("index cell size must be positive");
   if (!(options.index_pad_m >= 0 && options.index_pad_m < 1000)) throw ConfigError("index pad must be in [0, 1000) m");
+  if (options.max_lane_points < 2) throw ConfigError("the most points per lane must be at least 2");
   LaneGraph graph;
   std::vector<std::string> problems;
   graph.lanes_.reserve(specs_.size());
@@ -82,6 +83,9 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
     }
     Lane lane;
     lane.index = index;
+    if (spec.centerline.size() > options.max_lane_points)  // readers refuse it earlier, with the line
+      problems.push_back(fmt::format("lane {}: {} centerline points, more than the {} a lane may have",
+                                     spec.external_id, spec.centerline.size(), options.max_lane_points));
     lane.external_id = spec.external_id;
     const bool finite = std::all_of(spec.centerline.begin(), spec.centerline.end(),
                                     [](const geometry::Point& p) { return p.allFinite(); });
@@ -104,6 +108,7 @@ LaneGraph LaneGraphBuilder::build(const BuildOptions& options, const std::string
       problems.push_back(fmt::format("lane {}: invalid width {}", spec.external_id, spec.width_m));
     lane.width_m = spec.width_m;
     lane.turn = spec.turn;
+    lane.turn_from_shape = spec.turn_from_shape;
     lane.in_intersection = spec.in_intersection;
     lane.has_traffic_control = spec.has_traffic_control;
     graph.lanes_.push_back(std::move(lane));

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -40,6 +41,11 @@ void MapReadOptions::validate() const {
     throw ConfigError(fmt::format("Argoverse 2 centerline points must be at least 2, not {}", av2_centerline_points));
   if (!(std::isfinite(default_width_m) && default_width_m > 0))
     throw ConfigError(fmt::format("default lane width must be a positive number of metres, not {}", default_width_m));
+  if (!(build.max_lane_points >= 2 && av2_centerline_points <= build.max_lane_points))
+    throw ConfigError(
+        fmt::format("the most points per lane ({}) must be at least 2 and at least the Argoverse 2 centerline "
+                    "points ({})",
+                    build.max_lane_points, av2_centerline_points));
   if (!(build.index_cell_m > 0 && std::isfinite(build.index_cell_m)))
     throw ConfigError(fmt::format("spatial index cell size must be positive, not {}", build.index_cell_m));
 }
@@ -115,6 +121,32 @@ MapFormat detect_format(std::string_view text, const std::string& source) {
 
 }  // namespace
 
+void detail::check_map_head(const std::filesystem::path& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return;                // a pipe is read once, by read_file
+  if (std::filesystem::file_size(path, error) > kMaxInputFileBytes) return;  // read_file refuses it by its size
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // read_file reports why it cannot be read
+  constexpr std::size_t head_bytes = std::size_t{64} << 10;
+  std::string head(head_bytes, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  if (const std::size_t nul = head.find('\0'); nul != std::string::npos)
+    throw InputError(path.string(), std::nullopt,
+                     fmt::format("a NUL byte at byte {}: binary data, not a map (XML or JSON text)", nul));
+  std::string_view text(head);
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte order mark
+  const std::size_t first = text.find_first_not_of(" \t\r\n\f\v");
+  if (first == std::string_view::npos) {
+    if (head.size() == head_bytes)
+      throw InputError(path.string(), std::nullopt, "64 KiB of white space: not a map (XML or JSON text)");
+    return;  // an empty or blank file: detect_format says so
+  }
+  if (text[first] != '<' && text[first] != '{')  // what detect_format would say, without reading the whole file
+    throw InputError(path.string(), std::nullopt,
+                     "unknown map format: neither SUMO/Argoverse 1 XML nor Argoverse 2 JSON with \"lane_segments\"");
+}
+
 std::string argoverse_city_from_filename(const std::filesystem::path& path) {
   static const std::regex argoverse1(R"(pruned_argoverse_([A-Za-z]+)_\d+_vector_map\.xml)");
   static const std::regex argoverse2(R"(log_map_archive_.*____([A-Za-z]+)_city_\d+\.json)");
@@ -124,9 +156,13 @@ std::string argoverse_city_from_filename(const std::filesystem::path& path) {
   return {};
 }
 
-MapFormat detect_map_format(const std::filesystem::path& path) { return detect_format(read_file(path), path.string()); }
+MapFormat detect_map_format(const std::filesystem::path& path) {
+  detail::check_map_head(path);
+  return detect_format(read_file(path), path.string());
+}
 
 LoadedMap read_map(const std::filesystem::path& path, const MapReadOptions& options) {
+  detail::check_map_head(path);
   std::string text = read_file(path);
   const std::string source = path.string();
   const MapFormat format = detect_format(text, source);

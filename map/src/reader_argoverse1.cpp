@@ -67,6 +67,9 @@ class Argoverse1Reader {
     std::unordered_set<std::string> single_tags_seen;
     for (const pugi::xml_node child : way.children()) {
       if (std::string_view(child.name()) == "nd") {
+        if (spec.centerline.size() == options.build.max_lane_points)  // BuildOptions::max_lane_points says why
+          xml_.fail(child, fmt::format("{}: more than the {} centerline nodes a lane may have", context,
+                                       options.build.max_lane_points));
         const std::int64_t ref = xml_.integer(child, "ref", context);
         const auto it = nodes_.find(ref);
         if (it == nodes_.end()) xml_.fail(child, fmt::format("{}: unknown node {}", context, ref));
@@ -133,6 +136,7 @@ LaneGraph parse_argoverse1_xml(std::string_view text, const std::string& source,
 }
 
 LaneGraph read_argoverse1_xml(const std::filesystem::path& path, const MapReadOptions& options) {
+  detail::check_map_head(path);
   return parse_argoverse1_xml(read_file(path), path.string(), options);
 }
 

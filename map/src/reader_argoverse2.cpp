@@ -118,9 +118,13 @@ class Argoverse2Reader {
     return value.get<double>();
   }
 
-  std::vector<geometry::Point> boundary(const json& segment, const char* key, const std::string& context) const {
+  std::vector<geometry::Point> boundary(const json& segment, const char* key, const std::string& context,
+                                        std::size_t max_points) const {
     const json& points = member(segment, key, context);
     if (!points.is_array()) fail(fmt::format("{}.{}: not an array of points", context, key));
+    if (points.size() > max_points)  // BuildOptions::max_lane_points says why
+      fail(fmt::format("{}.{}: {} points, more than the {} a lane boundary may have", context, key, points.size(),
+                       max_points));
     std::vector<geometry::Point> line;
     for (std::size_t i = 0; i < points.size(); ++i) {
       const std::string point_context = fmt::format("{}.{}[{}]", context, key, i);
@@ -153,10 +157,11 @@ class Argoverse2Reader {
   LaneSpec lane_spec(const json& segment, const std::string& context, const MapReadOptions& options) const {
     LaneSpec spec;
     spec.external_id = std::to_string(integer(segment, "id", context));
+    const std::size_t max_points = options.build.max_lane_points;
     const auto left =
-        geometry::resample(boundary(segment, "left_lane_boundary", context), options.av2_centerline_points);
-    const auto right =
-        geometry::resample(boundary(segment, "right_lane_boundary", context), options.av2_centerline_points);
+        geometry::resample(boundary(segment, "left_lane_boundary", context, max_points), options.av2_centerline_points);
+    const auto right = geometry::resample(boundary(segment, "right_lane_boundary", context, max_points),
+                                          options.av2_centerline_points);
     double width_sum = 0;
     for (std::size_t k = 0; k < left.size(); ++k) {
       spec.centerline.push_back((left[k] + right[k]) / 2);
@@ -167,6 +172,7 @@ class Argoverse2Reader {
     if (geometry::polyline_length(spec.centerline) <= 0) fail(context + ": centerline has zero length");
     spec.in_intersection = boolean(segment, "is_intersection", context);
     if (spec.in_intersection) spec.turn = derive_turn(spec.centerline, options);
+    spec.turn_from_shape = spec.in_intersection;  // AV2 declares no turns: every junction lane's is read from its shape
     spec.successors = references(segment, "successors", context);
     spec.predecessors = references(segment, "predecessors", context);
     spec.left_neighbour = neighbour(segment, "left_neighbor_id", context);
@@ -260,6 +266,7 @@ LaneGraph parse_argoverse2_json(std::string_view text, const std::string& source
 }
 
 LaneGraph read_argoverse2_json(const std::filesystem::path& path, const MapReadOptions& options) {
+  detail::check_map_head(path);
   return parse_argoverse2_json(read_file(path), path.string(), options);
 }
 

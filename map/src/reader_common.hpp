@@ -100,6 +100,11 @@ class XmlDocument {
   pugi::xml_document document_;
 };
 
+// Refuses a map file from its first 64 KiB, before the whole file is read (a 2 GB NUL file took 22-36 s and 2 GB):
+// a NUL byte (XML and JSON text have none), 64 KiB of white space, or a first character that starts neither XML nor
+// JSON. Says nothing when the file cannot be opened or is no regular file: read_file then reports or reads it.
+void check_map_head(const std::filesystem::path& path);
+
 // parse_sumo_net on a text the reader may take over (read_map and read_sumo_net hand it their file): parsed in place,
 // and freed with the XML tree before the lane graph is built.
 LaneGraph parse_sumo_net_text(std::string text, const std::string& source, const MapReadOptions& options);

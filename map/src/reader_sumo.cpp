@@ -70,13 +70,32 @@ bool passenger_cars_allowed(const detail::XmlDocument& xml, const pugi::xml_node
   return true;
 }
 
+// Whitespace-separated tokens of a shape ("x,y x,y,z ..."), each a point.
+std::size_t text_point_count(std::string_view text) {
+  std::size_t count = 0;
+  bool in_token = false;
+  for (const char c : text) {
+    const bool space = c == ' ' || c == '\t' || c == '\r' || c == '\n';
+    if (!space && !in_token) ++count;
+    in_token = !space;
+  }
+  return count;
+}
+
 // "x,y x,y,z ..." -> points (z ignored); every number must be finite.
+// More than max_points points is refused before they are parsed (BuildOptions::max_lane_points says why).
 std::vector<geometry::Point> parse_shape(const detail::XmlDocument& xml, const pugi::xml_node& lane,
-                                         const std::string& lane_id) {
+                                         const std::string& lane_id, std::size_t max_points) {
   const std::string context = "lane " + lane_id;
   std::string_view text = xml.required(lane, "shape", context);
   std::vector<geometry::Point> points;
-  points.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), ' ')) + 1);  // points are ' '-separated
+  // Points are ' '-separated: the count bounds the reservation and refuses a huge shape before any parsing.
+  const auto separators = static_cast<std::size_t>(std::count(text.begin(), text.end(), ' '));
+  if (separators >= max_points)
+    if (const std::size_t count = text_point_count(text); count > max_points)
+      xml.fail(lane,
+               fmt::format("{}: shape of {} points, more than the {} a lane may have", context, count, max_points));
+  points.reserve(std::min(separators + 1, max_points));
   while (true) {
     text = trim(text);
     if (text.empty()) break;
@@ -137,7 +156,7 @@ class SumoNetReader {
 
   LaneGraph read(const MapReadOptions& options) {
     read_junctions();
-    read_edges();
+    read_edges(options.build.max_lane_points);
     read_connections();
     release_xml();
     return build(options);
@@ -153,7 +172,7 @@ class SumoNetReader {
           std::string_view(junction.attribute("type").value()).starts_with("traffic_light");
   }
 
-  void read_edges() {
+  void read_edges(std::size_t max_lane_points) {
     // Counted first, so the lane records and id tables are allocated once instead of grown (a big net has 100k lanes).
     std::size_t edge_count = 0, lane_count = 0;
     for (const pugi::xml_node edge_node : xml().root().children("edge")) {
@@ -186,7 +205,7 @@ class SumoNetReader {
         lane.index = xml().integer(lane_node, "index", "lane " + lane.id);
         lane.kept = edge.kind != EdgeKind::dropped && passenger_cars_allowed(xml(), lane_node);
         if (lane.kept) {  // geometry of lanes we drop is never used, so it is not checked either
-          lane.shape = parse_shape(xml(), lane_node, lane.id);
+          lane.shape = parse_shape(xml(), lane_node, lane.id, max_lane_points);
           if (lane_node.attribute("width")) {
             lane.width_m = xml().finite_double(lane_node, "width", "lane " + lane.id);
             if (!(lane.width_m > 0)) xml().fail(lane_node, fmt::format("lane {}: width must be positive", lane.id));
@@ -352,6 +371,7 @@ LaneGraph parse_sumo_net(std::string_view text, const std::string& source, const
 }
 
 LaneGraph read_sumo_net(const std::filesystem::path& path, const MapReadOptions& options) {
+  detail::check_map_head(path);
   return detail::parse_sumo_net_text(read_file(path), path.string(), options);
 }
 

@@ -7,10 +7,12 @@
 
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <exception>
 #include <fstream>
 #include <optional>
 
+#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/core/parallel_for.hpp"
 #include "actseq/core/staged_outputs.hpp"
@@ -65,8 +67,11 @@ LabelRecordingReport label_and_write(const LabelRecordingOptions& options, const
                                      data::Scene& scene, StagedOutputs& outputs, std::size_t max_live_pieces) {
   const std::vector<std::size_t> selected = labeler::select_tracks(scene, options.params, options.agents);
   const fs::path labels_file = outputs.file(options.labels_path);
+  errno = 0;
   std::ofstream labels(labels_file, std::ios::binary);
-  if (!labels) throw IoError(fmt::format("cannot write {}", labels_file.string()));
+  if (!labels)  // the staged file's folder has the user's file system: its reason is the user's
+    throw IoError(
+        fmt::format("cannot write {}: {}", options.labels_path.string(), write_failure_reason(labels_file, errno)));
   labels << labeler::labels_csv_header;
   const fs::path plot_dir = options.plot_dir.empty() ? fs::path() : outputs.folder(options.plot_dir);
   std::string summary;
@@ -122,14 +127,20 @@ LabelRecordingReport label_and_write(const LabelRecordingOptions& options, const
       }));
   if (first_error) std::rethrow_exception(first_error);
 
+  errno = 0;
   labels.close();
-  if (!labels) throw IoError(fmt::format("cannot write {}", labels_file.string()));
+  if (!labels)
+    throw IoError(
+        fmt::format("cannot write {}: {}", options.labels_path.string(), write_failure_reason(labels_file, errno)));
   if (!options.summary_path.empty()) {
     const fs::path summary_file = outputs.file(options.summary_path);
+    errno = 0;
     std::ofstream out(summary_file, std::ios::binary);
     out << summary;
     out.close();
-    if (!out) throw IoError(fmt::format("cannot write {}", summary_file.string()));
+    if (!out)
+      throw IoError(
+          fmt::format("cannot write {}: {}", options.summary_path.string(), write_failure_reason(summary_file, errno)));
   }
   return report;
 }

@@ -32,7 +32,8 @@ done
 spec=$1
 shift
 if [[ -z $array ]]; then
-  count=$("${runner[@]}" list "$spec" "$@" --actseq "$actseq" --count)
+  # A new array: its indices are this spec's, so its task table (DIR/tasks.json, checked by run-task) is replaced.
+  count=$("${runner[@]}" list "$spec" "$@" --actseq "$actseq" --count --write-table)
   ((count > 0)) || { echo "study.sh: the study has no task" >&2; exit 2; }
   array=0-$((count - 1))
 fi

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <vector>
 
+#include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
 #include "actseq/sim/child_process.hpp"
 
@@ -70,6 +71,11 @@ void run_tool(const std::vector<std::string>& argv, const std::filesystem::path&
     throw ExternalError(fmt::format("{} (is SUMO installed? Debian packages sumo and sumo-tools)", e.what()));
   }
   const int status = wait_child(pid);
+  // SUMO's tools exit 0 with their output cut short on a full disk, and the next reader then called it malformed
+  // XML (issue 24 class 6): a full file system after the tool is the cause, whatever the tool said.
+  if (const std::string full = file_system_full_or_read_only(log_file.parent_path()); !full.empty())
+    throw IoError(
+        fmt::format("{} could not write its output into {}: {}", tool, log_file.parent_path().string(), full));
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
 
   std::string why = sumo_errors(log_file);

@@ -10,6 +10,7 @@ if(TARGET actseq::predictor AND TARGET actseq::render)
 endif()
 if(TARGET actseq::pipeline)
   include(${CMAKE_CURRENT_SOURCE_DIR}/hardening.cmake)  # issue #13: collisions, failed commands, ranges, messages
+  include(${CMAKE_CURRENT_SOURCE_DIR}/disk_full.cmake)  # #24: a full or read-only disk named in every error
   include(${CMAKE_CURRENT_SOURCE_DIR}/eval.cmake)  # actseq baseline | eval
   include(${CMAKE_CURRENT_SOURCE_DIR}/torchscript.cmake)  # TorchScript model folders in predict, eval, replay
   include(${CMAKE_CURRENT_SOURCE_DIR}/torch_hardening.cmake)  # #24: training commits, resume checks, ulimit -v

@@ -206,5 +206,40 @@ TEST(CliHandover, AHeavyBinaryThatIsTheLightOneIsRefusedNotStartedInALoop) {
   EXPECT_EQ(run_binary(dir / "actseq-torch", "--version").exit_code, 0);
 }
 
+// Issue 24 class 6: another program under a heavy binary's name (another actseq binary, a script, /bin/true) was run
+// with actseq's argv: actseq-torch as actseq-sim said "The following argument was not expected: sim", a script did
+// whatever it does, /bin/true "succeeded" without running anything. The light actseq looks for the heavy binary's
+// signature first and names the file and what to build, exit 2.
+TEST(CliHandover, AnotherProgramUnderAHeavyBinarysNameIsNamedNotRun) {
+#if defined(ACTSEQ_TEST_SIM_BINARY) && defined(ACTSEQ_TEST_TORCH_BINARY)
+  const ScratchDir dir;
+  fs::copy_file(ACTSEQ_BINARY, dir / "actseq");
+  fs::copy_file(ACTSEQ_TEST_TORCH_BINARY, dir / "actseq-sim");  // the wrong heavy binary
+  fs::copy_file("/bin/true", dir / "actseq-torch");             // not actseq at all
+  {
+    std::ofstream script(dir / "actseq-replay");
+    script << "#!/bin/sh\necho 'ran the wrong program'\n";
+  }
+  fs::permissions(dir / "actseq-replay", fs::perms::owner_all);
+  for (const auto& [arguments, binary] : std::vector<std::pair<std::string, std::string>>{
+           {"sim run --scenario x.json --out o", "actseq-sim"},
+           {"train --data d --out o", "actseq-torch"},
+           {"replay --scenario x.json --model m --out o", "actseq-replay"}}) {
+    const CliResult r = run_binary("timeout", "20 '" + (dir / "actseq").string() + "' " + arguments);
+    EXPECT_EQ(r.exit_code, 2) << arguments << ": " << r.err;
+    ASSERT_EQ(r.err_lines().size(), 1U) << r.err;
+    EXPECT_NE(r.err.find(binary + "' is another program: it holds no " + binary + " signature"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("--target " + binary), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("ran the wrong program"), std::string::npos) << r.out;
+  }
+  // The real heavy binaries beside the light one carry their signatures: the hand-over goes on as before.
+  fs::copy_file(ACTSEQ_TEST_TORCH_BINARY, dir / "actseq-torch", fs::copy_options::overwrite_existing);
+  EXPECT_EQ(run_binary(dir / "actseq", "train --help").exit_code, 0);
+#else
+  GTEST_SKIP() << "needs both heavy binaries";
+#endif
+}
+
 }  // namespace
 }  // namespace actseq::test

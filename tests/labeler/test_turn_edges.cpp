@@ -2,7 +2,8 @@
 // beyond the visible part, is not given the turn. Fixtures: a hand-made Argoverse 2 log map with short straight heads
 // and tails, a fan-out of four lanes from one point (two left turns sharing the entry) and a T-junction, and 71
 // tracks with what a careful reader says of each (tests/fixtures/labeler_turn_edges/make_fixtures.py, expected.csv).
-// The rule, actions.turn_short_run_min_share, is off by default (params.hpp says why); these tests switch it on.
+// The rule, actions.turn_short_run_min_share, is on by default for lanes whose turn the map derives from their shape
+// (Argoverse 2) and off for declared turns (SUMO, Argoverse 1; params.hpp says why).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -97,25 +98,27 @@ std::string joined(const std::vector<std::string>& lines) {
   return out;
 }
 
-// Short runs decided by the lanes' shape (actions.turn_short_run_min_share, off by default: see params.hpp).
+// Short runs decided by the lanes' shape (actions.turn_short_run_min_share, by default on Argoverse 2's lanes).
 LabelerParams by_shape() {
   LabelerParams p;
   p.actions.turn_short_run_min_share = 0.5;
   return p;
 }
 
-// The goal of the issue: at least 95 % of the runs read as a careful reader reads them.
+// The goal of the issue: at least 95 % of the runs read as a careful reader reads them, with the default parameters.
 TEST_F(TurnEdges, AgreesWithTheReaderOnAtLeast95Percent) {
   std::vector<std::string> misses;
-  const double share = agreement(by_shape(), misses);
+  const double share = agreement(LabelerParams{}, misses);
   RecordProperty("agreement_percent", std::to_string(100 * share));
   EXPECT_GE(share, 0.95) << joined(misses);
+  EXPECT_EQ(LabelerParams{}.actions.turn_short_run_min_share, by_shape().actions.turn_short_run_min_share);
 }
 
-// The fixtures reproduce the class: with every short run keeping the lanes' label (the rule before issue 24, still
-// the default) the heads and tails get turns.
+// The fixtures reproduce the class: with every short run keeping the lanes' label (the rule before issue 24) the
+// heads and tails get turns.
 TEST_F(TurnEdges, BeforeTheRuleHeadsAndTailsWereTurns) {
-  const LabelerParams before;
+  LabelerParams before;
+  before.actions.turn_short_run_min_share = 0;
   std::vector<std::string> misses;
   const double share = agreement(before, misses);
   RecordProperty("agreement_percent", std::to_string(100 * share));
@@ -134,6 +137,42 @@ TEST_F(TurnEdges, ShortRunsAreDecidedByTheLanesShape) {
   LabelerParams strict;  // the whole average over 4.8 m of which 2 m are the straight head: not reached
   strict.actions.turn_short_run_min_share = 1;
   EXPECT_EQ(ordered(track("arcend33"), strict), "c");
+}
+
+// The Argoverse 2 reader records that every junction lane's turn is read from its shape; the same lanes written as
+// Argoverse 1 (whose turn_direction declares it) are declared turns. On declared turns the default labels are the
+// labels before the rule, for every track and noise seed; turn_short_run_declared_turns applies the rule there too.
+TEST_F(TurnEdges, TheRuleAppliesByDefaultOnlyToTurnsReadFromTheShape) {
+  int junction_lanes = 0;
+  for (const map::Lane& lane : graph_->lanes()) {
+    EXPECT_EQ(lane.turn_from_shape, lane.in_intersection) << lane.external_id;
+    junction_lanes += lane.in_intersection;
+  }
+  EXPECT_GT(junction_lanes, 0);
+  const std::string declared_text = map::format_argoverse1_xml(*graph_);
+  const map::LaneGraph declared = map::parse_argoverse1_xml(declared_text, "turn-edges as Argoverse 1");
+  for (const map::Lane& lane : declared.lanes()) EXPECT_FALSE(lane.turn_from_shape) << lane.external_id;
+
+  LabelerParams off;
+  off.actions.turn_short_run_min_share = 0;
+  const auto on_declared = [&](const data::Track& track, const LabelerParams& params) {
+    const TrackLabels labels = label_track(declared, track, params);
+    return labels.labelable ? data::format_sequence(labels.ordered) : "not labelable: " + labels.reason_detail;
+  };
+  int differing = 0;
+  for (const data::Track& clean : scene_->tracks)
+    for (unsigned seed = 0; seed <= 1; ++seed) {
+      const data::Track track = seed == 0 ? clean : test::with_noise(clean, 0.1, seed);
+      EXPECT_EQ(on_declared(track, LabelerParams{}), on_declared(track, off)) << clean.id << " seed " << seed;
+      LabelerParams declared_too;
+      declared_too.actions.turn_short_run_declared_turns = true;
+      differing += on_declared(track, declared_too) != on_declared(track, off);
+    }
+  EXPECT_GT(differing, 10);  // the rule does act on these tracks once asked to
+  LabelerParams declared_too;
+  declared_too.actions.turn_short_run_declared_turns = true;
+  EXPECT_EQ(on_declared(track("head54"), LabelerParams{}), "c,tl");
+  EXPECT_EQ(on_declared(track("head54"), declared_too), "c");
 }
 
 }  // namespace

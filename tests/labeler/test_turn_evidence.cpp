@@ -116,10 +116,12 @@ TEST_F(TurnEvidence, ThresholdAppliesToTheCoveredPartNotToWholeTurnLanes) {
 // lane (12, 15 degrees) whose connector after it carries most of the turn; the reader before issue 9 saw no turn.
 // A run shorter than actions.turn_min_run_m at the track's edge keeps the lanes' label (too little of the lane to
 // tell its straight end from the turn by the threshold): the straight head of (b) is 9 m. With
-// actions.turn_short_run_min_share (issue 24) the lane's shape decides instead: the head turns by nothing.
+// actions.turn_short_run_min_share (issue 24, on by default for these Argoverse 2 lanes) the lane's shape decides
+// instead: the head turns by nothing.
 TEST_F(TurnEvidence, ShortRunsKeepTheLanesLabel) {
   LabelerParams long_runs_only;
   long_runs_only.actions.turn_min_run_m = 15;
+  long_runs_only.actions.turn_short_run_min_share = 0;
   EXPECT_EQ(ordered_with(*graph_, kFolder, "end_on_a_straight_head", long_runs_only), "c,tl");
   EXPECT_EQ(ordered_with(*graph_, kFolder, "start_on_a_straight_tail", long_runs_only), "c");  // 19 m of tail
   long_runs_only.actions.turn_short_run_min_share = 0.5;

@@ -69,6 +69,15 @@ class AtomicFileWriter {
 // its own max_bytes.
 inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{2} << 30;
 
+// Why a write to `path` failed, for a message: strerror(error_number) when it names a reason, else what the file
+// system of the nearest existing folder says (a stream's failed write often leaves errno 0 or overwritten by the time
+// the stream is checked): "No space left on device (N bytes free on FOLDER)" when (nearly) full, "Read-only file
+// system" when mounted so, else "unknown reason". Issue 24 class 6: a full disk lost its reason outside training.
+std::string write_failure_reason(const std::filesystem::path& path, int error_number);
+// "No space left on device (...)" / "Read-only file system (...)" when the file system holding `path` (or its nearest
+// existing folder) is full or read-only, else empty: for a child process (SUMO's tools) whose output is cut short.
+std::string file_system_full_or_read_only(const std::filesystem::path& path);
+
 // Whole-file helpers built on AtomicFileWriter / ifstream; throw IoError naming the path (and the reason).
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents);
 // A file over max_bytes (a regular file by its size, a pipe or device once that much is read) is an IoError that

@@ -151,12 +151,16 @@ struct ActionParams {
   // what they turn on average over as many metres (their total turn x covered length / their length), or the run
   // covers a whole turn lane. A track seen only on the first or last few metres of an AV2 junction lane, whose
   // straight head or tail carries none of its turn, is then cruise: 0.5 agrees with the reader on 97.5 % of the
-  // runs of tests/fixtures/labeler_turn_edges (60.6 % at 0). Off (0, the rule before issue 24) by default because
-  // the SUMO truth calls every step on a turn's internal lane a turn and SUMO's internal lanes are coarse polylines
-  // (3-5 points; a left turn's first part is a near-straight 4 m piece up to the waiting point): at 0.5, 5 s window
-  // F1 tl / tr on the realistic recordings fell 98.2 / 96.2 -> 93.9 / 92.6 (intersection4) and tl 85.2 -> 68.7
-  // (priority_pair), whole tracks unchanged (results/labeler/issue24/README.md). In [0, 1].
-  double turn_short_run_min_share = 0.0;
+  // runs of tests/fixtures/labeler_turn_edges (60.6 % at 0). In [0, 1]; 0 = the rule before issue 24.
+  // It applies to runs on lanes whose turn the map derived from their shape (map::Lane::turn_from_shape: Argoverse
+  // 2), where a straight head is drawn lane and not turn. On turns the map declares (SUMO, Argoverse 1) it applies
+  // only with turn_short_run_declared_turns, off by default: the SUMO truth calls every step on a turn's internal
+  // lane a turn and SUMO's internal lanes are coarse polylines (3-5 points; a left turn's first part is a
+  // near-straight 4 m piece up to the waiting point): there, at 0.5, 5 s window F1 tl / tr on the realistic
+  // recordings fell 98.2 / 96.2 -> 93.9 / 92.6 (intersection4) and tl 85.2 -> 68.7 (priority_pair), whole tracks
+  // unchanged (results/labeler/issue24/README.md).
+  double turn_short_run_min_share = 0.5;
+  bool turn_short_run_declared_turns = false;
 
   void validate() const;
 };

@@ -29,6 +29,10 @@ struct Lane {
   geometry::BoundingBox bounds;
   double width_m = 3.5;
   TurnDirection turn = TurnDirection::none;
+  // The map derived `turn` from the centerline's shape (Argoverse 2 has no turn attribute) rather than declaring it
+  // (SUMO's connection dir, Argoverse 1's turn_direction). A derived turn lane's straight head or tail is part of the
+  // drawn lane, not of the turn, which the labeler's short-run rule (actions.turn_short_run_min_share) relies on.
+  bool turn_from_shape = false;
   bool in_intersection = false;
   bool has_traffic_control = false;
   std::vector<LaneIndex> successors;
@@ -45,6 +49,7 @@ struct LaneSpec {
   std::vector<geometry::Point> centerline;
   double width_m = 3.5;
   TurnDirection turn = TurnDirection::none;
+  bool turn_from_shape = false;  // see Lane::turn_from_shape
   bool in_intersection = false;
   bool has_traffic_control = false;
   std::vector<std::string> successors;
@@ -65,6 +70,11 @@ struct BuildOptions {
   // Each cell also lists the lanes within this distance of it, so a query up to this radius reads one cell. 7 m is the
   // labeler's query (the paper's 5 m candidate radius + a 2 m margin for reuse across steps).
   double index_pad_m = 7.0;
+  // Most centerline points one lane may have. Projecting a point onto a lane walks all its points, and the labeler
+  // projects every step onto every candidate lane, so one huge lane made `label` grow without bound (1M points: 11 s).
+  // Real lanes stay far below: Argoverse 1 ways have ~10 nodes, Argoverse 2 boundaries tens (resampled to 10), SUMO
+  // lane shapes at most a few hundred even on long imported roads. A lane beyond it is refused, naming it (exit 3).
+  std::size_t max_lane_points = 10'000;
 };
 
 class LaneGraph;
