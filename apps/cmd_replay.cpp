@@ -118,6 +118,19 @@ void run_command(const ReplayArgs& args) {
   options.sumo_warnings = args.sumo_warnings;
   auto printer = std::make_shared<ProgressPrinter>(args.quiet);
   options.progress = [printer](const replay::ReplayProgress& p) { (*printer)(p); };
+  // The controlled ego's options were ignored without --ego-policy (#24 class 6): refused by name instead.
+  if (args.ego_control.policy.empty()) {
+    const replay::GapOpeningParams& gap = args.ego_control.gap;
+    const replay::GapOpeningParams defaults;
+    if (gap.cut_in_threshold != defaults.cut_in_threshold || gap.target_time_gap_s != defaults.target_time_gap_s ||
+        gap.max_decel_mps2 != defaults.max_decel_mps2 || gap.max_behind_m != defaults.max_behind_m ||
+        gap.geometric_adjacency != defaults.geometric_adjacency)
+      throw ConfigError(
+          "the gap-opening options (--cut-in-threshold, --target-time-gap, --max-decel, --look-behind, "
+          "--geometric-adjacency) need --ego-policy");
+    if (args.ego_control.degradation.degrades())
+      throw ConfigError("--oracle-delay, --oracle-miss and --oracle-false-alarms are only for --ego-policy oracle");
+  }
   options.ego_control = ego_run_options(args.ego_control);
   const replay::ReplaySummary s = replay::run_replay(options);
   if (s.ego_run && !args.quiet) print_ego_run(*s.ego_run, args.out);
