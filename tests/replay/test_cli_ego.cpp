@@ -57,6 +57,9 @@ TEST(CliEgo, BadEgoOptionsAreOneLineAndExitCodeTwo) {
            {"--oracle-reference x.csv", "--oracle-reference"},
            {"--ego-policy fast", "--ego-policy"},
            {"--ego-policy default --cut-in-threshold 1.5", "--cut-in-threshold"},
+           // Options of a controlled ego without --ego-policy were ignored (#24 class 6).
+           {"--look-behind 15", "need --ego-policy"},
+           {"--oracle-miss 0.5", "only for --ego-policy oracle"},
        }) {
     SCOPED_TRACE(extra);
     const CliResult r = run_actseq(replay_arguments(out, extra));
