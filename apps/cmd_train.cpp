@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "actseq/core/error.hpp"
+#include "actseq/training/data_parallel.hpp"
 #include "actseq/training/train_model.hpp"
 #include "calibration_lines.hpp"
 #include "commands.hpp"
@@ -56,6 +57,10 @@ struct TrainCliOptions {
   std::string labels = "auto";
   std::size_t train_every = 1;
   std::vector<std::string> exclude_maps;
+  training::LaunchOptions launch;  // data-parallel runs
+  unsigned rank = 0;
+  unsigned world_size = 0;  // 0: not given
+  unsigned master_port = 0;
 };
 
 void run_train(const TrainCliOptions& cli) {
@@ -72,6 +77,13 @@ void run_train(const TrainCliOptions& cli) {
   options.labels = cli.labels == "sumo" ? predictor::LabelSource::truth : predictor::LabelSource::automatic;
   options.train_every = cli.train_every;
   options.exclude_map_prefixes = cli.exclude_maps;
+  training::LaunchOptions launch = cli.launch;
+  if (cli.world_size > 0) {  // --rank and --world-size come together (CLI11 checks it)
+    launch.world_size = cli.world_size;
+    launch.rank = cli.rank;
+  }
+  if (cli.master_port > 0) launch.master_port = static_cast<std::uint16_t>(cli.master_port);
+  options.world = training::resolve_world(launch, training::process_environment());
   options.progress = print_progress;
   options.notice = print_model_note;
   options.epoch_finished = [](const training::EpochRecord& r) {
@@ -83,6 +95,11 @@ void run_train(const TrainCliOptions& cli) {
     std::fflush(stdout);
   };
   const training::TrainResult result = training::train_model(options);
+  if (options.world.rank > 0) {  // rank 0 reports the run and its folder
+    fmt::print("rank {} of {}: trained {} epoch(s) in {}\n", options.world.rank, options.world.size, result.epochs_run,
+               clock_text(result.train_seconds));
+    return;
+  }
   fmt::print("trained {} epoch(s) in {} into {} ({} epochs in the folder)\n", result.epochs_run,
              clock_text(result.train_seconds), cli.out, result.history.size());
   if (result.calibration) print_calibration(*result.calibration, cli.out);
@@ -143,9 +160,44 @@ void register_train_command(CLI::App& command) {
                   "Leave out of training and validation the samples whose map key starts with this (repeatable), "
                   "e.g. irregular- to test on a scenario type never seen")
       ->delimiter(',');
+  const std::string parallel = "Data-parallel (Gloo)";
+  CLI::Option* world_size =
+      cmd->add_option("--world-size", train->world_size,
+                      "Processes training together, each started with its own --rank (same options otherwise); the "
+                      "world size must divide training.batch_size and epoch_samples")
+          ->check(CLI::Range(1U, 4096U))
+          ->group(parallel);
+  CLI::Option* rank =
+      cmd->add_option("--rank", train->rank, "This process's rank, 0 .. world size - 1 (rank 0 writes --out)")
+          ->check(CLI::Range(0U, 4095U))
+          ->group(parallel);
+  rank->needs(world_size);
+  world_size->needs(rank);
+  cmd->add_flag("--slurm", train->launch.slurm, "Rank and world size from SLURM_PROCID and SLURM_NTASKS (srun)")
+      ->group(parallel);
+  cmd->add_option("--rendezvous", train->launch.rendezvous,
+                  "Where the ranks meet: tcp://HOST:PORT (rank 0's address) or file:///PATH (a fresh file on a "
+                  "shared file system); default tcp:// from --master-addr")
+      ->group(parallel);
+  cmd->add_option("--master-addr", train->launch.master_addr, "Rank 0's host (default: MASTER_ADDR)")->group(parallel);
+  cmd->add_option("--master-port", train->master_port, "Rank 0's port (default: MASTER_PORT, else 29500)")
+      ->check(CLI::Range(1U, 65535U))
+      ->group(parallel);
+  cmd->add_option("--gloo-interface", train->launch.interface_name,
+                  "Network interface for Gloo's traffic, e.g. ib0 (default: GLOO_SOCKET_IFNAME, else loopback for a "
+                  "loopback rendezvous, else the host name's)")
+      ->group(parallel);
+  cmd->add_option("--rendezvous-timeout", train->launch.timeout_s,
+                  "Seconds to wait for the other ranks, at the start and at each step")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str()
+      ->group(parallel);
   cmd->footer(
       "Example:\n  actseq train --data out/dataset-step6 --config configs/cpu.json --out out/models/cpu\n"
-      "  actseq train --data out/dataset-step6 --out out/models/cpu --resume   # after a kill");
+      "  actseq train --data out/dataset-step6 --out out/models/cpu --resume   # after a kill\n"
+      "  actseq train ... --world-size 2 --rank 0 --master-addr 127.0.0.1 & actseq train ... --world-size 2 --rank 1 "
+      "--master-addr 127.0.0.1\n"
+      "  srun -n 4 actseq train ... --slurm   # with MASTER_ADDR set to the first node");
   cmd->callback([train] { run_train(*train); });
 }
 

@@ -24,7 +24,18 @@ if(ACTSEQ_WITH_TORCH)
     src/network.cpp
     src/trainer.cpp
     src/torch_errors.cpp
+    src/process_group.cpp  # h-gloo: data-parallel training's ranks over c10d's Gloo process group
   )
+  # c10d's ProcessGroupGloo.hpp needs Gloo's headers (Debian libgloo-dev) and USE_C10D_GLOO; without them a run over
+  # several processes is refused at its start.
+  find_path(ACTSEQ_GLOO_INCLUDE_DIR gloo/rendezvous/store.h)
+  if(ACTSEQ_GLOO_INCLUDE_DIR)
+    list(APPEND actseq_predictor_torch_sources src/process_group_gloo.cpp)
+    set_source_files_properties(src/process_group_gloo.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
+  else()
+    message(STATUS "actseq: no Gloo headers (libgloo-dev): training runs in one process only")
+    list(APPEND actseq_predictor_torch_sources src/process_group_no_gloo.cpp)
+  endif()
   if(actseq_predictor_torch_sources)
     actseq_module(predictor_torch
       SOURCES ${actseq_predictor_torch_sources}

@@ -6,7 +6,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libopencv-dev libpugixml-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libtbb-dev libnanoflann-dev libpng-dev
-  libtorch-dev python3-torch libopenblas0-pthread
+  libtorch-dev libgloo-dev python3-torch libopenblas0-pthread
   sumo sumo-tools
   python3-matplotlib python3-sklearn python3-numpy gnuplot-nox
   pybind11-dev python3-pybind11

@@ -5,6 +5,6 @@ if(NOT TARGET actseq::predictor_torch)
   return()
 endif()
 actseq_module(training
-  SOURCES src/train_model.cpp src/prediction_eval_model.cpp src/calibrate_model.cpp
+  SOURCES src/train_model.cpp src/prediction_eval_model.cpp src/calibrate_model.cpp src/data_parallel.cpp
   PUBLIC_DEPS actseq::pipeline actseq::predictor_torch actseq::data
   PRIVATE_DEPS actseq::render fmt::fmt nlohmann_json::nlohmann_json)

@@ -85,6 +85,9 @@ BatchLoader::BatchLoader(const data::DatasetReader& dataset, std::string split, 
     if (order_[k] >= split_size)
       throw ConfigError(fmt::format("loader order entry {} is sample {}, but split '{}' has {} samples (0..{})", k,
                                     order_[k], split_, split_size, split_size == 0 ? 0 : split_size - 1));
+  if (!options_.rotation_positions.empty() && options_.rotation_positions.size() != order_.size())
+    throw ConfigError(fmt::format("loader.rotation_positions has {} entries for an order of {}",
+                                  options_.rotation_positions.size(), order_.size()));
   batch_count_ = (order_.size() + options_.batch_size - 1) / options_.batch_size;
   const std::size_t workers = std::min(options_.workers, std::max<std::size_t>(1, batch_count_));
   workers_.reserve(workers);
@@ -134,7 +137,10 @@ Batch BatchLoader::make_batch(std::size_t batch, WorkerState& worker) {
     const Clock::time_point render_start = Clock::now();
     worker.read_s += std::chrono::duration<double>(render_start - read_start).count();
     const double rotation =
-        options_.augment ? augmentation_rotation_rad(options_.seed, k, options_.max_rotation_deg) : 0.0;
+        options_.augment ? augmentation_rotation_rad(
+                               options_.seed, options_.rotation_positions.empty() ? k : options_.rotation_positions[k],
+                               options_.max_rotation_deg)
+                         : 0.0;
     // The map lookup and signal states count as drawing time (cheap: the map is cached per worker).
     draw_sample(rasterizer_, maps_, sample, rotation,
                 std::span<float>(out.inputs).subspan((k - begin) * floats, floats), worker.draw);

@@ -14,6 +14,7 @@ if(TARGET actseq::pipeline)
   include(${CMAKE_CURRENT_SOURCE_DIR}/eval.cmake)  # actseq baseline | eval
   include(${CMAKE_CURRENT_SOURCE_DIR}/torchscript.cmake)  # TorchScript model folders in predict, eval, replay
   include(${CMAKE_CURRENT_SOURCE_DIR}/torch_hardening.cmake)  # #24: training commits, resume checks, ulimit -v
+  include(${CMAKE_CURRENT_SOURCE_DIR}/data_parallel.cmake)  # #23: train over several processes (Gloo)
 endif()
 if(TARGET actseq::studies)
   include(${CMAKE_CURRENT_SOURCE_DIR}/labeler_options.cmake)  # --config/--set of label, check-labeler, dataset build

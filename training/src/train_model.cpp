@@ -7,6 +7,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
+#include <span>
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
@@ -17,11 +19,13 @@
 #include "actseq/predictor/model_folder.hpp"
 #include "actseq/predictor/network.hpp"
 #include "actseq/predictor/predictions.hpp"
+#include "actseq/predictor/process_group.hpp"
 #include "actseq/predictor/raster.hpp"
 #include "actseq/predictor/sampling.hpp"
 #include "actseq/predictor/trainer.hpp"
 #include "actseq/render/line_chart.hpp"
 #include "actseq/training/calibrate_model.hpp"
+#include "actseq/training/data_parallel.hpp"
 
 namespace actseq::training {
 
@@ -142,6 +146,7 @@ std::string model_json(const TrainOptions& options, const data::Manifest& manife
       {"train_seconds", std::round(train_seconds_total)},
       {"torch_version", predictor::torch_version()},
   };
+  if (options.world.size > 1) j["world_size"] = options.world.size;  // one process records none (as before)
   if (!history.empty()) {
     j["val_mean_ap"] = history.back().val_mean_ap;
     j["train_loss"] = history.back().train_loss;
@@ -165,6 +170,46 @@ void commit_epoch_files(const ModelFolder& folder, predictor::Trainer& trainer, 
                         folder.record_text(facts, {{name(folder.weights_file()), weights},
                                                    {name(folder.calibration_file()), fs::path()}}));
   epoch.commit();
+}
+
+// Runs `step` on this rank, then tells every rank whether all of them succeeded: a step that fails on one rank
+// (which reports its own error) stops the others with an ExternalError instead of a hang in the next sum.
+template <typename Step>
+void together(predictor::ProcessGroup* ranks, Step&& step) {
+  if (ranks == nullptr) {
+    step();
+    return;
+  }
+  std::exception_ptr failure;
+  try {
+    step();
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  const bool all_succeeded = ranks->all(failure == nullptr);
+  if (failure) std::rethrow_exception(failure);
+  if (!all_succeeded)
+    throw ExternalError(fmt::format("train: rank {} of {} stops: another rank failed (its output says why)",
+                                    ranks->rank(), ranks->size()));
+}
+
+// A resumed run continues with the world size it started with: a data-parallel run's dropout masks and BatchNorm
+// statistics depend on how the global batch is split. model.json without "world_size" was trained in one process.
+void check_resumed_world(const ModelFolder& folder, const TrainOptions& options) {
+  if (!options.resume || !fs::exists(folder.record_file())) return;
+  const nlohmann::json record = nlohmann::json::parse(read_file(folder.record_file()), nullptr, false);
+  if (!record.is_object()) return;  // ModelFolder::check_resumed_run names a malformed model.json
+  std::uint64_t recorded = 1;
+  if (const auto it = record.find("world_size"); it != record.end()) {
+    if (!it->is_number_unsigned())
+      throw InputError(folder.record_file().string(), std::nullopt, "\"world_size\": expected a whole number");
+    recorded = it->get<std::uint64_t>();
+  }
+  if (recorded != options.world.size)
+    throw ConfigError(fmt::format(
+        "train --resume: {} was trained over {} process(es), not {} (the dropout masks and BatchNorm statistics "
+        "depend on the world size)",
+        options.out.string(), recorded, options.world.size));
 }
 
 ModelConfig effective_config(const TrainOptions& options, const ModelFolder& folder) {
@@ -192,49 +237,77 @@ TrainResult train_model(const TrainOptions& options) {
   paths.output_folder("--out", options.out, FolderWrite::files_into);
   paths.check();
 
+  // A data-parallel run joins its ranks first, so a step that fails on one rank stops the others (together()).
+  std::optional<predictor::ProcessGroup> group;
+  if (options.world.size > 1) group.emplace(options.world);
+  predictor::ProcessGroup* const ranks = group ? &*group : nullptr;
+  const bool writer = options.world.rank == 0;  // only rank 0 writes the model folder
+
   const ModelFolder folder(options.out);
-  const ModelConfig config = effective_config(options, folder);
-  const data::DatasetReader dataset(options.dataset);
-  for (const std::string& split : {options.train_split, options.val_split}) {
-    if (!dataset.has_split(split) || dataset.size(split) == 0) {
-      throw ConfigError(
-          fmt::format("train: dataset {} has no samples in split \"{}\"", options.dataset.string(), split));
+  ModelConfig config;
+  std::optional<data::DatasetReader> dataset_reader;
+  std::vector<double> weights;
+  std::vector<std::size_t> val_positions;
+  together(ranks, [&] {
+    config = effective_config(options, folder);
+    check_world_divides(config, options.world.size);
+    check_resumed_world(folder, options);
+    dataset_reader.emplace(options.dataset);
+    for (const std::string& split : {options.train_split, options.val_split}) {
+      if (!dataset_reader->has_split(split) || dataset_reader->size(split) == 0) {
+        throw ConfigError(
+            fmt::format("train: dataset {} has no samples in split \"{}\"", options.dataset.string(), split));
+      }
     }
+    // The training subset is checked before anything is written: a refused subset leaves no model folder behind.
+    weights = subset_weights(*dataset_reader, options);
+    val_positions =
+        validation_subset(positions_outside_maps(*dataset_reader, options.val_split, options.exclude_map_prefixes),
+                          config.training.validation_samples);
+    if (val_positions.empty())
+      throw ConfigError(fmt::format("train: --exclude-maps leaves no sample of split \"{}\" of {}", options.val_split,
+                                    options.dataset.string()));
+  });
+  const data::DatasetReader& dataset = *dataset_reader;
+  std::optional<FolderLock> lock;
+  bool from_checkpoint = false;
+  together(ranks, [&] {
+    if (!writer) return;
+    // A run killed while committing an epoch's files left a journal: finish that epoch's set before reading it.
+    if (fs::exists(fs::symlink_status(options.out / kEpochJournal))) {
+      const FolderLock finishing(options.out, "trained");
+      complete_file_set(options.out, kEpochJournal);
+    }
+    from_checkpoint = folder.check_training_start(options.resume, config);
+    lock.emplace(options.out, "trained");
+  });
+  if (ranks != nullptr) {  // rank 0's answer for every rank: the others do not look at the folder before it does
+    double resumes = from_checkpoint ? 1 : 0;
+    ranks->sum(std::span<double>(&resumes, 1));
+    from_checkpoint = resumes > 0;
   }
-  // The training subset is checked before anything is written: a refused subset leaves no model folder behind.
-  const std::vector<double> weights = subset_weights(dataset, options);
-  const std::vector<std::size_t> val_positions =
-      validation_subset(positions_outside_maps(dataset, options.val_split, options.exclude_map_prefixes),
-                        config.training.validation_samples);
-  if (val_positions.empty())
-    throw ConfigError(fmt::format("train: --exclude-maps leaves no sample of split \"{}\" of {}", options.val_split,
-                                  options.dataset.string()));
-  // A run killed while committing an epoch's files left a journal: finish that epoch's set before reading it.
-  if (fs::exists(fs::symlink_status(options.out / kEpochJournal))) {
-    const FolderLock finishing(options.out, "trained");
-    complete_file_set(options.out, kEpochJournal);
-  }
-  const bool from_checkpoint = folder.check_training_start(options.resume, config);
-  const FolderLock lock(options.out, "trained");
 
   predictor::Trainer trainer(config, options.seed, options.threads);
   predictor::TrainingState state;
   state.seed = options.seed;
   state.dataset_hash = dataset.manifest().content_hash;
   std::vector<EpochRecord> history;
-  if (from_checkpoint) {
-    const predictor::TrainingState stored = trainer.resume(folder);
-    folder.check_resumed_run(
-        stored, {options.dataset, state.dataset_hash, options.seed, options.train_every, options.exclude_map_prefixes,
-                 options.labels == predictor::LabelSource::truth, options.threads});
-    state = stored;
-    history = folder.read_log(state.epochs_done);
-  } else if (!options.resume) {
-    folder.write_config(config);
-  }
+  together(ranks, [&] {
+    if (from_checkpoint) {
+      const predictor::TrainingState stored = trainer.resume(folder);
+      folder.check_resumed_run(
+          stored, {options.dataset, state.dataset_hash, options.seed, options.train_every, options.exclude_map_prefixes,
+                   options.labels == predictor::LabelSource::truth, options.threads});
+      state = stored;
+      history = folder.read_log(state.epochs_done);
+    } else if (!options.resume && writer) {
+      folder.write_config(config);
+    }
+  });
+  if (ranks != nullptr) trainer.distribute(*ranks);
 
   if (const std::string note = predictor::missing_signals_note(dataset, config.raster_spec());
-      options.notice && !note.empty())
+      options.notice && writer && !note.empty())
     options.notice(note);
   predictor::MapCache maps(dataset);
   TrainResult result;
@@ -251,54 +324,78 @@ TrainResult train_model(const TrainOptions& options) {
     trainer.set_learning_rate(record.learning_rate);
     // The epoch's draw and rotations depend on (seed, epoch) only: a resumed epoch repeats them exactly.
     const std::uint64_t epoch_seed = mix(options.seed, e);
+    std::vector<std::size_t> order = predictor::weighted_sample_order(weights, epoch_samples, epoch_seed);
     predictor::LoaderOptions loader_options;
     loader_options.batch_size = config.training.batch_size;
+    if (ranks != nullptr) {
+      // This rank's share of each global batch, rotated as the whole order's entries are; its own dropout masks.
+      loader_options.batch_size /= ranks->size();
+      loader_options.rotation_positions =
+          rank_share(order.size(), config.training.batch_size, ranks->rank(), ranks->size());
+      std::vector<std::size_t> share;
+      share.reserve(loader_options.rotation_positions.size());
+      for (const std::size_t k : loader_options.rotation_positions) share.push_back(order[k]);
+      order = std::move(share);
+      trainer.reseed(mix(epoch_seed, ranks->rank()));
+    }
     loader_options.workers = config.training.loader_workers;
     loader_options.augment = config.training.augment;
     loader_options.max_rotation_deg = config.training.max_rotation_deg;
     loader_options.seed = epoch_seed;
     loader_options.labels = options.labels;
-    BatchLoader loader(dataset, options.train_split, config.raster_spec(),
-                       predictor::weighted_sample_order(weights, epoch_samples, epoch_seed), loader_options, maps);
+    BatchLoader loader(dataset, options.train_split, config.raster_spec(), std::move(order), loader_options, maps);
     auto last_report = Clock::now();
-    const predictor::EpochLoss loss = trainer.train_epoch(loader, [&](std::size_t done, double mean_loss) {
-      if (!options.progress || (seconds_since(last_report) < 1.0 && done != epoch_samples)) return;
-      last_report = Clock::now();
-      const double elapsed = seconds_since(epoch_start);
-      const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
-      const double remaining = static_cast<double>(epoch_samples - done + (epochs - e - 1) * epoch_samples);
-      options.progress({e + 1, epochs, done, epoch_samples, mean_loss, rate, remaining / std::max(rate, 1e-9), false});
-    });
+    const std::size_t global_batches = (epoch_samples + config.training.batch_size - 1) / config.training.batch_size;
+    const predictor::EpochLoss loss = trainer.train_epoch(
+        loader,
+        [&](std::size_t done, double mean_loss) {
+          if (!options.progress || !writer || (seconds_since(last_report) < 1.0 && done != epoch_samples)) return;
+          last_report = Clock::now();
+          const double elapsed = seconds_since(epoch_start);
+          const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
+          const double remaining = static_cast<double>(epoch_samples - done + (epochs - e - 1) * epoch_samples);
+          options.progress(
+              {e + 1, epochs, done, epoch_samples, mean_loss, rate, remaining / std::max(rate, 1e-9), false});
+        },
+        global_batches);
     const double train_seconds = seconds_since(epoch_start);
     record.train_loss = loss.mean_loss;
     record.samples_per_s = static_cast<double>(loss.samples) / std::max(train_seconds, 1e-9);
     record.data_wait_share = loader.wait_seconds() / std::max(train_seconds, 1e-9);
-    if (options.progress) {
-      options.progress({e + 1, epochs, loss.samples, epoch_samples, record.train_loss, record.samples_per_s, 0, true});
-    }
-    predictor::LoaderOptions val_options;
-    val_options.batch_size = config.training.batch_size;
-    val_options.workers = config.training.loader_workers;
-    val_options.labels = options.labels;
-    BatchLoader val_loader(dataset, options.val_split, config.raster_spec(), val_positions, val_options, maps);
-    const predictor::Validation v = trainer.validate(val_loader);
-    record.val_loss = v.loss;
-    record.val_mean_ap = v.mean_ap;
-    record.val_ap = v.ap;
-    record.seconds = seconds_since(epoch_start);
-    history.push_back(record);
     state.epochs_done = e + 1;
-
-    previous_seconds += record.seconds;
-    commit_epoch_files(folder, trainer, state, history,
-                       model_json(options, dataset.manifest(), config, history, previous_seconds));
+    // Rank 0 validates and commits the epoch while the others wait for it at the end of together().
+    together(ranks, [&] {
+      if (!writer) return;
+      if (options.progress) {
+        options.progress(
+            {e + 1, epochs, loss.samples, epoch_samples, record.train_loss, record.samples_per_s, 0, true});
+      }
+      predictor::LoaderOptions val_options;
+      val_options.batch_size = config.training.batch_size;
+      val_options.workers = config.training.loader_workers;
+      val_options.labels = options.labels;
+      BatchLoader val_loader(dataset, options.val_split, config.raster_spec(), val_positions, val_options, maps);
+      const predictor::Validation v = trainer.validate(val_loader);
+      record.val_loss = v.loss;
+      record.val_mean_ap = v.mean_ap;
+      record.val_ap = v.ap;
+      record.seconds = seconds_since(epoch_start);
+      history.push_back(record);
+      previous_seconds += record.seconds;
+      commit_epoch_files(folder, trainer, state, history,
+                         model_json(options, dataset.manifest(), config, history, previous_seconds));
+    });
     ++result.epochs_run;
-    if (options.epoch_finished) options.epoch_finished(record);
-    if (options.max_minutes && seconds_since(run_start) >= *options.max_minutes * 60) break;
+    if (options.epoch_finished && writer) options.epoch_finished(record);
+    // Rank 0's clock decides for every rank, so they stop after the same epoch.
+    double stop = writer && options.max_minutes && seconds_since(run_start) >= *options.max_minutes * 60 ? 1 : 0;
+    if (ranks != nullptr) ranks->sum(std::span<double>(&stop, 1));
+    if (stop > 0) break;
   }
   result.train_seconds = seconds_since(run_start);
   // The calibration of the final weights, on every validation sample outside the excluded maps (calibration.hpp).
-  if (options.calibrate && !history.empty() && (result.epochs_run > 0 || !fs::exists(folder.calibration_file()))) {
+  if (options.calibrate && writer && !history.empty() &&
+      (result.epochs_run > 0 || !fs::exists(folder.calibration_file()))) {
     CalibrateOptions calibrate;
     calibrate.model = options.out;
     calibrate.dataset = options.dataset;

@@ -42,6 +42,9 @@ struct LoaderOptions {
   double max_rotation_deg = 5.0;  // the paper: +-5 degrees
   std::uint64_t seed = 1;
   LabelSource labels = LabelSource::automatic;
+  // The position each order entry's rotation is drawn from, when the order is one rank's share of a larger one (a
+  // data-parallel run draws the rotations of the whole order); empty: the entry's own position in the order.
+  std::vector<std::size_t> rotation_positions;
   // ConfigError naming the field: batch_size, workers and queue_batches >= 1 (workers <= 256), max_rotation_deg
   // finite in 0..180.
   void validate() const;

@@ -16,6 +16,7 @@
 #include "actseq/predictor/batch_loader.hpp"
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/model_folder.hpp"
+#include "actseq/predictor/process_group.hpp"
 
 namespace actseq::predictor {
 
@@ -46,8 +47,21 @@ class Trainer {
 
   const ModelConfig& config() const;
   void set_learning_rate(double learning_rate);
-  // One pass over `loader` in training mode (dropout on), one Adam step per batch (mnist's train()).
-  EpochLoss train_epoch(BatchLoader& loader, const BatchDone& batch_done = {});
+  // Data-parallel training from now on (process_group.hpp; `group` must outlive the Trainer): rank 0's parameters
+  // and buffers replace every rank's, each train_epoch batch is this rank's share of a global batch, and each step
+  // applies the gradient of the global batch's mean loss (the ranks' gradients of their summed losses, summed over
+  // the ranks and divided by the global batch's size: no C++ DDP module exists). At each epoch's end the BatchNorm
+  // running statistics are averaged over the ranks (the mean is then the one-process run's; the forward pass still
+  // normalises by each rank's own batch, so with batch_norm a run's weights depend on the world size).
+  void distribute(ProcessGroup& group);
+  // Reseeds LibTorch's default generator (dropout's masks): a data-parallel run draws each (epoch, rank)'s masks
+  // from their own seed, so a resumed run needs no other rank's generator state.
+  void reseed(std::uint64_t seed);
+  // One pass over `loader` in training mode (dropout on), one Adam step per batch (mnist's train()). In a
+  // data-parallel run, samples_done and the losses are the global batches', and the epoch has `global_batches`
+  // steps: a rank whose loader ends sooner (its share of a last batch smaller than the world is empty) adds nothing
+  // to the remaining sums but takes part in them.
+  EpochLoss train_epoch(BatchLoader& loader, const BatchDone& batch_done = {}, std::size_t global_batches = 0);
   // One pass over `loader` in eval mode, no gradients (mnist's test()): the loss and the APs of the step labels.
   Validation validate(BatchLoader& loader);
 

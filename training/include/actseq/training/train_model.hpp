@@ -20,6 +20,7 @@
 #include "actseq/predictor/model_folder.hpp"
 #include "actseq/predictor/network.hpp"
 #include "actseq/predictor/predictions.hpp"
+#include "actseq/predictor/process_group.hpp"
 #include "actseq/training/calibrate_model.hpp"
 
 namespace actseq::training {
@@ -60,6 +61,9 @@ struct TrainOptions {
   // At the end, fit calibration.json on every sample of val_split outside exclude_map_prefixes (calibrate_model.hpp),
   // when this call trained an epoch or the folder has none.
   bool calibrate = true;
+  // A data-parallel run (data_parallel.hpp): every rank calls train_model with the same options and its own rank;
+  // rank 0 alone writes the folder, validates, calibrates and reports progress. Size 1: a plain run.
+  predictor::WorldSpec world;
   std::function<void(const TrainProgress&)> progress;      // about once a second, and at each epoch's end
   std::function<void(const EpochRecord&)> epoch_finished;  // after the epoch's files are written
   std::function<void(const std::string& line)> notice;     // once: the config draws signals the dataset lacks
