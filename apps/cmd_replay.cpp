@@ -97,6 +97,11 @@ void run_command(const ReplayArgs& args) {
   options.hysteresis = parse_hysteresis(args.hysteresis);
   if (*kind != replay::PredictorKind::network && args.no_calibration)
     throw ConfigError("--no-calibration is only for --predictor network");
+  // Options that would be ignored are refused by name (#24 class 6).
+  if (*kind != replay::PredictorKind::knn && args.knn_k != predictor::KnnParams{}.k)
+    throw ConfigError("--knn-k is only for --predictor knn");
+  if (args.ego == "none" && args.radius_m != ReplayArgs{}.radius_m)
+    throw ConfigError("--radius has no effect with --ego none (every vehicle is predicted)");
   options.ego = replay::EgoSelection::parse(args.ego);
   options.radius_m = args.radius_m;
   options.every_s = args.every_s;

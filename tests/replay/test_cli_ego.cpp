@@ -60,6 +60,7 @@ TEST(CliEgo, BadEgoOptionsAreOneLineAndExitCodeTwo) {
            // Options of a controlled ego without --ego-policy were ignored (#24 class 6).
            {"--look-behind 15", "need --ego-policy"},
            {"--oracle-miss 0.5", "only for --ego-policy oracle"},
+           {"--knn-k 3", "--knn-k is only for --predictor knn"},
        }) {
     SCOPED_TRACE(extra);
     const CliResult r = run_actseq(replay_arguments(out, extra));
@@ -68,6 +69,14 @@ TEST(CliEgo, BadEgoOptionsAreOneLineAndExitCodeTwo) {
     EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
   }
+  // --ego none predicts every vehicle: a radius would be ignored.
+  const CliResult radius = run_actseq(
+      std::string("replay --scenario '") + ACTSEQ_SCENARIO_DIR + "/arterial.json' --model '" + ACTSEQ_SOURCE_DIR +
+      "/results/models/cpu' --ego none --radius 30 --duration 5 --no-video --out '" + out.string() + "'");
+  EXPECT_EQ(radius.exit_code, 2);
+  ASSERT_EQ(radius.err_lines().size(), 1U) << radius.err;
+  EXPECT_NE(radius.err.find("--radius has no effect with --ego none"), std::string::npos) << radius.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
