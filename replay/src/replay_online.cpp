@@ -13,6 +13,7 @@
 #include "actseq/core/error.hpp"
 #include "actseq/data/window.hpp"
 #include "actseq/sim/online_recording.hpp"
+#include "actseq/sim/signal_recorder.hpp"
 
 namespace actseq::replay {
 
@@ -152,17 +153,38 @@ double OnlinePredictor::predict_batch(std::span<const data::Sample> samples, std
   }
   const std::size_t floats = rasterizer_->spec().floats_per_sample();
   rasters_.resize(n * floats);
-  for (std::size_t i = 0; i < n; ++i)
-    rasterizer_->render(samples[i], &graph_, 0.0, std::span<float>(rasters_).subspan(i * floats, floats));
+  for (std::size_t i = 0; i < n; ++i) {
+    // The states a dataset sample of the same t0 draws (draw_sample): its observed steps, the window's step length.
+    sample_signals_.clear();
+    if (signals_) predictor::sample_signals(samples[i], *signals_, params_.sample.window.step_s, sample_signals_);
+    rasterizer_->render(samples[i], &graph_, 0.0, std::span<float>(rasters_).subspan(i * floats, floats),
+                        sample_signals_);
+  }
   const Clock::time_point start = Clock::now();
   out = network_->predict(std::span<const float>(rasters_.data(), n * floats), n);
   return seconds_since(start);
 }
 
+bool OnlinePredictor::draws_traffic_lights() const {
+  return rasterizer_ && rasterizer_->spec().lane_layers.traffic_lights && rasterizer_->spec().groups.map;
+}
+
+void OnlinePredictor::update_signals(const data::SignalRecord* record) {
+  if (record == nullptr) {
+    signals_.reset();
+    signal_rows_ = 0;
+    return;
+  }
+  if (signals_ && record->changes.size() == signal_rows_) return;
+  signals_ = predictor::resolve_signals(*record, graph_);
+  signal_rows_ = record->changes.size();
+}
+
 OnlinePredictor::Round OnlinePredictor::predict(const data::Scene& recording, std::span<const std::size_t> targets,
-                                                double now_s) {
+                                                double now_s, const data::SignalRecord* signals) {
   Round round;
   const Clock::time_point start = Clock::now();
+  if (draws_traffic_lights()) update_signals(signals);
   const data::WindowSpec& spec = params_.sample.window;
   // The dataset build's sampler over the recording as it is now: the same neighbours, smoothing and assembly.
   const pipeline::WindowSampler sampler(graph_, recording, recording.city, recording.city, params_.sample);
@@ -230,6 +252,9 @@ ReplayRecord run_replay_loop(sim::Simulator& simulator, const map::LaneGraph& gr
   sim::GroundTruthRecorder truth(graph, params.step_s, steps);
   sim::OnlineRecorder recorder(graph, params.noise, params.noise_seed);
   LiveRecording live(params.city);
+  // The live traffic-light states, kept as a dataset build keeps them, only for a network that draws them.
+  std::optional<sim::SignalRecorder> signals;
+  if (predictor.draws_traffic_lights()) signals.emplace(params.step_s);
   EgoTracker egos(params.ego, params.auto_ego);
   std::unordered_map<std::string, double> lengths_m;  // VehicleInfo is constant: asked once per vehicle
   ReplayRecord record;
@@ -240,6 +265,7 @@ ReplayRecord run_replay_loop(sim::Simulator& simulator, const map::LaneGraph& gr
   for (std::size_t step = 1; step <= steps; ++step) {
     simulator.step();
     truth.observe(simulator);
+    if (signals) signals->observe(simulator, step);
     const double now_s = simulator.time_s();
     const std::vector<std::string> on_road = simulator.vehicle_ids();
     const bool frame_step = frame_steps > 0 && step % frame_steps == 0;
@@ -284,7 +310,7 @@ ReplayRecord run_replay_loop(sim::Simulator& simulator, const map::LaneGraph& gr
         }
         std::sort(targets.begin(), targets.end());  // recording order: independent of SUMO's id order
         const Clock::time_point round_start = Clock::now();
-        OnlinePredictor::Round round = predictor.predict(scene, targets, now_s);
+        OnlinePredictor::Round round = predictor.predict(scene, targets, now_s, signals ? &signals->record() : nullptr);
         const double round_wall_s = seconds_since(round_start);
         record.prediction_s += round_wall_s;
         record.round_timings.push_back({now_s, round.predictions.size(), seconds_since(previous_round), round_wall_s});
@@ -326,6 +352,7 @@ ReplayRecord run_replay_loop(sim::Simulator& simulator, const map::LaneGraph& gr
   record.recorded_samples = recorder.samples_in() - recorder.samples_dropped();
   record.dropped_samples = recorder.samples_dropped();
   record.recording = std::move(live).release();
+  if (signals) record.signals = std::move(*signals).finish();
   record.wall_s = seconds_since(start);
   return record;
 }

@@ -10,13 +10,35 @@
 
 namespace actseq::sim {
 
-FakeSimulator::FakeSimulator(std::vector<FakeVehicle> vehicles) : vehicles_(std::move(vehicles)) {
+FakeSimulator::FakeSimulator(std::vector<FakeVehicle> vehicles, std::vector<FakeSignalChange> signals)
+    : vehicles_(std::move(vehicles)), signals_(std::move(signals)) {
   for (std::size_t i = 0; i < vehicles_.size(); ++i) {
     if (!by_id_.emplace(vehicles_[i].id, i).second)
       throw ConfigError(fmt::format("FakeSimulator: vehicle id {} is scripted twice", vehicles_[i].id));
     if (vehicles_[i].first_step == 0)
       throw ConfigError(fmt::format("FakeSimulator: vehicle {} must appear after the first step", vehicles_[i].id));
   }
+}
+
+std::vector<LaneSignalLetter> FakeSimulator::signal_letters() const {
+  std::vector<LaneSignalLetter> letters;
+  std::vector<std::size_t> latest_step;  // parallel to letters: the step of the change it shows
+  for (const FakeSignalChange& change : signals_) {
+    if (change.from_step > steps_done_) continue;
+    const auto lane = std::find_if(letters.begin(), letters.end(),
+                                   [&](const LaneSignalLetter& l) { return l.lane_id == change.lane_id; });
+    if (lane == letters.end()) {
+      letters.push_back({change.lane_id, change.letter});
+      latest_step.push_back(change.from_step);
+      continue;
+    }
+    const auto k = static_cast<std::size_t>(lane - letters.begin());
+    if (change.from_step >= latest_step[k]) {
+      lane->letter = change.letter;
+      latest_step[k] = change.from_step;
+    }
+  }
+  return letters;
 }
 
 void FakeSimulator::start(const SimulatorConfig& config) {

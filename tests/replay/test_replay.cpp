@@ -1,6 +1,7 @@
 // actseq replay's online loop on the FakeSimulator with a tiny random network: predictions never see a sample after
 // the time they are made, short histories are skipped and counted, the ego's hook sees its neighbours' latest
-// predictions; and (labelled sumo) the whole command on a short SUMO scenario writes its files.
+// predictions, a network that draws traffic lights sees the live lights as a dataset sample of the window shows them;
+// and (labelled sumo) the whole command on a short SUMO scenario writes its files.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -28,6 +29,7 @@
 #include "actseq/test/map_builders.hpp"
 #include "actseq/test/scratch_dir.hpp"
 #include "actseq/test/tiny_model.hpp"
+#include "raster_capture.hpp"
 
 namespace actseq::replay {
 namespace {
@@ -241,6 +243,122 @@ TEST(ReplaySamples, AnOnlineSampleHasTheInputsOfTheDatasetBuildsSampleOfTheSameW
   EXPECT_EQ(online->target, dataset.target);
   EXPECT_EQ(online->agents, dataset.agents);
   EXPECT_GE(online->agents.size(), 3u);  // the neighbours are in it
+}
+
+// 100 m square (the corridor's b lanes are in view from x = 50 m on), 64 px, with the traffic-light layer.
+predictor::RasterSpec traffic_light_spec(bool traffic_lights) {
+  predictor::RasterSpec spec;
+  spec.resolution_px = 64;
+  spec.extent_m = 100;
+  spec.lane_layers.traffic_lights = traffic_lights;
+  return spec;
+}
+
+// The corridor's lights (lanes b0 and b1 stand in for junction lanes): b1 red, green from 3.5 s; b0 green, amber
+// from 3.8 s. Both change inside the mover's observed 2 s at the 4 s round (2.1 .. 4.0 s).
+std::vector<sim::FakeSignalChange> corridor_lights() {
+  return {{1, "b0", 'G'}, {1, "b1", 'r'}, {35, "b1", 'G'}, {38, "b0", 'y'}};
+}
+
+ReplayRecord replay_with_lights(test::RasterCapture& capture, std::vector<sim::FakeSignalChange> lights) {
+  const map::LaneGraph graph = test::three_lane_corridor();
+  OnlinePredictor predictor(graph, capture, OnlinePredictorParams{});
+  sim::FakeSimulator simulator(corridor_traffic(ScriptOptions{}), std::move(lights));
+  sim::SimulatorConfig config;
+  config.step_length_s = 0.1;
+  simulator.start(config);
+  return run_replay_loop(simulator, graph, loop_params(10), predictor);
+}
+
+// The prediction of `vehicle` at the round of `round_s`.
+const OnlinePrediction& prediction_at(const ReplayRecord& r, const std::string& vehicle, double round_s,
+                                      std::size_t* index = nullptr) {
+  for (std::size_t i = 0; i < r.predictions.size(); ++i)
+    if (r.predictions[i].vehicle_id == vehicle && std::abs(r.prediction_round_s[i] - round_s) < 1e-9) {
+      if (index != nullptr) *index = i;
+      return r.predictions[i];
+    }
+  throw InternalError(fmt::format("no prediction of {} at the {} s round", vehicle, round_s));
+}
+
+// The dataset build's sample of `vehicle` at t0 from the whole recording (what `dataset build` would store).
+data::Sample dataset_sample(const ReplayRecord& r, const map::LaneGraph& graph, const std::string& vehicle,
+                            double t0_s) {
+  std::size_t track = 0;
+  while (r.recording.tracks.at(track).id != vehicle) ++track;
+  const pipeline::WindowSampler offline(graph, r.recording, "corridor", "corridor", pipeline::SampleParams{});
+  return offline.assemble(offline.label(track, t0_s), std::nullopt);
+}
+
+TEST(ReplaySignals, TheNetworkSeesTheLiveLightsOfTheLastTwoSecondsAsADatasetSampleDrawsThem) {
+  test::RasterCapture capture(traffic_light_spec(true));
+  const ReplayRecord r = replay_with_lights(capture, corridor_lights());
+  ASSERT_EQ(capture.rasters.size(), r.predictions.size());
+  // The recorder's rows, as a dataset build stores them (changes only).
+  const std::vector<data::SignalChange> rows = {{1, "b0", 'G'}, {1, "b1", 'r'}, {35, "b1", 'G'}, {38, "b0", 'y'}};
+  EXPECT_EQ(r.signals.changes, rows);
+
+  const map::LaneGraph graph = test::three_lane_corridor();
+  std::size_t index = 0;
+  const double t0 = prediction_at(r, "mover", 4.0, &index).made_at_s;
+  const data::Sample sample = dataset_sample(r, graph, "mover", t0);
+  // Observed step i is at t0 - (19 - i) * 0.1 s: b1 stop before 3.5 s, go after; b0 go, stop from 3.8 s.
+  std::vector<predictor::LaneSignal> expected;
+  for (std::size_t step = 0; step < 20; ++step) {
+    const double t = t0 - static_cast<double>(19 - step) * 0.1;
+    const map::LaneIndex b0 = *graph.find("b0");
+    const map::LaneIndex b1 = *graph.find("b1");
+    const auto state = [](bool stop) { return stop ? data::SignalState::stop : data::SignalState::go; };
+    std::vector<predictor::LaneSignal> at_step = {{step, b0, state(t > 3.8 - 1e-6)}, {step, b1, state(t < 3.5 - 1e-6)}};
+    std::sort(at_step.begin(), at_step.end(), [](const auto& a, const auto& b) { return a.lane < b.lane; });
+    expected.insert(expected.end(), at_step.begin(), at_step.end());
+  }
+  std::vector<predictor::LaneSignal> dataset_signals;
+  predictor::sample_signals(sample, predictor::resolve_signals(r.signals, graph), 0.1, dataset_signals);
+  ASSERT_EQ(dataset_signals.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(dataset_signals[k].step, expected[k].step) << k;
+    EXPECT_EQ(dataset_signals[k].lane, expected[k].lane) << k;
+    EXPECT_EQ(dataset_signals[k].state, expected[k].state) << k;
+  }
+
+  const predictor::Rasterizer rasterizer(capture.raster_spec());
+  std::vector<float> drawn(rasterizer.spec().floats_per_sample());
+  rasterizer.render(sample, &graph, 0.0, drawn, expected);
+  const std::vector<float>& seen = capture.rasters.at(index);
+  EXPECT_EQ(seen, drawn);
+  // The lights changed inside the window: frame 0 (t0 - 1.9 s) shows b1 stop and b0 go, frame 4 (t0) the reverse.
+  const auto light_layer = [&](std::size_t frame) { return test::traffic_light_layer(rasterizer.spec(), seen, frame); };
+  const std::vector<float> first_frame = light_layer(0);
+  EXPECT_EQ(std::set<float>(first_frame.begin(), first_frame.end()), (std::set<float>{-1.0F, 0.0F, 1.0F}));
+  std::vector<float> reversed(first_frame.size());
+  std::transform(first_frame.begin(), first_frame.end(), reversed.begin(), [](float v) { return -v; });
+  EXPECT_EQ(light_layer(4), reversed);
+}
+
+TEST(ReplaySignals, WithoutTheLayerNothingIsRecordedAndWithoutLightsTheLayerIsEmpty) {
+  // A config without the layer: the lights are not read, the rasters are those drawn without any signal.
+  test::RasterCapture plain(traffic_light_spec(false));
+  const ReplayRecord without_layer = replay_with_lights(plain, corridor_lights());
+  EXPECT_TRUE(without_layer.signals.changes.empty());
+  const map::LaneGraph graph = test::three_lane_corridor();
+  const predictor::Rasterizer rasterizer(plain.raster_spec());
+  std::vector<float> drawn(rasterizer.spec().floats_per_sample());
+  std::size_t index = 0;
+  const double t0 = prediction_at(without_layer, "mover", 4.0, &index).made_at_s;
+  rasterizer.render(dataset_sample(without_layer, graph, "mover", t0), &graph, 0.0, drawn);
+  EXPECT_EQ(plain.rasters.at(index), drawn);
+
+  // A net without lights: the layer is drawn, all zeros (as a dataset of such a net draws it).
+  test::RasterCapture lights(traffic_light_spec(true));
+  const ReplayRecord no_lights = replay_with_lights(lights, {});
+  EXPECT_TRUE(no_lights.signals.changes.empty());
+  ASSERT_FALSE(lights.rasters.empty());
+  for (const std::vector<float>& raster : lights.rasters)
+    for (std::size_t frame = 0; frame < predictor::raster_frame_count; ++frame) {
+      const std::vector<float> layer = test::traffic_light_layer(lights.raster_spec(), raster, frame);
+      ASSERT_TRUE(std::all_of(layer.begin(), layer.end(), [](float v) { return v == 0; }));
+    }
 }
 
 TEST(ReplayOptionsCheck, BadOptionsAreConfigErrors) {

@@ -1,5 +1,6 @@
 // actseq replay end to end in SUMO (labelled sumo): a short intersection run with a tiny random network writes
-// metrics.json, report.md, predictions.csv and the video (MP4 or PNG frames), and refuses an output over its input.
+// metrics.json, report.md, predictions.csv and the video (MP4 or PNG frames), and refuses an output over its input;
+// a network that draws traffic lights sees in the replay the lights a dataset sample of the same window shows.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -10,14 +11,22 @@
 
 #include "actseq/core/atomic_file.hpp"
 #include "actseq/core/error.hpp"
+#include "actseq/data/signals.hpp"
+#include "actseq/pipeline/dataset_build.hpp"
 #include "actseq/predictor/action_net.hpp"
 #include "actseq/predictor/model_config.hpp"
 #include "actseq/predictor/model_files.hpp"
 #include "actseq/predictor/model_folder.hpp"
 #include "actseq/predictor/network.hpp"
 #include "actseq/replay/replay.hpp"
+#include "actseq/replay/replay_online.hpp"
+#include "actseq/sim/libsumo_simulator.hpp"
+#include "actseq/sim/run.hpp"
+#include "actseq/sim/scenario.hpp"
+#include "actseq/sim/scenario_build.hpp"
 #include "actseq/test/scratch_dir.hpp"
 #include "actseq/test/tiny_model.hpp"
+#include "raster_capture.hpp"
 
 namespace actseq::replay {
 namespace {
@@ -84,6 +93,90 @@ TEST_F(ReplaySumo, AnOutputFolderThatHoldsTheModelIsRefusedBeforeSumoStarts) {
   o.out = root_;
   EXPECT_THROW(run_replay(o), ConfigError);
   EXPECT_TRUE(fs::is_regular_file(model_.weights_file()));
+}
+
+// tests/fixtures/signals/one_signal.json: one signalised crossing C (netconvert's static program, 10 s green and
+// 3 s amber per approach) and a priority merge P, so the lights change several times in 30 s.
+//
+//         N             Q
+//         |             |
+//   W --> C ----------> P --> E
+//         |
+//         S
+TEST(ReplaySumoSignals, EachRasterIsTheDatasetSamplesDrawingWithTheLightsTheSameRunRecords) {
+  const test::ScratchDir dir("replay_sumo_signals");
+  const sim::Scenario scenario = sim::read_scenario(fs::path(TEST_DATA_DIR) / "signals" / "one_signal.json");
+  constexpr double kDuration_s = 30;
+  predictor::RasterSpec spec;
+  spec.resolution_px = 32;
+  spec.lane_layers.traffic_lights = true;
+
+  // The replay, as run_replay runs it (no ego: every vehicle predicted every 0.5 s).
+  const sim::PreparedScenario prepared =
+      sim::prepare_scenario(scenario, scenario.seed, kDuration_s, dir.path() / "replay");
+  test::RasterCapture capture(spec);
+  OnlinePredictor predictor(prepared.graph, capture, OnlinePredictorParams{});
+  ReplayLoopParams loop;
+  loop.ego = EgoSelection::parse("none");
+  loop.duration_s = kDuration_s;
+  loop.step_s = scenario.step_s;
+  loop.noise.driver = scenario.driver_behaviour;
+  loop.noise_seed = prepared.draws.noise_seed;
+  loop.city = scenario.name;
+  loop.frame_every_s = 0;
+  const ReplayRecord r = [&] {
+    sim::LibsumoSimulator sumo;  // one per process at a time: gone before the dataset's run starts
+    sumo.start(prepared.config);
+    ReplayRecord record = run_replay_loop(sumo, prepared.graph, loop, predictor);
+    sumo.close();
+    return record;
+  }();
+
+  // The same scenario and seed run as `dataset build --sumo` runs it; its signals.csv as the dataset stores it.
+  sim::RunOptions options;
+  options.duration_s = kDuration_s;
+  options.work_dir = dir.path() / "dataset";
+  sim::LibsumoSimulator dataset_sumo;
+  const sim::SimulationRun run = sim::run_scenario(scenario, options, dataset_sumo);
+  const data::SignalRecord stored = data::parse_signal_record(data::format_signal_record(run.signals), "signals.csv");
+  ASSERT_GT(stored.changes.size(), 8U);
+  EXPECT_EQ(r.signals, stored);
+
+  // Every window the dataset would sample from this recording: the raster the replay drew is the dataset sample's
+  // drawing (draw_sample: sample_signals of the stored record, then render).
+  ASSERT_EQ(capture.rasters.size(), r.predictions.size());
+  const predictor::MapSignals lights = predictor::resolve_signals(stored, prepared.graph);
+  const pipeline::WindowSampler offline(prepared.graph, r.recording, scenario.name, scenario.name,
+                                        pipeline::SampleParams{});
+  const predictor::Rasterizer rasterizer(spec);
+  std::vector<float> drawn(spec.floats_per_sample());
+  std::vector<predictor::LaneSignal> signals;
+  std::size_t compared = 0;
+  std::size_t with_lights = 0;
+  std::size_t changing = 0;  // the light changed inside the window: the first and last frames differ
+  for (std::size_t i = 0; i < r.predictions.size(); ++i) {
+    const OnlinePrediction& p = r.predictions[i];
+    std::size_t track = 0;
+    while (r.recording.tracks.at(track).id != p.vehicle_id) ++track;
+    const pipeline::LabeledWindow window = offline.label(track, p.made_at_s);
+    if (window.excluded) continue;  // not a window the dataset samples (coverage or labeler exclusion)
+    const data::Sample sample = offline.assemble(window, std::nullopt);
+    predictor::sample_signals(sample, lights, 0.1, signals);
+    rasterizer.render(sample, &prepared.graph, 0.0, drawn, signals);
+    ASSERT_EQ(capture.rasters[i], drawn) << p.vehicle_id << " at " << p.made_at_s << " s";
+    ++compared;
+    const std::vector<float> first = test::traffic_light_layer(spec, drawn, 0);
+    if (std::any_of(first.begin(), first.end(), [](float v) { return v != 0; })) ++with_lights;
+    if (first != test::traffic_light_layer(spec, drawn, predictor::raster_frame_count - 1)) ++changing;
+  }
+  RecordProperty("predictions", static_cast<int>(r.predictions.size()));
+  RecordProperty("signal_rows", static_cast<int>(stored.changes.size()));
+  RecordProperty("compared", static_cast<int>(compared));
+  RecordProperty("with_lights", static_cast<int>(with_lights));
+  RecordProperty("changing", static_cast<int>(changing));
+  EXPECT_GT(compared, 50U);
+  EXPECT_GE(with_lights, 10U);  // the vehicles within 25 m of C
+  EXPECT_GT(changing, 0U);
 }
 
 }  // namespace

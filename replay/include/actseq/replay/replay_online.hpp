@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "actseq/data/signals.hpp"
 #include "actseq/data/track.hpp"
 #include "actseq/map/lane_graph.hpp"
 #include "actseq/pipeline/dataset_build.hpp"
@@ -88,13 +89,21 @@ class OnlinePredictor {
     double network_s = 0;  // wall time in the network
   };
   // Predicts the tracks `targets` (indices into recording.tracks) at `now_s`: t0 = the target's latest sample (at most
-  // max_gap_s before now), its sample from the recording's samples at or before t0 only.
-  Round predict(const data::Scene& recording, std::span<const std::size_t> targets, double now_s);
+  // max_gap_s before now), its sample from the recording's samples at or before t0 only. `signals`: the traffic-light
+  // states recorded so far (a SignalRecorder's record, steps up to now), drawn as a dataset sample of the same t0
+  // draws them (predictor::sample_signals); null or without rows: the layer stays zeros, as on a net without lights.
+  Round predict(const data::Scene& recording, std::span<const std::size_t> targets, double now_s,
+                const data::SignalRecord* signals = nullptr);
+  // True when the network draws the traffic-light layer: only then does run_replay_loop record the live signal
+  // states (the paper's and other configs pay nothing).
+  bool draws_traffic_lights() const;
 
  private:
   // Writes the probabilities of `samples` into `out` (n x 30 x 5): rasters through the network, or the samples
   // through the sample predictor. Returns the wall time of the model's call (the network's, or the whole rule's).
   double predict_batch(std::span<const data::Sample> samples, std::vector<float>& out);
+  // signals_ resolved in graph_ from `record` when it has rows it did not have yet (the record only grows).
+  void update_signals(const data::SignalRecord* record);
 
   const map::LaneGraph& graph_;
   BatchPredictor* network_ = nullptr;                         // one of the two
@@ -102,6 +111,9 @@ class OnlinePredictor {
   OnlinePredictorParams params_;
   std::optional<predictor::Rasterizer> rasterizer_;  // the network's
   std::vector<float> rasters_;
+  std::optional<predictor::MapSignals> signals_;  // the live record's lanes in graph_; empty: no state known
+  std::size_t signal_rows_ = 0;                   // rows of the record signals_ was resolved from
+  std::vector<predictor::LaneSignal> sample_signals_;
 };
 
 // One vehicle at one video frame (the truth pose: the video shows where vehicles are).
@@ -164,6 +176,7 @@ struct ReplayRecord {
   double prediction_s = 0;  // of which samples + network
   double network_s = 0;     // of which the network
   std::size_t teleports = 0;
+  data::SignalRecord signals;  // the live traffic-light states, recorded only when the network draws them
 };
 
 // Steps an already started simulator to params.duration_s, recording truth and the online recording each step,

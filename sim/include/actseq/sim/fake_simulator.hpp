@@ -25,9 +25,17 @@ struct FakeVehicle {
   std::set<std::size_t> teleport_steps;  // offsets at which it starts a teleport (reported by teleported_ids)
 };
 
+// A scripted traffic-light change: after `from_step` step() calls and until the lane's next change, the link through
+// junction lane `lane_id` shows SUMO's letter `letter` (before a lane's first change it is not reported).
+struct FakeSignalChange {
+  std::size_t from_step = 1;
+  std::string lane_id;
+  char letter = 'r';
+};
+
 class FakeSimulator final : public Simulator {
  public:
-  explicit FakeSimulator(std::vector<FakeVehicle> vehicles);
+  explicit FakeSimulator(std::vector<FakeVehicle> vehicles, std::vector<FakeSignalChange> signals = {});
 
   void start(const SimulatorConfig& config) override;  // only takes the step length; files are not read
   void step() override;
@@ -44,6 +52,8 @@ class FakeSimulator final : public Simulator {
   std::vector<std::string> arrived_ids() const override;
   std::size_t expected_vehicle_count() const override;
   std::string engine_version() const override { return "fake"; }
+  // Each scripted lane's current letter, in order of the lanes' first change.
+  std::vector<LaneSignalLetter> signal_letters() const override;
   void change_speed(const std::string& id, double speed_mps, double duration_s) override;
   void release_speed(const std::string& id) override;
 
@@ -60,6 +70,7 @@ class FakeSimulator final : public Simulator {
   };
 
   std::vector<FakeVehicle> vehicles_;
+  std::vector<FakeSignalChange> signals_;
   std::map<std::string, SpeedChange, std::less<>> speed_changes_;
   std::map<std::string, std::size_t, std::less<>> by_id_;
   std::size_t steps_done_ = 0;

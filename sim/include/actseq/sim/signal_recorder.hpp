@@ -17,6 +17,8 @@ class SignalRecorder {
 
   // Call once after every Simulator::step(); `step` is the simulation step just done (time = step * step length).
   void observe(const Simulator& simulator, std::uint64_t step);
+  // The rows so far (the replay reads them live, between steps).
+  const data::SignalRecord& record() const { return record_; }
   data::SignalRecord finish() &&;
 
  private:
