@@ -129,12 +129,14 @@ void run_command(const ReplayArgs& args) {
     const replay::GapOpeningParams defaults;
     if (gap.cut_in_threshold != defaults.cut_in_threshold || gap.target_time_gap_s != defaults.target_time_gap_s ||
         gap.max_decel_mps2 != defaults.max_decel_mps2 || gap.max_behind_m != defaults.max_behind_m ||
-        gap.geometric_adjacency != defaults.geometric_adjacency)
+        gap.geometric_adjacency != defaults.geometric_adjacency || gap.decision != defaults.decision)
       throw ConfigError(
           "the gap-opening options (--cut-in-threshold, --target-time-gap, --max-decel, --look-behind, "
-          "--geometric-adjacency) need --ego-policy");
+          "--geometric-adjacency, --gap-decision) need --ego-policy");
     if (args.ego_control.degradation.degrades())
       throw ConfigError("--oracle-delay, --oracle-miss and --oracle-false-alarms are only for --ego-policy oracle");
+    if (args.ego_control.degradation.seed != replay::OracleDegradation{}.seed)
+      throw ConfigError("--oracle-seed is only for --ego-policy oracle");
   }
   options.ego_control = ego_run_options(args.ego_control);
   const replay::ReplaySummary s = replay::run_replay(options);

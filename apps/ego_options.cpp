@@ -84,6 +84,8 @@ std::optional<replay::EgoRunOptions> ego_run_options(const EgoCliArgs& args) {
     throw ConfigError("--oracle-reference is only for --ego-policy oracle");
   } else if (args.degradation.degrades()) {
     throw ConfigError("--oracle-delay, --oracle-miss and --oracle-false-alarms are only for --ego-policy oracle");
+  } else if (args.degradation.seed != replay::OracleDegradation{}.seed) {
+    throw ConfigError("--oracle-seed is only for --ego-policy oracle");
   }
   options.validate();
   return options;

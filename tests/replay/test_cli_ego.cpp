@@ -61,6 +61,9 @@ TEST(CliEgo, BadEgoOptionsAreOneLineAndExitCodeTwo) {
            {"--look-behind 15", "need --ego-policy"},
            {"--oracle-miss 0.5", "only for --ego-policy oracle"},
            {"--knn-k 3", "--knn-k is only for --predictor knn"},
+           {"--gap-decision yield", "need --ego-policy"},
+           {"--oracle-seed 5", "--oracle-seed is only for --ego-policy oracle"},
+           {"--ego-policy prediction --oracle-seed 5", "--oracle-seed is only for --ego-policy oracle"},
        }) {
     SCOPED_TRACE(extra);
     const CliResult r = run_actseq(replay_arguments(out, extra));
