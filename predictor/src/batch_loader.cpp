@@ -77,7 +77,7 @@ BatchLoader::BatchLoader(const data::DatasetReader& dataset, std::string split, 
       split_(std::move(split)),
       rasterizer_(spec),
       order_(std::move(order)),
-      options_(options),
+      options_(std::move(options)),
       maps_(maps) {
   options_.validate();
   const std::size_t split_size = dataset_.size(split_);  // ConfigError naming the splits if unknown
