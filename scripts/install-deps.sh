@@ -11,13 +11,6 @@ packages=(
   python3-matplotlib python3-sklearn python3-numpy gnuplot-nox
   pybind11-dev python3-pybind11
 )
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+# shellcheck source=scripts/lib/apt_install.sh
+source "$(dirname "$0")/lib/apt_install.sh"
+install_missing "${packages[@]}"

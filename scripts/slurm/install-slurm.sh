@@ -4,13 +4,6 @@
 # services are not started or enabled here (local_cluster.sh runs its own daemons). Idempotent, non-interactive.
 set -euo pipefail
 packages=(slurm-wlm munge)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+# shellcheck source=scripts/lib/apt_install.sh
+source "$(dirname "$0")/../lib/apt_install.sh"
+install_missing "${packages[@]}"
