@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <tuple>
 #include <utility>
@@ -112,8 +113,15 @@ constexpr double kOpensByItself_mps = 1e-6;  // v* this close to v_e: the gap op
 
 }  // namespace
 
-GapOpeningDecision decide_gap_opening(const EgoView& ego, std::span<const NeighbourOutlook> neighbours,
-                                      const GapOpeningParams& params) {
+namespace {
+
+// Which cars the ego opens a gap for: any predicted cut-in (open), or only one already inside the wanted gap (yield).
+enum class CutInsConsidered : std::uint8_t { any, inside_wanted_gap };
+
+// The strongest gap opening any neighbour asks for (the lowest v* over the neighbours whose cut-in probability
+// reaches the threshold), with its duration; no target speed when none asks for one.
+GapOpeningDecision strongest_gap_opening(const EgoView& ego, std::span<const NeighbourOutlook> neighbours,
+                                         const GapOpeningParams& params, CutInsConsidered considered) {
   GapOpeningDecision decision;
   const double v_e = std::max(0.0, ego.speed_mps);
   for (const NeighbourOutlook& n : neighbours) {
@@ -121,6 +129,8 @@ GapOpeningDecision decide_gap_opening(const EgoView& ego, std::span<const Neighb
     if (!where) continue;
     const double p = cut_in_probability(n.outlook, where->side);
     if (p < params.cut_in_threshold) continue;
+    // yield: opening for a car further ahead than the wanted gap invites the next driver into it.
+    if (considered == CutInsConsidered::inside_wanted_gap && where->gap_m >= params.target_time_gap_s * v_e) continue;
     const double target = gap_opening_speed(v_e, where->gap_m, n.neighbour.speed_mps, params);
     if (target >= v_e - kOpensByItself_mps) continue;
     if (decision.target_speed_mps && *decision.target_speed_mps <= target) continue;
@@ -130,6 +140,13 @@ GapOpeningDecision decide_gap_opening(const EgoView& ego, std::span<const Neighb
   }
   if (decision.target_speed_mps) decision.duration_s = (v_e - *decision.target_speed_mps) / params.max_decel_mps2;
   return decision;
+}
+
+}  // namespace
+
+GapOpeningDecision decide_gap_opening(const EgoView& ego, std::span<const NeighbourOutlook> neighbours,
+                                      const GapOpeningParams& params) {
+  return strongest_gap_opening(ego, neighbours, params, CutInsConsidered::any);
 }
 
 bool in_lane_ahead(const EgoView& ego, const NeighbourView& neighbour, const GapOpeningParams& params) {
@@ -169,24 +186,8 @@ GapOpeningDecision CutInYield::decide(const EgoView& ego, std::span<const Neighb
     decision.duration_s = (v_e - *decision.target_speed_mps) / params_.max_decel_mps2;
     return decision;
   }
-  for (const NeighbourOutlook& n : neighbours) {
-    const std::optional<AdjacentAhead> where = adjacent_ahead(ego, n.neighbour, params_);
-    if (!where) continue;
-    const double p = cut_in_probability(n.outlook, where->side);
-    if (p < params_.cut_in_threshold) continue;
-    // Only a car already inside the wanted gap: opening for one further ahead invites the next driver into it.
-    if (where->gap_m >= params_.target_time_gap_s * v_e) continue;
-    const double target = gap_opening_speed(v_e, where->gap_m, n.neighbour.speed_mps, params_);
-    if (target >= v_e - kOpensByItself_mps) continue;
-    if (decision.target_speed_mps && *decision.target_speed_mps <= target) continue;
-    decision.target_speed_mps = target;
-    decision.cause_id = n.neighbour.id;
-    decision.cut_in_probability = p;
-  }
-  if (decision.target_speed_mps) {
-    decision.duration_s = (v_e - *decision.target_speed_mps) / params_.max_decel_mps2;
-    commitment_ = Commitment{decision.cause_id, now_s, decision.cut_in_probability};
-  }
+  decision = strongest_gap_opening(ego, neighbours, params_, CutInsConsidered::inside_wanted_gap);
+  if (decision.target_speed_mps) commitment_ = Commitment{decision.cause_id, now_s, decision.cut_in_probability};
   return decision;
 }
 
